@@ -1,0 +1,1 @@
+"""MaskablePPO agent, policy network, greedy and random baselines (next milestone)."""

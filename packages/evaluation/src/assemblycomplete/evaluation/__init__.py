@@ -1,0 +1,1 @@
+"""Metrics, MCAP episode logs, Rerun recordings and table builders (next milestone)."""

@@ -1,0 +1,1 @@
+"""The ``assemblycomplete`` command line: the one place besides ``experiments/`` that composes packages."""
