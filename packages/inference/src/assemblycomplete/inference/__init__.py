@@ -1,0 +1,1 @@
+"""Object library, PCA scaling, registration and library matching."""

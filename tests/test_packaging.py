@@ -1,0 +1,56 @@
+"""Each package declares exactly the third-party dependencies it imports (SPEC section 2)."""
+
+from __future__ import annotations
+
+import ast
+import re
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = ["geometry", "inference", "env", "agents", "evaluation"]
+# import name -> distribution name, where they differ
+DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow"}
+
+
+def _imports(src_dir: Path) -> set[str]:
+    found: set[str] = set()
+    for py in src_dir.rglob("*.py"):
+        tree = ast.parse(py.read_text(encoding="utf-8"), filename=str(py))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for alias in node.names:
+                    found.add(alias.name)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                found.add(node.module)
+    return found
+
+
+def _distributions(imports: set[str]) -> set[str]:
+    dists = set()
+    for name in imports:
+        top = name.split(".")[0]
+        if top in sys.stdlib_module_names or top == "__future__":
+            continue
+        if top == "assemblycomplete":
+            dists.add("assemblycomplete-" + name.split(".")[1])
+            continue
+        dists.add(DIST_OF.get(top, top).lower())
+    return dists
+
+
+def _declared(pkg: str) -> set[str]:
+    meta = tomllib.loads((REPO / "packages" / pkg / "pyproject.toml").read_text())
+    return {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in meta["project"]["dependencies"]}
+
+
+@pytest.mark.parametrize("pkg", PACKAGES)
+def test_package_declares_what_it_imports(pkg):
+    src = REPO / "packages" / pkg / "src" / "assemblycomplete" / pkg
+    used = _distributions(_imports(src)) - {f"assemblycomplete-{pkg}"}
+    declared = _declared(pkg)
+    assert used - declared == set(), f"{pkg} imports undeclared distributions"
+    assert declared - used == set(), f"{pkg} declares distributions it never imports"
