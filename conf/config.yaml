@@ -1,0 +1,36 @@
+# Primary config shared by every entry point in experiments/ (lightning-hydra-template style):
+# one group per swappable part, experiment/ presets on top (`experiment=table2`).
+defaults:
+  - scaling: pca
+  - registration: ransac_icp
+  - library: builtin
+  - trial: table2
+  - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
+  - experiment: null
+  - _self_
+
+seed: 0
+
+# The paper's inference chain for one reference; built with hydra.utils.instantiate.
+aligner:
+  _target_: assemblycomplete.inference.matching.Aligner
+  scaling: ${scaling}
+  registration: ${registration}
+  resample: true        # resample the scaled reference to one point per unit cell before FPFH
+  ground: true          # the target grid stands on the incomplete structure's lowest layer
+  alpha: 0.5            # S_com weights (SPEC section 5)
+  beta: 0.5
+
+matcher:
+  _target_: assemblycomplete.inference.matching.Matcher
+  aligner: ${aligner}
+
+# Where a job writes metrics.json: its own Hydra output directory.
+hydra:
+  job:
+    chdir: false
+  run:
+    dir: outputs/${hydra:job.name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/${hydra:job.name}/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}

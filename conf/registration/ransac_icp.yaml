@@ -1,0 +1,27 @@
+# FPFH + RANSAC coarse pose, then point-to-point ICP over decreasing thresholds (the paper).
+# All distances in voxel units (1 = one stud pitch in x/y, one brick height in z).
+_target_: assemblycomplete.inference.registration.Registration
+method: ransac_icp
+upright: false            # true: rotation restricted to a yaw about z (own RANSAC + ICP, numpy)
+normal_radius: 2.5
+normal_max_nn: 30
+fpfh_radius: 5.0
+fpfh_max_nn: 100
+ransac_distance: 1.5
+ransac_n: 3
+ransac_edge_length: 0.9
+ransac_max_iteration: 50000
+ransac_confidence: 0.999
+mutual_filter: false
+ransac_restarts: 4        # RANSAC runs (seeds seed*4+r); the pose explaining both clouds best wins
+ransac_max_points: 800    # clouds larger than this are downsampled for FPFH + RANSAC only
+icp_thresholds: [4.0, 2.0, 1.0, 0.6]
+icp_max_iteration: 30
+icp_init: centroid        # where ICP starts without RANSAC: centroid alignment or identity
+icp_scaling: false        # Umeyama scale inside ICP (shrinks onto partial structures: off)
+scale_search: 13          # after ICP: try 13 rescalings in 1 +- scale_span, keep the best two-sided fit
+scale_span: 0.15
+upright_hypotheses: 5000
+upright_score_subset: 1000
+min_points: 10
+seed: ${seed}

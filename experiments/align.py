@@ -1,0 +1,66 @@
+"""Hydra entry point: one alignment job, e.g. one cell of the paper's Table 2.
+
+    .venv/bin/python experiments/align.py trial.category=chair method=ransac_icp
+    .venv/bin/python experiments/align.py experiment=table2        # the whole table (multirun)
+
+The job builds the aligner from the config (``hydra.utils.instantiate``), runs
+``trial.count`` alignment trials of ``trial.category`` and writes ``metrics.json`` into its
+Hydra output directory; ``experiments/collect.py`` turns a multirun directory into a table.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+log = logging.getLogger(__name__)
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+def main(cfg: DictConfig) -> float:
+    from assemblycomplete.inference.matching import run_alignment_trials
+
+    t0 = time.perf_counter()
+    aligner = instantiate(cfg.aligner)
+    tr = cfg.trial
+    trials = run_alignment_trials(
+        aligner,
+        tr.category,
+        count=tr.count,
+        seed=cfg.seed,
+        factor_ranges=OmegaConf.to_container(tr.factor_ranges),
+        offset=tr.offset,
+        remove=None if tr.remove is None else list(tr.remove),
+        iou_threshold=tr.iou_threshold,
+        library_seed=tr.library_seed,
+        cache_dir=tr.cache_dir,
+    )
+    hc = HydraConfig.get()
+    choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
+    success = sum(t["success"] for t in trials) / len(trials)
+    metrics = {
+        "category": tr.category,
+        "method": choices.get("method") or f"{choices.get('scaling')}+{choices.get('registration')}",
+        "choices": choices,
+        "seed": cfg.seed,
+        "trials": len(trials),
+        "success_rate": success,
+        "mean_iou": sum(t["iou"] for t in trials) / len(trials),
+        "seconds": time.perf_counter() - t0,
+        "per_trial": trials,
+    }
+    out = Path(hc.runtime.output_dir)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
+    log.info("%s / %s: success %.0f%% over %d trials", metrics["method"], tr.category, 100 * success, len(trials))
+    return success
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,166 @@
+"""Turn a Hydra multirun directory into a results table.
+
+    .venv/bin/python experiments/collect.py multirun/table2/<stamp> [--table table2] [--out results/tables/table2]
+
+Every job directory of the sweep holds a ``metrics.json`` (written by ``experiments/align.py``);
+:func:`collect` gathers them into a pandas DataFrame, :func:`table2` pivots it into the paper's
+Table 2 layout (objects x methods, success rate in percent, the paper's numbers beside ours)
+and writes ``<out>.md`` and ``<out>.csv`` atomically. :class:`CollectCallback` does the same at
+the end of a multirun (``hydra.callbacks`` in ``conf/experiment/table2.yaml``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from hydra.experimental.callback import Callback
+
+METHODS = ("no_scale", "ransac", "icp", "ransac_icp")
+METHOD_TITLES = {"no_scale": "No Scale", "ransac": "RANSAC Only", "icp": "ICP Only", "ransac_icp": "RANSAC&ICP"}
+OBJECTS = ("chair", "house", "bench", "plane")
+PAPER_TABLE2 = {  # percent; the paper's cross (no alignment achieved) is 0
+    "chair": {"no_scale": 0, "ransac": 45, "icp": 0, "ransac_icp": 100},
+    "house": {"no_scale": 0, "ransac": 100, "icp": 0, "ransac_icp": 100},
+    "bench": {"no_scale": 0, "ransac": 55, "icp": 0, "ransac_icp": 100},
+    "plane": {"no_scale": 0, "ransac": 40, "icp": 0, "ransac_icp": 100},
+}
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def collect(sweep_dir: str | os.PathLike) -> pd.DataFrame:
+    """One row per job: the scalar entries of its ``metrics.json`` plus ``job`` (its folder)."""
+    root = Path(sweep_dir)
+    rows: list[dict[str, Any]] = []
+    for path in sorted(root.glob("*/metrics.json"), key=lambda p: (len(p.parent.name), p.parent.name)):
+        data = json.loads(path.read_text(encoding="utf-8"))
+        row = {k: v for k, v in data.items() if not isinstance(v, (dict, list))}
+        row["job"] = path.parent.name
+        rows.append(row)
+    if not rows:
+        raise FileNotFoundError(f"{root}: no */metrics.json in this multirun directory")
+    return pd.DataFrame(rows)
+
+
+def table2(df: pd.DataFrame) -> pd.DataFrame:
+    """Objects x methods: our success rate and the paper's, in percent (long form)."""
+    rows = []
+    for _, r in df.iterrows():
+        rows.append(
+            {
+                "object": r["category"],
+                "method": r["method"],
+                "trials": int(r["trials"]),
+                "success_pct": round(100.0 * float(r["success_rate"]), 1),
+                "paper_pct": PAPER_TABLE2.get(r["category"], {}).get(r["method"]),
+                "mean_iou": round(float(r["mean_iou"]), 3),
+                "seconds": round(float(r["seconds"]), 2),
+            }
+        )
+    out = pd.DataFrame(rows)
+    order_o = {o: i for i, o in enumerate(OBJECTS)}
+    order_m = {m: i for i, m in enumerate(METHODS)}
+    out["_o"] = out["object"].map(lambda o: order_o.get(o, len(order_o)))
+    out["_m"] = out["method"].map(lambda m: order_m.get(m, len(order_m)))
+    return out.sort_values(["_o", "_m", "object", "method"]).drop(columns=["_o", "_m"]).reset_index(drop=True)
+
+
+def table2_markdown(t: pd.DataFrame, *, command: str | None = None, sweep_dir: str | None = None) -> str:
+    methods = [m for m in METHODS if m in set(t["method"])] + sorted(set(t["method"]) - set(METHODS))
+    objects = [o for o in OBJECTS if o in set(t["object"])] + sorted(set(t["object"]) - set(OBJECTS))
+    n = sorted(set(t["trials"]))
+    lines = [
+        "# Table 2: effect of the point-cloud steps on alignment",
+        "",
+        f"Success rate over {', '.join(map(str, n))} trials per cell: ours / the paper's. A trial succeeds when the",
+        "IoU between the aligned reference and the ground-truth-posed reference is >= 0.6",
+        "(see docs/inference.md). Scaling is included in methods 2-4; the paper's cross is 0 %.",
+        "",
+        "| Object | " + " | ".join(METHOD_TITLES.get(m, m) for m in methods) + " |",
+        "|---|" + "---|" * len(methods),
+    ]
+    for o in objects:
+        cells = []
+        for m in methods:
+            r = t[(t["object"] == o) & (t["method"] == m)]
+            if r.empty:
+                cells.append("-")
+                continue
+            ours = f"{r['success_pct'].iloc[0]:.0f} %"
+            paper = r["paper_pct"].iloc[0]
+            cells.append(ours if paper is None or pd.isna(paper) else f"{ours} / {paper:.0f} %")
+        lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
+    lines += ["", "Mean IoU (aligned vs ground truth) and job wall time:", ""]
+    lines += ["| Object | " + " | ".join(METHOD_TITLES.get(m, m) for m in methods) + " |", "|---|" + "---|" * len(methods)]
+    for o in objects:
+        cells = []
+        for m in methods:
+            r = t[(t["object"] == o) & (t["method"] == m)]
+            cells.append("-" if r.empty else f"{r['mean_iou'].iloc[0]:.2f} ({r['seconds'].iloc[0]:.1f} s)")
+        lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
+    lines.append("")
+    if command:
+        lines += ["Produced by:", "", "```", command, "```", ""]
+    if sweep_dir:
+        lines += [f"Multirun directory: `{sweep_dir}` (per-trial details in each job's `metrics.json`).", ""]
+    return "\n".join(lines)
+
+
+def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: str = "table2", command: str | None = None) -> pd.DataFrame:
+    if name != "table2":
+        raise ValueError(f"unknown table {name!r} (known: table2)")
+    t = table2(collect(sweep_dir))
+    out = Path(out)
+    _atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
+    _atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
+    return t
+
+
+class CollectCallback(Callback):
+    """Hydra callback: write the table when the multirun ends."""
+
+    def __init__(self, name: str = "table2", out: str = "results/tables/table2", command: str | None = None) -> None:
+        self.name, self.out, self.command = name, out, command
+
+    def on_multirun_end(self, config, **kwargs: Any) -> None:
+        sweep_dir = config.hydra.sweep.dir
+        t = write_table(sweep_dir, self.out, name=self.name, command=self.command)
+        print(table2_markdown(t, command=self.command))
+        print(f"wrote {self.out}.md and {self.out}.csv")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("sweep_dir", help="a Hydra multirun directory (holding <job>/metrics.json)")
+    p.add_argument("--table", default="table2", choices=["table2"])
+    p.add_argument("--out", default="results/tables/table2", help="output path without extension")
+    p.add_argument("--command", default=None, help="the command to record in the table")
+    args = p.parse_args(argv)
+    try:
+        t = write_table(args.sweep_dir, args.out, name=args.table, command=args.command)
+    except FileNotFoundError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(t.to_string(index=False))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

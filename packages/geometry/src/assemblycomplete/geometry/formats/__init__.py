@@ -1,0 +1,218 @@
+"""Reading and writing assemblies: native JSON, LDraw, StableLego JSON, BrickGPT text, voxels.
+
+``load(path)`` picks the format from the extension and the content (``.json`` is native or
+StableLego by content; ``.ldr``/``.mpd`` LDraw; ``.txt`` BrickGPT; ``.npy`` is a voxel shape,
+which ``load`` refuses: use :func:`load_occupancy`). ``save(assembly, path)`` picks it from the
+extension unless ``format`` is given, and writes atomically: a temporary file in the same
+folder renamed into place, so an error never leaves a half-written file.
+
+Each format module has ``loads(text, *, file=None, grid_size=None) -> Assembly`` and
+``dumps(assembly) -> str``. Schema and mapping decisions: ``docs/formats.md``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+
+from ..assembly import Assembly
+from ..errors import AssemblyError, FormatError
+from . import native, stablelego
+from ._common import parse_json
+
+FORMATS = ("native", "ldraw", "stablelego", "brickgpt")
+"""Formats that can be written (and read)."""
+READ_ONLY = ("voxels",)
+
+EXTENSIONS: dict[str, str] = {
+    ".json": "native",
+    ".ldr": "ldraw",
+    ".mpd": "ldraw",
+    ".txt": "brickgpt",
+    ".npy": "voxels",
+}
+"""The format an extension means when writing (``.json``: native unless told otherwise)."""
+
+__all__ = [
+    "FORMATS",
+    "EXTENSIONS",
+    "load",
+    "loads",
+    "save",
+    "dumps",
+    "detect_format",
+    "load_occupancy",
+    "module",
+]
+
+
+def module(fmt: str) -> ModuleType:
+    """The module implementing format ``fmt`` (imported on first use)."""
+    if fmt not in FORMATS + READ_ONLY:
+        raise FormatError(f"unknown format {fmt!r} (known: {', '.join(FORMATS + READ_ONLY)})")
+    return importlib.import_module(f".{fmt}", __name__)
+
+
+def _read_text(path: Path) -> str:
+    data = path.read_bytes()
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise FormatError(f"not UTF-8 text (byte {exc.start})", file=str(path), line=line) from None
+    return text
+
+
+def _sniff(text: str) -> str | None:
+    """Format of text whose extension says nothing."""
+    stripped = text.lstrip()
+    if stripped.startswith("{"):
+        return "json"
+    first = next((ln.strip() for ln in text.splitlines() if ln.strip()), "")
+    if first[:1] in "012345" and (len(first) == 1 or first[1] in " \t"):
+        return "ldraw"
+    if first[:1].isdigit() and "x" in first and "(" in first:
+        return "brickgpt"
+    return None
+
+
+def _json_format(data: object, file: str) -> str:
+    if native.is_native(data):
+        return "native"
+    if isinstance(data, dict) and "format" in data:
+        raise FormatError(f'unknown "format" {data["format"]!r} (expected "{native.FORMAT}")', file=file)
+    if stablelego.looks_like(data):
+        return "stablelego"
+    raise FormatError(
+        "JSON that is neither a native file (\"format\": \"assemblycomplete\") "
+        "nor StableLego ({\"1\": {\"brick_id\", \"x\", \"y\", \"z\", \"ori\"}, ...})",
+        file=file,
+    )
+
+
+def _is_voxels(p: Path) -> bool:
+    if p.suffix.lower() == ".npy":
+        return True
+    with open(p, "rb") as fh:
+        return fh.read(6) == b"\x93NUMPY"
+
+
+def _detect(p: Path) -> tuple[str, str | None, object]:
+    """``(format, text, parsed JSON or None)``: each file is read and parsed once."""
+    if _is_voxels(p):
+        return "voxels", None, None
+    ext = p.suffix.lower()
+    text = _read_text(p)
+    kind = {".json": "json", ".ldr": "ldraw", ".mpd": "ldraw", ".txt": "brickgpt"}.get(ext) or _sniff(text)
+    if kind is None:
+        raise FormatError(
+            f"cannot tell the format (extension {ext or 'none'!r}; known: {', '.join(EXTENSIONS)})", file=str(p)
+        )
+    if kind == "json":
+        data = parse_json(text, file=str(p))
+        return _json_format(data, str(p)), text, data
+    return kind, text, None
+
+
+def detect_format(path: str | os.PathLike) -> str:
+    """``native``, ``stablelego``, ``ldraw``, ``brickgpt`` or ``voxels``, from extension and content."""
+    return _detect(Path(path))[0]
+
+
+def loads(text: str, fmt: str, *, file: str | None = None, grid_size: Iterable[int] | None = None) -> Assembly:
+    """Parse ``text`` in format ``fmt``."""
+    if fmt in READ_ONLY:
+        raise FormatError(f"{fmt} files are shapes, not assemblies", file=file)
+    return module(fmt).loads(text, file=file, grid_size=grid_size)
+
+
+def load(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> Assembly:
+    """Read an assembly from ``path`` (format from extension and content).
+
+    ``grid_size``: the grid to place the bricks on; by default the file's own (native, or
+    LDraw we wrote), else the default 48^3 grown as far as the bricks need.
+    """
+    p = Path(path)
+    fmt, text, data = _detect(p)
+    if fmt == "voxels":
+        raise FormatError(
+            "a voxel file holds a shape, not bricks: it can be a target or a library shape only "
+            "(use load_occupancy)",
+            file=str(p),
+        )
+    if data is not None:
+        return module(fmt).from_data(data, file=str(p), grid_size=grid_size)
+    return module(fmt).loads(text, file=str(p), grid_size=grid_size)
+
+
+def load_occupancy(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> np.ndarray:
+    """The boolean occupancy grid of any model file, or of a voxel ``.npy``."""
+    p = Path(path)
+    if _is_voxels(p):
+        return module("voxels").load_voxels(p)
+    return load(p, grid_size=grid_size).occupancy
+
+
+def dumps(assembly: Assembly, fmt: str) -> str:
+    if fmt not in FORMATS:
+        raise FormatError(f"cannot write format {fmt!r} (writable: {', '.join(FORMATS)})")
+    return module(fmt).dumps(assembly)
+
+
+def format_for_path(path: str | os.PathLike, fmt: str | None = None) -> str:
+    """The format ``save`` writes to ``path``: ``fmt`` if given, else from the extension."""
+    if fmt is not None:
+        if fmt not in FORMATS:
+            raise FormatError(f"cannot write format {fmt!r} (writable: {', '.join(FORMATS)})", file=str(path))
+        return fmt
+    ext = Path(path).suffix.lower()
+    guess = EXTENSIONS.get(ext)
+    if guess is None or guess in READ_ONLY:
+        raise FormatError(
+            f"cannot tell which format to write from extension {ext or 'none'!r} "
+            f"(use .json, .ldr, .mpd or .txt, or give the format: {', '.join(FORMATS)})",
+            file=str(path),
+        )
+    return guess
+
+
+def save(assembly: Assembly, path: str | os.PathLike, *, format: str | None = None) -> str:  # noqa: A002
+    """Write ``assembly`` to ``path`` atomically; returns the format written.
+
+    The whole text is produced before anything touches the disk, then written to a temporary
+    file beside ``path`` and renamed over it: on any error ``path`` is left as it was.
+    """
+    p = Path(path)
+    fmt = format_for_path(p, format)
+    if len(assembly) == 0:
+        raise AssemblyError("the model has no bricks: nothing to write", file=str(p))
+    mod = module(fmt)
+    try:
+        text = mod.dumps(assembly, filename=p.name) if fmt == "ldraw" else mod.dumps(assembly)
+    except AssemblyError as exc:
+        raise exc.located(file=str(p)) from None
+    if fmt == "ldraw" and p.suffix.lower() == ".mpd":
+        text = mod.as_mpd(text, p.name)
+    _atomic_write_text(p, text)
+    return fmt
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp_path = Path(tmp)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp_path, path)
+    except BaseException:
+        tmp_path.unlink(missing_ok=True)
+        raise

@@ -1,0 +1,418 @@
+"""LDraw ``.ldr`` / ``.mpd``.
+
+Units: 20 LDU per stud, 24 LDU per brick height, -Y up, a part's origin at the top centre
+of its body. A grid cell ``(x, y, z)`` (z up) maps to LDraw by the proper rotation
+
+    X = 20 * x,   Y = -24 * z,   Z = 20 * y
+
+so a brick with minimum corner ``(x, y, z)`` and footprint ``(sx, sy)`` sits at
+``X = 20 (x + sx/2)``, ``Y = -24 (z + 1)``, ``Z = 20 (y + sy/2)``; bricks at z = 0 stand on
+the plane Y = 0. In their identity orientation all catalogue parts (3005, 3004, 3010, 3009,
+3008, 3003, 3001, 2456) have their long side along LDraw X, i.e. along grid x: that is our
+``ori = 1``; ``ori = 0`` is the part turned 90 degrees about Y. Any of the four rotations
+about Y is read (180 degrees gives the same cells); anything else -- tilted, scaled,
+mirrored, not a multiple of 90 degrees -- is an error naming the line.
+
+MPD files: ``0 FILE`` sections; the first is the model, and type-1 lines naming another
+section place that sub-model with the line's transform (recursively; cycles are errors).
+
+We write our own meta commands so that every file we write reads back as the identical
+assembly: ``0 !ASSEMBLYCOMPLETE GRID X Y Z``, ``0 !ASSEMBLYCOMPLETE MODEL {json}`` (name,
+category, metadata) and, before each part line, ``0 !ASSEMBLYCOMPLETE BRICK {json}`` (key,
+part label, and ``"load": true`` for the load block, written as a 3003). A file without a
+GRID line is translated so that the minimum corner of its bricks is at grid 0.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
+from ..bricks import BY_LDRAW, BY_NAME, LOAD_BLOCK, BrickType
+from ..errors import AssemblyError, FormatError
+from ._common import fit_grid
+
+LDU_STUD = 20
+LDU_BRICK = 24
+META = "!ASSEMBLYCOMPLETE"
+ROT_TOL = 1e-3
+"""Largest deviation of a rotation-matrix entry from 0 or +-1 still read as exact."""
+POS_TOL = 0.1
+"""Largest deviation of a position from the stud/brick lattice still read as exact, in LDU."""
+
+# Grid axes -> LDraw axes: the columns are the LDraw images of grid x, y, z.
+GRID_TO_LDRAW = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)
+
+# Identity matrix for ori 1 (long side along LDraw X) and a 90-degree turn about Y for ori 0.
+_ROT = {1: (1, 0, 0, 0, 1, 0, 0, 0, 1), 0: (0, 0, 1, 0, 1, 0, -1, 0, 0)}
+
+_PALETTE = (4, 1, 2, 14, 15, 0, 25, 71, 19, 10, 5, 26, 27, 28, 73, 85)
+_DEFAULT_COLOUR = 4  # red
+_LOAD_COLOUR = 72  # dark bluish grey
+
+_NUM = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+
+
+def _part_name(name: str) -> str:
+    n = name.strip().replace("\\", "/").lower()
+    if n.startswith("parts/"):
+        n = n[len("parts/") :]
+    return n
+
+
+def _part_number(name: str) -> str:
+    n = _part_name(name)
+    return n[:-4] if n.endswith(".dat") else n
+
+
+def _numbers(toks: list[str], file: str | None, line: int) -> list[float]:
+    """Plain decimal numbers (no ``nan``, ``inf`` or ``1_0``), else an error naming the token."""
+    try:
+        vals = [float(t) for t in toks]
+    except ValueError:
+        vals = None
+    if vals is None or not all(map(math.isfinite, vals)) or any("_" in t for t in toks):
+        bad = next(t for t in toks if not _NUM.match(t))
+        raise FormatError(f"a coordinate must be a number, got {bad!r}", file=file, line=line)
+    return vals
+
+
+@dataclass
+class _Ref:
+    """A type-1 line: a part or a sub-model placed with a transform."""
+
+    line: int
+    name: str
+    pos: np.ndarray
+    rot: np.ndarray
+    meta: dict | None = None
+    colour: str = "16"
+
+
+@dataclass
+class _Section:
+    name: str
+    refs: list[_Ref] = field(default_factory=list)
+    grid: tuple[int, int, int] | None = None
+    model: dict | None = None
+
+
+def _parse_meta(rest: str, file: str | None, line: int) -> tuple[str, str]:
+    parts = rest.split(None, 1)
+    if not parts:
+        raise FormatError(f"empty {META} meta command", file=file, line=line)
+    return parts[0].upper(), (parts[1] if len(parts) > 1 else "")
+
+
+def _parse_sections(text: str, file: str | None) -> list[_Section]:
+    sections: list[_Section] = []
+    names: set[str] = set()
+    current: _Section | None = None
+    pending: tuple[int, dict] | None = None
+    is_mpd = False
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        s = raw.strip()
+        if not s:
+            continue
+        toks = s.split()
+        kind = toks[0]
+        if kind == "0":
+            word = toks[1].upper() if len(toks) > 1 else ""
+            if word == "FILE":
+                if pending is not None:
+                    raise FormatError(f"{META} BRICK on line {pending[0]} is not followed by a part", file=file,
+                                      line=pending[0])
+                name = s.split(None, 2)[2] if len(toks) > 2 else ""
+                if not name:
+                    raise FormatError("0 FILE without a name", file=file, line=lineno)
+                if _part_name(name) in names:
+                    raise FormatError(f"sub-model {name!r} defined twice", file=file, line=lineno)
+                names.add(_part_name(name))
+                current = _Section(_part_name(name))
+                sections.append(current)
+                is_mpd = True
+                continue
+            if word == "NOFILE":
+                current = None
+                continue
+            if current is None:
+                if is_mpd:
+                    continue  # text between NOFILE and FILE is ignored by the MPD spec
+                current = _Section("")
+                sections.append(current)
+            if word == META:
+                cmd, arg = _parse_meta(s.split(None, 2)[2] if len(toks) > 2 else "", file, lineno)
+                if cmd == "GRID":
+                    vals = arg.split()
+                    if len(vals) != 3 or not all(v.isdigit() for v in vals):
+                        raise FormatError(f"{META} GRID needs three positive integers, got {arg!r}",
+                                          file=file, line=lineno)
+                    try:
+                        current.grid = check_grid_size([int(v) for v in vals], file=file)
+                    except AssemblyError as exc:
+                        raise exc.located(line=lineno) from None
+                elif cmd in ("MODEL", "BRICK"):
+                    try:
+                        payload = json.loads(arg)
+                    except json.JSONDecodeError as exc:
+                        raise FormatError(f"{META} {cmd}: invalid JSON ({exc.msg})", file=file,
+                                          line=lineno) from None
+                    if not isinstance(payload, dict):
+                        raise FormatError(f"{META} {cmd}: expected a JSON object", file=file, line=lineno)
+                    if cmd == "MODEL":
+                        current.model = payload
+                    else:
+                        if pending is not None:
+                            raise FormatError(f"{META} BRICK on line {pending[0]} is not followed by a part",
+                                              file=file, line=pending[0])
+                        pending = (lineno, payload)
+                else:
+                    raise FormatError(f"unknown {META} command {cmd!r}", file=file, line=lineno)
+            continue  # other comments and meta commands (STEP, Name:, Author:, ...)
+        if current is None:
+            if is_mpd:
+                raise FormatError("a model line outside any 0 FILE section", file=file, line=lineno)
+            current = _Section("")
+            sections.append(current)
+        if kind == "1":
+            parts = s.split(None, 14)
+            if len(parts) < 15:
+                raise FormatError(
+                    f"a type-1 line needs 15 fields (1 colour x y z a b c d e f g h i part), got {len(parts)}",
+                    file=file,
+                    line=lineno,
+                )
+            colour = parts[1]
+            if not (re.fullmatch(r"\d+", colour) or re.fullmatch(r"0x[0-9a-fA-F]+", colour)):
+                raise FormatError(f"colour must be a number, got {colour!r}", file=file, line=lineno)
+            nums = _numbers(parts[2:14], file, lineno)
+            pos = np.array(nums[0:3])
+            rot = np.array(nums[3:12]).reshape(3, 3)
+            meta = None
+            if pending is not None:
+                meta = pending[1]
+                pending = None
+            current.refs.append(_Ref(lineno, parts[14].strip(), pos, rot, meta, colour))
+        elif kind in ("2", "3", "4", "5"):
+            raise FormatError(
+                f"a type-{kind} drawing line: a model file may place parts (type 1) only", file=file, line=lineno
+            )
+        else:
+            raise FormatError(f"unknown line type {kind!r} (LDraw lines start with 0-5)", file=file, line=lineno)
+    if pending is not None:
+        raise FormatError(f"{META} BRICK is not followed by a part", file=file, line=pending[0])
+    return sections
+
+
+@dataclass
+class _Placed:
+    line: int
+    via: tuple[int, ...]
+    type: BrickType
+    pos: np.ndarray
+    rot: np.ndarray
+    meta: dict | None
+
+
+def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
+    """All parts of the first section, sub-models composed; brick count checked before expanding."""
+    by_name = {sec.name: sec for sec in sections if sec.name}
+    counts: dict[str, int] = {}
+
+    def count(sec: _Section, stack: tuple[str, ...], via_line: int | None) -> int:
+        if sec.name in stack:
+            chain = " -> ".join(stack[stack.index(sec.name):] + (sec.name,))
+            raise FormatError(f"sub-model cycle: {chain}", file=file, line=via_line)
+        if sec.name in counts:
+            return counts[sec.name]
+        n = 0
+        for ref in sec.refs:
+            sub = by_name.get(_part_name(ref.name))
+            if sub is not None:
+                n += count(sub, stack + (sec.name,), ref.line)
+            else:
+                n += 1
+        if sec.name:
+            counts[sec.name] = n
+        return n
+
+    main = sections[0]
+    check_brick_count(count(main, (), None), file=file)
+
+    out: list[_Placed] = []
+
+    def walk(sec: _Section, rot: np.ndarray, pos: np.ndarray, via: tuple[int, ...]) -> None:
+        top = not via
+        for ref in sec.refs:
+            r = ref.rot if top else rot @ ref.rot
+            p = ref.pos if top else rot @ ref.pos + pos
+            sub = by_name.get(_part_name(ref.name))
+            if sub is not None:
+                walk(sub, r, p, via + (ref.line,))
+                continue
+            bt = BY_LDRAW.get(_part_number(ref.name))
+            if bt is None:
+                known = ", ".join(f"{k}.dat" for k in BY_LDRAW)
+                raise FormatError(
+                    f"unknown part {ref.name!r}" + (f" (placed via line(s) {', '.join(map(str, via))})" if via else "")
+                    + f"; known parts: {known}" + (f"; sub-models: {', '.join(by_name)}" if by_name else ""),
+                    file=file,
+                    line=ref.line,
+                )
+            if ref.meta and ref.meta.get("load"):
+                if bt.name != "2x2":
+                    raise FormatError("a load block must be written as a 3003 (2x2)", file=file, line=ref.line)
+                bt = LOAD_BLOCK
+            out.append(_Placed(ref.line, via, bt, p, r, ref.meta))
+
+    walk(main, np.eye(3), np.zeros(3), ())
+    return out
+
+
+def _orientations(placed: list[_Placed], file: str | None) -> np.ndarray:
+    """0 or 1 per part, from rotation matrices that must be 90-degree turns about Y (vectorised)."""
+    r = np.stack([p.rot for p in placed])
+    rr = np.round(r)
+    noisy = np.abs(r - rr).max(axis=(1, 2)) > ROT_TOL
+    orthogonal = (np.einsum("nij,nkj->nik", rr, rr) == np.eye(3)).all(axis=(1, 2))
+    proper = np.round(np.linalg.det(rr)) == 1
+    upright = rr[:, 1, 1] == 1
+    bad = noisy | ~orthogonal | ~proper | ~upright
+    if bad.any():
+        i = int(np.argmax(bad))
+        p = placed[i]
+        where = f" (placed via line(s) {', '.join(map(str, p.via))})" if p.via else ""
+        if noisy[i]:
+            msg = f"rotation {r[i].round(4).tolist()} is not a multiple of 90 degrees about Y"
+        elif not (orthogonal[i] and proper[i]):
+            msg = f"matrix {rr[i].tolist()} is mirrored or scaled"
+        else:
+            msg = f"rotation {rr[i].tolist()} tilts the part: only turns about Y are allowed"
+        raise FormatError(msg + where, file=file, line=p.line)
+    # the part's X axis (its long side) goes to column 0: along LDraw X (grid x) means ori 1
+    return (np.abs(rr[:, 0, 0]) == 1).astype(np.int64)
+
+
+def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None = None) -> Assembly:
+    sections = _parse_sections(text, file)
+    if not sections or not any(sec.refs for sec in sections):
+        raise AssemblyError("the model has no bricks", file=file)
+    placed = _flatten(sections, file)
+    if not placed:
+        raise AssemblyError("the model has no bricks", file=file)
+    main = sections[0]
+
+    oris = _orientations(placed, file)
+    size = np.array([[p.type.short, p.type.long] for p in placed], dtype=np.int64)
+    sx = np.where(oris == 0, size[:, 0], size[:, 1])
+    sy = np.where(oris == 0, size[:, 1], size[:, 0])
+    pos = np.stack([p.pos for p in placed])  # LDraw X, Y, Z of each part origin
+    fx = pos[:, 0] / LDU_STUD - sx / 2.0
+    fy = pos[:, 2] / LDU_STUD - sy / 2.0
+    fz = -pos[:, 1] / LDU_BRICK - 1.0
+    corner = np.stack([fx, fy, fz], axis=1)
+    if main.grid is None:
+        corner = corner - corner.min(axis=0)
+    ints = np.round(corner)
+    tol = np.array([POS_TOL / LDU_STUD, POS_TOL / LDU_STUD, POS_TOL / LDU_BRICK])
+    off = np.abs(corner - ints) > tol
+    if off.any():
+        i = int(np.argmax(off.any(axis=1)))
+        p = placed[i]
+        raise FormatError(
+            f"part at LDraw ({', '.join(f'{v:g}' for v in p.pos)}) is off the stud/brick lattice "
+            f"(grid corner {corner[i].round(3).tolist()})",
+            file=file,
+            line=p.line,
+        )
+    ints = ints.astype(np.int64)
+
+    bricks = []
+    for i, p in enumerate(placed):
+        meta = p.meta or {}
+        key = meta.get("key")
+        part = meta.get("part")
+        for what, v in (("key", key), ("part", part)):
+            if v is not None and not isinstance(v, str):
+                raise FormatError(f"{META} BRICK {what} must be a string", file=file, line=p.line)
+        bricks.append(Brick(p.type.name, int(ints[i, 0]), int(ints[i, 1]), int(ints[i, 2]), int(oris[i]),
+                            part=part, key=key))
+    grid = grid_size if grid_size is not None else main.grid
+    grid = fit_grid(bricks, grid, file=file)
+    model = main.model or {}
+    name, category, metadata = model.get("name"), model.get("category"), model.get("metadata")
+    if metadata is not None and not isinstance(metadata, dict):
+        raise FormatError(f"{META} MODEL metadata must be an object", file=file)
+    asm = Assembly(grid, name=name if isinstance(name, str) else None,
+                   category=category if isinstance(category, str) else None, metadata=metadata)
+    for b, p in zip(bricks, placed):
+        try:
+            asm.add(b)
+        except AssemblyError as exc:
+            raise exc.located(file=file, line=p.line) from None
+    return asm
+
+
+def _colour(b: Brick, palette: dict[str, int]) -> int:
+    if BY_NAME[b.type].is_load:
+        return _LOAD_COLOUR
+    if b.part is None:
+        return _DEFAULT_COLOUR
+    return palette.setdefault(b.part, _PALETTE[len(palette) % len(_PALETTE)])
+
+
+def _fmt(v: float) -> str:
+    return str(int(v)) if float(v).is_integer() else f"{v:g}"
+
+
+def dumps(assembly: Assembly, *, filename: str | None = None) -> str:
+    """LDraw text of ``assembly``: one part line per brick, each followed by ``0 STEP``."""
+    title = " ".join((assembly.name or "AssemblyComplete model").split())  # one line, whatever the name
+    filename = " ".join((filename or "model.ldr").split())
+    lines = [
+        f"0 {title}",
+        f"0 Name: {filename}",
+        "0 Author: AssemblyComplete",
+        f"0 {META} GRID {' '.join(map(str, assembly.grid_size))}",
+    ]
+    model = {"name": assembly.name, "category": assembly.category, "metadata": assembly.metadata}
+    try:
+        lines.append(f"0 {META} MODEL {json.dumps(model, sort_keys=True)}")
+    except TypeError as exc:
+        raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
+    lines.append("")
+    palette: dict[str, int] = {}
+    for b in assembly:
+        bt = BY_NAME[b.type]
+        part = "3003" if bt.is_load else bt.ldraw_part
+        if part is None:  # pragma: no cover - every catalogue brick has a part
+            raise FormatError(f"brick type {b.type} has no LDraw part")
+        sx, sy = b.footprint
+        meta: dict = {}
+        if b.key is not None:
+            meta["key"] = b.key
+        if b.part is not None:
+            meta["part"] = b.part
+        if bt.is_load:
+            meta["load"] = True
+        if meta:
+            lines.append(f"0 {META} BRICK {json.dumps(meta, sort_keys=True)}")
+        ori = 1 if bt.square else b.ori  # square parts are written unturned
+        X = LDU_STUD * (b.x + sx / 2)
+        Y = -LDU_BRICK * (b.z + 1)
+        Z = LDU_STUD * (b.y + sy / 2)
+        rot = " ".join(map(str, _ROT[ori]))
+        lines.append(f"1 {_colour(b, palette)} {_fmt(X)} {_fmt(Y)} {_fmt(Z)} {rot} {part}.dat")
+        lines.append("0 STEP")
+    return "\n".join(lines) + "\n"
+
+
+def as_mpd(text: str, name: str) -> str:
+    """Wrap a single-model LDraw text as a one-section MPD file."""
+    return f"0 FILE {name}\n{text}0 NOFILE\n"

@@ -1,0 +1,320 @@
+"""Incremental stability for the action mask: one brick more (or less), "still stable?".
+
+:class:`IncrementalStability` keeps one HiGHS model of the whole structure. ``push(brick)``
+appends the brick's rows and columns (its five balance rows, its residual and max-pull
+columns, the forces of the connections and side faces it creates, one max-pull row per new
+pull) and re-solves with dual simplex from the previous optimal basis; ``pop()`` deletes
+exactly those rows and columns again (they are the last ones) and restores the basis and
+the verdict saved before the push. The LP after any sequence of pushes and pops is the
+LP of the current bricks (up to the order of rows and columns), so the verdict is that of
+a fresh one-shot solve.
+
+Shortcuts, each of which skips a solve whose answer is already known:
+
+* **Floating bricks.** A brick with no path of vertical connections to the ground
+  collapses by definition (:mod:`.solve`); if any brick floats after a push the structure is
+  unstable and no LP is solved (the rows and columns are still added, so a later solve
+  sees the complete model).
+* **Isolated bricks.** A brick on the ground with no brick on it, under it or beside it is an
+  independent block of the LP whose optimum is zero (its supports carry its weight, no pull,
+  no residual); the optimum of the rest is unchanged, so the verdict is the previous one.
+* **Pop.** After ``pop`` the model is the one before the matching ``push``: its saved
+  verdict and basis are restored without solving.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from ..assembly import DEFAULT_GRID, Assembly, Brick
+from ..bricks import BY_NAME
+from .model import ALPHA, N_EQ, BrickArrays, external_rhs, force_block, geometry_of_new
+from .solve import RESIDUAL_TOL, StabilityError, StabilityResult, make_result, new_highs, verdict
+
+
+@dataclass
+class _Frame:
+    rows0: int
+    cols0: int
+    basis: object | None
+    state: tuple | None
+    verdict: bool | None
+    n_conn: int
+
+
+class _Growing:
+    """A 1-D numpy array with amortised O(1) append and truncate."""
+
+    def __init__(self, dtype, capacity: int = 256) -> None:
+        self.buf = np.empty(capacity, dtype=dtype)
+        self.n = 0
+
+    def extend(self, values: np.ndarray) -> None:
+        k = len(values)
+        if self.n + k > len(self.buf):
+            new = np.empty(max(2 * len(self.buf), self.n + k), dtype=self.buf.dtype)
+            new[: self.n] = self.buf[: self.n]
+            self.buf = new
+        self.buf[self.n : self.n + k] = values
+        self.n += k
+
+    def truncate(self, n: int) -> None:
+        self.n = n
+
+    @property
+    def view(self) -> np.ndarray:
+        return self.buf[: self.n]
+
+
+class IncrementalStability:
+    """Stability of a structure built brick by brick, exact at every step."""
+
+    def __init__(
+        self,
+        grid_size: Iterable[int] = DEFAULT_GRID,
+        bricks: Iterable[Brick] = (),
+        *,
+        tol: float = RESIDUAL_TOL,
+    ) -> None:
+        self.tol = tol
+        self._asm = Assembly(grid_size)
+        self._h = new_highs()
+        self._h.setOptionValue("presolve", "off")
+        self._h.setOptionValue("solver", "simplex")
+        self._inf = float(self._h.getInfinity())
+        self._fields = {f: _Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
+        self._mass = _Growing(np.float64)
+        self._bal_row = _Growing(np.int64)
+        self._res_col = _Growing(np.int64)
+        self._m_col = _Growing(np.int64)
+        self._conn_u = _Growing(np.int64)
+        self._conn_l = _Growing(np.int64)
+        self._frames: list[_Frame] = []
+        self._n_rows = 0
+        self._n_cols = 0
+        self._state: tuple | None = (np.zeros(0), np.zeros(0), np.zeros(0, bool))
+        """(largest pull, largest residual, grounded) per brick, None until solved."""
+        self._verdict: bool | None = True
+        """Stable?, None until known."""
+        self.solves = 0
+        """How many LP solves were run."""
+        self.shortcuts = 0
+        """How many verdicts a shortcut gave without a solve."""
+        self.solve_seconds = 0.0
+        for b in bricks:
+            self.push(b)
+
+    # --- public API ---------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self._asm)
+
+    @property
+    def bricks(self) -> tuple[Brick, ...]:
+        return self._asm.bricks
+
+    @property
+    def assembly(self) -> Assembly:
+        """A copy of the current structure."""
+        return self._asm.copy()
+
+    @property
+    def stable(self) -> bool:
+        """True if no brick collapses."""
+        if self._verdict is None:
+            self._solve()
+            self._verdict = not bool(self._collapses().any())
+        return self._verdict
+
+    def push(self, brick: Brick) -> bool:
+        """Add ``brick`` (AssemblyError if it does not fit) and return whether the structure
+        is still stable."""
+        self._add(brick)
+        return self.stable
+
+    def pop(self) -> Brick:
+        """Take the last brick back; the model and verdict are those before its push."""
+        if not self._frames:
+            raise IndexError("pop from an empty structure")
+        fr = self._frames.pop()
+        h = self._h
+        if self._n_rows > fr.rows0:
+            rows = np.arange(fr.rows0, self._n_rows, dtype=np.int32)
+            h.deleteRows(len(rows), rows)
+        if self._n_cols > fr.cols0:
+            cols = np.arange(fr.cols0, self._n_cols, dtype=np.int32)
+            h.deleteCols(len(cols), cols)
+        self._n_rows, self._n_cols = fr.rows0, fr.cols0
+        if fr.basis is not None:
+            h.setBasis(fr.basis)
+        self._state = fr.state
+        self._verdict = fr.verdict
+        for g in (*self._fields.values(), self._mass, self._bal_row, self._res_col, self._m_col):
+            g.truncate(g.n - 1)
+        self._conn_u.truncate(fr.n_conn)
+        self._conn_l.truncate(fr.n_conn)
+        return self._asm.pop()
+
+    def would_be_stable(self, brick: Brick) -> bool:
+        """Whether the structure would be stable with ``brick`` added; changes nothing.
+        False (not an error) for a brick that does not fit."""
+        if not self._asm.can_add(brick):
+            return False
+        self._add(brick)
+        try:
+            return self.stable
+        finally:
+            self.pop()
+
+    def result(self) -> StabilityResult:
+        """Per-brick results of the current structure."""
+        t0 = time.perf_counter()
+        if self._state is None:
+            self._solve()
+        pull, resid, ground = self._state
+        n_var, n_con = self._n_cols, self._n_rows
+        return make_result(
+            self._asm.bricks, pull, resid, ground, self._collapses(), n_var, n_con, 0.0, t0, float("nan")
+        )
+
+    # --- internals ------------------------------------------------------------------
+    def _arrays(self) -> BrickArrays:
+        f = self._fields
+        sx, sy = f["sx"].view, f["sy"].view
+        return BrickArrays(f["x"].view, f["y"].view, f["z"].view, sx, sy, self._mass.view, np.minimum(sx, sy) < 2)
+
+    def _collapses(self) -> np.ndarray:
+        pull, resid, ground = self._state
+        return verdict(pull, resid, ground, self.tol)
+
+    def _grounded(self) -> np.ndarray:
+        n = len(self._asm)
+        lower = self._conn_l.view
+        lower = np.where(lower >= 0, lower, n)
+        graph = sp.coo_matrix(
+            (np.ones(len(lower)), (self._conn_u.view, lower)), shape=(n + 1, n + 1)
+        )
+        _, label = connected_components(graph, directed=False)
+        return label[:n] == label[n]
+
+    def _add(self, brick: Brick) -> None:
+        h = self._h
+        frame = _Frame(
+            self._n_rows,
+            self._n_cols,
+            h.getBasis() if self.solves else None,
+            self._state,
+            self._verdict,
+            self._conn_u.n,
+        )
+        b = self._asm.add(brick)  # validates; raises AssemblyError naming the brick
+        self._frames.append(frame)
+        bt = BY_NAME[self._asm[b].type]
+        placed = self._asm[b]
+        sx, sy = bt.footprint(placed.ori)
+        for name, v in (("x", placed.x), ("y", placed.y), ("z", placed.z), ("sx", sx), ("sy", sy)):
+            self._fields[name].extend(np.array([v]))
+        self._mass.extend(np.array([bt.mass]))
+        ba = self._arrays()
+        geo = geometry_of_new(ba, self._asm.index, b)
+        self._conn_u.extend(geo.conn_u)
+        self._conn_l.extend(geo.conn_l)
+
+        # 1. the five balance rows of the new brick (entries come with the columns)
+        r0 = self._n_rows
+        self._bal_row.extend(np.array([r0]))
+        rhs = external_rhs(ba.subset(np.array([b])))[0]
+        h.addRows(N_EQ, rhs, rhs, 0, np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0))
+        self._n_rows += N_EQ
+
+        # 2. columns: r+ (5), r- (5), max pull (1), then the force block
+        c0 = self._n_cols
+        self._res_col.extend(np.array([c0]))
+        self._m_col.extend(np.array([c0 + 2 * N_EQ]))
+        blk = force_block(ba, geo, self._bal_row.view)
+        k0 = 2 * N_EQ + 1
+        eq = r0 + np.arange(N_EQ)
+        rows = np.concatenate([eq, eq, blk.rows])
+        cols = np.concatenate([np.arange(N_EQ), N_EQ + np.arange(N_EQ), k0 + blk.cols])
+        vals = np.concatenate([np.full(N_EQ, -1.0), np.ones(N_EQ), blk.vals])
+        n_new = k0 + blk.n_cols
+        cost = np.concatenate([np.ones(2 * N_EQ), [ALPHA], blk.cost])
+        lower = np.concatenate([np.zeros(k0), blk.lower])
+        upper = np.concatenate([np.full(k0, np.inf), blk.upper])
+        starts, idx, val = _csc(cols, rows, vals, n_new)
+        h.addCols(
+            n_new,
+            cost,
+            np.maximum(lower, -self._inf),
+            np.minimum(upper, self._inf),
+            len(idx),
+            starts,
+            idx,
+            val,
+        )
+        self._n_cols += n_new
+
+        # 3. one max-pull row per new pull: f - max_pull[owner] <= 0
+        P = len(blk.pull_cols)
+        if P:
+            m_cols = self._m_col.view[blk.pull_owner]
+            f_cols = c0 + k0 + blk.pull_cols
+            idx = np.stack([f_cols, m_cols], axis=1).ravel().astype(np.int32)
+            val = np.tile([1.0, -1.0], P)
+            starts = (2 * np.arange(P)).astype(np.int32)
+            h.addRows(P, np.full(P, -self._inf), np.zeros(P), 2 * P, starts, idx, val)
+            self._n_rows += P
+
+        # verdict: shortcuts first
+        prev_state, prev_verdict = frame.state, frame.verdict
+        isolated = (
+            placed.z == 0
+            and geo.n_side == 0
+            and geo.n_conn == sx * sy
+            and not (geo.conn_l >= 0).any()
+            and not (geo.conn_u != b).any()
+        )
+        if isolated:
+            # an independent block with optimum zero: the rest of the optimum is unchanged
+            self._verdict = prev_verdict
+            self._state = None
+            if prev_state is not None:
+                pull, resid, g_prev = prev_state
+                self._state = (np.append(pull, 0.0), np.append(resid, 0.0), np.append(g_prev, True))
+            self.shortcuts += 1
+            return
+        self._state = None
+        self._verdict = None
+        if not self._grounded().all():
+            self._verdict = False  # a floating brick collapses, whatever the LP says
+            self.shortcuts += 1
+
+    def _solve(self) -> None:
+        import highspy
+
+        h = self._h
+        t0 = time.perf_counter()
+        h.run()
+        self.solve_seconds += time.perf_counter() - t0
+        self.solves += 1
+        status = h.getModelStatus()
+        if status != highspy.HighsModelStatus.kOptimal:
+            raise StabilityError(f"HiGHS did not solve the stability LP: {h.modelStatusToString(status)}")
+        x = np.asarray(h.getSolution().col_value)
+        rc = self._res_col.view
+        e = np.arange(N_EQ)
+        resid = np.abs(x[rc[:, None] + e] - x[rc[:, None] + N_EQ + e]).max(axis=1)
+        pull = np.maximum(x[self._m_col.view], 0.0)
+        self._state = (pull, resid, self._grounded())
+
+
+def _csc(cols: np.ndarray, rows: np.ndarray, vals: np.ndarray, n_cols: int):
+    order = np.argsort(cols, kind="stable")
+    counts = np.bincount(cols, minlength=n_cols)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
+    return starts, rows[order].astype(np.int32), vals[order]

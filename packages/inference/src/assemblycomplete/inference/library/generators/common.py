@@ -1,0 +1,30 @@
+"""Helpers shared by the generators."""
+
+from __future__ import annotations
+
+import math
+
+
+def sc(value: float, scale: float, lo: int = 1) -> int:
+    """``value * scale`` rounded half up, at least ``lo``."""
+    return max(int(lo), int(math.floor(float(value) * float(scale) + 0.5)))
+
+
+def centred(total: int, width: int) -> tuple[int, int]:
+    """The ``[a, a + width)`` interval centred in ``[0, total)``."""
+    a = (total - width) // 2
+    return (a, a + width)
+
+
+def spaced(lo: int, hi: int, n: int, width: int) -> list[int]:
+    """Start positions of ``n`` blocks of ``width`` spread evenly over ``[lo, hi)``."""
+    if n <= 1:
+        return [lo + (hi - lo - width) // 2]
+    span = hi - lo - width
+    return [lo + int(round(i * span / (n - 1))) for i in range(n)]
+
+
+def check_positive(**values: int) -> None:
+    for name, v in values.items():
+        if v < 1:
+            raise ValueError(f"{name} must be at least 1 after scaling, got {v}")

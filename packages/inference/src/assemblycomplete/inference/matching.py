@@ -1,0 +1,405 @@
+"""Align a reference onto an incomplete structure, and match it against a library.
+
+:class:`Aligner` runs the paper's inference chain for one reference: (optional initial
+pose) -> PCA scaling about the reference centroid -> registration (RANSAC / ICP / both /
+none) -> target grid on the workspace, standing on the incomplete structure's ground ->
+``S_com`` between the incomplete structure and the target grid.
+
+:class:`Matcher` aligns every library object and ranks them by ``S_com`` (highest first,
+ties broken by name), returning the best reference, its transform, its target grid and the
+time spent in each stage summed over the library.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .pointcloud import InferenceError, as_grid, sample_voxels, transform_points, voxel_centres
+from .registration import Registration, RegistrationResult
+from .scaling import PCAScaler
+from .target import TargetClippedWarning, ground_layer, target_grid, uniform_scale
+
+STAGES = ("scaling", "fpfh", "ransac", "icp", "target", "similarity")
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    """Voxel intersection over union of two bool grids of one shape (0 if both are empty)."""
+    a, b = as_grid(a), as_grid(b)
+    union = np.count_nonzero(a | b)
+    return float(np.count_nonzero(a & b) / union) if union else 0.0
+
+
+def _s_com(a: np.ndarray, b: np.ndarray, alpha: float, beta: float) -> float:
+    from assemblycomplete.geometry.similarity import s_com
+
+    return float(s_com(a, b, alpha=alpha, beta=beta))
+
+
+def resample_unit(points: np.ndarray) -> np.ndarray:
+    """One point per unit cell (the mean of the points in it): density of a voxel-centre cloud."""
+    cells = np.floor(points).astype(np.int64)
+    _, inv, counts = np.unique(cells, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    out = np.zeros((len(counts), 3))
+    for d in range(3):
+        out[:, d] = np.bincount(inv, weights=points[:, d], minlength=len(counts))
+    return out / counts[:, None]
+
+
+@dataclass
+class Alignment:
+    """One reference aligned onto one incomplete structure."""
+
+    name: str | None
+    category: str | None
+    s_com: float
+    scale: float
+    """Overall uniform scale of ``transform`` (the PCA factor, times ICP's if it scales)."""
+    transform: np.ndarray
+    """4x4 from the reference's own voxel coordinates to the workspace (initial pose included)."""
+    target: np.ndarray
+    """The aligned reference as a bool grid on the workspace."""
+    registration: RegistrationResult
+    clipped: int
+    seconds: dict[str, float] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        return {"name": self.name, "category": self.category, "s_com": self.s_com}
+
+
+class Aligner:
+    """Scale, register and voxelise one reference onto an incomplete structure."""
+
+    def __init__(
+        self,
+        scaling: PCAScaler | None = None,
+        registration: Registration | None = None,
+        *,
+        resample: bool = True,
+        ground: bool = True,
+        alpha: float = 0.5,
+        beta: float = 0.5,
+    ) -> None:
+        self.scaling = scaling if scaling is not None else PCAScaler()
+        self.registration = registration if registration is not None else Registration()
+        self.resample = bool(resample)
+        self.ground = bool(ground)
+        self.alpha = float(alpha)
+        self.beta = float(beta)
+
+    def __repr__(self) -> str:
+        return f"Aligner({self.scaling!r}, {self.registration!r}, resample={self.resample}, ground={self.ground})"
+
+    def align(
+        self,
+        reference,
+        query,
+        *,
+        initial: np.ndarray | None = None,
+        seed: int | None = None,
+        similarity: bool = True,
+        name: str | None = None,
+        category: str | None = None,
+    ) -> Alignment:
+        """Align ``reference`` (Assembly or bool grid) onto ``query`` (Assembly or bool grid).
+
+        ``initial``: a 4x4 pose applied to the reference first (the Table 2 trials start the
+        reference from a random yaw and offset).
+        """
+        name = name if name is not None else getattr(reference, "name", None)
+        category = category if category is not None else getattr(reference, "category", None)
+        ref_grid, q_grid = as_grid(reference), as_grid(query)
+        seconds = dict.fromkeys(STAGES, 0.0)
+        q_pts = voxel_centres(q_grid)
+        if len(q_pts) == 0:
+            raise InferenceError("the incomplete structure is empty")
+        if not ref_grid.any():
+            raise InferenceError(f"reference {name!r} is empty")
+        t_init = np.eye(4) if initial is None else np.asarray(initial, dtype=np.float64)
+
+        t0 = time.perf_counter()
+        ref_pts = transform_points(voxel_centres(ref_grid), t_init)
+        scaled = self.scaling(ref_pts, q_pts)
+        t_pre = scaled.transform @ t_init
+        if self.resample and abs(scaled.factor - 1.0) > 1e-9:
+            k = max(1, int(np.ceil(scaled.factor)))
+            src = resample_unit(transform_points(sample_voxels(ref_grid, k), t_pre))
+        else:
+            src = transform_points(ref_pts, scaled.transform)
+        seconds["scaling"] = time.perf_counter() - t0
+
+        reg = self.registration(src, q_pts, seed=seed)
+        for stage, sec in reg.seconds.items():
+            seconds[stage] = seconds.get(stage, 0.0) + sec
+
+        t0 = time.perf_counter()
+        full = reg.transform @ t_pre
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TargetClippedWarning)
+            tg = target_grid(
+                ref_grid, full, q_grid.shape, ground=ground_layer(q_grid) if self.ground else None, warn=False
+            )
+        seconds["target"] = time.perf_counter() - t0
+
+        s = 0.0
+        if similarity:
+            t0 = time.perf_counter()
+            s = _s_com(q_grid, tg.grid, self.alpha, self.beta)
+            seconds["similarity"] = time.perf_counter() - t0
+        return Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
+
+
+@dataclass
+class MatchResult:
+    ranking: list[Alignment]
+    """Every library object aligned, best first."""
+    seconds: dict[str, float]
+    """Per stage, summed over the library, plus ``total`` (wall clock of the whole match)."""
+
+    @property
+    def best(self) -> Alignment:
+        return self.ranking[0]
+
+    @property
+    def transform(self) -> np.ndarray:
+        return self.best.transform
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.best.target
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"best", "ranking", "transform", "seconds"}`` as the ``match --json`` command prints it."""
+        return {
+            "best": self.best.summary(),
+            "ranking": [a.summary() for a in self.ranking],
+            "transform": [[float(v) for v in row] for row in self.transform],
+            "seconds": {k: float(v) for k, v in self.seconds.items()},
+        }
+
+
+def _entries(library: Iterable[Any]) -> list[tuple[str | None, str | None, Any]]:
+    out = []
+    for obj in library:
+        asm = getattr(obj, "assembly", obj)
+        if callable(asm) and not hasattr(asm, "occupancy"):
+            asm = asm()
+        out.append((getattr(obj, "name", None), getattr(obj, "category", None), asm))
+    return out
+
+
+class Matcher:
+    """Rank library objects by ``S_com`` after aligning each onto the incomplete structure."""
+
+    def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None) -> None:
+        self.aligner = aligner if aligner is not None else Aligner()
+        self.library = library
+
+    def __repr__(self) -> str:
+        n = "unset" if self.library is None else len(self.library)
+        return f"Matcher({self.aligner!r}, library={n})"
+
+    def match(
+        self,
+        query,
+        library: Iterable[Any] | None = None,
+        *,
+        exclude: Iterable[str] = (),
+        seed: int | None = None,
+    ) -> MatchResult:
+        """Align every library object (Assembly or LibraryObject) except the names in ``exclude``."""
+        lib = library if library is not None else self.library
+        if lib is None:
+            raise InferenceError("no object library given to match against")
+        skip = set(exclude)
+        entries = [e for e in _entries(lib) if e[0] not in skip]
+        if not entries:
+            raise InferenceError("the object library is empty: nothing to match against")
+        t0 = time.perf_counter()
+        results = []
+        for name, category, asm in entries:
+            results.append(self.aligner.align(asm, query, seed=seed, name=name, category=category))
+        results.sort(key=lambda a: (-a.s_com, str(a.name)))
+        seconds = dict.fromkeys(STAGES, 0.0)
+        for a in results:
+            for k, v in a.seconds.items():
+                seconds[k] = seconds.get(k, 0.0) + v
+        seconds["total"] = time.perf_counter() - t0
+        return MatchResult(results, seconds)
+
+
+# --------------------------------------------------------------------------- Table 2 trials
+TABLE2_REMOVE: dict[str, list[str]] = {
+    "chair": ["backrest:0.5"],
+    "house": ["roof:0.5"],
+    "bench": ["backrest:0.5"],
+    "plane": ["wings:0.5"],
+}
+"""What each Table 2 query lacks by default: the top half of the backrest, the top half of
+the roof, one wing. Half features keep the pose identifiable (a chair without any backrest
+is a four-fold symmetric stool: no registration can tell where the backrest belongs)."""
+
+
+def bbox_centre(grid: np.ndarray) -> np.ndarray:
+    cells = np.argwhere(as_grid(grid))
+    return (cells.min(axis=0) + cells.max(axis=0) + 1) / 2.0
+
+
+def random_pose(centre: np.ndarray, rng: np.random.Generator, offset: float) -> tuple[np.ndarray, float, np.ndarray]:
+    """A uniform random yaw about ``centre`` followed by an offset (|x|, |y| <= offset, z in [0, offset/4])."""
+    from .registration import yaw_matrix
+
+    theta = float(rng.uniform(0.0, 2.0 * np.pi))
+    off = np.array([rng.uniform(-offset, offset), rng.uniform(-offset, offset), rng.uniform(0.0, offset / 4.0)])
+    t = np.eye(4)
+    t[:3, 3] = centre + off
+    back = np.eye(4)
+    back[:3, 3] = -centre
+    return t @ yaw_matrix(theta) @ back, theta, off
+
+
+def ground_truth_pose(reference: np.ndarray, truth: np.ndarray, factor: float, aligner: Aligner) -> np.ndarray:
+    """The similarity transform that puts ``reference`` where it belongs on the complete ``truth``.
+
+    Starts from the known pose (scale ``factor`` about the bounding-box centres, which is how
+    the library centres regenerated objects) and refines it by ICP with the scale search of
+    ``aligner.registration`` against the complete truth, so the generator's rounding of part
+    sizes does not count as registration error.
+    """
+    from .registration import Registration
+
+    ref, tru = as_grid(reference), as_grid(truth)
+    t0 = np.eye(4)
+    t0[:3, :3] *= factor
+    t0[:3, 3] = bbox_centre(tru) - factor * bbox_centre(ref)
+    r = aligner.registration
+    oracle = Registration(
+        "icp",
+        icp_thresholds=r.icp_thresholds[-2:],
+        icp_max_iteration=r.icp_max_iteration,
+        scale_search=max(r.scale_search, 9),
+        scale_span=max(r.scale_span, 0.1),
+        icp_init="identity",
+        upright=True,
+        min_points=1,
+    )
+    k = max(1, int(np.ceil(factor)))
+    src = resample_unit(transform_points(sample_voxels(ref, k), t0))
+    res = oracle(src, voxel_centres(tru))
+    return res.transform @ t0
+
+
+def _cached_pair(category: str, factor: float, remove: list[str], seed: int, library_seed: int, cache_dir):
+    """(incomplete occupancy, truth occupancy, bricks) of one trial, generated by the library (cached)."""
+    import hashlib
+    import json
+    import os
+    from pathlib import Path
+
+    key = json.dumps([category, round(factor, 12), remove, seed, library_seed])
+    path = None
+    if cache_dir:
+        path = Path(cache_dir) / f"{category}-{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz"
+        if path.exists():
+            with np.load(path) as z:
+                return z["query"], z["truth"], int(z["bricks"])
+    from .library import incomplete_pair
+
+    complete = _reference(category, library_seed)
+    inc, truth = incomplete_pair(complete, list(remove), scale=factor)
+    out = (inc.occupancy.copy(), truth.occupancy.copy(), len(inc))
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.npz")
+        np.savez_compressed(tmp, query=out[0], truth=out[1], bricks=out[2])
+        os.replace(tmp, path)
+    return out
+
+
+_REFERENCES: dict[tuple[str, int], Any] = {}
+
+
+def _reference(category: str, library_seed: int):
+    from .library import generate
+
+    key = (category, library_seed)
+    if key not in _REFERENCES:
+        _REFERENCES[key] = generate(category, seed=library_seed)
+    return _REFERENCES[key]
+
+
+def trial_factor(rng: np.random.Generator, ranges: Sequence[Sequence[float]]) -> float:
+    """A size factor drawn uniformly from the union of ``ranges`` (weighted by their lengths)."""
+    lengths = np.array([hi - lo for lo, hi in ranges], dtype=float)
+    if len(lengths) == 0 or (lengths < 0).any() or lengths.sum() <= 0:
+        raise ValueError(f"factor ranges must be non-empty [lo, hi] intervals, got {ranges!r}")
+    u = rng.uniform(0.0, lengths.sum())
+    i = int(np.searchsorted(np.cumsum(lengths), u, side="right"))
+    i = min(i, len(ranges) - 1)
+    return float(ranges[i][0] + (u - (np.cumsum(lengths)[i] - lengths[i])))
+
+
+def run_alignment_trials(
+    aligner: Aligner,
+    category: str,
+    *,
+    count: int = 20,
+    seed: int = 0,
+    factor_ranges: Sequence[Sequence[float]] = ((0.55, 0.8), (1.25, 1.8)),
+    offset: float = 8.0,
+    remove: Sequence[str] | None = None,
+    iou_threshold: float = 0.6,
+    library_seed: int = 0,
+    cache_dir: str | None = None,
+) -> list[dict[str, Any]]:
+    """The Table 2 protocol for one category and one aligner (see docs/inference.md).
+
+    Trial ``t`` draws (from ``SeedSequence([seed, t])``, so every method sees the same trials)
+    a size factor, builds the incomplete query with the library at that size, starts the
+    complete reference from a random yaw and offset, aligns it onto the query and compares
+    the aligned reference with the ground-truth-posed one (both voxelised the same way).
+    """
+    if count < 1:
+        raise ValueError(f"count must be at least 1, got {count}")
+    remove = list(remove) if remove is not None else TABLE2_REMOVE.get(category)
+    if not remove:
+        raise ValueError(f"no default features to remove for {category!r}: set trial.remove")
+    ref_asm = _reference(category, library_seed)
+    ref = ref_asm.occupancy
+    centre = voxel_centres(ref).mean(axis=0)
+    out = []
+    for t in range(count):
+        rng = np.random.default_rng(np.random.SeedSequence([int(seed), t]))
+        factor = trial_factor(rng, factor_ranges)
+        pose, theta, off = random_pose(centre, rng, offset)
+        query, truth, n_bricks = _cached_pair(category, factor, remove, seed, library_seed, cache_dir)
+        t0 = time.perf_counter()
+        a = aligner.align(ref, query, initial=pose, seed=int(seed) * 1000 + t, similarity=False,
+                          name=ref_asm.name, category=category)
+        seconds = time.perf_counter() - t0
+        gt_t = ground_truth_pose(ref, truth, factor, aligner)
+        gt = target_grid(ref, gt_t, query.shape, ground=ground_layer(query), warn=False).grid
+        score = iou(a.target, gt)
+        out.append(
+            {
+                "trial": t,
+                "factor": factor,
+                "yaw_deg": float(np.degrees(theta)),
+                "offset": [float(v) for v in off],
+                "query_bricks": n_bricks,
+                "scale": a.scale,
+                "scale_error": a.scale / uniform_scale(gt_t) - 1.0,
+                "iou": score,
+                "iou_truth": iou(a.target, truth),
+                "success": bool(score >= iou_threshold),
+                "fallback": a.registration.fallback,
+                "seconds": seconds,
+            }
+        )
+    return out

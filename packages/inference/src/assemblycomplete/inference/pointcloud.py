@@ -1,0 +1,88 @@
+"""Point clouds from assemblies and voxel grids.
+
+A voxel ``(i, j, k)`` is the unit cube ``[i, i+1) x [j, j+1) x [k, k+1)``; its centre is
+``(i + 0.5, j + 0.5, k + 0.5)``. All coordinates are in voxel units (one stud pitch along
+x and y, one brick height along z), the units of the similarity metrics (SPEC section 5).
+
+``voxel_centres`` gives one point per occupied voxel (all of them, not only the surface:
+the same point set the Chamfer term of ``S_com`` uses). ``sample_voxels`` fills every
+occupied voxel with a regular ``k x k x k`` lattice of points, used where a shape must stay
+hole free after it is scaled up (:mod:`.target`) or where a denser cloud helps FPFH.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from assemblycomplete.geometry.assembly import Assembly
+from assemblycomplete.geometry.errors import AssemblyError
+
+
+class InferenceError(AssemblyError):
+    """An input the inference step cannot work with (too few voxels, empty library, ...)."""
+
+
+def as_grid(obj: Any) -> np.ndarray:
+    """The boolean occupancy grid of an :class:`Assembly`, or a copy-free view of a bool array."""
+    if isinstance(obj, Assembly):
+        return obj.occupancy
+    grid = np.asarray(obj)
+    if grid.ndim != 3:
+        raise InferenceError(f"expected an Assembly or a 3-D occupancy grid, got an array of shape {grid.shape}")
+    if grid.dtype != bool:
+        grid = grid != 0
+    return grid
+
+
+def voxel_centres(obj: Any) -> np.ndarray:
+    """``(n, 3)`` float64 centres of the occupied voxels, in C order of the grid."""
+    return np.argwhere(as_grid(obj)).astype(np.float64) + 0.5
+
+
+def sample_voxels(obj: Any, per_axis: int = 1) -> np.ndarray:
+    """``(n * per_axis**3, 3)`` points on a regular lattice inside every occupied voxel.
+
+    The points of one voxel sit at ``(i + (a + 0.5) / per_axis, ...)`` for
+    ``a = 0 .. per_axis - 1``; ``per_axis = 1`` gives the voxel centres.
+    """
+    k = int(per_axis)
+    if k < 1:
+        raise ValueError(f"per_axis must be >= 1, got {per_axis!r}")
+    cells = np.argwhere(as_grid(obj)).astype(np.float64)
+    offs = (np.arange(k, dtype=np.float64) + 0.5) / k
+    ox, oy, oz = np.meshgrid(offs, offs, offs, indexing="ij")
+    sub = np.stack([ox.ravel(), oy.ravel(), oz.ravel()], axis=1)
+    return (cells[:, None, :] + sub[None, :, :]).reshape(-1, 3)
+
+
+def transform_points(points: np.ndarray, transform: np.ndarray) -> np.ndarray:
+    """Apply a 4x4 homogeneous transform to ``(n, 3)`` points."""
+    t = np.asarray(transform, dtype=np.float64)
+    return points @ t[:3, :3].T + t[:3, 3]
+
+
+def to_o3d(points: np.ndarray):
+    """An ``open3d.geometry.PointCloud`` of ``(n, 3)`` points (Open3D imported lazily)."""
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud()
+    pcd.points = o3d.utility.Vector3dVector(np.ascontiguousarray(points, dtype=np.float64))
+    return pcd
+
+
+def points_to_grid(points: np.ndarray, grid_size: tuple[int, int, int]) -> tuple[np.ndarray, int]:
+    """Voxelise points (voxel = floor of the coordinate) on ``grid_size``.
+
+    Returns the bool grid and the number of distinct voxels that fell outside it.
+    """
+    grid = np.zeros(tuple(grid_size), dtype=bool)
+    if len(points) == 0:
+        return grid, 0
+    idx = np.floor(points).astype(np.int64)
+    inside = np.all((idx >= 0) & (idx < np.asarray(grid_size)), axis=1)
+    outside = idx[~inside]
+    n_out = int(len(np.unique(outside, axis=0))) if len(outside) else 0
+    ins = idx[inside]
+    grid[ins[:, 0], ins[:, 1], ins[:, 2]] = True
+    return grid, n_out

@@ -1,0 +1,428 @@
+"""Rigid registration of a (scaled) reference cloud onto the incomplete structure.
+
+Stages (paper section IV-A-2), each switchable by ``method``:
+
+* ``none``: the identity (the reference stays where it is);
+* ``ransac``: FPFH features (``open3d.pipelines.registration.compute_fpfh_feature``) and
+  RANSAC on feature correspondences
+  (``registration_ransac_based_on_feature_matching``, seeded through
+  ``open3d.utility.random.seed``) for a coarse pose;
+* ``icp``: point-to-point ICP over several decreasing distance thresholds, started from
+  the centroid alignment (``icp_init="centroid"``) or the identity (``"identity"``);
+* ``ransac_icp``: RANSAC, then the ICP cascade started from the RANSAC pose (the paper).
+
+``upright=True`` (beyond the paper: objects stand on a baseplate) restricts the rotation
+to a yaw about z. Open3D has no such estimator, so both stages are done here in numpy:
+RANSAC draws pairs of FPFH correspondences, fits the yaw by a 2-D Kabsch on their xy
+components and the translation from their centroids, scores each hypothesis by its inlier
+correspondences and refits on the inliers of the best; ICP alternates nearest neighbours
+(``scipy.spatial.cKDTree``) with the same yaw-only least-squares fit. Same seed, same pose.
+
+All distances are in voxel units. Inputs with fewer than ``min_points`` points raise
+:class:`~.pointcloud.InferenceError` before Open3D sees them; a RANSAC that finds no
+consistent correspondence falls back to the centroid alignment (``result.fallback``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .pointcloud import InferenceError, to_o3d, transform_points
+
+METHODS = ("none", "ransac", "icp", "ransac_icp")
+
+
+@dataclass
+class RegistrationResult:
+    transform: np.ndarray
+    """4x4 mapping source points onto the target."""
+    fitness: float
+    """Share of source points with a target point within the last distance threshold."""
+    inlier_rmse: float
+    method: str
+    seconds: dict[str, float] = field(default_factory=dict)
+    fallback: str | None = None
+    """Set when a stage could not run as configured (e.g. ``"centroid"``)."""
+
+
+# --------------------------------------------------------------------------- helpers
+def yaw_matrix(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    r = np.eye(4)
+    r[:2, :2] = [[c, -s], [s, c]]
+    return r
+
+
+def centroid_alignment(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = target.mean(axis=0) - source.mean(axis=0)
+    return t
+
+
+def fit_yaw(src: np.ndarray, dst: np.ndarray, *, scaling: bool = False) -> np.ndarray:
+    """Least-squares yaw-about-z rotation + translation (+ uniform scale if ``scaling``)
+    mapping ``src`` onto ``dst``: a 2-D Kabsch on the xy components, Umeyama's scale."""
+    cs, cd = src.mean(axis=0), dst.mean(axis=0)
+    p, q = src - cs, dst - cd
+    dot = np.sum(p[:, 0] * q[:, 0] + p[:, 1] * q[:, 1])
+    cross = np.sum(p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0])
+    theta = np.arctan2(cross, dot)
+    t = yaw_matrix(theta)
+    if scaling:
+        den = float(np.sum(p * p))
+        if den > 1e-12:
+            # maximise sum q . (s R p): s = (cos*dot + sin*cross + sum pz qz) / |p|^2
+            num = np.cos(theta) * dot + np.sin(theta) * cross + float(np.sum(p[:, 2] * q[:, 2]))
+            if num > 0:
+                t[:3, :3] *= num / den
+    t[:3, 3] = cd - t[:3, :3] @ cs
+    return t
+
+
+def two_sided_fitness(source: np.ndarray, target: np.ndarray, target_tree: cKDTree, transform: np.ndarray,
+                      threshold: float) -> float:
+    """Mean of the share of moved source points near the target and of target points near the
+    moved source (within ``threshold``): high only when the pose explains both clouds."""
+    moved = transform_points(source, transform)
+    d1, _ = target_tree.query(moved, distance_upper_bound=threshold)
+    d2, _ = cKDTree(moved).query(target, distance_upper_bound=threshold)
+    return 0.5 * (float(np.isfinite(d1).mean()) + float(np.isfinite(d2).mean()))
+
+
+def downsample(points: np.ndarray, v: float) -> np.ndarray:
+    """One point (the mean) per occupied cell of size ``v``."""
+    cells = np.floor(points / v).astype(np.int64)
+    _, inv, counts = np.unique(cells, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.ravel()
+    out = np.stack([np.bincount(inv, weights=points[:, d], minlength=len(counts)) for d in range(3)], axis=1)
+    return out / counts[:, None]
+
+
+def evaluate(source: np.ndarray, target_tree: cKDTree, transform: np.ndarray, threshold: float) -> tuple[float, float]:
+    """(fitness, inlier RMSE) of ``transform`` at ``threshold``, as Open3D defines them."""
+    d, _ = target_tree.query(transform_points(source, transform), distance_upper_bound=threshold)
+    ok = np.isfinite(d)
+    if not ok.any():
+        return 0.0, 0.0
+    return float(ok.mean()), float(np.sqrt(np.mean(d[ok] ** 2)))
+
+
+# --------------------------------------------------------------------------- registration
+class Registration:
+    """Configurable FPFH + RANSAC + ICP registration (see the module docstring)."""
+
+    def __init__(
+        self,
+        method: str = "ransac_icp",
+        *,
+        upright: bool = False,
+        normal_radius: float = 2.5,
+        normal_max_nn: int = 30,
+        fpfh_radius: float = 5.0,
+        fpfh_max_nn: int = 100,
+        ransac_distance: float = 1.5,
+        ransac_n: int = 3,
+        ransac_edge_length: float = 0.9,
+        ransac_max_iteration: int = 50_000,
+        ransac_confidence: float = 0.999,
+        mutual_filter: bool = False,
+        icp_thresholds: Sequence[float] = (4.0, 2.0, 1.0, 0.6),
+        icp_max_iteration: int = 30,
+        icp_init: str = "centroid",
+        icp_scaling: bool = False,
+        ransac_restarts: int = 4,
+        ransac_max_points: int = 800,
+        scale_search: int = 13,
+        scale_span: float = 0.15,
+        upright_hypotheses: int = 5000,
+        upright_score_subset: int = 1000,
+        min_points: int = 10,
+        seed: int = 0,
+    ) -> None:
+        if method not in METHODS:
+            raise ValueError(f"registration method must be one of {', '.join(METHODS)}, got {method!r}")
+        if icp_init not in ("centroid", "identity"):
+            raise ValueError(f"icp_init must be 'centroid' or 'identity', got {icp_init!r}")
+        thresholds = [float(t) for t in icp_thresholds]
+        if not thresholds or any(t <= 0 for t in thresholds):
+            raise ValueError(f"icp_thresholds must be positive, got {list(icp_thresholds)}")
+        self.method = method
+        self.upright = bool(upright)
+        self.normal_radius = float(normal_radius)
+        self.normal_max_nn = int(normal_max_nn)
+        self.fpfh_radius = float(fpfh_radius)
+        self.fpfh_max_nn = int(fpfh_max_nn)
+        self.ransac_distance = float(ransac_distance)
+        self.ransac_n = int(ransac_n)
+        self.ransac_edge_length = float(ransac_edge_length)
+        self.ransac_max_iteration = int(ransac_max_iteration)
+        self.ransac_confidence = float(ransac_confidence)
+        self.mutual_filter = bool(mutual_filter)
+        self.icp_thresholds = sorted(thresholds, reverse=True)
+        self.icp_max_iteration = int(icp_max_iteration)
+        self.icp_init = icp_init
+        self.icp_scaling = bool(icp_scaling)
+        self.ransac_restarts = max(1, int(ransac_restarts))
+        self.ransac_max_points = int(ransac_max_points)
+        self.scale_search = int(scale_search)
+        self.scale_span = float(scale_span)
+        self.upright_hypotheses = int(upright_hypotheses)
+        self.upright_score_subset = int(upright_score_subset)
+        self.min_points = int(min_points)
+        self.seed = int(seed)
+
+    def __repr__(self) -> str:
+        return f"Registration(method={self.method!r}, upright={self.upright})"
+
+    @property
+    def uses_ransac(self) -> bool:
+        return self.method in ("ransac", "ransac_icp")
+
+    @property
+    def uses_icp(self) -> bool:
+        return self.method in ("icp", "ransac_icp")
+
+    # ---------------------------------------------------------------- public entry
+    def __call__(self, source: np.ndarray, target: np.ndarray, *, seed: int | None = None) -> RegistrationResult:
+        source = np.asarray(source, dtype=np.float64).reshape(-1, 3)
+        target = np.asarray(target, dtype=np.float64).reshape(-1, 3)
+        for name, pts in (("reference", source), ("incomplete structure", target)):
+            if len(pts) < self.min_points:
+                raise InferenceError(
+                    f"the {name} has {len(pts)} voxel(s); registration needs at least {self.min_points}"
+                )
+            if not np.isfinite(pts).all():
+                raise InferenceError(f"the {name} point cloud has non-finite coordinates")
+        seed = self.seed if seed is None else int(seed)
+        seconds: dict[str, float] = {}
+        tree = cKDTree(target)
+        transform = np.eye(4)
+        fallback = None
+
+        if self.uses_ransac:
+            t0 = time.perf_counter()
+            v = self.coarse_voxel(len(source), len(target))
+            src_c, tgt_c = (source, target) if v <= 1.0 else (downsample(source, v), downsample(target, v))
+            fs, ft = self._fpfh(src_c, v), self._fpfh(tgt_c, v)
+            seconds["fpfh"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            starts = []
+            for r in range(self.ransac_restarts):
+                s_r = seed * self.ransac_restarts + r
+                if self.upright:
+                    t = self._ransac_upright(src_c, tgt_c, fs, ft, s_r, v)
+                else:
+                    t = self._ransac_o3d(src_c, tgt_c, fs, ft, s_r, v)
+                if t is not None:
+                    starts.append(t)
+            seconds["ransac"] = time.perf_counter() - t0
+            if not starts:
+                starts, fallback = [centroid_alignment(source, target)], "centroid"
+        elif self.uses_icp and self.icp_init == "centroid":
+            starts = [centroid_alignment(source, target)]
+        else:
+            starts = [np.eye(4)]
+
+        last = self.icp_thresholds[-1] if self.uses_icp else self.ransac_distance
+        t0 = time.perf_counter()
+        # several RANSAC restarts: refine each with the coarse ICP stages, keep the pose that
+        # best explains both clouds, then finish that one with the fine stages
+        coarse, fine = (self.icp_thresholds[:2], self.icp_thresholds[2:]) if len(starts) > 1 else ([], self.icp_thresholds)
+        if self.uses_icp and coarse:
+            starts = [self._icp(source, tree, target, t, coarse) for t in starts]
+        if len(starts) > 1:
+            thr = coarse[-1] if (self.uses_icp and coarse) else last
+            transform = max(starts, key=lambda t: two_sided_fitness(source, target, tree, t, thr))
+        else:
+            transform = starts[0]
+        if self.uses_icp and fine:
+            transform = self._icp(source, tree, target, transform, fine)
+        if self.uses_icp:
+            seconds["icp"] = time.perf_counter() - t0
+
+        if self.uses_icp and self.scale_search > 1 and self.scale_span > 0:
+            t0 = time.perf_counter()
+            transform = self._refine_scale(source, tree, target, transform, last)
+            seconds["scale_search"] = time.perf_counter() - t0
+
+        fitness, rmse = evaluate(source, tree, transform, last)
+        return RegistrationResult(transform, fitness, rmse, self.method, seconds, fallback)
+
+    def _icp(self, source, tree, target, init, thresholds) -> np.ndarray:
+        if self.upright:
+            return self._icp_upright(source, tree, target, init, thresholds)
+        return self._icp_o3d(source, target, init, thresholds)
+
+    def _refine_scale(self, source, tree, target, transform, thr) -> np.ndarray:
+        """Try uniform rescalings of the registered source about its centroid (factors in
+        ``1 +- scale_span``), re-run the last ICP stages from each and keep the best
+        two-sided fitness: corrects the bias of PCA scaling on incomplete structures."""
+        centre = source.mean(axis=0)
+        best_t, best_f = transform, two_sided_fitness(source, target, tree, transform, thr)
+        fine = self.icp_thresholds[-2:]
+        for m in np.linspace(1.0 - self.scale_span, 1.0 + self.scale_span, self.scale_search):
+            if abs(m - 1.0) < 1e-9:
+                continue
+            s = np.eye(4)
+            s[:3, :3] *= m
+            s[:3, 3] = (1.0 - m) * centre
+            cand_src = transform_points(source, s)
+            t = self._icp(cand_src, tree, target, transform, fine) @ s
+            f = two_sided_fitness(source, target, tree, t, thr)
+            if f > best_f + 1e-9:
+                best_t, best_f = t, f
+        return best_t
+
+    # ---------------------------------------------------------------- stages
+    def coarse_voxel(self, n_source: int, n_target: int) -> float:
+        """Cell size of the clouds FPFH + RANSAC see: 1 (every voxel) unless a cloud has more than
+        ``ransac_max_points`` points, then ``sqrt(n / ransac_max_points)`` (rounded up to 0.25):
+        the structures are mostly thin, so their point count grows with area."""
+        n = max(n_source, n_target)
+        if self.ransac_max_points <= 0 or n <= self.ransac_max_points:
+            return 1.0
+        return float(np.ceil(4.0 * np.sqrt(n / self.ransac_max_points)) / 4.0)
+
+    def _fpfh(self, points: np.ndarray, v: float = 1.0) -> np.ndarray:
+        """``(n, 33)`` FPFH descriptors (Open3D); radii in voxels, times the coarse cell size ``v``."""
+        import open3d as o3d
+
+        pcd = to_o3d(points)
+        pcd.estimate_normals(
+            o3d.geometry.KDTreeSearchParamHybrid(radius=self.normal_radius * v, max_nn=self.normal_max_nn)
+        )
+        feat = o3d.pipelines.registration.compute_fpfh_feature(
+            pcd, o3d.geometry.KDTreeSearchParamHybrid(radius=self.fpfh_radius * v, max_nn=self.fpfh_max_nn)
+        )
+        return np.asarray(feat.data).T.copy()
+
+    def _ransac_o3d(self, source, target, fs, ft, seed, v: float = 1.0) -> np.ndarray | None:
+        import open3d as o3d
+
+        reg = o3d.pipelines.registration
+        fsrc, ftgt = reg.Feature(), reg.Feature()
+        fsrc.data = np.ascontiguousarray(fs.T)
+        ftgt.data = np.ascontiguousarray(ft.T)
+        o3d.utility.random.seed(seed)
+        result = reg.registration_ransac_based_on_feature_matching(
+            to_o3d(source),
+            to_o3d(target),
+            fsrc,
+            ftgt,
+            self.mutual_filter,
+            self.ransac_distance * v,
+            reg.TransformationEstimationPointToPoint(False),
+            self.ransac_n,
+            [
+                reg.CorrespondenceCheckerBasedOnEdgeLength(self.ransac_edge_length),
+                reg.CorrespondenceCheckerBasedOnDistance(self.ransac_distance * v),
+            ],
+            reg.RANSACConvergenceCriteria(self.ransac_max_iteration, self.ransac_confidence),
+        )
+        if len(result.correspondence_set) == 0 or not np.isfinite(result.transformation).all():
+            return None
+        return np.asarray(result.transformation).copy()
+
+    def _icp_o3d(self, source, target, init, thresholds) -> np.ndarray:
+        import open3d as o3d
+
+        reg = o3d.pipelines.registration
+        src, tgt = to_o3d(source), to_o3d(target)
+        transform = np.asarray(init, dtype=np.float64)
+        for thr in thresholds:
+            res = reg.registration_icp(
+                src,
+                tgt,
+                thr,
+                transform,
+                reg.TransformationEstimationPointToPoint(self.icp_scaling),
+                reg.ICPConvergenceCriteria(max_iteration=self.icp_max_iteration),
+            )
+            if len(res.correspondence_set) >= 3 and np.isfinite(res.transformation).all():
+                transform = np.asarray(res.transformation).copy()
+        return transform
+
+    # ---------------------------------------------------------------- upright (yaw-only) variants
+    def _correspondences(self, fs: np.ndarray, ft: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        _, j = cKDTree(ft).query(fs, k=1)
+        i = np.arange(len(fs))
+        if self.mutual_filter:
+            _, back = cKDTree(fs).query(ft, k=1)
+            keep = back[j] == i
+            if keep.sum() >= 2:
+                i, j = i[keep], j[keep]
+        return i, j
+
+    def _ransac_upright(self, source, target, fs, ft, seed, v: float = 1.0) -> np.ndarray | None:
+        rng = np.random.default_rng(seed)
+        ci, cj = self._correspondences(fs, ft)
+        cs, ct = source[ci], target[cj]
+        n = len(ci)
+        if n < 2:
+            return None
+        best_t, best_score = None, -1
+        dist = self.ransac_distance * v
+        d2 = dist**2
+        # hypotheses are scored on a fixed random subset of the correspondences (memory: batch x subset)
+        sub = rng.permutation(n)[: self.upright_score_subset]
+        ss, st = cs[sub], ct[sub]
+        batch = 256
+        tries = max(1, min(self.ransac_max_iteration, self.upright_hypotheses))
+        for start in range(0, tries, batch):
+            m = min(batch, tries - start)
+            a = rng.integers(0, n, size=m)
+            b = rng.integers(0, n, size=m)
+            ps, pt = cs[b] - cs[a], ct[b] - ct[a]
+            ls, lt = np.linalg.norm(ps[:, :2], axis=1), np.linalg.norm(pt[:, :2], axis=1)
+            good = (np.minimum(ls, lt) > 1e-6) & (np.minimum(ls, lt) >= self.ransac_edge_length * np.maximum(ls, lt))
+            good &= np.abs(ps[:, 2] - pt[:, 2]) <= dist
+            if not good.any():
+                continue
+            a, b, ps, pt = a[good], b[good], ps[good], pt[good]
+            theta = np.arctan2(ps[:, 0] * pt[:, 1] - ps[:, 1] * pt[:, 0], ps[:, 0] * pt[:, 0] + ps[:, 1] * pt[:, 1])
+            c, s = np.cos(theta), np.sin(theta)
+            mid_s = 0.5 * (cs[a] + cs[b])
+            mid_t = 0.5 * (ct[a] + ct[b])
+            rx = c * mid_s[:, 0] - s * mid_s[:, 1]
+            ry = s * mid_s[:, 0] + c * mid_s[:, 1]
+            tx, ty, tz = mid_t[:, 0] - rx, mid_t[:, 1] - ry, mid_t[:, 2] - mid_s[:, 2]
+            # residuals of every correspondence under every hypothesis: (h, n)
+            ex = c[:, None] * ss[None, :, 0] - s[:, None] * ss[None, :, 1] + tx[:, None] - st[None, :, 0]
+            ey = s[:, None] * ss[None, :, 0] + c[:, None] * ss[None, :, 1] + ty[:, None] - st[None, :, 1]
+            ez = ss[None, :, 2] + tz[:, None] - st[None, :, 2]
+            score = ((ex * ex + ey * ey + ez * ez) <= d2).sum(axis=1)
+            k = int(np.argmax(score))
+            if score[k] > best_score:
+                best_score = int(score[k])
+                best_t = yaw_matrix(theta[k])
+                best_t[:3, 3] = (tx[k], ty[k], tz[k])
+        if best_t is None or best_score < 2:
+            return None
+        # refit on the inliers of the best hypothesis
+        res = np.linalg.norm(transform_points(cs, best_t) - ct, axis=1)
+        inl = res <= dist
+        if inl.sum() >= 3:
+            best_t = fit_yaw(cs[inl], ct[inl])
+        return best_t
+
+    def _icp_upright(self, source, tree: cKDTree, target, init, thresholds) -> np.ndarray:
+        transform = np.asarray(init, dtype=np.float64).copy()
+        for thr in thresholds:
+            prev = None
+            for _ in range(self.icp_max_iteration):
+                moved = transform_points(source, transform)
+                d, j = tree.query(moved, distance_upper_bound=thr)
+                ok = np.isfinite(d)
+                if ok.sum() < 3:
+                    break
+                transform = fit_yaw(source[ok], target[j[ok]], scaling=self.icp_scaling)
+                rmse = float(np.sqrt(np.mean(d[ok] ** 2)))
+                if prev is not None and abs(prev - rmse) < 1e-6:
+                    break
+                prev = rmse
+        return transform
