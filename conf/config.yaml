@@ -1,13 +1,13 @@
 # Primary config shared by every entry point in experiments/ (lightning-hydra-template style):
 # one group per swappable part, experiment/ presets on top (`experiment=table2`).
 defaults:
+  - _self_                # first, so that the groups and experiment/ presets below override it
   - scaling: pca
   - registration: ransac_icp
   - library: builtin
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
   - experiment: null
-  - _self_
 
 seed: 0
 
@@ -30,7 +30,12 @@ hydra:
   job:
     chdir: false
   run:
-    dir: outputs/${hydra:job.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
-    dir: multirun/${hydra:job.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: multirun/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
+
+# Leave-one-out matching accuracy (experiments/match_accuracy.py): queries shard::shards.
+matching:
+  shard: 0
+  shards: 1

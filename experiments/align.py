@@ -41,6 +41,7 @@ def main(cfg: DictConfig) -> float:
         iou_threshold=tr.iou_threshold,
         library_seed=tr.library_seed,
         cache_dir=tr.cache_dir,
+        generator=tr.generator,
     )
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}

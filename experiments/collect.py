@@ -1,11 +1,12 @@
 """Turn a Hydra multirun directory into a results table.
 
-    .venv/bin/python experiments/collect.py multirun/table2/<stamp> [--table table2] [--out results/tables/table2]
+    .venv/bin/python experiments/collect.py multirun/table2/<stamp> [--table table2|matching] [--out results/tables/table2]
 
 Every job directory of the sweep holds a ``metrics.json`` (written by ``experiments/align.py``);
 :func:`collect` gathers them into a pandas DataFrame, :func:`table2` pivots it into the paper's
 Table 2 layout (objects x methods, success rate in percent, the paper's numbers beside ours)
-and writes ``<out>.md`` and ``<out>.csv`` atomically. :class:`CollectCallback` does the same at
+and writes ``<out>.md`` and ``<out>.csv`` atomically; ``--table matching`` gathers the
+per-query rows of ``experiments/match_accuracy.py`` jobs into ``<out>.md``. :class:`CollectCallback` does the same at
 the end of a multirun (``hydra.callbacks`` in ``conf/experiment/table2.yaml``).
 """
 
@@ -123,33 +124,84 @@ def table2_markdown(t: pd.DataFrame, *, command: str | None = None, sweep_dir: s
     return "\n".join(lines)
 
 
+def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
+    """The per-query rows of every matching job (``per_query`` in its metrics.json)."""
+    rows = []
+    for path in sorted(Path(sweep_dir).glob("*/metrics.json")):
+        rows.extend(json.loads(path.read_text(encoding="utf-8")).get("per_query", []))
+    if not rows:
+        raise FileNotFoundError(f"{sweep_dir}: no per-query matching rows in */metrics.json")
+    return pd.DataFrame(rows).sort_values("query").reset_index(drop=True)
+
+
+def matching_markdown(q: pd.DataFrame, *, command: str | None = None, sweep_dir: str | None = None) -> str:
+    acc = 100.0 * q["correct"].mean()
+    lines = [
+        "# Library matching accuracy (leave-one-out)",
+        "",
+        f"Top-1 category accuracy over {len(q)} incomplete variants: **{acc:.1f} %** (target >= 90 %).",
+        "Each variant is matched against every complete library object except its own complete",
+        "original; a query counts as correct when the best reference (highest S_com) has its category.",
+        "",
+        "| Category | Queries | Top-1 correct | Accuracy |",
+        "|---|---|---|---|",
+    ]
+    for cat, g in q.groupby("category", sort=True):
+        lines.append(f"| {cat} | {len(g)} | {int(g['correct'].sum())} | {100.0 * g['correct'].mean():.0f} % |")
+    lines += ["", "Every query:", "", "| Query | Left out | Best match | Best category | S_com | Rank of own category |",
+              "|---|---|---|---|---|---|"]
+    for _, r in q.iterrows():
+        mark = "" if r["correct"] else " **(wrong)**"
+        rank = "-" if pd.isna(r["rank_of_category"]) else int(r["rank_of_category"])
+        lines.append(f"| {r['query']} | {r['original']} | {r['best']} | {r['best_category']}{mark} | {r['s_com']:.3f} | {rank} |")
+    lines.append("")
+    if command:
+        lines += ["Produced by:", "", "```", command, "```", ""]
+    if sweep_dir:
+        lines += [f"Multirun directory: `{sweep_dir}`.", ""]
+    return "\n".join(lines)
+
+
 def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: str = "table2", command: str | None = None) -> pd.DataFrame:
-    if name != "table2":
-        raise ValueError(f"unknown table {name!r} (known: table2)")
-    t = table2(collect(sweep_dir))
     out = Path(out)
-    _atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
-    _atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
-    return t
+    if name == "table2":
+        t = table2(collect(sweep_dir))
+        _atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
+        _atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
+        return t
+    if name == "matching":
+        q = collect_queries(sweep_dir)
+        _atomic_write_text(out.with_suffix(".md"), matching_markdown(q, command=command, sweep_dir=str(sweep_dir)))
+        return q
+    raise ValueError(f"unknown table {name!r} (known: table2, matching)")
+
+
+def render(name: str, t: pd.DataFrame, command: str | None) -> str:
+    return table2_markdown(t, command=command) if name == "table2" else matching_markdown(t, command=command)
 
 
 class CollectCallback(Callback):
     """Hydra callback: write the table when the multirun ends."""
 
-    def __init__(self, name: str = "table2", out: str = "results/tables/table2", command: str | None = None) -> None:
+    def __init__(self, name: str = "table2", out: str | None = "results/tables/table2", command: str | None = None) -> None:
         self.name, self.out, self.command = name, out, command
+        self.sweep_dir: str | None = None
+
+    def on_multirun_start(self, config, **kwargs: Any) -> None:
+        self.sweep_dir = str(config.hydra.sweep.dir)
 
     def on_multirun_end(self, config, **kwargs: Any) -> None:
-        sweep_dir = config.hydra.sweep.dir
-        t = write_table(sweep_dir, self.out, name=self.name, command=self.command)
-        print(table2_markdown(t, command=self.command))
-        print(f"wrote {self.out}.md and {self.out}.csv")
+        sweep_dir = self.sweep_dir or str(config.hydra.sweep.dir)
+        out = self.out or str(Path(sweep_dir) / self.name)  # null: inside the sweep directory
+        t = write_table(sweep_dir, out, name=self.name, command=self.command)
+        print(render(self.name, t, self.command))
+        print(f"wrote {out}.md" + (f" and {out}.csv" if self.name == "table2" else ""))
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("sweep_dir", help="a Hydra multirun directory (holding <job>/metrics.json)")
-    p.add_argument("--table", default="table2", choices=["table2"])
+    p.add_argument("--table", default="table2", choices=["table2", "matching"])
     p.add_argument("--out", default="results/tables/table2", help="output path without extension")
     p.add_argument("--command", default=None, help="the command to record in the table")
     args = p.parse_args(argv)

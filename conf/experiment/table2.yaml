@@ -10,6 +10,7 @@ defaults:
 seed: 0
 trial:
   count: 20
+  cache_dir: ${hydra:sweep.dir}/cache   # each query is generated once and shared by the 4 methods
 
 table:
   name: table2

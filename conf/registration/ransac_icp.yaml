@@ -15,6 +15,7 @@ ransac_confidence: 0.999
 mutual_filter: false
 ransac_restarts: 4        # RANSAC runs (seeds seed*4+r); the pose explaining both clouds best wins
 ransac_max_points: 800    # clouds larger than this are downsampled for FPFH + RANSAC only
+ransac_threads: 1         # Open3D RANSAC threads; 1 = reproducible (TBB races otherwise), 0 = Open3D's default
 icp_thresholds: [4.0, 2.0, 1.0, 0.6]
 icp_max_iteration: 30
 icp_init: centroid        # where ICP starts without RANSAC: centroid alignment or identity

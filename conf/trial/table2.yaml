@@ -10,3 +10,4 @@ remove: null              # features removed from the query; null: TABLE2_REMOVE
 iou_threshold: 0.6
 library_seed: 0           # seed passed to the category generator
 cache_dir: null           # where generated queries are cached (table2: inside the sweep directory)
+generator: voxels         # voxels: the library's occupancy without legolizing (fast); library: incomplete_pair

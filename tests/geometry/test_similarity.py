@@ -284,6 +284,7 @@ def test_incremental_equals_recomputation_on_random_build_sequences(seed):
 
 def test_incremental_on_a_brick_build_with_hooking_candidates():
     full = build_structure("house", 2, bricks=160, grid=(32, 32, 20))
+    assert len(full) >= 160
     target = full.occupancy
     inc = IncrementalSimilarity(target)
     for n_built in (0, 40, 130):
@@ -367,6 +368,7 @@ def test_benchmark_runs_and_agrees():
 def test_cached_sums_follow_a_build_exactly():
     """Scores carried from step to step (the cache) equal scores computed afresh."""
     full = build_structure("tower", 4, bricks=120, grid=(28, 28, 16))
+    assert len(full) >= 120
     target = full.occupancy
     inc = IncrementalSimilarity(target)
     state = Assembly(full.grid_size)
@@ -396,3 +398,22 @@ def test_cached_sums_follow_a_build_exactly():
             inc.add(brick.cells())
             state.add(brick)
     assert inc.s_com() == pytest.approx(s_com(state.occupancy, target), abs=1e-12)
+
+
+@pytest.mark.parametrize("dense_fraction", [0.0, 2.0])
+def test_dense_and_pruned_paths_agree(monkeypatch, dense_fraction):
+    """Forcing every block dense (0) or never dense (2) changes no score."""
+    full = build_structure("house", 3, bricks=150, grid=(30, 30, 18))
+    target = full.occupancy
+    monkeypatch.setattr(IncrementalSimilarity, "_DENSE_FRACTION", dense_fraction)
+    for n_built in (1, 60, 140):
+        state = Assembly(full.grid_size, full.bricks[:n_built])
+        groups = hooking_candidates(state.occupancy, target)
+        groups.append(_scattered(np.random.default_rng(n_built), state.occupancy, 4, 20))
+        sim = IncrementalSimilarity(target, current=state.occupancy)
+        scores = sim.score_candidates(groups)
+        cand = [c for g in groups for c in g]
+        sample = np.random.default_rng(0).choice(len(cand), 25, replace=False)
+        expect = _recomputed(state.occupancy, target, [cand[i] for i in sample])
+        np.testing.assert_allclose(scores[sample], expect, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(scores[-20:], _recomputed(state.occupancy, target, cand[-20:]), rtol=0, atol=1e-9)

@@ -46,4 +46,5 @@ def _run(args: argparse.Namespace) -> int:
         for key, value in figures.items():
             shown = f"{value:.3f}" if isinstance(value, float) else str(value)
             print(f"  {key:<{width}}  {shown}")
-    return 0 if figures.get("same_answer", True) else 1
+    agree = all(bool(v) for k, v in figures.items() if k.endswith("same_answer"))
+    return 0 if agree else 1

@@ -14,7 +14,6 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-
 from assemblycomplete.geometry import formats
 
 from .common import CliError, atomic_write, print_json

@@ -341,3 +341,47 @@ def run(
         "candidates_step_median_ms": step_ms,
         "candidates_same_answer": cand_same,
     }
+
+
+def episode(seed: int = 0, kind: str = "house", phases=(1, 100, 300, 600)) -> dict:
+    """The similarity mask's cost over a whole build of ``build_structure(kind, seed)``.
+
+    At every step: all hooking placements of the current state are scored with
+    :meth:`IncrementalSimilarity.score_candidates` (cache on), then the next brick of
+    the build is added. Returns, per phase of the build (``phases`` are the brick counts
+    where a new phase starts), the median number of candidates and the median and
+    largest step time (score + add) in ms, and the total time in s."""
+    full = build_structure(kind, seed)
+    target = full.occupancy
+    sim = IncrementalSimilarity(target)
+    state = Assembly(full.grid_size)
+    rows = []
+    for brick in full.bricks:
+        groups = hooking_candidates(state.occupancy, target)
+        t0 = time.perf_counter()
+        sim.score_candidates(groups)
+        t1 = time.perf_counter()
+        sim.add(brick.cells())
+        t2 = time.perf_counter()
+        state.add(brick)
+        rows.append((sum(len(g) for g in groups), (t1 - t0) * 1e3, (t2 - t1) * 1e3))
+    r = np.array(rows)
+    edges = [0, *phases, len(r)]
+    out: dict = {"kind": kind, "bricks": len(full), "phases": []}
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        part = r[lo:hi]
+        if len(part) == 0:
+            continue
+        step = part[:, 1] + part[:, 2]
+        out["phases"].append(
+            {
+                "bricks": [int(lo), int(hi - 1)],
+                "candidates_median": float(np.median(part[:, 0])),
+                "score_median_ms": float(np.median(part[:, 1])),
+                "add_median_ms": float(np.median(part[:, 2])),
+                "step_median_ms": float(np.median(step)),
+                "step_max_ms": float(step.max()),
+            }
+        )
+    out["total_s"] = float((r[:, 1] + r[:, 2]).sum() / 1e3)
+    return out

@@ -372,6 +372,8 @@ class IncrementalSimilarity:
     """Candidate x target-cell elements per vectorized block (bounded memory)."""
     _TILE = 8
     """Candidates whose corners share a layer and a ``_TILE x _TILE`` tile form one block."""
+    _DENSE_FRACTION = 0.8
+    """Above this share of (block, cell) pairs in reach, blocks are computed densely."""
 
     def __init__(self, target, alpha: float = 0.5, beta: float = 0.5, current=None) -> None:
         target = _coerce(target)
@@ -382,7 +384,6 @@ class IncrementalSimilarity:
         self.target = target.copy()
         self.shape: tuple[int, int, int] = tuple(int(s) for s in target.shape)  # type: ignore[assignment]
         self._t_cells = np.argwhere(self.target).astype(np.int64)
-        self._t_flat = np.ravel_multi_index(self._t_cells.T, self.shape) if len(self._t_cells) else np.zeros(0, np.int64)
         self.target_count = len(self._t_cells)
         if self.target_count:
             self._t_lo = self._t_cells.min(axis=0)
@@ -763,9 +764,17 @@ class IncrementalSimilarity:
         block_lo = np.minimum.reduceat(lo[order], starts, axis=0)
         block_hi = np.maximum.reduceat(hi[order], starts, axis=0)
         per = max(1, self._CHUNK_ELEMENTS // len(q))
+        every = np.arange(len(q))
         for s in range(0, len(starts), per):
             e = min(len(starts), s + per)
             reach = _box_d2(block_lo[s:e], block_hi[s:e], q) < thr_d2[None, :]
+            if reach.mean() > self._DENSE_FRACTION:
+                # little to prune: all of these blocks' candidates against every cell
+                rows_all = order[starts[s] : ends[e - 1]]
+                for r in range(0, len(rows_all), per):
+                    rows = rows_all[r : r + per]
+                    out[rows] = term(rows, every)
+                continue
             for b in np.flatnonzero(reach.any(axis=1)):
                 rows = order[starts[s + b] : ends[s + b]]
                 out[rows] = term(rows, np.flatnonzero(reach[b]))

@@ -85,13 +85,25 @@ def fit_yaw(src: np.ndarray, dst: np.ndarray, *, scaling: bool = False) -> np.nd
 
 
 def two_sided_fitness(source: np.ndarray, target: np.ndarray, target_tree: cKDTree, transform: np.ndarray,
-                      threshold: float) -> float:
-    """Mean of the share of moved source points near the target and of target points near the
-    moved source (within ``threshold``): high only when the pose explains both clouds."""
+                      threshold: float, weight: float = 0.5) -> float:
+    """``weight`` x the share of moved source points near the target + (1 - ``weight``) x the
+    share of target points near the moved source (within ``threshold``): high only when the
+    pose explains both clouds."""
     moved = transform_points(source, transform)
     d1, _ = target_tree.query(moved, distance_upper_bound=threshold)
     d2, _ = cKDTree(moved).query(target, distance_upper_bound=threshold)
-    return 0.5 * (float(np.isfinite(d1).mean()) + float(np.isfinite(d2).mean()))
+    return weight * float(np.isfinite(d1).mean()) + (1.0 - weight) * float(np.isfinite(d2).mean())
+
+
+def truncated_chamfer(source: np.ndarray, target: np.ndarray, target_tree: cKDTree, transform: np.ndarray,
+                      threshold: float, weight: float = 0.5) -> float:
+    """Two-sided Chamfer distance with every nearest-neighbour distance capped at ``threshold``
+    (``weight`` on the source side): continuous in the pose, so it separates poses that
+    share one inlier count, and a missing feature costs the same cap at every pose."""
+    moved = transform_points(source, transform)
+    d1, _ = target_tree.query(moved)
+    d2, _ = cKDTree(moved).query(target)
+    return weight * float(np.minimum(d1, threshold).mean()) + (1.0 - weight) * float(np.minimum(d2, threshold).mean())
 
 
 def downsample(points: np.ndarray, v: float) -> np.ndarray:
@@ -137,8 +149,10 @@ class Registration:
         icp_scaling: bool = False,
         ransac_restarts: int = 4,
         ransac_max_points: int = 800,
+        ransac_threads: int = 1,
         scale_search: int = 13,
         scale_span: float = 0.15,
+        scale_source_weight: float = 0.5,
         upright_hypotheses: int = 5000,
         upright_score_subset: int = 1000,
         min_points: int = 10,
@@ -169,8 +183,10 @@ class Registration:
         self.icp_scaling = bool(icp_scaling)
         self.ransac_restarts = max(1, int(ransac_restarts))
         self.ransac_max_points = int(ransac_max_points)
+        self.ransac_threads = int(ransac_threads)
         self.scale_search = int(scale_search)
         self.scale_span = float(scale_span)
+        self.scale_source_weight = float(scale_source_weight)
         self.upright_hypotheses = int(upright_hypotheses)
         self.upright_score_subset = int(upright_score_subset)
         self.min_points = int(min_points)
@@ -230,18 +246,15 @@ class Registration:
 
         last = self.icp_thresholds[-1] if self.uses_icp else self.ransac_distance
         t0 = time.perf_counter()
-        # several RANSAC restarts: refine each with the coarse ICP stages, keep the pose that
-        # best explains both clouds, then finish that one with the fine stages
-        coarse, fine = (self.icp_thresholds[:2], self.icp_thresholds[2:]) if len(starts) > 1 else ([], self.icp_thresholds)
-        if self.uses_icp and coarse:
-            starts = [self._icp(source, tree, target, t, coarse) for t in starts]
+        # several RANSAC restarts: refine each (ICP), keep the pose with the lowest truncated
+        # two-sided Chamfer distance (continuous, so it still ranks poses of small objects
+        # that every coarse inlier count calls perfect)
+        if self.uses_icp:
+            starts = [self._icp(source, tree, target, t, self.icp_thresholds) for t in starts]
         if len(starts) > 1:
-            thr = coarse[-1] if (self.uses_icp and coarse) else last
-            transform = max(starts, key=lambda t: two_sided_fitness(source, target, tree, t, thr))
+            transform = min(starts, key=lambda t: truncated_chamfer(source, target, tree, t, 2.0 * last))
         else:
             transform = starts[0]
-        if self.uses_icp and fine:
-            transform = self._icp(source, tree, target, transform, fine)
         if self.uses_icp:
             seconds["icp"] = time.perf_counter() - t0
 
@@ -260,10 +273,13 @@ class Registration:
 
     def _refine_scale(self, source, tree, target, transform, thr) -> np.ndarray:
         """Try uniform rescalings of the registered source about its centroid (factors in
-        ``1 +- scale_span``), re-run the last ICP stages from each and keep the best
-        two-sided fitness: corrects the bias of PCA scaling on incomplete structures."""
+        ``1 +- scale_span``), re-run the last ICP stages from each and keep the lowest
+        truncated two-sided Chamfer distance: corrects the bias of PCA scaling on incomplete
+        structures."""
         centre = source.mean(axis=0)
-        best_t, best_f = transform, two_sided_fitness(source, target, tree, transform, thr)
+        w = self.scale_source_weight
+        cap = 2.0 * thr
+        best_t, best_f = transform, truncated_chamfer(source, target, tree, transform, cap, w)
         fine = self.icp_thresholds[-2:]
         for m in np.linspace(1.0 - self.scale_span, 1.0 + self.scale_span, self.scale_search):
             if abs(m - 1.0) < 1e-9:
@@ -273,8 +289,8 @@ class Registration:
             s[:3, 3] = (1.0 - m) * centre
             cand_src = transform_points(source, s)
             t = self._icp(cand_src, tree, target, transform, fine) @ s
-            f = two_sided_fitness(source, target, tree, t, thr)
-            if f > best_f + 1e-9:
+            f = truncated_chamfer(source, target, tree, t, cap, w)
+            if f < best_f - 1e-12:
                 best_t, best_f = t, f
         return best_t
 
@@ -308,8 +324,23 @@ class Registration:
         fsrc, ftgt = reg.Feature(), reg.Feature()
         fsrc.data = np.ascontiguousarray(fs.T)
         ftgt.data = np.ascontiguousarray(ft.T)
-        o3d.utility.random.seed(seed)
-        result = reg.registration_ransac_based_on_feature_matching(
+        # Open3D's RANSAC is parallel (TBB) and then not reproducible even with a fixed seed:
+        # run it on ``ransac_threads`` threads (1: same seed, same pose), then restore the limit.
+        previous = o3d.utility.get_max_threads() if self.ransac_threads else None
+        if self.ransac_threads:
+            o3d.utility.set_max_threads(self.ransac_threads)
+        try:
+            o3d.utility.random.seed(seed)
+            result = self._o3d_ransac_call(reg, source, target, fsrc, ftgt, v)
+        finally:
+            if previous is not None:
+                o3d.utility.set_max_threads(previous)
+        if len(result.correspondence_set) == 0 or not np.isfinite(result.transformation).all():
+            return None
+        return np.asarray(result.transformation).copy()
+
+    def _o3d_ransac_call(self, reg, source, target, fsrc, ftgt, v):
+        return reg.registration_ransac_based_on_feature_matching(
             to_o3d(source),
             to_o3d(target),
             fsrc,
@@ -324,9 +355,6 @@ class Registration:
             ],
             reg.RANSACConvergenceCriteria(self.ransac_max_iteration, self.ransac_confidence),
         )
-        if len(result.correspondence_set) == 0 or not np.isfinite(result.transformation).all():
-            return None
-        return np.asarray(result.transformation).copy()
 
     def _icp_o3d(self, source, target, init, thresholds) -> np.ndarray:
         import open3d as o3d

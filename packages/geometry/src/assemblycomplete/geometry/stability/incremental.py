@@ -3,11 +3,12 @@
 :class:`IncrementalStability` keeps one HiGHS model of the whole structure. ``push(brick)``
 appends the brick's rows and columns (its five balance rows, its residual and max-pull
 columns, the forces of the connections and side faces it creates, one max-pull row per new
-pull) and re-solves with dual simplex from the previous optimal basis; ``pop()`` deletes
-exactly those rows and columns again (they are the last ones) and restores the basis and
-the verdict saved before the push. The LP after any sequence of pushes and pops is the
-LP of the current bricks (up to the order of rows and columns), so the verdict is that of
-a fresh one-shot solve.
+pull) and, when no shortcut answers, re-solves with primal simplex from the previous basis;
+``pop()`` deletes exactly those rows and columns again (they are the last ones) and
+restores the basis and the verdict saved before the push. The LP after any sequence of
+pushes and pops is the LP of the current bricks (up to the order of rows and columns), and
+a pull collapse is confirmed by the second stage of :func:`.solve.second_stage` (does any
+optimal solution hold?), so the verdict is that of a fresh one-shot solve.
 
 Shortcuts, each of which skips a solve whose answer is already known:
 
@@ -18,6 +19,9 @@ Shortcuts, each of which skips a solve whose answer is already known:
 * **Isolated bricks.** A brick on the ground with no brick on it, under it or beside it is an
   independent block of the LP whose optimum is zero (its supports carry its weight, no pull,
   no residual); the optimum of the rest is unchanged, so the verdict is the previous one.
+* **Compression certificate** (:mod:`.certificate`). If a pull-free, residual-free force
+  distribution is found, the optimum is 0 and every optimal solution is pull-free: stable,
+  all scores 0, no LP.
 * **Pop.** After ``pop`` the model is the one before the matching ``push``: its saved
   verdict and basis are restored without solving.
 """
@@ -34,8 +38,28 @@ from scipy.sparse.csgraph import connected_components
 
 from ..assembly import DEFAULT_GRID, Assembly, Brick
 from ..bricks import BY_NAME
-from .model import ALPHA, N_EQ, BrickArrays, external_rhs, force_block, geometry_of_new
-from .solve import RESIDUAL_TOL, StabilityError, StabilityResult, make_result, new_highs, verdict
+from .certificate import compression_certificate
+from .model import (
+    ALPHA,
+    N_EQ,
+    BrickArrays,
+    Geometry,
+    contact_points,
+    external_rhs,
+    force_block,
+    geometry_of_new,
+)
+from .solve import (
+    PULL_LIMIT,
+    RESIDUAL_TOL,
+    StabilityResult,
+    make_result,
+    needs_second_stage,
+    new_highs,
+    run_checked,
+    second_stage,
+    verdict,
+)
 
 
 @dataclass
@@ -87,14 +111,23 @@ class IncrementalStability:
         self._h = new_highs()
         self._h.setOptionValue("presolve", "off")
         self._h.setOptionValue("solver", "simplex")
+        # primal simplex: a push keeps the old optimum primal feasible but for the new brick's
+        # rows, while the new columns usually break dual feasibility (measured: ~10x fewer
+        # iterations than dual simplex when re-solving after a push)
+        self._h.setOptionValue("simplex_strategy", 4)
         self._inf = float(self._h.getInfinity())
         self._fields = {f: _Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
         self._mass = _Growing(np.float64)
         self._bal_row = _Growing(np.int64)
         self._res_col = _Growing(np.int64)
         self._m_col = _Growing(np.int64)
+        self._cost = _Growing(np.float64)
         self._conn_u = _Growing(np.int64)
         self._conn_l = _Growing(np.int64)
+        self._conn_x = _Growing(np.int64)
+        self._conn_y = _Growing(np.int64)
+        self.certificates = 0
+        """How many verdicts the compression certificate proved without a solve."""
         self._frames: list[_Frame] = []
         self._n_rows = 0
         self._n_cols = 0
@@ -156,8 +189,9 @@ class IncrementalStability:
         self._verdict = fr.verdict
         for g in (*self._fields.values(), self._mass, self._bal_row, self._res_col, self._m_col):
             g.truncate(g.n - 1)
-        self._conn_u.truncate(fr.n_conn)
-        self._conn_l.truncate(fr.n_conn)
+        self._cost.truncate(fr.cols0)
+        for g in (self._conn_u, self._conn_l, self._conn_x, self._conn_y):
+            g.truncate(fr.n_conn)
         return self._asm.pop()
 
     def would_be_stable(self, brick: Brick) -> bool:
@@ -186,7 +220,9 @@ class IncrementalStability:
     def _arrays(self) -> BrickArrays:
         f = self._fields
         sx, sy = f["sx"].view, f["sy"].view
-        return BrickArrays(f["x"].view, f["y"].view, f["z"].view, sx, sy, self._mass.view, np.minimum(sx, sy) < 2)
+        return BrickArrays(
+            f["x"].view, f["y"].view, f["z"].view, sx, sy, self._mass.view, np.minimum(sx, sy) < 2
+        )
 
     def _collapses(self) -> np.ndarray:
         pull, resid, ground = self._state
@@ -196,9 +232,7 @@ class IncrementalStability:
         n = len(self._asm)
         lower = self._conn_l.view
         lower = np.where(lower >= 0, lower, n)
-        graph = sp.coo_matrix(
-            (np.ones(len(lower)), (self._conn_u.view, lower)), shape=(n + 1, n + 1)
-        )
+        graph = sp.coo_matrix((np.ones(len(lower)), (self._conn_u.view, lower)), shape=(n + 1, n + 1))
         _, label = connected_components(graph, directed=False)
         return label[:n] == label[n]
 
@@ -224,6 +258,8 @@ class IncrementalStability:
         geo = geometry_of_new(ba, self._asm.index, b)
         self._conn_u.extend(geo.conn_u)
         self._conn_l.extend(geo.conn_l)
+        self._conn_x.extend(geo.conn_x)
+        self._conn_y.extend(geo.conn_y)
 
         # 1. the five balance rows of the new brick (entries come with the columns)
         r0 = self._n_rows
@@ -258,6 +294,7 @@ class IncrementalStability:
             val,
         )
         self._n_cols += n_new
+        self._cost.extend(cost)
 
         # 3. one max-pull row per new pull: f - max_pull[owner] <= 0
         P = len(blk.pull_cols)
@@ -290,27 +327,49 @@ class IncrementalStability:
             return
         self._state = None
         self._verdict = None
-        if not self._grounded().all():
+        ground = self._grounded()
+        if not ground.all():
             self._verdict = False  # a floating brick collapses, whatever the LP says
             self.shortcuts += 1
+            return
+        cu = self._conn_u.view
+        pt_conn, dx, dy = contact_points(ba, cu)
+        empty = np.zeros(0, np.int64)
+        full = Geometry(
+            cu, self._conn_l.view, self._conn_x.view, self._conn_y.view, pt_conn, dx, dy, empty, empty, empty
+        )
+        if compression_certificate(ba, full):
+            # optimum 0: every optimal solution is pull- and residual-free (certificate.py)
+            zero = np.zeros(ba.n)
+            self._state = (zero, zero, ground)
+            self._verdict = True
+            self.certificates += 1
 
     def _solve(self) -> None:
-        import highspy
-
         h = self._h
         t0 = time.perf_counter()
-        h.run()
-        self.solve_seconds += time.perf_counter() - t0
         self.solves += 1
-        status = h.getModelStatus()
-        if status != highspy.HighsModelStatus.kOptimal:
-            raise StabilityError(f"HiGHS did not solve the stability LP: {h.modelStatusToString(status)}")
+        run_checked(h)  # StabilityError if HiGHS fails
+        self.solve_seconds += time.perf_counter() - t0
         x = np.asarray(h.getSolution().col_value)
+        pull, resid = self._per_brick(x)
+        ground = self._grounded()
+        if needs_second_stage(pull, resid, ground, self.tol):
+            t0 = time.perf_counter()
+            z = float(h.getInfo().objective_function_value)
+            t_star, x2 = second_stage(h, self._cost.view, self._m_col.view, z)
+            self.solve_seconds += time.perf_counter() - t0
+            if t_star < PULL_LIMIT:
+                pull2, resid2 = self._per_brick(x2)
+                if not verdict(pull2, resid2, ground, self.tol).any():
+                    pull, resid = pull2, resid2
+        self._state = (pull, resid, ground)
+
+    def _per_brick(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         rc = self._res_col.view
         e = np.arange(N_EQ)
         resid = np.abs(x[rc[:, None] + e] - x[rc[:, None] + N_EQ + e]).max(axis=1)
-        pull = np.maximum(x[self._m_col.view], 0.0)
-        self._state = (pull, resid, self._grounded())
+        return np.maximum(x[self._m_col.view], 0.0) + 0.0, resid
 
 
 def _csc(cols: np.ndarray, rows: np.ndarray, vals: np.ndarray, n_cols: int):

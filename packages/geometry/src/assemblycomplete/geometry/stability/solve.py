@@ -5,6 +5,11 @@ model allows cannot hold it), if its largest pull reaches the limit ``T`` (0.98 
 has no path of vertical connections to the ground (a floating brick cannot be held up by
 anything; StableLego's LP would mark at least one brick of such a group, we mark all).
 Otherwise its score is ``largest pull / T`` in ``[0, 1)``; collapsing bricks get score 1.
+
+When the optimal solution found has a brick over the pull limit (and no residual), a second
+stage (:func:`second_stage`) asks whether another optimal solution keeps every brick under
+it; if one does, the structure is stable and that solution is reported. This makes the
+verdict a property of the LP, not of the optimal vertex the solver returned.
 """
 
 from __future__ import annotations
@@ -19,7 +24,18 @@ import numpy as np
 
 from ..assembly import Assembly
 from ..errors import AssemblyError
-from .model import N_EQ, T_LIMIT, BrickArrays, LinearProgram, PointLoad, build_lp, grounded
+from .certificate import compression_certificate
+from .model import (
+    N_EQ,
+    T_LIMIT,
+    BrickArrays,
+    Geometry,
+    LinearProgram,
+    PointLoad,
+    build_lp,
+    geometry,
+    grounded,
+)
 
 RESIDUAL_TOL = 1e-6
 """Default tolerance on a balance residual (N, or N m for torques) before a brick is
@@ -115,20 +131,67 @@ def to_highs_lp(lp: LinearProgram):
     return h_lp
 
 
-def solve_highs(lp: LinearProgram) -> tuple[np.ndarray, float, float]:
-    """Solve with highspy; returns ``(x, objective, seconds)``. Raises StabilityError."""
-    import highspy
-
+def solve_highs(lp: LinearProgram):
+    """Solve with highspy; returns ``(highs, x, objective, seconds)``. Raises StabilityError."""
     h = new_highs()
     h.passModel(to_highs_lp(lp))
     t0 = time.perf_counter()
-    h.run()
+    run_checked(h)
     dt = time.perf_counter() - t0
+    x = np.asarray(h.getSolution().col_value)
+    return h, x, float(h.getInfo().objective_function_value), dt
+
+
+def run_checked(h) -> None:
+    import highspy
+
+    h.run()
     status = h.getModelStatus()
     if status != highspy.HighsModelStatus.kOptimal:
         raise StabilityError(f"HiGHS did not solve the stability LP: {h.modelStatusToString(status)}")
-    x = np.asarray(h.getSolution().col_value)
-    return x, float(h.getInfo().objective_function_value), dt
+
+
+OBJECTIVE_SLACK = 1e-9
+"""Relative slack on the optimal objective value in the second stage (plus 1e-12 absolute)."""
+
+
+def second_stage(h, cost: np.ndarray, m_cols: np.ndarray, z_star: float) -> tuple[float, np.ndarray]:
+    """Among the (near-)optimal solutions of the LP held by ``h``, the smallest possible
+    largest pull of any brick: ``min t  s.t.  constraints, cost.x <= z* (1 + 1e-9) + 1e-12,
+    max_pull_b <= t``. Returns ``(t*, x)``; the model is restored afterwards (rows, column,
+    costs and basis), so ``h`` can be warm-started again.
+
+    The StableLego objective weighs the sum of the bricks' largest pulls, so two bricks that
+    can share a load (two beams side by side) give many optimal solutions, some with a brick
+    over the limit and some without. The verdict is made independent of which optimal vertex
+    a solver happens to return by asking whether *some* optimal solution holds."""
+    nc0, nr0 = h.getNumCol(), h.getNumRow()
+    basis = h.getBasis()
+    inf = h.getInfinity()
+    nz = np.flatnonzero(cost).astype(np.int32)
+    h.addRow(-inf, z_star * (1 + OBJECTIVE_SLACK) + 1e-12, len(nz), nz, cost[nz])
+    h.addCol(1.0, 0.0, inf, 0, np.zeros(0, np.int32), np.zeros(0))
+    k = len(m_cols)
+    idx = np.stack([m_cols, np.full(k, nc0)], axis=1).ravel().astype(np.int32)
+    h.addRows(
+        k,
+        np.full(k, -inf),
+        np.zeros(k),
+        2 * k,
+        (2 * np.arange(k)).astype(np.int32),
+        idx,
+        np.tile([1.0, -1.0], k),
+    )
+    h.changeColsCost(len(nz), nz, np.zeros(len(nz)))
+    try:
+        run_checked(h)
+        x = np.asarray(h.getSolution().col_value)
+    finally:
+        h.deleteRows(k + 1, np.arange(nr0, nr0 + k + 1, dtype=np.int32))
+        h.deleteCols(1, np.array([nc0], dtype=np.int32))
+        h.changeColsCost(len(nz), nz, cost[nz])
+        h.setBasis(basis)
+    return float(x[nc0]), x[:nc0]
 
 
 def per_brick(lp: LinearProgram, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,12 +204,23 @@ def per_brick(lp: LinearProgram, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     pull = np.zeros(n)
     if P:
         np.maximum.at(pull, lp.geo.conn_u[lp.geo.pt_conn], pulls)
-    return pull, resid
+    return np.maximum(pull, 0.0) + 0.0, resid
+
+
+PULL_RTOL = 1e-7
+"""A pull within this relative distance of ``T`` counts as reaching it (HiGHS solves to a
+1e-7 feasibility tolerance, so closer than that the LP cannot tell the two apart)."""
+PULL_LIMIT = T_LIMIT * (1.0 - PULL_RTOL)
 
 
 def verdict(pull: np.ndarray, resid: np.ndarray, ground: np.ndarray, tol: float) -> np.ndarray:
     """Which bricks collapse."""
-    return (resid > tol) | (pull >= T_LIMIT) | ~ground
+    return (resid > tol) | (pull >= PULL_LIMIT) | ~ground
+
+
+def needs_second_stage(pull: np.ndarray, resid: np.ndarray, ground: np.ndarray, tol: float) -> bool:
+    """Only a collapse by pull alone can depend on which optimal solution was returned."""
+    return bool((pull >= PULL_LIMIT).any() and ground.all() and (resid <= tol).all())
 
 
 def resolve_loads(assembly: Assembly, loads: Sequence[PointLoad]) -> list[tuple[int, float, float, float]]:
@@ -160,8 +234,12 @@ def resolve_loads(assembly: Assembly, loads: Sequence[PointLoad]) -> list[tuple[
             x, y, z = (int(v) for v in load.cell)
         except (TypeError, ValueError):
             raise AssemblyError(f"point load {i}: cell must be three integers, got {load.cell!r}") from None
-        if not float(load.mass_kg) >= 0:
-            raise AssemblyError(f"point load {i}: mass must be >= 0 kg, got {load.mass_kg!r}")
+        try:
+            mass = float(load.mass_kg)
+        except (TypeError, ValueError):
+            mass = float("nan")
+        if not (mass >= 0 and np.isfinite(mass)):
+            raise AssemblyError(f"point load {i}: mass must be a finite number >= 0 kg, got {load.mass_kg!r}")
         if not (0 <= x < gx and 0 <= y < gy and 1 <= z <= gz):
             raise AssemblyError(
                 f"point load {i}: cell ({x}, {y}, {z}) has no cell of the {gx}x{gy}x{gz} grid below it"
@@ -169,8 +247,14 @@ def resolve_loads(assembly: Assembly, loads: Sequence[PointLoad]) -> list[tuple[
         b = int(assembly.index[x, y, z - 1])
         if b < 0:
             raise AssemblyError(f"point load {i}: no brick under cell ({x}, {y}, {z}) to rest on")
-        out.append((b, float(load.mass_kg) * G, float(x), float(y)))
+        out.append((b, mass * G, float(x), float(y)))
     return out
+
+
+def lp_size(n_bricks: int, geo: Geometry) -> tuple[int, int]:
+    """``(variables, constraints)`` of the LP of :func:`.model.build_lp`."""
+    n_var = (2 * N_EQ + 1) * n_bricks + 2 * geo.n_pts + 2 * geo.n_conn + geo.n_side
+    return n_var, N_EQ * n_bricks + geo.n_pts
 
 
 def analyze(
@@ -178,8 +262,13 @@ def analyze(
     *,
     loads: Sequence[PointLoad] = (),
     tol: float = RESIDUAL_TOL,
+    shortcuts: bool = True,
 ) -> StabilityResult:
-    """Stability of ``assembly`` (in its build order) under gravity and ``loads``."""
+    """Stability of ``assembly`` (in its build order) under gravity and ``loads``.
+
+    With ``shortcuts`` (default) a structure that provably stands in pure compression is
+    answered without the LP (:mod:`.certificate`: same verdict, all scores exactly 0);
+    ``shortcuts=False`` always solves the LP."""
     t0 = time.perf_counter()
     bricks = assembly.bricks
     n = len(bricks)
@@ -187,11 +276,29 @@ def analyze(
     resolved = resolve_loads(assembly, loads)
     if n == 0:
         return StabilityResult([], True, 0.0, 0, 0, 0.0, time.perf_counter() - t0, 0.0)
+    if shortcuts:
+        geo = geometry(ba, assembly.index)
+        if compression_certificate(ba, geo, resolved):
+            zero = np.zeros(n)
+            n_var, n_con = lp_size(n, geo)
+            ok = np.zeros(n, dtype=bool)
+            dt = time.perf_counter() - t0
+            return make_result(bricks, zero, zero, ~ok, ok, n_var, n_con, dt, t0, 0.0)
     lp = build_lp(ba, assembly.index, resolved)
-    x, obj, dt = solve_highs(lp)
+    h, x, obj, dt = solve_highs(lp)
     pull, resid = per_brick(lp, x)
     ground = grounded(ba, lp.geo)
     collapses = verdict(pull, resid, ground, tol)
+    if needs_second_stage(pull, resid, ground, tol):
+        t1 = time.perf_counter()
+        m_cols = 2 * N_EQ * n + np.arange(n)
+        t_star, x2 = second_stage(h, lp.c, m_cols, obj)
+        dt += time.perf_counter() - t1
+        if t_star < PULL_LIMIT:
+            pull2, resid2 = per_brick(lp, x2)
+            coll2 = verdict(pull2, resid2, ground, tol)
+            if not coll2.any():
+                pull, resid, collapses = pull2, resid2, coll2
     return make_result(bricks, pull, resid, ground, collapses, lp.n_variables, lp.n_constraints, dt, t0, obj)
 
 

@@ -53,7 +53,8 @@ C_BRIDGE = 1.0
 C_STRAIGHT = 0.6
 C_IDENTICAL = 4.0
 C_FLOATING = 12.0
-EXTRA_TRIALS = 32
+EXTRA_TRIALS = 16
+EXTRA_MAX_CELLS = 160
 
 
 class _Forest:
@@ -199,12 +200,37 @@ def _reach(region: np.ndarray, grounded: np.ndarray, limit: int = 7) -> np.ndarr
     return np.minimum(dist, far)
 
 
+def _can_hold(cx: int, cy: int, free: np.ndarray, below: _Layer) -> bool:
+    """True if some brick fitting ``free`` covers ``(cx, cy)`` and rests on a grounded brick."""
+    nx, ny = free.shape
+    for _, _, fx, fy in _CANDIDATES:
+        for x0 in range(max(0, cx - fx + 1), min(cx, nx - fx) + 1):
+            for y0 in range(max(0, cy - fy + 1), min(cy, ny - fy) + 1):
+                if below.grounded[x0 : x0 + fx, y0 : y0 + fy].any() and free[x0 : x0 + fx, y0 : y0 + fy].all():
+                    return True
+    return False
+
+
+def _leaves_holdable(brick, free: np.ndarray, is_hard: np.ndarray, region: np.ndarray, below: _Layer) -> bool:
+    """Lookahead: placing ``brick`` leaves every free hard cell next to it holdable."""
+    _, _, x0, y0, fx, fy = brick
+    nx, ny = free.shape
+    trial = free.copy()
+    trial[x0 : x0 + fx, y0 : y0 + fy] = False
+    a0, a1, b0, b1 = max(0, x0 - 1), min(nx, x0 + fx + 1), max(0, y0 - 1), min(ny, y0 + fy + 1)
+    for cx, cy in np.argwhere(is_hard[a0:a1, b0:b1] & trial[a0:a1, b0:b1]):
+        if not _can_hold(int(cx) + a0, int(cy) + b0, trial, below):
+            return False
+    return True
+
+
 def _tile(
     region: np.ndarray,
     below: _Layer | None,
     order: tuple[int, int, int],
     rng: np.random.Generator | None,
     noise: float = NOISE,
+    reach: np.ndarray | None = None,
 ) -> tuple[Tiling, float]:
     """One greedy tiling of ``region``; returns ``[(type, ori, x0, y0, sx, sy)]`` and its cost
     (without the floating-brick term, which :func:`_floating_after` adds).
@@ -228,15 +254,18 @@ def _tile(
         cost += C_BRICK - C_BRIDGE * bridged + C_STRAIGHT * straight + C_IDENTICAL * identical
 
     if below is not None:
-        reach = _reach(region, below.grounded)
+        if reach is None:
+            reach = _reach(region, below.grounded)
         hard = np.argwhere(region & (reach > 0) & (reach <= 7))
         if len(hard):
             d = reach[hard[:, 0], hard[:, 1]]
             tie = rng.random(len(hard)) if rng is not None else np.zeros(len(hard))
+            is_hard = np.zeros_like(region)
+            is_hard[hard[:, 0], hard[:, 1]] = True
             for cx, cy in hard[np.lexsort((tie, -d))]:
                 if not free[cx, cy]:
                     continue
-                best, best_score, best_terms = None, -np.inf, (0, 0, 0)
+                options = []
                 for name, ori, fx, fy in _CANDIDATES:
                     for x0 in range(max(0, cx - fx + 1), min(cx, nx - fx) + 1):
                         for y0 in range(max(0, cy - fy + 1), min(cy, ny - fy) + 1):
@@ -247,10 +276,16 @@ def _tile(
                                 continue
                             if rng is not None:
                                 score += noise * rng.random()
-                            if score > best_score:
-                                best, best_score, best_terms = (name, ori, x0, y0, fx, fy), score, terms
-                if best is not None:
-                    place(best, best_terms)
+                            options.append((score, (name, ori, x0, y0, fx, fy), terms))
+                if not options:
+                    continue
+                options.sort(key=lambda o: -o[0])
+                chosen = options[0]
+                for opt in options:
+                    if _leaves_holdable(opt[1], free, is_hard, region, below):
+                        chosen = opt
+                        break
+                place(chosen[1], chosen[2])
 
     major, dx, dy = order
     cells = np.argwhere(free)
@@ -275,82 +310,7 @@ def _tile(
                 best, best_score, best_terms = (name, ori, x0, y0, fx, fy), score, terms
         assert best is not None  # a 1x1 always fits a free cell
         place(best, best_terms)
-    if below is not None:
-        out = _repair(out, region, below, rng)
-        cost = sum(
-            C_BRICK - C_BRIDGE * t[0] + C_STRAIGHT * t[1] + C_IDENTICAL * t[2]
-            for t in (_score(x0, y0, fx, fy, region, below)[1] for _, _, x0, y0, fx, fy in out)
-        )
     return out, cost
-
-
-def _cover(cells: np.ndarray, free: np.ndarray, region: np.ndarray, below: _Layer, out: Tiling) -> None:
-    """Cover ``cells`` (in the given order) by the best brick that rests on a grounded brick,
-    falling back to the best brick at all; marks ``free`` and appends to ``out``."""
-    nx, ny = free.shape
-    for cx, cy in cells:
-        if not free[cx, cy]:
-            continue
-        best, best_key = None, None
-        for name, ori, fx, fy in _CANDIDATES:
-            for x0 in range(max(0, cx - fx + 1), min(cx, nx - fx) + 1):
-                for y0 in range(max(0, cy - fy + 1), min(cy, ny - fy) + 1):
-                    if not free[x0 : x0 + fx, y0 : y0 + fy].all():
-                        continue
-                    score, _, on_ground = _score(x0, y0, fx, fy, region, below)
-                    key = (on_ground, score)
-                    if best_key is None or key > best_key:
-                        best, best_key = (name, ori, x0, y0, fx, fy), key
-        assert best is not None
-        _, _, x0, y0, fx, fy = best
-        free[x0 : x0 + fx, y0 : y0 + fy] = False
-        out.append(best)
-
-
-def _repair(out: Tiling, region: np.ndarray, below: _Layer, rng: np.random.Generator | None) -> Tiling:
-    """Local search: re-tile the neighbourhood of each brick that rests on no grounded
-    brick (though one could), keeping the change when fewer such bricks remain there."""
-
-    def loose(t) -> bool:
-        _, _, x0, y0, fx, fy = t
-        return not below.grounded[x0 : x0 + fx, y0 : y0 + fy].any()
-
-    reach = _reach(region, below.grounded)
-    for _ in range(3):
-        bad = [i for i, t in enumerate(out) if loose(t) and (reach[t[2] : t[2] + t[4], t[3] : t[3] + t[5]] <= 7).any()]
-        if not bad:
-            break
-        changed = False
-        for i in bad:
-            if i >= len(out) or not loose(out[i]):
-                continue
-            _, _, x0, y0, fx, fy = out[i]
-            # the brick and every brick within two cells of it
-            near = [
-                j for j, (_, _, a, b, sx, sy) in enumerate(out)
-                if a < x0 + fx + 2 and a + sx > x0 - 2 and b < y0 + fy + 2 and b + sy > y0 - 2
-            ]
-            before = sum(loose(out[j]) for j in near)
-            free = np.zeros_like(region)
-            for j in near:
-                _, _, a, b, sx, sy = out[j]
-                free[a : a + sx, b : b + sy] = True
-            cells = np.argwhere(free)
-            d = reach[cells[:, 0], cells[:, 1]]
-            for attempt in range(4):
-                tie = rng.random(len(cells)) if rng is not None and attempt else np.arange(len(cells)) * 0.0
-                order = np.lexsort((tie, -np.where(d <= 7, d, -1))) if attempt % 2 == 0 else np.lexsort((tie, d))
-                trial: Tiling = []
-                _cover(cells[order], free.copy(), region, below, trial)
-                after = sum(loose(t) for t in trial)
-                if after < before:
-                    keep = [t for j, t in enumerate(out) if j not in set(near)]
-                    out = keep + trial
-                    changed = True
-                    break
-        if not changed:
-            break
-    return out
 
 
 def _floating_after(tiling: Tiling, below: _Layer | None, forest: _Forest, placed: list[Tiling]) -> int:
@@ -402,17 +362,18 @@ def _best_tiling(
     best = None
     best_cost = np.inf
     t = 0
+    reach = _reach(region, below.grounded) if below is not None else None
     while True:
         order = _scan_orders()[t % 8]
         noise = 0.0 if t < 8 else NOISE * (1 + 2 * ((t - 8) // 8))
-        tiling, cost = _tile(region, below, order, rng if t >= 8 else None, noise)
+        tiling, cost = _tile(region, below, order, rng if t >= 8 else None, noise, reach)
         cost += C_FLOATING * _floating_after(tiling, below, forest, placed)
         if cost < best_cost - 1e-9:
             best, best_cost = tiling, cost
         t += 1
         if t >= trials:
             floating = _floating_after(best, below, forest, placed) > forest.floating if below is not None else False
-            if not floating or t >= trials + EXTRA_TRIALS:
+            if not floating or t >= trials + EXTRA_TRIALS or region.sum() > EXTRA_MAX_CELLS:
                 break
     assert best is not None
     return best

@@ -52,8 +52,8 @@ def house(
         shape.carve((1, 2), (wy, wy + win), wz)
         shape.carve((w, w + 1), (wy, wy + win), wz)
     ybox = (0, d + 2)
-    # eaves: a ring over the wall top, one cell out and one cell in
-    _ring(shape, "roof", (0, rw), ybox, (wh, wh + 1), t=3)
+    # eaves: a ring over the wall top reaching one cell out
+    _ring(shape, "roof", (0, rw), ybox, (wh, wh + 1), t=2)
     for k in range(1, layers):
         a, b = k, rw - k
         z = (wh + k, wh + k + 1)
@@ -62,8 +62,8 @@ def house(
         else:
             shape.box("roof", (a, a + 2), ybox, z)
             shape.box("roof", (b - 2, b), ybox, z)
-            shape.box("roof", (a + 2, b - 2), (0, 1), z)
-            shape.box("roof", (a + 2, b - 2), (d + 1, d + 2), z)
+            shape.box("roof", (a + 2, b - 2), (1, 2), z)
+            shape.box("roof", (a + 2, b - 2), (d, d + 1), z)
     if chimney and layers >= 4:
         cx = rw - 4
         cy = d + 2 - 4
@@ -118,7 +118,7 @@ def tower(
     door_width: int = 2,
     door_height: int = 4,
 ) -> Shape:
-    """A hollow square tower: walls with a door and arrow slits, a floor slab at the top,
+    """A hollow square tower: walls with a door and arrow slits, a floor at the top,
     a parapet overhanging by one cell and crenellations (merlons) on it."""
     w, d, h = sc(width, scale, 5), sc(depth, scale, 5), sc(height, scale, 6)
     dw, dh = sc(door_width, scale), min(sc(door_height, scale), h - 3)
@@ -132,7 +132,10 @@ def tower(
         shape.carve((w // 2 + 1, w // 2 + 2), (d, d + 1), (z0, z0 + 2))
         shape.carve((1, 2), (d // 2 + 1, d // 2 + 2), (z0, z0 + 2))
         shape.carve((w, w + 1), (d // 2, d // 2 + 1), (z0, z0 + 2))
-    shape.box("floor", xw, yw, (h - 1, h))
+    if min(w, d) > 8:  # a wide top floor is a ring round a hatch, every brick reaching a wall
+        _ring(shape, "floor", xw, yw, (h - 1, h), t=3)
+    else:
+        shape.box("floor", xw, yw, (h - 1, h))
     _ring(shape, "parapet", (0, w + 2), (0, d + 2), (h, h + 1), t=2)
     merlon = (h + 1, h + 2)
     for x0 in range(0, w + 2, 2):

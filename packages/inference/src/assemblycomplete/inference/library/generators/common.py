@@ -28,3 +28,11 @@ def check_positive(**values: int) -> None:
     for name, v in values.items():
         if v < 1:
             raise ValueError(f"{name} must be at least 1 after scaling, got {v}")
+
+
+def slab(thickness: int, width: int, depth: int, leg: int) -> int:
+    """Layers of a slab on corner legs: one layer holds only while each of its bricks can
+    reach a leg, so wider slabs get (at least) two, the upper layer tying the lower."""
+    if min(width, depth) > 2 * leg + 2 or max(width, depth) > 2 * leg + 4:
+        return max(2, thickness)
+    return max(1, thickness)

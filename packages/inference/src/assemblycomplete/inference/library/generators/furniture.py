@@ -7,7 +7,7 @@ up. All sizes are in cells (studs across, brick heights up) before ``scale``.
 from __future__ import annotations
 
 from ..shape import Shape
-from .common import check_positive, sc, spaced
+from .common import check_positive, sc, slab, spaced
 
 
 def _corner_legs(shape: Shape, w: int, d: int, leg: int, z: tuple[int, int], part: str = "legs") -> None:
@@ -26,16 +26,26 @@ def chair(
     back_height: int = 7,
     leg: int = 2,
     back_thickness: int = 1,
+    posts: bool = True,
 ) -> Shape:
-    """Four legs, a seat and a solid backrest along the back edge."""
+    """Four legs, a seat and a backrest along the back edge. With ``posts`` the back
+    legs rise above the seat as two posts framing the backrest panel (removing the
+    backrest then leaves the posts standing, as in the paper's incomplete chair)."""
     w, d, lh = sc(width, scale, 3), sc(depth, scale, 3), sc(leg_height, scale)
     st, bh = sc(seat_thickness, scale), sc(back_height, scale)
     lg, bt = min(sc(leg, scale), w // 2 - 0), sc(back_thickness, scale)
     check_positive(width=w, depth=d, leg=lg)
+    st = slab(st, w, d, lg)
     shape = Shape((w, d, lh + st + bh))
     _corner_legs(shape, w, d, lg, (0, lh))
     shape.box("seat", (0, w), (0, d), (lh, lh + st))
-    shape.box("backrest", (0, w), (d - bt, d), (lh + st, lh + st + bh))
+    zb = (lh + st, lh + st + bh)
+    if posts and w >= 2 * lg + 2:
+        shape.box("backrest", (lg, w - lg), (d - bt, d), zb)
+        shape.box("posts", (0, lg), (d - bt, d), zb, feature="post_left")
+        shape.box("posts", (w - lg, w), (d - bt, d), zb, feature="post_right")
+    else:
+        shape.box("backrest", (0, w), (d - bt, d), zb)
     return shape
 
 
@@ -52,6 +62,7 @@ def stool(
     """Four legs, the front pair and the back pair joined by a rung, under a seat."""
     w, d, h = sc(width, scale, 3), sc(depth, scale, 3), sc(height, scale, 4)
     lg, st, rh = sc(leg, scale), sc(seat_thickness, scale), sc(rung_height, scale)
+    st = slab(st, w, d, lg)
     rh = min(rh, h - st - 2)
     shape = Shape((w, d, h))
     _corner_legs(shape, w, d, lg, (0, h - st))
@@ -79,6 +90,7 @@ def bench(
     st, bh, lg = sc(seat_thickness, scale), sc(back_height, scale, 2), sc(leg, scale)
     rh = min(sc(rail_height, scale), bh - 1)
     n = max(2, min(legs_per_side, w // (2 * lg + 1)))
+    st = slab(st, min(w, 2 * lg + 6), d, lg)
     top = lh + st
     shape = Shape((w, d, top + bh))
     xs = spaced(0, w, n, lg)
@@ -104,6 +116,7 @@ def table(
     """Four corner legs under a tabletop."""
     w, d, h = sc(width, scale, 3), sc(depth, scale, 3), sc(height, scale, 2)
     tt, lg = sc(top_thickness, scale), sc(leg, scale)
+    tt = slab(tt, w, d, lg)
     shape = Shape((w, d, h))
     _corner_legs(shape, w, d, lg, (0, h - tt))
     shape.box("tabletop", (0, w), (0, d), (h - tt, h))

@@ -42,7 +42,14 @@ def plane(
             if 2 * reach <= sp:
                 fw, wt = fw + extra, 1
                 break
-    h = fh + wt + fn
+    # stabiliser tips that one brick each can tie to the fuselage (as for the wing)
+    want = max(1, (ts - fw + 1) // 2)
+    for tip in sorted(range(1, 8), key=lambda t: (abs(t - want), t)):
+        reach = min(n for n in (2, 4, 6, 8) if n >= tip + 1)
+        if 2 * reach <= fw + 2 * tip and fw + 2 * tip <= sp:
+            ts = fw + 2 * tip
+            break
+    h = fh + max(wt, 1 + fn)
     shape = Shape((sp, ln, h))
     fx = centred(sp, fw)
     shape.box("fuselage", fx, (0, ln), (0, fh))
@@ -51,7 +58,6 @@ def plane(
     shape.box("tail", centred(sp, ts), (0, tc), (fh, fh + 1), feature="stabiliser")
     fin = centred(sp, 1)
     shape.box("tail", fin, (0, tc + 1), (fh + 1, fh + 1 + fn), feature="fin")
-    shape.box("tail", fin, (0, tc + 1), (fh, fh + 1), feature="fin")
     cy0 = wy0 + wc + 1
     cy1 = min(ln - 1, cy0 + max(2, wc // 2 + 1))
     if cy1 > cy0:

@@ -1,0 +1,237 @@
+"""Building the library files from the catalogue, and reading them back.
+
+``build_library(out_dir)`` regenerates every object of :mod:`.catalog`, analyses its
+stability, and writes one native JSON file per object (incomplete variants also get a
+``<name>.truth.json`` with their ground truth) plus ``index.json``, the summary that
+:func:`load_library` and ``assemblycomplete library list`` read. Everything is seeded
+and written deterministically, so a rebuild reproduces the committed files byte for
+byte.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+from assemblycomplete.geometry import formats
+from assemblycomplete.geometry.assembly import Assembly
+
+from .catalog import COMPLETE, INCOMPLETE, Complete, Incomplete, check_catalog
+from .objects import generate, incomplete_pair
+
+DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "library"
+"""Where the committed library files live (shipped as package data)."""
+
+INDEX = "index.json"
+INDEX_VERSION = 1
+
+
+def _stability(asm: Assembly) -> dict:
+    from assemblycomplete.geometry.stability import analyze
+
+    res = analyze(asm)
+    return {
+        "stable": bool(res.stable),
+        "max_score": round(float(res.max_score), 3),
+        "collapsing": [int(i) for i in res.collapsing],
+    }
+
+
+def _summary(asm: Assembly, file: str, kind: str) -> dict:
+    lo, hi = asm.bounding_box()
+    row = {
+        "name": asm.name,
+        "kind": kind,
+        "category": asm.category,
+        "size": [int(v) for v in hi - lo],
+        "bricks": len(asm),
+        "stable": asm.metadata["stability"]["stable"],
+        "parts": asm.parts(),
+        "file": file,
+    }
+    return row
+
+
+def build_complete(entry: Complete) -> Assembly:
+    asm = generate(entry.category, scale=entry.scale, seed=entry.seed, name=entry.name, **entry.params)
+    asm.metadata["library"] = {"paper_bricks": entry.paper_bricks, "note": entry.note}
+    asm.metadata["stability"] = _stability(asm)
+    return asm
+
+
+def build_incomplete(entry: Incomplete, original: Assembly) -> tuple[Assembly, Assembly]:
+    inc, truth = incomplete_pair(
+        original, list(entry.remove), scale=entry.scale, rotation_k=entry.rotation_k, seed=entry.seed,
+        name=entry.name,
+    )
+    inc.metadata["library"] = {"paper_bricks": entry.paper_bricks, "note": entry.note}
+    inc.metadata["stability"] = _stability(inc) if len(inc) else {"stable": True, "max_score": 0.0, "collapsing": []}
+    truth.metadata["stability"] = _stability(truth)
+    return inc, truth
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        Path(tmp).write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def build_library(
+    out_dir: str | os.PathLike = DATA_DIR,
+    *,
+    names: Iterable[str] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> list[dict]:
+    """Write the library (or only the objects ``names``, and then no index) to ``out_dir``;
+    returns the index rows of what was written."""
+    check_catalog()
+    out = Path(out_dir)
+    wanted = None if names is None else set(names)
+    if wanted is not None:
+        known = {e.name for e in COMPLETE} | {e.name for e in INCOMPLETE}
+        unknown = sorted(wanted - known)
+        if unknown:
+            raise ValueError(f"unknown library object(s): {', '.join(unknown)}")
+    needed = None
+    if wanted is not None:
+        needed = set(wanted) | {e.original for e in INCOMPLETE if e.name in wanted}
+    built: dict[str, Assembly] = {}
+    rows: list[dict] = []
+    for entry in COMPLETE:
+        if needed is not None and entry.name not in needed:
+            continue
+        if progress:
+            progress(entry.name)
+        asm = build_complete(entry)
+        built[entry.name] = asm
+        if wanted is None or entry.name in wanted:
+            file = f"{entry.name}.json"
+            formats.save(asm, out / file)
+            rows.append(_summary(asm, file, "complete"))
+    for entry in INCOMPLETE:
+        if wanted is not None and entry.name not in wanted:
+            continue
+        if progress:
+            progress(entry.name)
+        inc, truth = build_incomplete(entry, built[entry.original])
+        file, tfile = f"{entry.name}.json", f"{entry.name}.truth.json"
+        formats.save(inc, out / file)
+        formats.save(truth, out / tfile)
+        row = _summary(inc, file, "incomplete")
+        row.update(
+            original=entry.original,
+            removed=list(entry.remove),
+            scale=float(entry.scale),
+            rotation_k=int(entry.rotation_k),
+            truth=tfile,
+        )
+        rows.append(row)
+    if wanted is None:
+        text = json.dumps({"version": INDEX_VERSION, "objects": rows}, indent=2) + "\n"
+        _atomic_text(out / INDEX, text)
+    return rows
+
+
+@dataclass
+class LibraryObject:
+    """One library object, as listed in ``index.json``; ``assembly`` loads its file."""
+
+    name: str
+    category: str
+    size: tuple[int, int, int]
+    bricks: int
+    stable: bool
+    parts: list[str]
+    path: Path
+    kind: str = "complete"
+    original: str | None = None
+    removed: list[str] = field(default_factory=list)
+    scale: float = 1.0
+    rotation_k: int = 0
+    truth_path: Path | None = None
+
+    @cached_property
+    def assembly(self) -> Assembly:
+        return formats.load(self.path)
+
+    @cached_property
+    def truth(self) -> Assembly:
+        """The complete object at this one's size and pose (itself for complete objects)."""
+        if self.truth_path is None:
+            return self.assembly
+        return formats.load(self.truth_path)
+
+    def as_dict(self) -> dict:
+        d = {
+            "name": self.name,
+            "category": self.category,
+            "size": list(self.size),
+            "bricks": self.bricks,
+            "stable": self.stable,
+            "parts": list(self.parts),
+            "path": str(self.path),
+            "kind": self.kind,
+        }
+        if self.kind == "incomplete":
+            d.update(
+                original=self.original,
+                removed=list(self.removed),
+                scale=self.scale,
+                rotation_k=self.rotation_k,
+                truth=str(self.truth_path),
+            )
+        return d
+
+
+def load_library(*, include_incomplete: bool = False, directory: str | os.PathLike | None = None) -> list[LibraryObject]:
+    """The library objects listed in ``index.json`` (complete ones; with
+    ``include_incomplete`` also the incomplete variants), in catalogue order."""
+    base = Path(directory) if directory is not None else DATA_DIR
+    index = base / INDEX
+    if not index.is_file():
+        raise FileNotFoundError(2, "no library index (run `assemblycomplete library build`)", str(index))
+    data = json.loads(index.read_text(encoding="utf-8"))
+    if not isinstance(data, dict) or data.get("version") != INDEX_VERSION or not isinstance(data.get("objects"), list):
+        raise ValueError(f"{index}: not a library index of version {INDEX_VERSION}")
+    out = []
+    for row in data["objects"]:
+        if row["kind"] == "incomplete" and not include_incomplete:
+            continue
+        out.append(
+            LibraryObject(
+                name=row["name"],
+                category=row["category"],
+                size=tuple(row["size"]),
+                bricks=int(row["bricks"]),
+                stable=bool(row["stable"]),
+                parts=list(row["parts"]),
+                path=base / row["file"],
+                kind=row["kind"],
+                original=row.get("original"),
+                removed=list(row.get("removed", [])),
+                scale=float(row.get("scale", 1.0)),
+                rotation_k=int(row.get("rotation_k", 0)),
+                truth_path=base / row["truth"] if row.get("truth") else None,
+            )
+        )
+    return out
+
+
+def find(name: str, *, directory: str | os.PathLike | None = None) -> LibraryObject:
+    """The library object (complete or incomplete) called ``name``."""
+    objs = load_library(include_incomplete=True, directory=directory)
+    for o in objs:
+        if o.name == name:
+            return o
+    raise KeyError(f"no library object {name!r} (known: {', '.join(o.name for o in objs)})")

@@ -1,0 +1,91 @@
+"""``assemblycomplete stability FILE [--json] [--png OUT.png]``: the StableLego force model.
+
+Prints a per-brick table (index in build order, brick, position, score, collapses), the
+verdict and the timings. Exit code 0 whenever the analysis ran (stable or not); 2 for bad
+input or a solver failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .common import CliError, print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "stability",
+        help="stability analysis (StableLego force model, HiGHS)",
+        description="Per-brick stability scores and the verdict of the StableLego force model.",
+    )
+    p.add_argument("file", help="model file (native JSON, StableLego JSON, LDraw, BrickGPT text)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--png", metavar="OUT.png", help="render the bricks coloured by score")
+    p.add_argument(
+        "--no-shortcuts", action="store_true", help="always solve the LP (skip the compression certificate)"
+    )
+    p.set_defaults(func=run)
+
+
+def brick_colors(result) -> list[tuple[float, float, float]]:
+    """StableLego's colouring: black (score 0) to red (score near 1); white if collapsing."""
+    return [(1.0, 1.0, 1.0) if b.collapses else (float(b.score), 0.0, 0.0) for b in result.bricks]
+
+
+def run(args: argparse.Namespace) -> int:
+    from assemblycomplete.geometry.formats import load
+    from assemblycomplete.geometry.stability import StabilityError, analyze
+
+    path = Path(args.file)
+    asm = load(path)
+    asm.require_nonempty(file=str(path))
+    try:
+        res = analyze(asm, shortcuts=not args.no_shortcuts)
+    except StabilityError as exc:
+        raise CliError(f"{path}: {exc}") from None
+    if args.png:
+        _render(asm, res, args.png, path.name)
+    if args.json:
+        print_json(
+            {
+                "stable": res.stable,
+                "max_score": res.max_score,
+                "bricks": [
+                    {"index": b.index, "key": b.key, "score": b.score, "collapses": b.collapses}
+                    for b in res.bricks
+                ],
+                "solve_seconds": res.solve_seconds,
+                "total_seconds": res.total_seconds,
+                "n_variables": res.n_variables,
+                "n_constraints": res.n_constraints,
+                "collapsing": [b.key if b.key is not None else b.index for b in res.bricks if b.collapses],
+            }
+        )
+        return 0
+    print(f"{'index':>5}  {'key':>6}  {'brick':<8} {'position (x, y, z) ori':<24} {'score':>7}  collapses")
+    for b, brick in zip(res.bricks, asm.bricks):
+        pos = f"({brick.x}, {brick.y}, {brick.z}) {brick.ori}"
+        key = "-" if b.key is None else b.key
+        print(
+            f"{b.index:>5}  {key:>6}  {brick.type:<8} {pos:<24} {b.score:>7.4f}  {'YES' if b.collapses else 'no'}"
+        )
+    if res.stable:
+        print(f"verdict: stable (max score {res.max_score:.4f})")
+    else:
+        names = ", ".join(
+            f"{b.index}" + (f" (key {b.key})" if b.key is not None else "") for b in res.bricks if b.collapses
+        )
+        print(f"verdict: NOT stable; collapsing bricks: {names}")
+    print(
+        f"LP: {res.n_variables} variables, {res.n_constraints} constraints; "
+        f"solve {res.solve_seconds * 1e3:.1f} ms, total {res.total_seconds * 1e3:.1f} ms"
+    )
+    return 0
+
+
+def _render(asm, res, out: str, title: str) -> None:
+    from assemblycomplete.geometry.render import render_assembly  # writes atomically
+
+    label = f"{title}: {'stable' if res.stable else 'NOT stable'}, max score {res.max_score:.3f}"
+    render_assembly(asm, out, colors=brick_colors(res), title=label)

@@ -1,0 +1,151 @@
+"""The committed library: contents, stability, paper objects, byte-exact rebuild."""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assemblycomplete.geometry import formats
+from assemblycomplete.inference.library import (
+    CATEGORIES,
+    COMPLETE,
+    DATA_DIR,
+    INCOMPLETE,
+    build_library,
+    find,
+    ground_truth,
+    load_library,
+)
+from assemblycomplete.inference.library.legolize import grounded
+
+PAPER_COUNTS = {"chair_tiny": 17, "temple_paper": 54, "bench_paper": 184, "chair_big": 587, "plane_paper": 41}
+
+
+@pytest.fixture(scope="module")
+def complete():
+    return load_library()
+
+
+@pytest.fixture(scope="module")
+def everything():
+    return load_library(include_incomplete=True)
+
+
+def test_index_matches_catalogue(everything):
+    names = [o.name for o in everything]
+    assert names == [e.name for e in COMPLETE] + [e.name for e in INCOMPLETE]
+    for o in everything:
+        assert o.path.is_file(), o.path
+        if o.kind == "incomplete":
+            assert o.truth_path is not None and o.truth_path.is_file()
+
+
+def test_coverage(complete):
+    cats = Counter(o.category for o in complete)
+    assert set(cats) == set(CATEGORIES) and len(cats) >= 12
+    assert all(n >= 3 for n in cats.values()), cats
+    assert len(complete) >= 36
+
+
+def test_every_complete_object_is_stable_connected_and_labelled(complete):
+    for o in complete:
+        asm = o.assembly
+        assert o.stable and asm.metadata["stability"]["stable"], o.name
+        assert asm.metadata["legolize"]["floating"] == 0, o.name
+        assert grounded(asm).all(), o.name
+        assert all(b.part is not None for b in asm.bricks), o.name
+        assert len(asm) == o.bricks and asm.parts() == o.parts
+        assert list(asm.size()) == list(o.size)
+        assert asm.category == o.category and asm.name == o.name
+        assert "seams_bridged" in asm.metadata["legolize"]
+
+
+def test_paper_objects_at_paper_sizes(complete):
+    by = {o.name: o for o in complete}
+    for name, count in PAPER_COUNTS.items():
+        assert abs(by[name].bricks - count) <= 0.1 * count, (name, by[name].bricks, count)
+    assert np.all(np.abs(np.array(by["chair_big"].size) - (22, 20, 30)) <= 2)
+    assert np.all(np.abs(np.array(by["plane_paper"].size) - (15, 15, 5)) <= 1)
+    assert np.all(np.abs(np.array(by["chair_paper"].size) - (14, 12, 20)) <= 1)
+
+
+def test_paper_incomplete_inputs(everything):
+    by = {o.name: o for o in everything}
+    chair = by["chair_paper_no_backrest"]
+    assert "backrest" not in chair.parts and abs(chair.bricks - 287) <= 29
+    assert np.all(np.abs(np.array(chair.size) - (14, 12, 20)) <= 1)
+    house = by["house_unfinished_roof"]
+    assert house.scale < 1 and house.size[0] < by["house"].size[0]
+    assert "backrest" not in by["bench_no_backrest"].parts
+    plane = by["plane_no_wings_tail"]
+    assert "wings" not in plane.parts and "tail" not in plane.parts
+    table = by["table_missing_leg_top"]
+    assert "leg_back_right" not in table.assembly.metadata["features"]
+    for k in range(1, 5):
+        assert len(by[f"chair_missing_{k}"].removed) == k
+
+
+def test_incomplete_variants_keep_their_ground_truth(everything):
+    for o in everything:
+        if o.kind != "incomplete":
+            continue
+        inc, truth = o.assembly, o.truth
+        md = inc.metadata
+        assert md["original"] == o.original and md["removed"] == o.removed
+        assert md["scale"] == o.scale and md["rotation_k"] == o.rotation_k
+        assert "stable" in md["stability"]  # recorded, not filtered
+        assert not (inc.occupancy & ~truth.occupancy).any(), o.name
+        assert np.array_equal(ground_truth(inc).occupancy, truth.occupancy), o.name
+        assert len(inc) < len(truth)
+
+
+def test_files_are_canonical_native_json(complete):
+    o = complete[0]
+    text = o.path.read_text(encoding="utf-8")
+    assert formats.native.dumps(formats.load(o.path)) == text
+
+
+def test_rebuild_of_some_objects_is_byte_identical(tmp_path):
+    names = ["chair_tiny", "plane_paper", "table_missing_leg_top"]
+    build_library(tmp_path, names=names)
+    for n in names:
+        assert (tmp_path / f"{n}.json").read_bytes() == (DATA_DIR / f"{n}.json").read_bytes(), n
+    assert (tmp_path / "table_missing_leg_top.truth.json").read_bytes() == (
+        DATA_DIR / "table_missing_leg_top.truth.json"
+    ).read_bytes()
+    assert not (tmp_path / "index.json").exists()
+
+
+def test_find_and_errors(tmp_path):
+    tiny = find("chair_tiny")
+    assert tiny.kind == "complete" and tiny.assembly.name == "chair_tiny"
+    with pytest.raises(KeyError, match="no library object"):
+        find("nothing_like_this")
+    with pytest.raises(FileNotFoundError):
+        load_library(directory=tmp_path)
+    (tmp_path / "index.json").write_text(json.dumps({"version": 99}))
+    with pytest.raises(ValueError, match="not a library index"):
+        load_library(directory=tmp_path)
+    with pytest.raises(ValueError, match="unknown library object"):
+        build_library(tmp_path, names=["nope"])
+
+
+@pytest.mark.slow
+def test_full_rebuild_is_byte_identical(tmp_path):
+    build_library(tmp_path)
+    committed = sorted(p.name for p in DATA_DIR.glob("*.json"))
+    assert sorted(p.name for p in Path(tmp_path).glob("*.json")) == committed
+    for name in committed:
+        assert (tmp_path / name).read_bytes() == (DATA_DIR / name).read_bytes(), name
+
+
+@pytest.mark.slow
+def test_stability_reanalysed(complete):
+    from assemblycomplete.geometry.stability import analyze
+
+    for o in complete:
+        assert analyze(o.assembly).stable, o.name

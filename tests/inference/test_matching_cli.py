@@ -1,0 +1,53 @@
+import json
+
+import pytest
+from assemblycomplete.geometry import formats
+from assemblycomplete.geometry.assembly import Assembly, Brick
+from assemblycomplete.inference.library import generate, make_incomplete
+
+from assemblycomplete.cli.main import main
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("match")
+    lib = root / "lib"
+    lib.mkdir()
+    for cat in ("chair", "table", "plane"):
+        formats.save(generate(cat), lib / f"{cat}.json")
+    query = root / "chair_incomplete.json"
+    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
+    tiny = root / "tiny.json"
+    formats.save(Assembly(bricks=[Brick("2x2", 4, 4, 0)]), tiny)
+    (root / "empty").mkdir()
+    return root, lib, query, tiny
+
+
+def test_match_json(files, capsys):
+    root, lib, query, _ = files
+    png = root / "overlay.png"
+    assert main(["match", str(query), "--json", "--library", str(lib), "--png", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"best", "ranking", "transform", "seconds"}
+    assert out["best"]["category"] == "chair"
+    assert set(out["best"]) == {"name", "category", "s_com"}
+    assert len(out["ranking"]) == 3 and all(set(r) == {"name", "category", "s_com"} for r in out["ranking"])
+    assert len(out["transform"]) == 4 and all(len(r) == 4 for r in out["transform"])
+    assert out["seconds"]["total"] > 0 and "ransac" in out["seconds"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_match_text_and_errors(files, capsys):
+    root, lib, query, tiny = files
+    assert main(["match", str(query), "--library", str(lib), "--registration", "icp", "--top", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "best match" in text and "ranking:" in text
+    assert main(["match", str(tiny), "--library", str(lib)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error:") and "tiny.json" in err and "at least" in err
+    assert main(["match", str(query), "--library", str(root / "empty")]) == 2
+    assert "empty" in capsys.readouterr().err
+    assert main(["match", str(root / "missing.json"), "--library", str(lib)]) == 2
+    png = root / "never.png"
+    assert main(["match", str(tiny), "--library", str(lib), "--png", str(png)]) == 2
+    assert not png.exists()

@@ -1,0 +1,46 @@
+import numpy as np
+import pytest
+from assemblycomplete.geometry.assembly import Assembly, Brick
+from assemblycomplete.inference.pointcloud import (
+    InferenceError,
+    as_grid,
+    points_to_grid,
+    sample_voxels,
+    transform_points,
+    voxel_centres,
+)
+
+
+def test_voxel_centres_of_an_assembly():
+    a = Assembly((8, 8, 8), [Brick("1x2", 1, 2, 0), Brick("1x1", 1, 2, 1)])
+    pts = voxel_centres(a)
+    assert pts.shape == (3, 3)
+    assert {tuple(p) for p in pts} == {(1.5, 2.5, 0.5), (1.5, 3.5, 0.5), (1.5, 2.5, 1.5)}
+
+
+def test_sample_voxels_lattice_inside_each_voxel():
+    g = np.zeros((4, 4, 4), bool)
+    g[1, 2, 3] = True
+    pts = sample_voxels(g, 3)
+    assert pts.shape == (27, 3)
+    assert np.all(np.floor(pts) == [1, 2, 3])
+    assert np.allclose(np.sort(np.unique(pts[:, 0])), [1 + 1 / 6, 1.5, 1 + 5 / 6])
+    assert np.allclose(sample_voxels(g, 1), voxel_centres(g))
+    with pytest.raises(ValueError):
+        sample_voxels(g, 0)
+
+
+def test_points_to_grid_counts_cut_voxels():
+    pts = np.array([[0.5, 0.5, 0.5], [0.7, 0.2, 0.9], [5.5, 0.5, 0.5], [-0.5, 0.5, 0.5], [-0.4, 0.5, 0.5]])
+    grid, cut = points_to_grid(pts, (4, 4, 4))
+    assert grid.sum() == 1 and grid[0, 0, 0]
+    assert cut == 2  # (5, 0, 0) and (-1, 0, 0)
+
+
+def test_transform_points_and_as_grid_errors():
+    t = np.eye(4)
+    t[:3, 3] = (1, 2, 3)
+    assert np.allclose(transform_points(np.zeros((2, 3)), t), [[1, 2, 3], [1, 2, 3]])
+    with pytest.raises(InferenceError, match="3-D"):
+        as_grid(np.zeros((3, 3)))
+    assert as_grid(np.ones((2, 2, 2), dtype=np.uint8)).dtype == bool
