@@ -20,6 +20,8 @@ aligner:
   ground: true          # the target grid stands on the incomplete structure's lowest layer
   alpha: 0.5            # S_com weights (SPEC section 5)
   beta: 0.5
+  dense_below: 0        # > 0: incomplete structures under this many voxels are registered at 2x2x2 points per voxel
+  dense_per_axis: 2
 
 matcher:
   _target_: assemblycomplete.inference.matching.Matcher

@@ -13,7 +13,8 @@ ransac_edge_length: 0.9
 ransac_max_iteration: 50000
 ransac_confidence: 0.999
 mutual_filter: false
-ransac_restarts: 4        # RANSAC runs (seeds seed*4+r); the pose explaining both clouds best wins
+ransac_restarts: 4        # RANSAC runs (seeds seed*4+r)
+restart_selection: fitness  # fitness: coarse ICP each, best two-sided inlier share; chamfer: full ICP each, lowest truncated Chamfer
 ransac_max_points: 800    # clouds larger than this are downsampled for FPFH + RANSAC only
 ransac_threads: 1         # Open3D RANSAC threads; 1 = reproducible (TBB races otherwise), 0 = Open3D's default
 icp_thresholds: [4.0, 2.0, 1.0, 0.6]
@@ -22,6 +23,7 @@ icp_init: centroid        # where ICP starts without RANSAC: centroid alignment 
 icp_scaling: false        # Umeyama scale inside ICP (shrinks onto partial structures: off)
 scale_search: 13          # after ICP: try 13 rescalings in 1 +- scale_span, keep the best two-sided fit
 scale_span: 0.15
+scale_source_weight: 0.5  # weight of the reference side in the scale-search Chamfer
 upright_hypotheses: 5000
 upright_score_subset: 1000
 min_points: 10

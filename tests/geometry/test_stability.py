@@ -187,3 +187,22 @@ def test_side_contact_is_compression_only():
     side = slice(lp.n_variables - lp.geo.n_side, lp.n_variables)
     assert (lp.col_lower[side] == 0).all()
     assert analyze(asm, shortcuts=False).stable
+
+
+SMALL_CHAIR = dict(width=12, depth=8, leg_height=2, seat=2, back=3, inset=1)
+"""A 46-brick version of the benchmark's clutch structure (:func:`.bench.chair`)."""
+
+
+def test_bench_chair_needs_clutch_and_matches_reference():
+    from assemblycomplete.geometry.stability.bench import chair
+
+    asm = chair(**SMALL_CHAIR)
+    ba = BrickArrays.from_bricks(asm.bricks)
+    assert compression_forces(ba, geometry(ba, asm.index)) is None  # no certificate: LP path
+    res = analyze(asm)
+    ref = reference_analyze(asm)
+    assert res.stable and ref.stable
+    assert 0.0 < res.max_score < 1.0
+    # the sum of largest pulls is the objective's main term; optimal vertices may trade it
+    # against the BETA term (1000x lighter), so it agrees to ~1e-3, not to the last digit
+    assert sum(b.pull for b in res.bricks) == pytest.approx(float(ref.pull.sum()), rel=1e-3)

@@ -209,3 +209,26 @@ def test_bad_brick_is_refused_and_state_kept():
     assert inc.would_be_stable(Brick("2x2", 0, 0, 0)) is False
     with pytest.raises(IndexError):
         IncrementalStability(GRID).pop()
+
+
+def test_extend_loads_without_solving_and_then_matches_one_shot():
+    from assemblycomplete.geometry.stability.bench import chair
+
+    asm = chair(width=12, depth=8, leg_height=2, seat=2, back=3, inset=1)  # needs clutch
+    bricks = asm.bricks
+    inc = IncrementalStability(asm.grid_size)
+    inc.extend(bricks[:-3])
+    assert inc.solves == 0 and len(inc) == len(bricks) - 3
+    prefix = Assembly(asm.grid_size, bricks[:-3])
+    assert inc.stable == analyze(prefix, shortcuts=False).stable
+    assert inc.solves == 1  # one cold solve for the whole load
+    np.testing.assert_allclose(
+        sum(inc.result().scores), sum(analyze(prefix, shortcuts=False).scores), rtol=1e-3, atol=1e-9
+    )
+    for k in range(len(bricks) - 3, len(bricks)):
+        assert (
+            inc.push(bricks[k]) == analyze(Assembly(asm.grid_size, bricks[: k + 1]), shortcuts=False).stable
+        )
+    for _ in range(3):
+        inc.pop()
+    assert inc.stable == analyze(prefix, shortcuts=False).stable

@@ -7,11 +7,11 @@ import json
 import matplotlib
 import numpy as np
 import pytest
-
-from assemblycomplete.cli.main import main
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.render import brick_colours, render_assembly, render_sheet
 from assemblycomplete.inference.library import DATA_DIR
+
+from assemblycomplete.cli.main import main
 
 matplotlib.use("Agg")
 

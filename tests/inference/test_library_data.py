@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from assemblycomplete.geometry import formats
 from assemblycomplete.inference.library import (
     CATEGORIES,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.inference.library.legolize import grounded, legolize, seam_stats
 from assemblycomplete.inference.library.shape import Shape

@@ -113,6 +113,16 @@ def test_bad_config_is_rejected():
         Registration(icp_init="nowhere")
     with pytest.raises(ValueError, match="icp_thresholds"):
         Registration(icp_thresholds=[1.0, -1.0])
+    with pytest.raises(ValueError, match="restart_selection"):
+        Registration(restart_selection="vote")
+
+
+def test_chamfer_restart_selection_and_coarse_cells(clouds):
+    source, target, truth = clouds
+    res = Registration("ransac_icp", restart_selection="chamfer", scale_search=0)(source, target)
+    assert _error(res.transform, truth, source) < 1e-3
+    r = Registration(ransac_max_points=100)
+    assert r.coarse_voxel(50, 80) == 1.0 and r.coarse_voxel(400, 90) == 2.0
 
 
 def test_helpers():

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.atomic import atomic_write, atomic_write_text
+
+__all__ = ["CliError", "atomic_write", "atomic_write_text", "dumps", "print_json"]
 
 
 class CliError(Exception):
@@ -37,26 +37,3 @@ def dumps(obj: Any) -> str:
 
 def print_json(obj: Any) -> None:
     sys.stdout.write(dumps(obj) + "\n")
-
-
-def atomic_write(path: str | os.PathLike, write: Callable[[Path], None]) -> None:
-    """Write through a temporary file in the same folder, renamed into place on success.
-
-    ``write`` receives the temporary path. If it raises, the temporary file is removed
-    and ``path`` is left untouched: nothing is ever written half way.
-    """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix or ".tmp", dir=target.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        write(tmp_path)
-        os.replace(tmp_path, target)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))

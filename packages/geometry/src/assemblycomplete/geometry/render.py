@@ -11,13 +11,13 @@ proportions (9.6 mm high on a 7.8 mm stud pitch).
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from .assembly import Assembly
+from .atomic import atomic_write
 
 HEIGHT_RATIO = 9.6 / 7.8
 """Brick height over stud pitch."""
@@ -70,18 +70,20 @@ def brick_colours(assembly: Assembly, colors=None) -> list:
     sequence with one colour per brick.
     """
     bricks = assembly.bricks
-    if colors is None or colors == "part":
+    if isinstance(colors, np.ndarray):
+        colors = list(colors)
+    if colors is None or (isinstance(colors, str) and colors == "part"):
         labels = [b.part if b.part is not None else b.type for b in bricks]
         order = list(dict.fromkeys(labels))
         table = {lab: PART_PALETTE[i % len(PART_PALETTE)] for i, lab in enumerate(order)}
         return [table[lab] for lab in labels]
-    if colors == "type":
+    if isinstance(colors, str) and colors == "type":
         return [TYPE_COLOURS.get(b.type, "#888888") for b in bricks]
     if isinstance(colors, Mapping):
         return [colors.get(b.part, colors.get(b.type, "#888888")) for b in bricks]
     if isinstance(colors, str):
         return [colors] * len(bricks)
-    if isinstance(colors, (Sequence, np.ndarray)):
+    if isinstance(colors, Sequence):
         if len(colors) != len(bricks):
             raise ValueError(f"{len(colors)} colours given for {len(bricks)} bricks")
         return list(colors)
@@ -149,16 +151,7 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
 
 
 def _save(fig, path: str | os.PathLike, dpi: int) -> None:
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix or ".png", dir=target.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=Path(path).suffix[1:] or "png"))
 
 
 def render_assembly(
@@ -221,9 +214,11 @@ def render_sheet(
         ax = fig.add_subplot(nrows, ncols, i + 1, projection="3d")
         draw_assembly(ax, asm, colors=colors, title=titles[i] if titles else asm.name)
     if suptitle:
-        fig.suptitle(suptitle, fontsize=11)
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.96 if suptitle else 1, wspace=0.02, hspace=0.12)
+        fig.suptitle(suptitle, fontsize=11, y=1 + 0.3 / nrows)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=1, wspace=0.02, hspace=0.25)
     try:
         _save(fig, path, dpi)
     finally:
         plt.close(fig)
+
+

@@ -149,6 +149,7 @@ class Registration:
         icp_scaling: bool = False,
         ransac_restarts: int = 4,
         ransac_max_points: int = 800,
+        restart_selection: str = "fitness",
         ransac_threads: int = 1,
         scale_search: int = 13,
         scale_span: float = 0.15,
@@ -183,6 +184,9 @@ class Registration:
         self.icp_scaling = bool(icp_scaling)
         self.ransac_restarts = max(1, int(ransac_restarts))
         self.ransac_max_points = int(ransac_max_points)
+        if restart_selection not in ("fitness", "chamfer"):
+            raise ValueError(f"restart_selection must be 'fitness' or 'chamfer', got {restart_selection!r}")
+        self.restart_selection = restart_selection
         self.ransac_threads = int(ransac_threads)
         self.scale_search = int(scale_search)
         self.scale_span = float(scale_span)
@@ -246,15 +250,22 @@ class Registration:
 
         last = self.icp_thresholds[-1] if self.uses_icp else self.ransac_distance
         t0 = time.perf_counter()
-        # several RANSAC restarts: refine each (ICP), keep the pose with the lowest truncated
-        # two-sided Chamfer distance (continuous, so it still ranks poses of small objects
-        # that every coarse inlier count calls perfect)
-        if self.uses_icp:
-            starts = [self._icp(source, tree, target, t, self.icp_thresholds) for t in starts]
-        if len(starts) > 1:
-            transform = min(starts, key=lambda t: truncated_chamfer(source, target, tree, t, 2.0 * last))
+        if self.restart_selection == "fitness":
+            # refine each start with the coarse ICP stages, keep the pose whose inliers explain
+            # both clouds best, finish that one with the fine stages
+            coarse, fine = (self.icp_thresholds[:2], self.icp_thresholds[2:]) if len(starts) > 1 else ([], self.icp_thresholds)
+            if self.uses_icp and coarse:
+                starts = [self._icp(source, tree, target, t, coarse) for t in starts]
+            thr = coarse[-1] if (self.uses_icp and coarse) else last
+            transform = max(starts, key=lambda t: two_sided_fitness(source, target, tree, t, thr))
+            if self.uses_icp and fine:
+                transform = self._icp(source, tree, target, transform, fine)
         else:
-            transform = starts[0]
+            # refine each start fully, keep the lowest truncated two-sided Chamfer distance
+            # (continuous: it still ranks poses of small objects every inlier count calls perfect)
+            if self.uses_icp:
+                starts = [self._icp(source, tree, target, t, self.icp_thresholds) for t in starts]
+            transform = min(starts, key=lambda t: truncated_chamfer(source, target, tree, t, 2.0 * last))
         if self.uses_icp:
             seconds["icp"] = time.perf_counter() - t0
 

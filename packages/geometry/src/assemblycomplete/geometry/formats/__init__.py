@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import importlib
 import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from types import ModuleType
@@ -22,6 +21,7 @@ from types import ModuleType
 import numpy as np
 
 from ..assembly import Assembly
+from ..atomic import atomic_write_text
 from ..errors import AssemblyError, FormatError
 from . import native, stablelego
 from ._common import parse_json
@@ -199,20 +199,7 @@ def save(assembly: Assembly, path: str | os.PathLike, *, format: str | None = No
         raise exc.located(file=str(p)) from None
     if fmt == "ldraw" and p.suffix.lower() == ".mpd":
         text = mod.as_mpd(text, p.name)
-    _atomic_write_text(p, text)
+    atomic_write_text(p, text)
     return fmt
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    tmp_path = Path(tmp)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise

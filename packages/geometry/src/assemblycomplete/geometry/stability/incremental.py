@@ -50,12 +50,14 @@ from .model import (
     geometry_of_new,
 )
 from .solve import (
+    COST_SCALE,
     PULL_LIMIT,
     RESIDUAL_TOL,
     StabilityResult,
     make_result,
     needs_second_stage,
     new_highs,
+    objective,
     run_checked,
     second_stage,
     verdict,
@@ -115,6 +117,8 @@ class IncrementalStability:
         # rows, while the new columns usually break dual feasibility (measured: ~10x fewer
         # iterations than dual simplex when re-solving after a push)
         self._h.setOptionValue("simplex_strategy", 4)
+        self._rows_solved = 0
+        """Rows of the model at the last solve (how much a re-solve can reuse)."""
         self._inf = float(self._h.getInfinity())
         self._fields = {f: _Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
         self._mass = _Growing(np.float64)
@@ -140,8 +144,7 @@ class IncrementalStability:
         self.shortcuts = 0
         """How many verdicts a shortcut gave without a solve."""
         self.solve_seconds = 0.0
-        for b in bricks:
-            self.push(b)
+        self.extend(bricks)
 
     # --- public API ---------------------------------------------------------------
     def __len__(self) -> int:
@@ -169,6 +172,14 @@ class IncrementalStability:
         is still stable."""
         self._add(brick)
         return self.stable
+
+    def extend(self, bricks: Iterable[Brick]) -> None:
+        """Add several bricks (AssemblyError naming the first that does not fit; the ones
+        before it stay). Nothing is solved until a verdict is asked for: loading a structure
+        costs one LP solve (if no shortcut answers), not one per brick. ``pop`` still takes
+        them back one at a time."""
+        for b in bricks:
+            self._add(b)
 
     def pop(self) -> Brick:
         """Take the last brick back; the model and verdict are those before its push."""
@@ -285,7 +296,7 @@ class IncrementalStability:
         starts, idx, val = _csc(cols, rows, vals, n_new)
         h.addCols(
             n_new,
-            cost,
+            cost * COST_SCALE,
             np.maximum(lower, -self._inf),
             np.minimum(upper, self._inf),
             len(idx),
@@ -349,14 +360,26 @@ class IncrementalStability:
         h = self._h
         t0 = time.perf_counter()
         self.solves += 1
-        run_checked(h)  # StabilityError if HiGHS fails
+        # primal simplex re-solves a push from the previous optimal basis (see __init__); a
+        # model that is mostly new (the first solve, a structure loaded with ``extend``) is
+        # solved from scratch, where dual simplex is several times faster (measured: 52 s vs
+        # 15 s on a 596-brick chair); both give an optimal solution of the same LP
+        cold = self._n_rows > 2 * self._rows_solved + 50
+        if cold:
+            h.setOptionValue("simplex_strategy", 1)
+        try:
+            run_checked(h)  # StabilityError if HiGHS fails
+        finally:
+            if cold:
+                h.setOptionValue("simplex_strategy", 4)
+        self._rows_solved = self._n_rows
         self.solve_seconds += time.perf_counter() - t0
         x = np.asarray(h.getSolution().col_value)
         pull, resid = self._per_brick(x)
         ground = self._grounded()
         if needs_second_stage(pull, resid, ground, self.tol):
             t0 = time.perf_counter()
-            z = float(h.getInfo().objective_function_value)
+            z = objective(h)
             t_star, x2 = second_stage(h, self._cost.view, self._m_col.view, z)
             self.solve_seconds += time.perf_counter() - t0
             if t_star < PULL_LIMIT:

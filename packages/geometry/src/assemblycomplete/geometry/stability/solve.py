@@ -82,6 +82,14 @@ class StabilityResult:
         return np.array([b.score for b in self.bricks])
 
 
+COST_SCALE = 1e3
+"""HiGHS is given the objective times this factor (the same optimal solutions). Unscaled,
+the BETA term costs 1e-6 per unit, only 10x HiGHS's dual feasibility tolerance (1e-7), and
+HiGHS stopped early: on a 308-brick chair its "optimal" objective was 1.3e-4 (relative) above
+the true optimum (IPM and the scaled run agree on it); scaled, the weights are 1e3, 1, 1e-3
+and the optimum is resolved (and the solve is ~10 % faster). Objective values reported and
+used (second stage) are unscaled."""
+
 _BANNER_DONE = False
 
 
@@ -116,7 +124,7 @@ def to_highs_lp(lp: LinearProgram):
     h_lp.num_col_ = lp.n_variables
     h_lp.num_row_ = lp.n_constraints
     inf = highspy.kHighsInf
-    h_lp.col_cost_ = lp.c
+    h_lp.col_cost_ = lp.c * COST_SCALE
     h_lp.col_lower_ = np.where(np.isinf(lp.col_lower), -inf, lp.col_lower)
     h_lp.col_upper_ = np.where(np.isinf(lp.col_upper), inf, lp.col_upper)
     h_lp.row_lower_ = np.where(np.isinf(lp.row_lower), -inf, lp.row_lower)
@@ -139,7 +147,12 @@ def solve_highs(lp: LinearProgram):
     run_checked(h)
     dt = time.perf_counter() - t0
     x = np.asarray(h.getSolution().col_value)
-    return h, x, float(h.getInfo().objective_function_value), dt
+    return h, x, objective(h), dt
+
+
+def objective(h) -> float:
+    """The (unscaled) objective value of the last solve of ``h``."""
+    return float(h.getInfo().objective_function_value) / COST_SCALE
 
 
 def run_checked(h) -> None:
@@ -156,7 +169,7 @@ OBJECTIVE_SLACK = 1e-9
 
 
 def second_stage(h, cost: np.ndarray, m_cols: np.ndarray, z_star: float) -> tuple[float, np.ndarray]:
-    """Among the (near-)optimal solutions of the LP held by ``h``, the smallest possible
+    """``cost`` and ``z_star`` unscaled (``h`` holds ``cost * COST_SCALE``). Among the (near-)optimal solutions of the LP held by ``h``, the smallest possible
     largest pull of any brick: ``min t  s.t.  constraints, cost.x <= z* (1 + 1e-9) + 1e-12,
     max_pull_b <= t``. Returns ``(t*, x)``; the model is restored afterwards (rows, column,
     costs and basis), so ``h`` can be warm-started again.
@@ -189,7 +202,7 @@ def second_stage(h, cost: np.ndarray, m_cols: np.ndarray, z_star: float) -> tupl
     finally:
         h.deleteRows(k + 1, np.arange(nr0, nr0 + k + 1, dtype=np.int32))
         h.deleteCols(1, np.array([nc0], dtype=np.int32))
-        h.changeColsCost(len(nz), nz, cost[nz])
+        h.changeColsCost(len(nz), nz, cost[nz] * COST_SCALE)
         h.setBasis(basis)
     return float(x[nc0]), x[:nc0]
 

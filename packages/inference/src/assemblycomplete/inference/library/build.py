@@ -81,6 +81,7 @@ def _atomic_text(path: Path, text: str) -> None:
     os.close(fd)
     try:
         Path(tmp).write_text(text, encoding="utf-8")
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -235,3 +236,9 @@ def find(name: str, *, directory: str | os.PathLike | None = None) -> LibraryObj
         if o.name == name:
             return o
     raise KeyError(f"no library object {name!r} (known: {', '.join(o.name for o in objs)})")
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -23,7 +23,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.bricks import CATALOGUE
 
@@ -143,40 +142,61 @@ def _scan_orders() -> list[tuple[int, int, int]]:
 Tiling = list[tuple[str, int, int, int, int, int]]
 
 
-def _score(
-    x0: int, y0: int, fx: int, fy: int, region: np.ndarray, below: _Layer | None
-) -> tuple[float, tuple[int, int, int], bool]:
+class _Pre:
+    """Summed tables for scoring bricks over one region on one layer below (exact integer
+    counts in O(1) per brick)."""
+
+    def __init__(self, region: np.ndarray, below: _Layer) -> None:
+        nx, ny = region.shape
+        self.region, self.below, self.shape = region, below, (nx, ny)
+        # straight joints: a seam below right at the brick's edge, with the region beyond
+        right = np.zeros((nx + 1, ny), dtype=np.int32)
+        right[1:nx] = below.seam_x & region[1:, :]  # edge at x1 (cells x1-1 | x1)
+        left = np.zeros((nx + 1, ny), dtype=np.int32)
+        left[1:nx] = below.seam_x & region[:-1, :]  # edge at x0 (cells x0-1 | x0)
+        top = np.zeros((nx, ny + 1), dtype=np.int32)
+        top[:, 1:ny] = below.seam_y & region[:, 1:]
+        bottom = np.zeros((nx, ny + 1), dtype=np.int32)
+        bottom[:, 1:ny] = below.seam_y & region[:, :-1]
+        self.c_right = np.pad(right.cumsum(1), ((0, 0), (1, 0)))
+        self.c_left = np.pad(left.cumsum(1), ((0, 0), (1, 0)))
+        self.c_top = np.pad(top.cumsum(0), ((1, 0), (0, 0)))
+        self.c_bottom = np.pad(bottom.cumsum(0), ((1, 0), (0, 0)))
+        filled = below.ids >= 0
+        self.sat_filled = _sat(filled)
+        self.sat_ground = _sat(below.grounded)
+        self.sat_loose = _sat(filled & ~below.grounded)
+
+
+def _score(x0: int, y0: int, fx: int, fy: int, pre: _Pre | None) -> tuple[float, tuple[int, int, int], bool]:
     """Score of a brick at ``(x0, y0)`` with extent ``(fx, fy)``; its (bridged, straight,
     identical) counts; and whether it rests on a grounded brick."""
-    nx, ny = region.shape
-    x1, y1 = x0 + fx, y0 + fy
-    bridged = straight = identical = 0
-    if below is None:
+    if pre is None:
         return W_AREA * fx * fy + W_SUPPORTED + W_GROUNDED, (0, 0, 0), True
+    below = pre.below
+    x1, y1 = x0 + fx, y0 + fy
     bridged = _rect_sum(below.sat_x, x0, x1 - 1, y0, y1) + _rect_sum(below.sat_y, x0, x1, y0, y1 - 1)
-    if x1 < nx:
-        straight += int((below.seam_x[x1 - 1, y0:y1] & region[x1, y0:y1]).sum())
-    if x0 > 0:
-        straight += int((below.seam_x[x0 - 1, y0:y1] & region[x0 - 1, y0:y1]).sum())
-    if y1 < ny:
-        straight += int((below.seam_y[x0:x1, y1 - 1] & region[x0:x1, y1]).sum())
-    if y0 > 0:
-        straight += int((below.seam_y[x0:x1, y0 - 1] & region[x0:x1, y0 - 1]).sum())
-    sub = below.ids[x0:x1, y0:y1]
-    first = int(sub.flat[0])
+    straight = int(
+        pre.c_right[x1, y1] - pre.c_right[x1, y0]
+        + pre.c_left[x0, y1] - pre.c_left[x0, y0]
+        + pre.c_top[x1, y1] - pre.c_top[x0, y1]
+        + pre.c_bottom[x1, y0] - pre.c_bottom[x0, y0]
+    )
+    identical = 0
+    first = int(below.ids[x0, y0])
     if first >= 0 and below.rects.get(first) == (x0, y0, fx, fy):
         identical = 1
     support = 0.0
     on_ground = False
-    if (sub >= 0).any():
+    if _rect_sum(pre.sat_filled, x0, x1, y0, y1):
         support = W_SUPPORTED
-        g = below.grounded[x0:x1, y0:y1]
-        if g.any():
+        if _rect_sum(pre.sat_ground, x0, x1, y0, y1):
             on_ground = True
             support += W_GROUNDED
-            roots = below.roots[x0:x1, y0:y1]
-            loose = np.unique(roots[(roots >= 0) & ~g])
-            support += W_RESCUE * len(loose)
+            if _rect_sum(pre.sat_loose, x0, x1, y0, y1):
+                roots = below.roots[x0:x1, y0:y1]
+                loose = np.unique(roots[(roots >= 0) & ~below.grounded[x0:x1, y0:y1]])
+                support += W_RESCUE * len(loose)
     score = W_AREA * fx * fy + W_BRIDGE * bridged - W_STRAIGHT * straight - W_IDENTICAL * identical + support
     return score, (bridged, straight, identical), on_ground
 
@@ -200,18 +220,18 @@ def _reach(region: np.ndarray, grounded: np.ndarray, limit: int = 7) -> np.ndarr
     return np.minimum(dist, far)
 
 
-def _can_hold(cx: int, cy: int, free: np.ndarray, below: _Layer) -> bool:
+def _can_hold(cx: int, cy: int, free: np.ndarray, pre: _Pre) -> bool:
     """True if some brick fitting ``free`` covers ``(cx, cy)`` and rests on a grounded brick."""
     nx, ny = free.shape
     for _, _, fx, fy in _CANDIDATES:
         for x0 in range(max(0, cx - fx + 1), min(cx, nx - fx) + 1):
             for y0 in range(max(0, cy - fy + 1), min(cy, ny - fy) + 1):
-                if below.grounded[x0 : x0 + fx, y0 : y0 + fy].any() and free[x0 : x0 + fx, y0 : y0 + fy].all():
+                if _rect_sum(pre.sat_ground, x0, x0 + fx, y0, y0 + fy) and free[x0 : x0 + fx, y0 : y0 + fy].all():
                     return True
     return False
 
 
-def _leaves_holdable(brick, free: np.ndarray, is_hard: np.ndarray, region: np.ndarray, below: _Layer) -> bool:
+def _leaves_holdable(brick, free: np.ndarray, is_hard: np.ndarray, pre: _Pre) -> bool:
     """Lookahead: placing ``brick`` leaves every free hard cell next to it holdable."""
     _, _, x0, y0, fx, fy = brick
     nx, ny = free.shape
@@ -219,7 +239,7 @@ def _leaves_holdable(brick, free: np.ndarray, is_hard: np.ndarray, region: np.nd
     trial[x0 : x0 + fx, y0 : y0 + fy] = False
     a0, a1, b0, b1 = max(0, x0 - 1), min(nx, x0 + fx + 1), max(0, y0 - 1), min(ny, y0 + fy + 1)
     for cx, cy in np.argwhere(is_hard[a0:a1, b0:b1] & trial[a0:a1, b0:b1]):
-        if not _can_hold(int(cx) + a0, int(cy) + b0, trial, below):
+        if not _can_hold(int(cx) + a0, int(cy) + b0, trial, pre):
             return False
     return True
 
@@ -244,6 +264,7 @@ def _tile(
     free = region.copy()
     out: Tiling = []
     cost = 0.0
+    pre = _Pre(region, below) if below is not None else None
 
     def place(best, terms) -> None:
         nonlocal cost
@@ -271,7 +292,7 @@ def _tile(
                         for y0 in range(max(0, cy - fy + 1), min(cy, ny - fy) + 1):
                             if not free[x0 : x0 + fx, y0 : y0 + fy].all():
                                 continue
-                            score, terms, on_ground = _score(x0, y0, fx, fy, region, below)
+                            score, terms, on_ground = _score(x0, y0, fx, fy, pre)
                             if not on_ground:
                                 continue
                             if rng is not None:
@@ -282,7 +303,7 @@ def _tile(
                 options.sort(key=lambda o: -o[0])
                 chosen = options[0]
                 for opt in options:
-                    if _leaves_holdable(opt[1], free, is_hard, region, below):
+                    if _leaves_holdable(opt[1], free, is_hard, pre):
                         chosen = opt
                         break
                 place(chosen[1], chosen[2])
@@ -303,7 +324,7 @@ def _tile(
                 continue
             if not free[x0 : x0 + fx, y0 : y0 + fy].all():
                 continue
-            score, terms, _ = _score(x0, y0, fx, fy, region, below)
+            score, terms, _ = _score(x0, y0, fx, fy, pre)
             if rng is not None:
                 score += noise * rng.random()
             if score > best_score:
@@ -425,8 +446,8 @@ def legolize(
                 features.setdefault(shape.feature_names[fid - 1], []).append(i)
                 layer_ids[x0 : x0 + fx, y0 : y0 + fy] = i
                 rects[i] = (x0, y0, fx, fy)
-        # connect the new layer to the forest
-        for i, (x0, y0, fx, fy) in rects.items():
+        # connect the new layer to the forest (forest ids are brick indices)
+        for _ in rects:
             forest.add(grounded=(z == 0))
         if below is not None:
             for i, (x0, y0, fx, fy) in rects.items():

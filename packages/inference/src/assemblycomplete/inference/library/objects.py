@@ -14,13 +14,13 @@ import math
 from dataclasses import replace
 
 import numpy as np
-
 from assemblycomplete.geometry.assembly import DEFAULT_GRID, Assembly, Brick
 
 from .generators import GENERATORS
 from .legolize import grounded, legolize, seam_stats
 
 CATEGORIES: tuple[str, ...] = tuple(GENERATORS)
+DEFAULT_TRIALS = 16
 """Every category a generator exists for."""
 
 
@@ -44,6 +44,7 @@ def generate(
     seed: int = 0,
     name: str | None = None,
     grid_size: tuple[int, int, int] = DEFAULT_GRID,
+    trials: int = DEFAULT_TRIALS,
     **params,
 ) -> Assembly:
     """A complete ``category`` object: generator shape at ``scale``, legolized with ``seed``.
@@ -51,7 +52,8 @@ def generate(
     ``params`` are the generator's size parameters (see :mod:`.generators`), in cells
     before scaling. Every brick carries its part label; ``metadata`` holds ``features``
     (feature -> brick indices), ``legolize`` (seam statistics) and ``generator`` (the
-    arguments, enough to regenerate the object at another scale).
+    arguments, enough to regenerate the object at another scale). ``trials`` is the
+    number of tilings tried per layer (fewer: faster, slightly worse bonds).
     """
     if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
         raise ValueError(f"scale must be a positive number, got {scale!r}")
@@ -61,7 +63,9 @@ def generate(
     except TypeError as exc:
         raise ValueError(f"bad parameters for {category}: {exc}") from None
     offset = _centre_offset(shape.size, grid_size)
-    asm = legolize(shape, seed=seed, offset=offset, grid_size=grid_size, name=name or category, category=category)
+    asm = legolize(
+        shape, seed=seed, trials=trials, offset=offset, grid_size=grid_size, name=name or category, category=category
+    )
     asm.metadata["kind"] = "complete"
     asm.metadata["generator"] = {
         "category": category,
@@ -69,6 +73,8 @@ def generate(
         "seed": int(seed),
         "params": dict(sorted(params.items())),
     }
+    if trials != DEFAULT_TRIALS:
+        asm.metadata["generator"]["trials"] = int(trials)
     return asm
 
 
@@ -159,6 +165,7 @@ def incomplete_pair(
     seed: int | None = None,
     name: str | None = None,
     drop_floating: bool = True,
+    trials: int | None = None,
 ) -> tuple[Assembly, Assembly]:
     """The incomplete variant of ``complete`` and its ground truth.
 
@@ -170,7 +177,8 @@ def incomplete_pair(
     (``"backrest"``), optionally with a fraction (``"roof:0.5"``: the top half of the
     roof, the bricks a builder places last). Bricks left without a stud path to the
     baseplate are removed too (``drop_floating``). Both results are turned by
-    ``rotation_k`` quarter turns about z. The ground truth is the complete object at the
+    ``rotation_k`` quarter turns about z (``trials``: legolization effort when
+    regenerating, default the original's). The ground truth is the complete object at the
     same size and pose; the variant's metadata records ``original``, ``removed``,
     ``scale``, ``rotation_k``, the removed bricks and the dropped floating ones.
     """
@@ -190,6 +198,7 @@ def incomplete_pair(
             seed=gen["seed"] if seed is None else int(seed),
             name=complete.name,
             grid_size=complete.grid_size,
+            trials=int(gen.get("trials", DEFAULT_TRIALS)) if trials is None else trials,
             **gen["params"],
         )
     else:
@@ -241,10 +250,12 @@ def make_incomplete(
     seed: int | None = None,
     name: str | None = None,
     drop_floating: bool = True,
+    trials: int | None = None,
 ) -> Assembly:
     """The incomplete variant of ``complete`` (see :func:`incomplete_pair` for the arguments)."""
     return incomplete_pair(
-        complete, remove, scale=scale, rotation_k=rotation_k, seed=seed, name=name, drop_floating=drop_floating
+        complete, remove, scale=scale, rotation_k=rotation_k, seed=seed, name=name, drop_floating=drop_floating,
+        trials=trials,
     )[0]
 
 
