@@ -206,3 +206,27 @@ def test_bench_chair_needs_clutch_and_matches_reference():
     # the sum of largest pulls is the objective's main term; optimal vertices may trade it
     # against the BETA term (1000x lighter), so it agrees to ~1e-3, not to the last digit
     assert sum(b.pull for b in res.bricks) == pytest.approx(float(ref.pull.sum()), rel=1e-3)
+
+
+def test_lp_objective_is_the_optimum_independent_ipm():
+    """The LP path's objective (HiGHS simplex on the cost-scaled model) is the optimum: an
+    interior-point solve of the same LP, unscaled, through scipy, gives the same value."""
+    from assemblycomplete.geometry.stability.bench import chair
+    from scipy.optimize import linprog
+
+    asm = chair(**SMALL_CHAIR)
+    res = analyze(asm, shortcuts=False)
+    lp = build_lp(BrickArrays.from_bricks(asm.bricks), asm.index)
+    eq = lp.row_lower == lp.row_upper
+    A = lp.A.tocsr()
+    ipm = linprog(
+        lp.c,
+        A_ub=A[~eq],
+        b_ub=lp.row_upper[~eq],
+        A_eq=A[eq],
+        b_eq=lp.row_lower[eq],
+        bounds=np.stack([lp.col_lower, lp.col_upper], axis=1),
+        method="highs-ipm",
+    )
+    assert ipm.status == 0
+    assert res.objective == pytest.approx(ipm.fun, rel=1e-7)

@@ -8,7 +8,9 @@ pull) and, when no shortcut answers, re-solves with primal simplex from the prev
 restores the basis and the verdict saved before the push. The LP after any sequence of
 pushes and pops is the LP of the current bricks (up to the order of rows and columns), and
 a pull collapse is confirmed by the second stage of :func:`.solve.second_stage` (does any
-optimal solution hold?), so the verdict is that of a fresh one-shot solve.
+optimal solution hold?), so the verdict is that of a fresh one-shot solve. ``extend(bricks)``
+(and the constructor) add bricks without solving; the verdict is solved for when asked, from
+scratch with dual simplex when the model is mostly new, else warm with primal simplex.
 
 Shortcuts, each of which skips a solve whose answer is already known:
 
