@@ -42,8 +42,9 @@ def _distributions(imports: set[str]) -> set[str]:
     return dists
 
 
-def _declared(pkg: str) -> set[str]:
-    meta = tomllib.loads((REPO / "packages" / pkg / "pyproject.toml").read_text())
+def _declared(pkg: str | None) -> set[str]:
+    pyproject = REPO / "pyproject.toml" if pkg is None else REPO / "packages" / pkg / "pyproject.toml"
+    meta = tomllib.loads(pyproject.read_text())
     return {re.split(r"[<>=!~\[ ;]", d, maxsplit=1)[0].lower() for d in meta["project"]["dependencies"]}
 
 
@@ -54,3 +55,16 @@ def test_package_declares_what_it_imports(pkg):
     declared = _declared(pkg)
     assert used - declared == set(), f"{pkg} imports undeclared distributions"
     assert declared - used == set(), f"{pkg} declares distributions it never imports"
+
+
+# Hydra launcher plugins are found by Hydra at run time, never imported by our code; the
+# root distribution ties all five packages together, whether or not the CLI uses each yet.
+PLUGINS = {"hydra-joblib-launcher", "hydra-submitit-launcher"} | {f"assemblycomplete-{p}" for p in PACKAGES}
+
+
+def test_root_declares_what_cli_and_experiments_import():
+    used = _distributions(_imports(REPO / "src") | _imports(REPO / "experiments"))
+    used = {"hydra-core" if d == "hydra" else d for d in used}
+    declared = _declared(None)
+    assert used - declared == set(), "the CLI or experiments import undeclared distributions"
+    assert declared - used - PLUGINS == set(), "the root declares distributions nothing imports"
