@@ -22,6 +22,7 @@ aligner:
   beta: 0.5
   dense_below: 0        # > 0: incomplete structures under this many voxels are registered at 2x2x2 points per voxel
   dense_per_axis: 2
+  coverage_floor: 0.9   # scale search: rescalings whose target grid covers < 90 % of the query's voxels lose (S_com - 1)
 
 matcher:
   _target_: assemblycomplete.inference.matching.Matcher

@@ -9,9 +9,6 @@ defaults:
   - _self_
 
 seed: 0
-registration:
-  ransac_restarts: 2      # matching needs the best of ~40 objects, not the best pose of one
-  scale_search: 7
 
 table:
   name: matching

@@ -115,3 +115,15 @@ def test_trial_helpers():
     t, theta, off = random_pose(np.array([2.0, 4.0, 2.0]), rng, 5.0)
     assert np.allclose(t[:3, :3] @ [2, 4, 2] + t[:3, 3], np.array([2, 4, 2]) + off)
     assert abs(off[0]) <= 5 and 0 <= off[2] <= 1.25 and 0 <= theta < 2 * np.pi
+
+
+def test_scale_search_keeps_the_query_covered(chair_query):
+    inc, truth = chair_query
+    ref = generate("chair").occupancy
+    q = inc.occupancy
+    a = Aligner().align(ref, q, seed=2, similarity=False)
+    assert Aligner().coverage_floor == 0.9
+    assert np.count_nonzero(a.target & q) / np.count_nonzero(q) >= 0.9
+    assert a.registration.transform[2, :3] @ [0, 0, 1] > 0 and np.allclose(a.registration.transform[2, :2], 0)
+    off = Aligner(coverage_floor=0.0).align(ref, q, seed=2, similarity=False)
+    assert off.scale == pytest.approx(1.4, rel=0.15)

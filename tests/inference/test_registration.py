@@ -140,3 +140,45 @@ def test_helpers():
     from scipy.spatial import cKDTree
 
     assert two_sided_fitness(p, p, cKDTree(p), np.eye(4), 0.1) == pytest.approx(1.0)
+
+
+def test_upright_projection_and_yaw_flip_hypotheses(clouds):
+    from assemblycomplete.inference.registration import about, upright_projection
+
+    source, _, truth = clouds
+    c = source.mean(0)
+    tilt = np.eye(4)
+    a = np.radians(5.0)
+    tilt[1:3, 1:3] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+    t = truth @ about(c, tilt)
+    u = upright_projection(t, c)
+    assert np.allclose(u[2, :3], [0, 0, 1]) and np.allclose(u[:2, 2], 0)
+    assert np.allclose(transform_points(c[None], u), transform_points(c[None], t))
+    assert np.allclose(upright_projection(truth, c), truth)
+    r = Registration(yaw_flips=4)
+    hyp = r._hypotheses(source, [t])
+    assert len(hyp) == 4 and all(up for _, up in hyp)
+    yaws = sorted(np.degrees(np.arctan2(h[1, 0], h[0, 0])) % 360 for h, _ in hyp)
+    assert np.allclose(np.diff(yaws), 90.0)
+    assert len(Registration(yaw_flips=4, keep_full=True)._hypotheses(source, [t])) == 5
+    assert len(Registration(yaw_flips=1, project_upright=False)._hypotheses(source, [t])) == 1
+
+
+def test_score_selection_uses_the_scorer_and_features_are_cached(clouds):
+    source, target, truth = clouds
+    r = Registration("ransac_icp", restart_selection="score", scale_search=0)
+    calls = []
+
+    def scorer(t):
+        calls.append(t)
+        return -_error(t, truth, source)
+
+    res = r(source, target, scorer=scorer)
+    assert calls and _error(res.transform, truth, source) < 1e-3
+    assert len(r._feature_cache) == 1
+    r(source, target, scorer=scorer)
+    assert len(r._feature_cache) == 1  # the target's features were reused
+    # without a scorer "score" falls back to the fitness selection
+    assert _error(r(source, target).transform, truth, source) < 1e-3
+    with pytest.raises(ValueError, match="scale_selection"):
+        Registration(scale_selection="vote")

@@ -88,7 +88,9 @@ class Aligner:
         beta: float = 0.5,
         dense_below: int = 0,
         dense_per_axis: int = 2,
+        coverage_floor: float = 0.9,
     ) -> None:
+        self.coverage_floor = float(coverage_floor)
         self.dense_below = int(dense_below)
         self.dense_per_axis = max(1, int(dense_per_axis))
         self.scaling = scaling if scaling is not None else PCAScaler()
@@ -142,7 +144,19 @@ class Aligner:
             src = transform_points(ref_pts, scaled.transform)
         seconds["scaling"] = time.perf_counter() - t0
 
-        reg = self.registration(src, tgt, seed=seed)
+        ground = ground_layer(q_grid) if self.ground else None
+
+        def scorer(t: np.ndarray) -> float:
+            # S_com of the target grid a candidate registration gives (how the library is ranked)
+            g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
+            sc = _s_com(q_grid, g, self.alpha, self.beta)
+            if self.coverage_floor > 0:
+                cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
+                if cov < self.coverage_floor:
+                    sc -= 1.0
+            return sc
+
+        reg = self.registration(src, tgt, seed=seed, scorer=scorer)
         for stage, sec in reg.seconds.items():
             seconds[stage] = seconds.get(stage, 0.0) + sec
 
@@ -151,7 +165,7 @@ class Aligner:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", TargetClippedWarning)
             tg = target_grid(
-                ref_grid, full, q_grid.shape, ground=ground_layer(q_grid) if self.ground else None, warn=False
+                ref_grid, full, q_grid.shape, ground=ground, warn=False
             )
         seconds["target"] = time.perf_counter() - t0
 
@@ -300,7 +314,15 @@ def ground_truth_pose(reference: np.ndarray, truth: np.ndarray, factor: float, a
     k = max(1, int(np.ceil(factor)))
     src = resample_unit(transform_points(sample_voxels(ref, k), t0))
     res = oracle(src, voxel_centres(tru))
-    return res.transform @ t0
+    refined = res.transform @ t0
+    # the refinement must not make things worse: keep whichever pose overlaps the truth more
+    # (its chamfer-based scale search can run to the end of its span on flat objects)
+    ground = ground_layer(tru)
+
+    def overlap(t: np.ndarray) -> float:
+        return iou(target_grid(ref, t, tru.shape, ground=ground, warn=False).grid, tru)
+
+    return refined if overlap(refined) >= overlap(t0) else t0
 
 
 def voxel_pair(category: str, factor: float, remove: Sequence[str], grid_size=(48, 48, 48), *,

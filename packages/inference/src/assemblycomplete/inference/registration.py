@@ -11,6 +11,12 @@ Stages (paper section IV-A-2), each switchable by ``method``:
   the centroid alignment (``icp_init="centroid"``) or the identity (``"identity"``);
 * ``ransac_icp``: RANSAC, then the ICP cascade started from the RANSAC pose (the paper).
 
+With RANSAC, every RANSAC pose is projected onto the nearest yaw-only pose and turned by
+multiples of 90 degrees (``project_upright``, ``yaw_flips``); the hypotheses are refined by
+the coarse ICP stages and the one with the best two-sided inlier share is finished. The
+scale search after ICP keeps the rescaling the caller's ``scorer`` (the ``S_com`` of the
+target grid, from :class:`~.matching.Aligner`) rates best (``scale_selection``).
+
 ``upright=True`` (beyond the paper: objects stand on a baseplate) restricts the rotation
 to a yaw about z. Open3D has no such estimator, so both stages are done here in numpy:
 RANSAC draws pairs of FPFH correspondences, fits the yaw by a 2-D Kabsch on their xy
@@ -35,6 +41,7 @@ from scipy.spatial import cKDTree
 from .pointcloud import InferenceError, to_o3d, transform_points
 
 METHODS = ("none", "ransac", "icp", "ransac_icp")
+SELECTIONS = ("fitness", "chamfer", "score")
 
 
 @dataclass
@@ -56,6 +63,22 @@ def yaw_matrix(theta: float) -> np.ndarray:
     r = np.eye(4)
     r[:2, :2] = [[c, -s], [s, c]]
     return r
+
+
+def about(point: np.ndarray, transform: np.ndarray) -> np.ndarray:
+    """``transform`` (4x4) applied about ``point`` instead of the origin."""
+    fwd, back = np.eye(4), np.eye(4)
+    fwd[:3, 3], back[:3, 3] = point, -np.asarray(point)
+    return fwd @ transform @ back
+
+
+def upright_projection(transform: np.ndarray, centre: np.ndarray) -> np.ndarray:
+    """The yaw-only transform closest to ``transform`` (rotation projected onto rotations about
+    z, least squares) that moves ``centre`` where ``transform`` moves it."""
+    r = np.asarray(transform)[:3, :3]
+    t = yaw_matrix(float(np.arctan2(r[1, 0] - r[0, 1], r[0, 0] + r[1, 1])))
+    t[:3, 3] = transform_points(np.asarray(centre)[None], transform)[0] - t[:3, :3] @ centre
+    return t
 
 
 def centroid_alignment(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -140,22 +163,28 @@ class Registration:
         ransac_distance: float = 1.5,
         ransac_n: int = 3,
         ransac_edge_length: float = 0.9,
-        ransac_max_iteration: int = 50_000,
+        ransac_max_iteration: int = 20_000,
         ransac_confidence: float = 0.999,
         mutual_filter: bool = False,
         icp_thresholds: Sequence[float] = (4.0, 2.0, 1.0, 0.6),
         icp_max_iteration: int = 30,
         icp_init: str = "centroid",
         icp_scaling: bool = False,
-        ransac_restarts: int = 4,
+        ransac_restarts: int = 2,
         ransac_max_points: int = 800,
         restart_selection: str = "fitness",
         ransac_threads: int = 1,
-        scale_search: int = 13,
+        scale_search: int = 5,
         scale_span: float = 0.15,
         scale_source_weight: float = 0.5,
         upright_hypotheses: int = 5000,
         upright_score_subset: int = 1000,
+        yaw_flips: int = 4,
+        project_upright: bool = True,
+        keep_full: bool = False,
+        scale_selection: str = "score",
+        refine_max_iteration: int = 10,
+        scale_refine: int = 2,
         min_points: int = 10,
         seed: int = 0,
     ) -> None:
@@ -184,8 +213,8 @@ class Registration:
         self.icp_scaling = bool(icp_scaling)
         self.ransac_restarts = max(1, int(ransac_restarts))
         self.ransac_max_points = int(ransac_max_points)
-        if restart_selection not in ("fitness", "chamfer"):
-            raise ValueError(f"restart_selection must be 'fitness' or 'chamfer', got {restart_selection!r}")
+        if restart_selection not in SELECTIONS:
+            raise ValueError(f"restart_selection must be one of {', '.join(SELECTIONS)}, got {restart_selection!r}")
         self.restart_selection = restart_selection
         self.ransac_threads = int(ransac_threads)
         self.scale_search = int(scale_search)
@@ -193,6 +222,15 @@ class Registration:
         self.scale_source_weight = float(scale_source_weight)
         self.upright_hypotheses = int(upright_hypotheses)
         self.upright_score_subset = int(upright_score_subset)
+        self.yaw_flips = max(1, int(yaw_flips))
+        self.project_upright = bool(project_upright)
+        self.keep_full = bool(keep_full)
+        if scale_selection not in ("score", "chamfer"):
+            raise ValueError(f"scale_selection must be 'score' or 'chamfer', got {scale_selection!r}")
+        self.scale_selection = scale_selection
+        self.refine_max_iteration = max(1, int(refine_max_iteration))
+        self.scale_refine = max(0, int(scale_refine))
+        self._feature_cache: dict = {}
         self.min_points = int(min_points)
         self.seed = int(seed)
 
@@ -208,7 +246,12 @@ class Registration:
         return self.method in ("icp", "ransac_icp")
 
     # ---------------------------------------------------------------- public entry
-    def __call__(self, source: np.ndarray, target: np.ndarray, *, seed: int | None = None) -> RegistrationResult:
+    def __call__(self, source: np.ndarray, target: np.ndarray, *, seed: int | None = None,
+                 scorer=None) -> RegistrationResult:
+        """Register ``source`` onto ``target``. ``scorer`` (``restart_selection: score``): a callable
+        mapping a candidate 4x4 to a score, higher is better (the :class:`~.matching.Aligner`
+        passes the ``S_com`` of the resulting target grid); without one, ``score`` selects by
+        the two-sided fitness."""
         source = np.asarray(source, dtype=np.float64).reshape(-1, 3)
         target = np.asarray(target, dtype=np.float64).reshape(-1, 3)
         for name, pts in (("reference", source), ("incomplete structure", target)):
@@ -228,7 +271,7 @@ class Registration:
             t0 = time.perf_counter()
             v = self.coarse_voxel(len(source), len(target))
             src_c, tgt_c = (source, target) if v <= 1.0 else (downsample(source, v), downsample(target, v))
-            fs, ft = self._fpfh(src_c, v), self._fpfh(tgt_c, v)
+            fs, ft = self._fpfh(src_c, v), self._fpfh_cached(tgt_c, v)
             seconds["fpfh"] = time.perf_counter() - t0
             t0 = time.perf_counter()
             starts = []
@@ -249,40 +292,75 @@ class Registration:
             starts = [np.eye(4)]
 
         last = self.icp_thresholds[-1] if self.uses_icp else self.ransac_distance
+        # hypotheses: each RANSAC pose (3-D, or yaw-only when ``upright``), its yaw-only projection
+        # (``project_upright``) and ``yaw_flips`` - 1 turns about the vertical through its centroid
+        cands = self._hypotheses(source, starts) if (self.uses_ransac and fallback is None) else \
+            [(t, self.upright) for t in starts]
         t0 = time.perf_counter()
-        if self.restart_selection == "fitness":
+        selection = self.restart_selection
+        if selection == "score" and scorer is None:
+            selection = "fitness"
+        if selection == "score":
+            # refine every hypothesis fully, keep the one the caller's score (S_com) likes best
+            if self.uses_icp:
+                cands = [(self._icp(source, tree, target, t, self.icp_thresholds, up), up) for t, up in cands]
+            scores = [float(scorer(t)) for t, _ in cands]
+            transform, up_best = cands[int(np.argmax(scores))]
+        elif selection == "fitness":
             # refine each start with the coarse ICP stages, keep the pose whose inliers explain
             # both clouds best, finish that one with the fine stages
-            coarse, fine = (self.icp_thresholds[:2], self.icp_thresholds[2:]) if len(starts) > 1 else ([], self.icp_thresholds)
+            coarse, fine = (self.icp_thresholds[:2], self.icp_thresholds[2:]) if len(cands) > 1 else ([], self.icp_thresholds)
             if self.uses_icp and coarse:
-                starts = [self._icp(source, tree, target, t, coarse) for t in starts]
+                it = self.refine_max_iteration
+                cands = [(self._icp(source, tree, target, t, coarse, up, it), up) for t, up in cands]
             thr = coarse[-1] if (self.uses_icp and coarse) else last
-            transform = max(starts, key=lambda t: two_sided_fitness(source, target, tree, t, thr))
+            transform, up_best = max(cands, key=lambda c: two_sided_fitness(source, target, tree, c[0], thr))
             if self.uses_icp and fine:
-                transform = self._icp(source, tree, target, transform, fine)
+                transform = self._icp(source, tree, target, transform, fine, up_best)
         else:
             # refine each start fully, keep the lowest truncated two-sided Chamfer distance
             # (continuous: it still ranks poses of small objects every inlier count calls perfect)
             if self.uses_icp:
-                starts = [self._icp(source, tree, target, t, self.icp_thresholds) for t in starts]
-            transform = min(starts, key=lambda t: truncated_chamfer(source, target, tree, t, 2.0 * last))
+                cands = [(self._icp(source, tree, target, t, self.icp_thresholds, up), up) for t, up in cands]
+            transform, up_best = min(cands, key=lambda c: truncated_chamfer(source, target, tree, c[0], 2.0 * last))
         if self.uses_icp:
             seconds["icp"] = time.perf_counter() - t0
 
         if self.uses_icp and self.scale_search > 1 and self.scale_span > 0:
             t0 = time.perf_counter()
-            transform = self._refine_scale(source, tree, target, transform, last)
+            transform = self._refine_scale(source, tree, target, transform, last, up_best,
+                                           scorer if self.scale_selection == "score" else None)
             seconds["scale_search"] = time.perf_counter() - t0
 
         fitness, rmse = evaluate(source, tree, transform, last)
         return RegistrationResult(transform, fitness, rmse, self.method, seconds, fallback)
 
-    def _icp(self, source, tree, target, init, thresholds) -> np.ndarray:
-        if self.upright:
-            return self._icp_upright(source, tree, target, init, thresholds)
-        return self._icp_o3d(source, target, init, thresholds)
+    def _hypotheses(self, source: np.ndarray, starts: list[np.ndarray]) -> list[tuple[np.ndarray, bool]]:
+        """``(transform, upright)`` candidates from the RANSAC poses (see :meth:`__call__`)."""
+        centre = source.mean(axis=0)
+        out: list[tuple[np.ndarray, bool]] = []
+        for t in starts:
+            bases = [(t, self.upright)]
+            if self.project_upright and not self.upright:
+                up = (upright_projection(t, centre), True)
+                bases = [bases[0], up] if self.keep_full else [up]
+            for base, up in bases:
+                out.append((base, up))
+                if self.yaw_flips > 1 and up:
+                    m = transform_points(centre[None], base)[0]
+                    for k in range(1, self.yaw_flips):
+                        out.append((about(m, yaw_matrix(2.0 * np.pi * k / self.yaw_flips)) @ base, True))
+        return out
 
-    def _refine_scale(self, source, tree, target, transform, thr) -> np.ndarray:
+    def _icp(self, source, tree, target, init, thresholds, upright: bool | None = None,
+             max_iteration: int | None = None) -> np.ndarray:
+        it = self.icp_max_iteration if max_iteration is None else int(max_iteration)
+        if self.upright if upright is None else upright:
+            return self._icp_upright(source, tree, target, init, thresholds, it)
+        return self._icp_o3d(source, target, init, thresholds, it)
+
+    def _refine_scale(self, source, tree, target, transform, thr, upright: bool | None = None,
+                      scorer=None) -> np.ndarray:
         """Try uniform rescalings of the registered source about its centroid (factors in
         ``1 +- scale_span``), re-run the last ICP stages from each and keep the lowest
         truncated two-sided Chamfer distance: corrects the bias of PCA scaling on incomplete
@@ -290,20 +368,34 @@ class Registration:
         centre = source.mean(axis=0)
         w = self.scale_source_weight
         cap = 2.0 * thr
-        best_t, best_f = transform, truncated_chamfer(source, target, tree, transform, cap, w)
+        def cost(t):
+            return -float(scorer(t)) if scorer is not None else truncated_chamfer(source, target, tree, t, cap, w)
+
+        best = [transform, cost(transform), 1.0]
         fine = self.icp_thresholds[-2:]
-        for m in np.linspace(1.0 - self.scale_span, 1.0 + self.scale_span, self.scale_search):
-            if abs(m - 1.0) < 1e-9:
-                continue
+
+        def trial(m: float) -> None:
             s = np.eye(4)
             s[:3, :3] *= m
             s[:3, 3] = (1.0 - m) * centre
             cand_src = transform_points(source, s)
-            t = self._icp(cand_src, tree, target, transform, fine) @ s
-            f = truncated_chamfer(source, target, tree, t, cap, w)
-            if f < best_f - 1e-12:
-                best_t, best_f = t, f
-        return best_t
+            t = self._icp(cand_src, tree, target, transform, fine, upright, self.refine_max_iteration) @ s
+            f = cost(t)
+            if f < best[1] - 1e-12:
+                best[:] = [t, f, m]
+
+        grid = np.linspace(1.0 - self.scale_span, 1.0 + self.scale_span, self.scale_search)
+        for m in grid:
+            if abs(m - 1.0) > 1e-9:
+                trial(float(m))
+        # bisection rounds about the best factor so far (half the spacing each round)
+        step = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
+        for _ in range(self.scale_refine):
+            step /= 2.0
+            centre_m = best[2]
+            for m in (centre_m - step, centre_m + step):
+                trial(m)
+        return best[0]
 
     # ---------------------------------------------------------------- stages
     def coarse_voxel(self, n_source: int, n_target: int) -> float:
@@ -327,6 +419,18 @@ class Registration:
             pcd, o3d.geometry.KDTreeSearchParamHybrid(radius=self.fpfh_radius * v, max_nn=self.fpfh_max_nn)
         )
         return np.asarray(feat.data).T.copy()
+
+    def _fpfh_cached(self, points: np.ndarray, v: float = 1.0) -> np.ndarray:
+        """:meth:`_fpfh` memoised on the cloud's bytes (the incomplete structure is the target
+        of every library object of one match: its features are computed once)."""
+        import hashlib
+
+        key = (hashlib.sha1(np.ascontiguousarray(points).tobytes()).hexdigest(), float(v))
+        if key not in self._feature_cache:
+            if len(self._feature_cache) >= 8:
+                self._feature_cache.pop(next(iter(self._feature_cache)))
+            self._feature_cache[key] = self._fpfh(points, v)
+        return self._feature_cache[key]
 
     def _ransac_o3d(self, source, target, fs, ft, seed, v: float = 1.0) -> np.ndarray | None:
         import open3d as o3d
@@ -367,7 +471,7 @@ class Registration:
             reg.RANSACConvergenceCriteria(self.ransac_max_iteration, self.ransac_confidence),
         )
 
-    def _icp_o3d(self, source, target, init, thresholds) -> np.ndarray:
+    def _icp_o3d(self, source, target, init, thresholds, max_iteration: int | None = None) -> np.ndarray:
         import open3d as o3d
 
         reg = o3d.pipelines.registration
@@ -380,7 +484,7 @@ class Registration:
                 thr,
                 transform,
                 reg.TransformationEstimationPointToPoint(self.icp_scaling),
-                reg.ICPConvergenceCriteria(max_iteration=self.icp_max_iteration),
+                reg.ICPConvergenceCriteria(max_iteration=max_iteration or self.icp_max_iteration),
             )
             if len(res.correspondence_set) >= 3 and np.isfinite(res.transformation).all():
                 transform = np.asarray(res.transformation).copy()
@@ -449,11 +553,11 @@ class Registration:
             best_t = fit_yaw(cs[inl], ct[inl])
         return best_t
 
-    def _icp_upright(self, source, tree: cKDTree, target, init, thresholds) -> np.ndarray:
+    def _icp_upright(self, source, tree: cKDTree, target, init, thresholds, max_iteration: int | None = None) -> np.ndarray:
         transform = np.asarray(init, dtype=np.float64).copy()
         for thr in thresholds:
             prev = None
-            for _ in range(self.icp_max_iteration):
+            for _ in range(max_iteration or self.icp_max_iteration):
                 moved = transform_points(source, transform)
                 d, j = tree.query(moved, distance_upper_bound=thr)
                 ok = np.isfinite(d)
