@@ -6,4 +6,4 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/bootstrap.sh
 export MPLBACKEND=Agg
-exec .venv/bin/python -m assemblycomplete.cli.demo "$@"
+exec .venv/bin/assemblycomplete demo "$@"
