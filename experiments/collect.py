@@ -117,11 +117,18 @@ def table2_markdown(t: pd.DataFrame, *, command: str | None = None, sweep_dir: s
             cells.append("-" if r.empty else f"{r['mean_iou'].iloc[0]:.2f} ({r['seconds'].iloc[0]:.1f} s)")
         lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
     lines.append("")
+    lines += _provenance(command, sweep_dir, " (per-trial details in each job's `metrics.json`)")
+    return "\n".join(lines)
+
+
+def _provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str) -> list[str]:
+    """The closing lines of a generated table: the command that produced it and its sweep."""
+    lines: list[str] = []
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
-        lines += [f"Multirun directory: `{sweep_dir}` (per-trial details in each job's `metrics.json`).", ""]
-    return "\n".join(lines)
+        lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+    return lines
 
 
 def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
@@ -155,10 +162,7 @@ def matching_markdown(q: pd.DataFrame, *, command: str | None = None, sweep_dir:
         rank = "-" if pd.isna(r["rank_of_category"]) else int(r["rank_of_category"])
         lines.append(f"| {r['query']} | {r['original']} | {r['best']} | {r['best_category']}{mark} | {r['s_com']:.3f} | {rank} |")
     lines.append("")
-    if command:
-        lines += ["Produced by:", "", "```", command, "```", ""]
-    if sweep_dir:
-        lines += [f"Multirun directory: `{sweep_dir}`.", ""]
+    lines += _provenance(command, sweep_dir, "")
     return "\n".join(lines)
 
 

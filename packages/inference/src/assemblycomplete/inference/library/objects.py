@@ -214,7 +214,6 @@ def incomplete_pair(
         if not ok.all():
             dropped = [keep[i] for i in np.flatnonzero(~ok)]
             keep = [keep[i] for i in np.flatnonzero(ok)]
-            inc = _subset(truth, keep)
     truth = rotate(truth, int(rotation_k))
     inc = _subset(truth, keep)
     gone = sorted(set(range(len(truth))) - set(keep))
