@@ -27,6 +27,7 @@ aligner:
 matcher:
   _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
+  ranking: partial      # partial: S_com with each reference's closest partial build (beyond the paper); s_com: the paper's
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

@@ -141,26 +141,62 @@ def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
     return pd.DataFrame(rows).sort_values("query").reset_index(drop=True)
 
 
+_CRITERIA = {
+    "partial": "partial S_com (default, beyond the paper)",
+    "s_com": "the paper's S_com",
+}
+_LABEL = {"partial": "partial S_com", "s_com": "S_com"}
+
+
 def matching_markdown(q: pd.DataFrame, *, command: str | None = None, sweep_dir: str | None = None) -> str:
-    acc = 100.0 * q["correct"].mean()
-    lines = [
-        "# Library matching accuracy (leave-one-out)",
+    """The leave-one-out table, one accuracy per ranking criterion the jobs ran (``ranked_by``;
+    rows without it ranked by the paper's S_com)."""
+    q = q.copy()
+    q["ranked_by"] = q["ranked_by"].fillna("s_com") if "ranked_by" in q.columns else "s_com"
+    if "score" not in q.columns:
+        q["score"] = q["s_com"]
+    q["score"] = q["score"].fillna(q["s_com"])
+    crits = [c for c in _CRITERIA if (q["ranked_by"] == c).any()]
+    by = {c: q[q["ranked_by"] == c].set_index("query") for c in crits}
+    n = max(len(d) for d in by.values())
+    lines = ["# Library matching accuracy (leave-one-out)", "",
+             f"Top-1 category accuracy over {n} incomplete variants (target >= 90 %):", ""]
+    for c in crits:
+        ok = by[c]["correct"].astype(bool)
+        lines.append(f"- ranked by {_CRITERIA[c]}: **{100.0 * ok.mean():.1f} %** ({int(ok.sum())} of {len(ok)})")
+    lines += [
         "",
-        f"Top-1 category accuracy over {len(q)} incomplete variants: **{acc:.1f} %** (target >= 90 %).",
         "Each variant is matched against every complete library object except its own complete",
-        "original; a query counts as correct when the best reference (highest S_com) has its category.",
+        "original; a query counts as correct when the best reference has its category. The paper's",
+        "S_com compares the incomplete structure with the whole aligned reference; the partial S_com",
+        "with the reference's closest partial build (whole features left out by greedy backward",
+        "elimination; the scale search maximises the same score). See docs/inference.md, \"Ranking\".",
         "",
-        "| Category | Queries | Top-1 correct | Accuracy |",
-        "|---|---|---|---|",
     ]
-    for cat, g in q.groupby("category", sort=True):
-        lines.append(f"| {cat} | {len(g)} | {int(g['correct'].sum())} | {100.0 * g['correct'].mean():.0f} % |")
-    lines += ["", "Every query:", "", "| Query | Left out | Best match | Best category | S_com | Rank of own category |",
-              "|---|---|---|---|---|---|"]
-    for _, r in q.iterrows():
-        mark = "" if r["correct"] else " **(wrong)**"
-        rank = "-" if pd.isna(r["rank_of_category"]) else int(r["rank_of_category"])
-        lines.append(f"| {r['query']} | {r['original']} | {r['best']} | {r['best_category']}{mark} | {r['s_com']:.3f} | {rank} |")
+    lines += ["| Category | Queries | " + " | ".join(f"Correct ({_LABEL[c]})" for c in crits) + " |",
+              "|---|---|" + "---|" * len(crits)]
+    for cat in sorted(q["category"].unique()):
+        cells = []
+        for c in crits:
+            g = by[c][by[c]["category"] == cat]["correct"].astype(bool)
+            cells.append(f"{int(g.sum())} ({100.0 * g.mean():.0f} %)" if len(g) else "-")
+        count = max(int((by[c]["category"] == cat).sum()) for c in crits)
+        lines.append(f"| {cat} | {count} | {' | '.join(cells)} |")
+    lines += ["", "Every query (best reference, its score, and the rank of the query's own category):", "",
+              "| Query | Left out | " + " | ".join(f"Best by {_LABEL[c]} | Score | Rank" for c in crits) + " |",
+              "|---|---|" + "---|---|---|" * len(crits)]
+    for name in sorted(set().union(*(set(d.index) for d in by.values()))):
+        cells, original = [], "-"
+        for c in crits:
+            if name not in by[c].index:
+                cells.append("- | - | -")
+                continue
+            r = by[c].loc[name]
+            original = r["original"]
+            mark = "" if bool(r["correct"]) else " **(wrong)**"
+            rank = "-" if pd.isna(r["rank_of_category"]) else int(r["rank_of_category"])
+            cells.append(f"{r['best']} ({r['best_category']}){mark} | {r['score']:.3f} | {rank}")
+        lines.append(f"| {name} | {original} | {' | '.join(cells)} |")
     lines.append("")
     lines += _provenance(command, sweep_dir, "")
     return "\n".join(lines)

@@ -1,8 +1,8 @@
 # @package _global_
 # Leave-one-out library matching accuracy over every incomplete variant of the library:
 #   .venv/bin/python experiments/match_accuracy.py experiment=matching
-# Two shards of the queries run in parallel through joblib; the collector callback writes
-# results/tables/matching.md when both are done.
+# Both rankings (matcher.ranking: partial = ours, s_com = the paper's), each in two shards of
+# the queries, run through joblib; the collector callback writes results/tables/matching.md.
 defaults:
   - override /library: with_incomplete
   - override /hydra/launcher: joblib
@@ -21,6 +21,7 @@ hydra:
     dir: multirun/matching/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
+      matcher.ranking: partial,s_com
       matching.shards: "2"
       matching.shard: 0,1
   launcher:

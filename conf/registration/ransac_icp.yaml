@@ -15,6 +15,7 @@ ransac_confidence: 0.999
 mutual_filter: false
 ransac_restarts: 2        # RANSAC runs (seeds seed*2+r)
 restart_selection: fitness  # fitness: coarse ICP each hypothesis, best two-sided inlier share; chamfer: full ICP each, lowest truncated Chamfer; score: full ICP each, best S_com
+selection_thresholds: null  # fitness: the inlier shares summed over these distances; null = the ICP thresholds from the last coarse stage on (2, 1, 0.6)
 ransac_max_points: 800    # clouds larger than this are downsampled for FPFH + RANSAC only
 ransac_threads: 1         # Open3D RANSAC threads; 1 = reproducible (TBB races otherwise), 0 = Open3D's default
 icp_thresholds: [4.0, 2.0, 1.0, 0.6]

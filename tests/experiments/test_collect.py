@@ -42,7 +42,25 @@ def test_matching_table(tmp_path):
     _job(tmp_path, 1, per_query=rows[1:])
     collect.write_table(tmp_path, tmp_path / "m", name="matching", command="cmd")
     md = (tmp_path / "m.md").read_text()
-    assert "**50.0 %**" in md and "| bed | 1 | 0 | 0 % |" in md and "**(wrong)**" in md
+    assert "**50.0 %**" in md and "| bed | 1 | 0 (0 %) |" in md and "**(wrong)**" in md
+
+
+def test_matching_table_both_rankings(tmp_path):
+    def row(query, cat, ranked_by, best, best_cat, score, rank):
+        return {"query": query, "category": cat, "original": query.replace("_incomplete", ""), "ranked_by": ranked_by,
+                "best": best, "best_category": best_cat, "s_com": 0.5, "score": score, "correct": best_cat == cat,
+                "rank_of_category": rank}
+
+    _job(tmp_path, 0, per_query=[row("plane_incomplete", "plane", "partial", "plane_b", "plane", 0.9, 1),
+                                 row("stool_incomplete", "stool", "partial", "stool_b", "stool", 0.6, 1)])
+    _job(tmp_path, 1, per_query=[row("plane_incomplete", "plane", "s_com", "boat_a", "boat", 0.8, 3),
+                                 row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
+    collect.write_table(tmp_path, tmp_path / "m", name="matching", command="cmd")
+    md = (tmp_path / "m.md").read_text()
+    assert "ranked by partial S_com (default, beyond the paper): **100.0 %** (2 of 2)" in md
+    assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in md
+    assert "| plane | 1 | 1 (100 %) | 0 (0 %) |" in md
+    assert "| plane_incomplete | plane | plane_b (plane) | 0.900 | 1 | boat_a (boat) **(wrong)** | 0.800 | 3 |" in md
 
 
 def test_empty_dir_and_cli(tmp_path, capsys):

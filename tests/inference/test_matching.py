@@ -34,15 +34,40 @@ def chair_query():
 def test_matcher_names_a_chair(library, chair_query):
     inc, _ = chair_query
     res = Matcher(Aligner()).match(inc, library)
-    assert res.best.category == "chair"
-    assert [a.s_com for a in res.ranking] == sorted((a.s_com for a in res.ranking), reverse=True)
+    assert res.best.category == "chair" and res.ranked_by == "partial"
+    scores = [a.s_com_partial for a in res.ranking]
+    assert scores == sorted(scores, reverse=True)
+    # the partial score is a maximum over partial builds that include the whole reference
+    assert all(a.s_com_partial >= a.s_com - 1e-12 for a in res.ranking)
+    # the chair lacks the top half of its backrest: its closest partial build keeps every other feature
+    assert {"seat", "leg_front_left", "leg_back_right"} <= set(res.best.kept)
     assert res.target.shape == (48, 48, 48) and res.target.any()
     assert res.transform.shape == (4, 4)
     assert set(res.seconds) >= {"scaling", "fpfh", "ransac", "icp", "target", "similarity", "total"}
     out = res.to_json()
     assert set(out) == {"best", "ranking", "transform", "seconds"}
-    assert set(out["best"]) == {"name", "category", "s_com"}
+    assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept"}
     json.dumps(out)
+    # the paper's ranking: plain S_com, no partial scores; same alignments, same plain S_com
+    paper = Matcher(Aligner(), ranking="s_com").match(inc, library)
+    assert [a.s_com for a in paper.ranking] == sorted((a.s_com for a in paper.ranking), reverse=True)
+    assert set(paper.to_json()["best"]) == {"name", "category", "s_com"}
+    assert paper.best.category == "chair" and paper.ranked_by == "s_com"
+    assert [a.name for a in res.ranked("s_com")] == sorted((a.name for a in res.ranking),
+                                                          key=lambda n: -next(a.s_com for a in res.ranking if a.name == n))
+
+
+def test_parallel_match_gives_the_same_result(library, chair_query):
+    inc, _ = chair_query
+    one = Matcher(Aligner(), library[:3]).match(inc)
+    two = Matcher(Aligner(), library[:3], n_jobs=2).match(inc)
+    assert [(a.name, a.s_com, a.s_com_partial) for a in one.ranking] == [(a.name, a.s_com, a.s_com_partial) for a in two.ranking]
+    assert np.array_equal(one.transform, two.transform) and np.array_equal(one.target, two.target)
+
+
+def test_unknown_ranking():
+    with pytest.raises(ValueError, match="ranking must be one of"):
+        Matcher(ranking="iou")
 
 
 def test_alignment_recovers_size_and_pose(chair_query):
@@ -98,6 +123,8 @@ def test_leave_one_out_excludes_the_original(library):
     assert len(rows) == 1 and rows[0]["candidates"] == len(lib) - 1
     assert rows[0]["best"] != library[0].name
     assert rows[0]["correct"] and rows[0]["best"] == "chair_wide"
+    assert rows[0]["ranked_by"] == "partial" and rows[0]["score"] == rows[0]["s_com_partial"]
+    assert rows[0]["s_com_partial"] >= rows[0]["s_com"] - 1e-12
     with pytest.raises(InferenceError, match="no incomplete variants"):
         leave_one_out(Matcher(), lib)
 

@@ -26,12 +26,15 @@ def files(tmp_path_factory):
 def test_match_json(files, capsys):
     root, lib, query, _ = files
     png = root / "overlay.png"
-    assert main(["match", str(query), "--json", "--library", str(lib), "--png", str(png)]) == 0
+    assert main(["match", str(query), "--json", "--library", str(lib), "--png", str(png), "--jobs", "2"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"best", "ranking", "transform", "seconds"}
     assert out["best"]["category"] == "chair"
-    assert set(out["best"]) == {"name", "category", "s_com"}
-    assert len(out["ranking"]) == 3 and all(set(r) == {"name", "category", "s_com"} for r in out["ranking"])
+    keys = {"name", "category", "s_com", "s_com_partial", "kept"}
+    assert set(out["best"]) == keys
+    assert len(out["ranking"]) == 3 and all(set(r) == keys for r in out["ranking"])
+    assert [r["s_com_partial"] for r in out["ranking"]] == sorted((r["s_com_partial"] for r in out["ranking"]), reverse=True)
+    assert "partial" in out["seconds"]
     assert len(out["transform"]) == 4 and all(len(r) == 4 for r in out["transform"])
     assert out["seconds"]["total"] > 0 and "ransac" in out["seconds"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -39,9 +42,12 @@ def test_match_json(files, capsys):
 
 def test_match_text_and_errors(files, capsys):
     root, lib, query, tiny = files
-    assert main(["match", str(query), "--library", str(lib), "--registration", "icp", "--top", "2"]) == 0
+    assert main(["match", str(query), "--library", str(lib), "--registration", "icp", "--top", "2", "--jobs", "1",
+                 "--ranking", "s_com"]) == 0
     text = capsys.readouterr().out
-    assert "best match" in text and "ranking:" in text
+    assert "best match" in text and "ranking (by S_com):" in text and "kept" not in text
+    assert main(["match", str(query), "--library", str(lib), "--jobs", "0"]) == 2
+    assert "--jobs must be at least 1" in capsys.readouterr().err
     assert main(["match", str(tiny), "--library", str(lib)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and "tiny.json" in err and "at least" in err

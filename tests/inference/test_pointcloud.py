@@ -44,3 +44,16 @@ def test_transform_points_and_as_grid_errors():
     with pytest.raises(InferenceError, match="3-D"):
         as_grid(np.zeros((3, 3)))
     assert as_grid(np.ones((2, 2, 2), dtype=np.uint8)).dtype == bool
+
+
+def test_cell_groups_equal_numpy_unique_rows():
+    from assemblycomplete.inference.pointcloud import cell_groups
+
+    rng = np.random.default_rng(3)
+    for n in (1, 7, 3000):
+        c = rng.integers(-6, 30, size=(n, 3))
+        _, inv, counts = np.unique(c, axis=0, return_inverse=True, return_counts=True)
+        inv2, counts2 = cell_groups(c)
+        assert np.array_equal(inv.ravel(), inv2) and np.array_equal(counts, counts2)
+    inv, counts = cell_groups(np.zeros((0, 3), dtype=np.int64))
+    assert len(inv) == 0 and len(counts) == 0

@@ -94,5 +94,6 @@ def _headline(name: str, r: dict) -> str:
         return f"{verdict}, max score {r['max_score']:.3f}, {len(r['bricks'])} bricks"
     if name == "match":
         b = r["best"]
-        return f"best reference {b['name']} ({b['category']}), S_com {b['s_com']:.3f}"
+        partial = f", partial S_com {b['s_com_partial']:.3f}" if "s_com_partial" in b else ""
+        return f"best reference {b['name']} ({b['category']}), S_com {b['s_com']:.3f}{partial}"
     return ""

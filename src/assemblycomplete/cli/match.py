@@ -11,6 +11,7 @@ beside the ranking.
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +45,14 @@ def register(subparsers) -> None:
     p.add_argument("--upright", action="store_true", help="restrict the rotation to a yaw about z")
     p.add_argument("--exclude", metavar="NAME", action="append", default=[], help="leave this library object out")
     p.add_argument("--seed", type=int, default=0, help="RANSAC seed (default 0)")
+    p.add_argument(
+        "--ranking", choices=("partial", "s_com"), default="partial",
+        help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
+    )
+    p.add_argument(
+        "--jobs", type=int, default=None, metavar="N",
+        help="worker processes aligning library objects in parallel (default: the CPU count, at most 8)",
+    )
     p.add_argument("--top", type=int, default=10, help="ranking rows to print without --json (default 10)")
     p.set_defaults(func=run)
 
@@ -113,11 +122,11 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
     bx = fig.add_subplot(1, 2, 2)
     top = result.ranking[:15]
     labels = [f"{a.name} ({a.category})" for a in top][::-1]
-    vals = [a.s_com for a in top][::-1]
+    vals = [a.score(result.ranked_by) for a in top][::-1]
     colors = ["tab:orange" if a is best else "tab:gray" for a in top][::-1]
     bx.barh(labels, vals, color=colors)
     bx.set_xlim(0, 1)
-    bx.set_xlabel("S_com")
+    bx.set_xlabel("partial S_com" if result.ranked_by == "partial" else "S_com")
     bx.set_title("ranking", fontsize=9)
     bx.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
@@ -143,7 +152,10 @@ def run(args: argparse.Namespace) -> int:
         Registration(args.registration, upright=args.upright, seed=args.seed),
     )
     try:
-        result = Matcher(aligner).match(query, library, exclude=args.exclude)
+        jobs = args.jobs if args.jobs is not None else min(8, os.cpu_count() or 1)
+        if jobs < 1:
+            raise CliError(f"--jobs must be at least 1, got {jobs}")
+        result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
     except Exception as exc:
         from assemblycomplete.geometry.errors import AssemblyError
 
@@ -156,13 +168,15 @@ def run(args: argparse.Namespace) -> int:
         print_json(result.to_json())
         return 0
     best = result.best
-    print(f"{src}: best match {best.name} ({best.category}), S_com {best.s_com:.4f}, scale {best.scale:.3f}")
+    partial = f", partial S_com {best.s_com_partial:.4f}" if best.s_com_partial is not None else ""
+    print(f"{src}: best match {best.name} ({best.category}), S_com {best.s_com:.4f}{partial}, scale {best.scale:.3f}")
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))
-    print("ranking:")
+    print(f"ranking (by {'partial S_com' if result.ranked_by == 'partial' else 'S_com'}):")
     for i, a in enumerate(result.ranking[: max(0, args.top)], 1):
-        print(f"  {i:3d}. {a.s_com:.4f}  {a.name} ({a.category})")
+        extra = f"  (S_com {a.s_com:.4f}; kept {', '.join(a.kept or [])})" if a.s_com_partial is not None else ""
+        print(f"  {i:3d}. {a.score(result.ranked_by):.4f}  {a.name} ({a.category}){extra}")
     secs = ", ".join(f"{k} {v:.2f} s" for k, v in result.seconds.items())
     print(f"seconds: {secs}")
     if args.png:

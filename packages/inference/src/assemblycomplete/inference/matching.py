@@ -7,7 +7,9 @@ none) -> target grid on the workspace, standing on the incomplete structure's gr
 
 :class:`Matcher` aligns every library object and ranks them by ``S_com`` (highest first,
 ties broken by name), returning the best reference, its transform, its target grid and the
-time spent in each stage summed over the library.
+time spent in each stage summed over the library. ``ranking="partial"`` (the default,
+beyond the paper) ranks by the partial ``S_com`` of :mod:`.partial` instead (the query
+against the reference's closest partial build); the plain ``S_com`` is kept on every entry.
 """
 
 from __future__ import annotations
@@ -20,12 +22,16 @@ from typing import Any
 
 import numpy as np
 
-from .pointcloud import InferenceError, as_grid, sample_voxels, transform_points, voxel_centres
+from .partial import ReferenceFeatures, score_placed
+from .pointcloud import InferenceError, as_grid, cell_groups, sample_voxels, transform_points, voxel_centres
 from .registration import Registration, RegistrationResult
 from .scaling import PCAScaler
 from .target import TargetClippedWarning, ground_layer, target_grid, uniform_scale
 
 STAGES = ("scaling", "fpfh", "ransac", "icp", "target", "similarity")
+RANKINGS = ("s_com", "partial")
+"""What :class:`Matcher` ranks by: the paper's ``S_com`` with the whole aligned reference, or the
+partial ``S_com`` with its closest partial build (:mod:`.partial`, beyond the paper)."""
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -45,8 +51,7 @@ def resample_unit(points: np.ndarray) -> np.ndarray:
     """One point per unit cell (the mean of the points in it): the density of a voxel-centre
     cloud (scale the points by ``d`` first, and the result by ``1 / d``, for cells of ``1 / d``)."""
     cells = np.floor(points).astype(np.int64)
-    _, inv, counts = np.unique(cells, axis=0, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
+    inv, counts = cell_groups(cells)
     out = np.zeros((len(counts), 3))
     for d in range(3):
         out[:, d] = np.bincount(inv, weights=points[:, d], minlength=len(counts))
@@ -69,9 +74,23 @@ class Alignment:
     registration: RegistrationResult
     clipped: int
     seconds: dict[str, float] = field(default_factory=dict)
+    s_com_partial: float | None = None
+    """``S_com`` with the reference's closest partial build (:mod:`.partial`), when computed."""
+    kept: list[str] | None = None
+    """The features of that partial build."""
+
+    def score(self, ranking: str) -> float:
+        """The value ``ranking`` sorts by (``"s_com"`` or ``"partial"``)."""
+        if ranking == "partial":
+            return self.s_com if self.s_com_partial is None else self.s_com_partial
+        return self.s_com
 
     def summary(self) -> dict[str, Any]:
-        return {"name": self.name, "category": self.category, "s_com": self.s_com}
+        out: dict[str, Any] = {"name": self.name, "category": self.category, "s_com": self.s_com}
+        if self.s_com_partial is not None:
+            out["s_com_partial"] = self.s_com_partial
+            out["kept"] = list(self.kept or [])
+        return out
 
 
 class Aligner:
@@ -113,11 +132,14 @@ class Aligner:
         similarity: bool = True,
         name: str | None = None,
         category: str | None = None,
+        partial: bool = False,
     ) -> Alignment:
         """Align ``reference`` (Assembly or bool grid) onto ``query`` (Assembly or bool grid).
 
         ``initial``: a 4x4 pose applied to the reference first (the Table 2 trials start the
-        reference from a random yaw and offset).
+        reference from a random yaw and offset). ``partial``: the scale search maximises the
+        partial ``S_com`` (:mod:`.partial`) instead of the plain one, and the result carries it
+        (``s_com_partial``, ``kept``): the alignment serves the criterion the library is ranked by.
         """
         name = name if name is not None else getattr(reference, "name", None)
         category = category if category is not None else getattr(reference, "category", None)
@@ -146,10 +168,16 @@ class Aligner:
 
         ground = ground_layer(q_grid) if self.ground else None
 
+        feats = ReferenceFeatures.of(reference) if partial else None
+
         def scorer(t: np.ndarray) -> float:
-            # S_com of the target grid a candidate registration gives (how the library is ranked)
-            g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
-            sc = _s_com(q_grid, g, self.alpha, self.beta)
+            # the score of the target grid a candidate registration gives (how the library is ranked)
+            if feats is None:
+                g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
+                sc = _s_com(q_grid, g, self.alpha, self.beta)
+            else:
+                grids, g, _ = feats.place(t @ t_pre, q_grid.shape, ground=ground)
+                sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta).s_com
             if self.coverage_floor > 0:
                 cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
                 if cov < self.coverage_floor:
@@ -174,7 +202,14 @@ class Aligner:
             t0 = time.perf_counter()
             s = _s_com(q_grid, tg.grid, self.alpha, self.beta)
             seconds["similarity"] = time.perf_counter() - t0
-        return Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
+        out = Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
+        if feats is not None:
+            t0 = time.perf_counter()
+            grids, _, _ = feats.place(full, q_grid.shape, ground=ground)
+            p = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta)
+            out.s_com_partial, out.kept = p.s_com, p.kept
+            seconds["partial"] = time.perf_counter() - t0
+        return out
 
 
 @dataclass
@@ -183,6 +218,12 @@ class MatchResult:
     """Every library object aligned, best first."""
     seconds: dict[str, float]
     """Per stage, summed over the library, plus ``total`` (wall clock of the whole match)."""
+    ranked_by: str = "s_com"
+    """The criterion ``ranking`` is sorted by (:data:`RANKINGS`)."""
+
+    def ranked(self, ranking: str) -> list[Alignment]:
+        """The same alignments sorted by another criterion (highest first, ties by name)."""
+        return sorted(self.ranking, key=lambda a: (-a.score(ranking), str(a.name)))
 
     @property
     def best(self) -> Alignment:
@@ -197,7 +238,8 @@ class MatchResult:
         return self.best.target
 
     def to_json(self) -> dict[str, Any]:
-        """``{"best", "ranking", "transform", "seconds"}`` as the ``match --json`` command prints it."""
+        """``{"best", "ranking", "transform", "seconds"}`` as ``match --json`` prints it (entries carry
+        ``s_com_partial`` and ``kept`` too when the match ranked by the partial ``S_com``)."""
         return {
             "best": self.best.summary(),
             "ranking": [a.summary() for a in self.ranking],
@@ -216,16 +258,47 @@ def _entries(library: Iterable[Any]) -> list[tuple[str | None, str | None, Any]]
     return out
 
 
-class Matcher:
-    """Rank library objects by ``S_com`` after aligning each onto the incomplete structure."""
+def _align_one(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None,
+               entry: tuple[str | None, str | None, Any]) -> Alignment:
+    """One library object aligned (and scored partially when ``ranking`` is ``"partial"``)."""
+    name, category, asm = entry
+    return aligner.align(asm, q_grid, seed=seed, name=name, category=category, partial=ranking == "partial")
 
-    def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None) -> None:
+
+_WORKER: dict[str, Any] = {}
+
+
+def _worker_init(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None) -> None:
+    _WORKER.update(aligner=aligner, ranking=ranking, q_grid=q_grid, seed=seed)
+
+
+def _worker_align(entry: tuple[str | None, str | None, Any]) -> Alignment:
+    w = _WORKER
+    return _align_one(w["aligner"], w["ranking"], w["q_grid"], w["seed"], entry)
+
+
+class Matcher:
+    """Rank library objects by ``S_com`` after aligning each onto the incomplete structure.
+
+    ``ranking``: ``"partial"`` (default) sorts by the partial ``S_com`` (:mod:`.partial`; every
+    entry keeps its plain ``S_com`` too), ``"s_com"`` by the paper's plain ``S_com`` (the
+    partial score is then not computed).
+    """
+
+    def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None, *,
+                 ranking: str = "partial", n_jobs: int = 1) -> None:
+        if ranking not in RANKINGS:
+            raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
         self.aligner = aligner if aligner is not None else Aligner()
         self.library = library
+        self.ranking = ranking
+        self.n_jobs = int(n_jobs)
+        """Worker processes aligning library objects in parallel (1: in this process; the result
+        does not depend on it: every alignment is seeded and single-threaded)."""
 
     def __repr__(self) -> str:
         n = "unset" if self.library is None else len(self.library)
-        return f"Matcher({self.aligner!r}, library={n})"
+        return f"Matcher({self.aligner!r}, library={n}, ranking={self.ranking!r})"
 
     def match(
         self,
@@ -244,16 +317,29 @@ class Matcher:
         if not entries:
             raise InferenceError("the object library is empty: nothing to match against")
         t0 = time.perf_counter()
-        results = []
-        for name, category, asm in entries:
-            results.append(self.aligner.align(asm, query, seed=seed, name=name, category=category))
-        results.sort(key=lambda a: (-a.s_com, str(a.name)))
+        q_grid = as_grid(query)
+        jobs = min(self.n_jobs, len(entries))
+        if jobs > 1:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            # spawn: Open3D runs TBB threads, which a fork would copy mid-flight
+            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init,
+                                     initargs=(self.aligner, self.ranking, q_grid, seed)) as pool:
+                # largest first (the cost grows with the voxel count): the workers finish together
+                order = sorted(entries, key=lambda e: -int(as_grid(e[2]).sum()))
+                results = list(pool.map(_worker_align, order))
+        else:
+            results = [_align_one(self.aligner, self.ranking, q_grid, seed, e) for e in entries]
+        results.sort(key=lambda a: (-a.score(self.ranking), str(a.name)))
         seconds = dict.fromkeys(STAGES, 0.0)
+        if self.ranking == "partial":
+            seconds["partial"] = 0.0
         for a in results:
             for k, v in a.seconds.items():
                 seconds[k] = seconds.get(k, 0.0) + v
         seconds["total"] = time.perf_counter() - t0
-        return MatchResult(results, seconds)
+        return MatchResult(results, seconds, self.ranking)
 
 
 # --------------------------------------------------------------------------- Table 2 trials
@@ -531,6 +617,8 @@ def leave_one_out(
     against). ``queries``: incomplete variants (default: the incomplete entries of
     ``library``), each with ``metadata["original"]`` naming its complete original, which is
     left out of the library for that query. Queries ``shard::shards`` only (parallel jobs).
+    Each row names the criterion the matcher ranked by (``ranked_by``): the partial ranking
+    also aligns for its own score, so the two rankings are compared by two runs.
     """
     complete = [o for o in library if _kind(o) == "complete"]
     if queries is None:
@@ -545,21 +633,24 @@ def leave_one_out(
             continue
         original = _original(q)
         asm = getattr(q, "assembly", q)
+        category = getattr(q, "category", None)
         res = matcher.match(asm, complete, exclude=[original] if original else [])
         best = res.best
+        row: dict[str, Any] = {
+            "query": getattr(q, "name", None),
+            "category": category,
+            "original": original,
+            "ranked_by": res.ranked_by,
+            "best": best.name,
+            "best_category": best.category,
+            "s_com": best.s_com,
+            "s_com_partial": best.s_com_partial,
+            "score": best.score(res.ranked_by),
+            "correct": best.category == category,
+            "candidates": len(res.ranking),
+            "seconds": res.seconds["total"],
+        }
         cats = [a.category for a in res.ranking]
-        rows.append(
-            {
-                "query": getattr(q, "name", None),
-                "category": getattr(q, "category", None),
-                "original": original,
-                "best": best.name,
-                "best_category": best.category,
-                "s_com": best.s_com,
-                "correct": best.category == getattr(q, "category", None),
-                "rank_of_category": cats.index(q.category) + 1 if q.category in cats else None,
-                "candidates": len(res.ranking),
-                "seconds": res.seconds["total"],
-            }
-        )
+        row["rank_of_category"] = cats.index(category) + 1 if category in cats else None
+        rows.append(row)
     return rows

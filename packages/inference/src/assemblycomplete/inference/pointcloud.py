@@ -71,6 +71,20 @@ def to_o3d(points: np.ndarray):
     return pcd
 
 
+def cell_groups(cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(inverse, counts)`` of the distinct rows of an ``(n, 3)`` int array, as
+    ``np.unique(cells, axis=0, return_inverse=True, return_counts=True)`` gives them (the same
+    lexicographic order), through one 1-D sort of linear keys (several times faster)."""
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
+    if len(cells) == 0:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    lo = cells.min(axis=0)
+    ext = cells.max(axis=0) - lo + 1
+    key = ((cells[:, 0] - lo[0]) * ext[1] + (cells[:, 1] - lo[1])) * ext[2] + (cells[:, 2] - lo[2])
+    _, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
+    return inv.ravel(), counts
+
+
 def points_to_grid(points: np.ndarray, grid_size: tuple[int, int, int]) -> tuple[np.ndarray, int]:
     """Voxelise points (voxel = floor of the coordinate) on ``grid_size``.
 
@@ -82,7 +96,7 @@ def points_to_grid(points: np.ndarray, grid_size: tuple[int, int, int]) -> tuple
     idx = np.floor(points).astype(np.int64)
     inside = np.all((idx >= 0) & (idx < np.asarray(grid_size)), axis=1)
     outside = idx[~inside]
-    n_out = int(len(np.unique(outside, axis=0))) if len(outside) else 0
+    n_out = int(len(cell_groups(outside)[1])) if len(outside) else 0
     ins = idx[inside]
     grid[ins[:, 0], ins[:, 1], ins[:, 2]] = True
     return grid, n_out

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .pointcloud import InferenceError, to_o3d, transform_points
+from .pointcloud import InferenceError, cell_groups, to_o3d, transform_points
 
 METHODS = ("none", "ransac", "icp", "ransac_icp")
 SELECTIONS = ("fitness", "chamfer", "score")
@@ -132,8 +132,7 @@ def truncated_chamfer(source: np.ndarray, target: np.ndarray, target_tree: cKDTr
 def downsample(points: np.ndarray, v: float) -> np.ndarray:
     """One point (the mean) per occupied cell of size ``v``."""
     cells = np.floor(points / v).astype(np.int64)
-    _, inv, counts = np.unique(cells, axis=0, return_inverse=True, return_counts=True)
-    inv = inv.ravel()
+    inv, counts = cell_groups(cells)
     out = np.stack([np.bincount(inv, weights=points[:, d], minlength=len(counts)) for d in range(3)], axis=1)
     return out / counts[:, None]
 
@@ -185,6 +184,7 @@ class Registration:
         scale_selection: str = "score",
         refine_max_iteration: int = 10,
         scale_refine: int = 2,
+        selection_thresholds: Sequence[float] | None = None,
         min_points: int = 10,
         seed: int = 0,
     ) -> None:
@@ -230,6 +230,7 @@ class Registration:
         self.scale_selection = scale_selection
         self.refine_max_iteration = max(1, int(refine_max_iteration))
         self.scale_refine = max(0, int(scale_refine))
+        self.selection_thresholds = None if selection_thresholds is None else [float(v) for v in selection_thresholds]
         self._feature_cache: dict = {}
         self.min_points = int(min_points)
         self.seed = int(seed)
@@ -313,8 +314,15 @@ class Registration:
             if self.uses_icp and coarse:
                 it = self.refine_max_iteration
                 cands = [(self._icp(source, tree, target, t, coarse, up, it), up) for t, up in cands]
-            thr = coarse[-1] if (self.uses_icp and coarse) else last
-            transform, up_best = max(cands, key=lambda c: two_sided_fitness(source, target, tree, c[0], thr))
+            # the inlier share at one threshold saturates on small structures (every roughly overlapping
+            # pose explains both clouds within 2 voxels): sum it over the remaining ICP thresholds
+            if self.selection_thresholds is not None:
+                thrs = self.selection_thresholds
+            elif self.uses_icp and coarse:
+                thrs = [coarse[-1], *fine]
+            else:
+                thrs = [last]
+            transform, up_best = max(cands, key=lambda c: sum(two_sided_fitness(source, target, tree, c[0], h) for h in thrs))
             if self.uses_icp and fine:
                 transform = self._icp(source, tree, target, transform, fine, up_best)
         else:

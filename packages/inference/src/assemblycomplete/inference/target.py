@@ -53,21 +53,11 @@ def samples_per_axis(scale: float) -> int:
     return max(1, math.ceil(math.sqrt(3.0) * scale - 1e-9))
 
 
-def target_grid(
-    reference,
-    transform: np.ndarray,
-    grid_size: tuple[int, int, int] = (48, 48, 48),
-    *,
-    ground: int | None = 0,
-    per_axis: int | None = None,
-    warn: bool = True,
-) -> TargetGrid:
-    """Voxelise ``reference`` (Assembly or bool grid) moved by ``transform`` onto ``grid_size``.
-
-    ``ground``: the layer the result's lowest voxel is moved to (``None``: no ground shift).
-    ``per_axis``: samples per voxel edge (default: hole free for the transform's scale).
-    """
-    grid_size = tuple(int(v) for v in grid_size)
+def placed_samples(reference, transform: np.ndarray, *, ground: int | None = 0,
+                   per_axis: int | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+    """The dense samples of :func:`target_grid` (``per_axis**3`` per reference voxel, voxels in
+    ``np.argwhere`` order), moved by ``transform`` and the ground shift: ``(points, transform
+    with the ground shift, per_axis)``."""
     ref = as_grid(reference)
     if not ref.any():
         raise InferenceError("the reference is empty: no target grid can be made from it")
@@ -83,6 +73,25 @@ def target_grid(
         dz = int(ground) - int(np.floor(pts[:, 2]).min())
         pts[:, 2] += dz
         transform[2, 3] += dz
+    return pts, transform, k
+
+
+def target_grid(
+    reference,
+    transform: np.ndarray,
+    grid_size: tuple[int, int, int] = (48, 48, 48),
+    *,
+    ground: int | None = 0,
+    per_axis: int | None = None,
+    warn: bool = True,
+) -> TargetGrid:
+    """Voxelise ``reference`` (Assembly or bool grid) moved by ``transform`` onto ``grid_size``.
+
+    ``ground``: the layer the result's lowest voxel is moved to (``None``: no ground shift).
+    ``per_axis``: samples per voxel edge (default: hole free for the transform's scale).
+    """
+    grid_size = tuple(int(v) for v in grid_size)
+    pts, transform, k = placed_samples(reference, transform, ground=ground, per_axis=per_axis)
     grid, clipped = points_to_grid(pts, grid_size)
     if clipped and warn:
         warnings.warn(

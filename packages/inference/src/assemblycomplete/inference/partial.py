@@ -1,0 +1,225 @@
+"""Partial ``S_com``: the incomplete structure against the closest partial build of a reference.
+
+Beyond the paper (see docs/inference.md, "Ranking"). The paper ranks library objects by
+``S_com(incomplete, aligned reference)``, the whole reference. The incomplete structure
+lacks features, so the whole reference is penalised for exactly what is missing: a plane
+without its wings is closer to a boat than to any plane, a stool without its seat closer to
+a house. Library objects carry their features (``metadata["features"]``: feature name ->
+brick indices, or the bricks' ``part`` labels), so the comparison can be made against the
+state the reference would be in had it been built only partly:
+
+``S_com_partial(Q, R) = max over feature subsets K of S_com(Q, union of R's features in K)``,
+
+the features voxelised with the alignment's transform. The maximum is searched by greedy
+backward elimination (start from every feature; drop the one whose removal raises
+``S_com`` most; stop when no removal raises it), so ``S_com_partial >= S_com`` with
+equality for a reference without labelled features.
+
+:class:`PartialScorer` evaluates ``S_com(Q, union)`` for a subset in well under a
+millisecond from per-feature distance fields (the distance of a query cell to a union is
+the minimum over its features; every other term is a sum over the union's cells), and
+agrees with :func:`assemblycomplete.geometry.similarity.s_com` on the union grid (test).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from .pointcloud import as_grid, points_to_grid
+from .target import placed_samples
+
+_SIX = ndimage.generate_binary_structure(3, 1)
+MAX_FEATURES = 63
+"""Features per reference the subset masks can hold (one bit each in an int64)."""
+
+
+def feature_grids(assembly) -> dict[str, np.ndarray]:
+    """Feature name -> bool occupancy in the assembly's own grid (a bool grid: one feature).
+
+    From ``metadata["features"]`` (brick indices; bricks no feature names go to
+    ``"(unlabelled)"``), else from the bricks' ``part`` labels, else one feature
+    ``"(whole)"`` (then the partial score is the plain ``S_com``).
+    """
+    if not hasattr(assembly, "occupancy"):
+        return {"(whole)": as_grid(assembly).copy()}
+    occ = as_grid(assembly.occupancy)
+    n = len(assembly)
+    groups: dict[str, list[int]] = {}
+    meta = getattr(assembly, "metadata", {}) or {}
+    features = meta.get("features") or {}
+    if features:
+        seen: set[int] = set()
+        for name, idx in features.items():
+            ok = [int(i) for i in idx if 0 <= int(i) < n]
+            if ok:
+                groups[str(name)] = ok
+                seen.update(ok)
+        rest = [i for i in range(n) if i not in seen]
+        if rest:
+            groups["(unlabelled)"] = rest
+    elif any(b.part is not None for b in assembly):
+        for i, b in enumerate(assembly):
+            groups.setdefault(b.part if b.part is not None else "(unlabelled)", []).append(i)
+    if not groups:
+        return {"(whole)": occ.copy()}
+    out: dict[str, np.ndarray] = {}
+    for name, idx in groups.items():
+        g = np.zeros(occ.shape, dtype=bool)
+        for i in idx:
+            cells = assembly[i].cells()
+            g[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+        out[name] = g
+    return out
+
+
+def _ratio(x: float, y: float) -> float:
+    if x <= 0 or y <= 0:
+        return 0.0
+    return 1.0 - abs(x - y) / max(x, y)
+
+
+class PartialScorer:
+    """``S_com(query, union of a subset of features)`` for many subsets of one set of
+    voxelised features (bool grids on the query's workspace).
+
+    Subsets are int bit masks over ``names`` (bit ``i`` = ``names[i]``).
+    """
+
+    def __init__(self, query: np.ndarray, features: Mapping[str, np.ndarray], *, alpha: float = 0.5,
+                 beta: float = 0.5) -> None:
+        q = as_grid(query)
+        names = [k for k, g in features.items() if np.asarray(g).any()]
+        if len(names) > MAX_FEATURES:
+            raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(names)}")
+        self.names = tuple(names)
+        self.alpha, self.beta = float(alpha), float(beta)
+        self.full = (1 << len(names)) - 1
+        grids = [as_grid(features[k]) for k in names]
+        union = np.zeros(q.shape, dtype=bool)
+        for g in grids:
+            union |= g
+        both = union | q
+        self._nq = int(q.sum())
+        if not names or self._nq == 0:
+            self._empty = True
+            return
+        self._empty = False
+        cells = np.argwhere(both)
+        lo, hi = cells.min(axis=0), cells.max(axis=0) + 1
+        sl = tuple(slice(int(a), int(b)) for a, b in zip(lo, hi))
+        qc = q[sl]
+        self._shape = qc.shape
+        # query side: distance of every query cell to each feature
+        self._d_feat = np.stack([ndimage.distance_transform_edt(~g[sl])[qc] for g in grids])
+        # union side: every cell of any feature, which features hold it, its distance to the query
+        uc = np.argwhere(union[sl])
+        self._cells = uc
+        mask = np.zeros(len(uc), dtype=np.int64)
+        for i, g in enumerate(grids):
+            mask |= g[sl][uc[:, 0], uc[:, 1], uc[:, 2]].astype(np.int64) << i
+        self._mask = mask
+        self._d_query = ndimage.distance_transform_edt(~qc)[uc[:, 0], uc[:, 1], uc[:, 2]]
+        _, self._cc_q = ndimage.label(qc, structure=_SIX)
+        qcells = np.argwhere(qc)
+        ext = qcells.max(axis=0) - qcells.min(axis=0) + 1
+        self._rho_q = self._nq / float(np.prod(ext))
+
+    def score(self, subset: int) -> float:
+        """``S_com(query, union of the features in subset)`` (0 for an empty union)."""
+        if self._empty:
+            return 0.0
+        sel = (self._mask & int(subset)) != 0
+        n = int(sel.sum())
+        if n == 0:
+            return 0.0
+        bits = [i for i in range(len(self.names)) if (int(subset) >> i) & 1]
+        d_qu = float(self._d_feat[bits].min(axis=0).sum()) / self._nq
+        d_uq = float(self._d_query[sel].sum()) / n
+        cells = self._cells[sel]
+        grid = np.zeros(self._shape, dtype=bool)
+        grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+        _, cc = ndimage.label(grid, structure=_SIX)
+        ext = cells.max(axis=0) - cells.min(axis=0) + 1
+        rho = n / float(np.prod(ext))
+        s_feat = 0.5 * (_ratio(self._cc_q, cc) + _ratio(self._rho_q, rho))
+        return self.alpha * math.exp(-0.5 * (d_qu + d_uq)) + self.beta * s_feat
+
+    def best_subset(self) -> tuple[float, int]:
+        """Greedy backward elimination from every feature: ``(score, subset)``."""
+        cur = self.full
+        best = self.score(cur)
+        while bin(cur).count("1") > 1:
+            trials = [(self.score(cur & ~(1 << i)), i) for i in range(len(self.names)) if (cur >> i) & 1]
+            # highest score; ties: the lowest feature index (deterministic)
+            value, i = max(trials, key=lambda t: (t[0], -t[1]))
+            if value <= best + 1e-12:
+                break
+            best, cur = value, cur & ~(1 << i)
+        return best, cur
+
+    def subset_names(self, subset: int) -> list[str]:
+        return [n for i, n in enumerate(self.names) if (int(subset) >> i) & 1]
+
+
+class ReferenceFeatures:
+    """A reference's features as one label grid (the cells of feature ``i`` hold ``i + 1``),
+    placed on the workspace in one pass over the dense samples of the target grid."""
+
+    def __init__(self, features: Mapping[str, np.ndarray]) -> None:
+        items = [(str(k), as_grid(g)) for k, g in features.items() if np.asarray(g).any()]
+        if not items:
+            raise ValueError("a reference needs at least one non-empty feature")
+        if len(items) > MAX_FEATURES:
+            raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(items)}")
+        self.names = tuple(k for k, _ in items)
+        labels = np.zeros(items[0][1].shape, dtype=np.int16)
+        for i, (_, g) in enumerate(items):
+            labels[g & (labels == 0)] = i + 1  # features partition the bricks: no overlap
+        self.union = labels > 0
+        self._cell_labels = labels[self.union]  # np.argwhere order, as the samples are drawn
+
+    @classmethod
+    def of(cls, reference) -> ReferenceFeatures:
+        """From an Assembly's features (:func:`feature_grids`) or a bool grid (one feature)."""
+        return cls(feature_grids(reference))
+
+    def place(self, transform: np.ndarray, grid_size, *, ground: int | None) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+        """``(feature grids, union grid, transform with the ground shift)`` on ``grid_size``; the
+        union is exactly :func:`~.target.target_grid` of the whole reference."""
+        grid_size = tuple(int(v) for v in grid_size)
+        pts, moved, k = placed_samples(self.union, transform, ground=ground)
+        lab = np.repeat(self._cell_labels, k**3)
+        union, _ = points_to_grid(pts, grid_size)
+        grids = {n: points_to_grid(pts[lab == i + 1], grid_size)[0] for i, n in enumerate(self.names)}
+        return grids, union, moved
+
+
+@dataclass
+class PartialScore:
+    s_com: float
+    """``S_com`` of the query with the best partial build found."""
+    kept: list[str]
+    """The features of that partial build."""
+    features: int
+    """How many features the reference has."""
+
+
+def score_placed(query: np.ndarray, grids: Mapping[str, np.ndarray], *, alpha: float = 0.5,
+                 beta: float = 0.5) -> PartialScore:
+    """:class:`PartialScore` of features already placed on the query's workspace."""
+    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta)
+    value, subset = scorer.best_subset()
+    return PartialScore(value, scorer.subset_names(subset), len(scorer.names))
+
+
+def partial_s_com(query, reference, transform: np.ndarray, *, alpha: float = 0.5, beta: float = 0.5) -> PartialScore:
+    """:class:`PartialScore` of ``reference`` (an Assembly or bool grid) placed by ``transform``
+    (4x4 from its own voxel coordinates to the query's workspace, ground shift included)."""
+    q = as_grid(query)
+    grids, _, _ = ReferenceFeatures.of(reference).place(transform, q.shape, ground=None)
+    return score_placed(q, grids, alpha=alpha, beta=beta)
