@@ -4,9 +4,10 @@
 
 Each job matches every ``matching.shards``-th incomplete variant of the library (offset
 ``matching.shard``) against the complete objects, its own complete original left out,
-and writes ``metrics.json`` (one row per query) into its Hydra output directory. The
-``experiment=matching`` preset sweeps the shards through joblib and its collector
-callback writes ``results/tables/matching.md``.
+ranked by ``matcher.ranking`` (``partial`` or the paper's ``s_com``), and writes
+``metrics.json`` (one row per query) into its Hydra output directory. The
+``experiment=matching`` preset sweeps both rankings x the shards through joblib and its
+collector callback writes ``results/tables/matching.md``.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ def main(cfg: DictConfig) -> float:
         "table": "matching",
         "shard": cfg.matching.shard,
         "shards": cfg.matching.shards,
+        "ranking": matcher.ranking,
         "queries": len(rows),
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
@@ -47,8 +49,8 @@ def main(cfg: DictConfig) -> float:
     }
     out = Path(hc.runtime.output_dir)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
-    log.info("shard %d/%d: top-1 category accuracy %.1f%% over %d queries", cfg.matching.shard,
-             cfg.matching.shards, 100 * acc, len(rows))
+    log.info("shard %d/%d, ranked by %s: top-1 category accuracy %.1f%% over %d queries", cfg.matching.shard,
+             cfg.matching.shards, matcher.ranking, 100 * acc, len(rows))
     return acc
 
 

@@ -117,7 +117,9 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
         ax,
         query,
         best.target,
-        title=f"{file_label} (blue) + aligned {best.name} (orange)\nS_com {best.s_com:.3f}, scale {best.scale:.2f}",
+        title=f"{file_label} (blue) + aligned {best.name} (orange)\nS_com {best.s_com:.3f}"
+        + (f", partial S_com {best.s_com_partial:.3f}" if best.s_com_partial is not None else "")
+        + f", scale {best.scale:.2f}",
     )
     bx = fig.add_subplot(1, 2, 2)
     top = result.ranking[:15]
