@@ -138,7 +138,7 @@ def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
         rows.extend(json.loads(path.read_text(encoding="utf-8")).get("per_query", []))
     if not rows:
         raise FileNotFoundError(f"{sweep_dir}: no per-query matching rows in */metrics.json")
-    return pd.DataFrame(rows).sort_values("query").reset_index(drop=True)
+    return pd.DataFrame(rows).sort_values("query", kind="stable").reset_index(drop=True)
 
 
 _CRITERIA = {
@@ -157,6 +157,10 @@ def matching_markdown(q: pd.DataFrame, *, command: str | None = None, sweep_dir:
         q["score"] = q["s_com"]
     q["score"] = q["score"].fillna(q["s_com"])
     crits = [c for c in _CRITERIA if (q["ranked_by"] == c).any()]
+    if not crits:
+        raise ValueError(f"no matching rows ranked by a known criterion ({', '.join(_CRITERIA)})")
+    # one row per (ranking, query): a query collected twice (a rerun shard) counts once, the last read
+    q = q.drop_duplicates(subset=["ranked_by", "query"], keep="last")
     by = {c: q[q["ranked_by"] == c].set_index("query") for c in crits}
     n = max(len(d) for d in by.values())
     lines = ["# Library matching accuracy (leave-one-out)", "",

@@ -61,6 +61,12 @@ def test_matching_table_both_rankings(tmp_path):
     assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in md
     assert "| plane | 1 | 1 (100 %) | 0 (0 %) |" in md
     assert "| plane_incomplete | plane | plane_b (plane) | 0.900 | 1 | boat_a (boat) **(wrong)** | 0.800 | 3 |" in md
+    # a shard collected twice counts once; rows with no known ranking are an error
+    _job(tmp_path, 2, per_query=[row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
+    collect.write_table(tmp_path, tmp_path / "m2", name="matching", command="cmd")
+    assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in (tmp_path / "m2.md").read_text()
+    with pytest.raises(ValueError, match="known criterion"):
+        collect.matching_markdown(collect.pd.DataFrame([row("x_incomplete", "x", "vote", "y", "y", 0.1, 1)]))
 
 
 def test_empty_dir_and_cli(tmp_path, capsys):

@@ -48,26 +48,38 @@ def test_matcher_names_a_chair(library, chair_query):
     assert set(out) == {"best", "ranking", "transform", "seconds"}
     assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept"}
     json.dumps(out)
-    # the paper's ranking: plain S_com, no partial scores; same alignments, same plain S_com
+    # the paper's ranking: plain S_com, no partial scores (its own alignments: the scale search
+    # maximises the plain S_com there)
     paper = Matcher(Aligner(), ranking="s_com").match(inc, library)
     assert [a.s_com for a in paper.ranking] == sorted((a.s_com for a in paper.ranking), reverse=True)
     assert set(paper.to_json()["best"]) == {"name", "category", "s_com"}
     assert paper.best.category == "chair" and paper.ranked_by == "s_com"
-    assert [a.name for a in res.ranked("s_com")] == sorted((a.name for a in res.ranking),
-                                                          key=lambda n: -next(a.s_com for a in res.ranking if a.name == n))
+    assert all(a.s_com_partial is None and a.kept is None for a in paper.ranking)
+    assert "partial" not in paper.seconds
 
 
 def test_parallel_match_gives_the_same_result(library, chair_query):
     inc, _ = chair_query
     one = Matcher(Aligner(), library[:3]).match(inc)
     two = Matcher(Aligner(), library[:3], n_jobs=2).match(inc)
-    assert [(a.name, a.s_com, a.s_com_partial) for a in one.ranking] == [(a.name, a.s_com, a.s_com_partial) for a in two.ranking]
+    assert [(a.name, a.s_com, a.s_com_partial, a.kept) for a in one.ranking] == \
+        [(a.name, a.s_com, a.s_com_partial, a.kept) for a in two.ranking]
     assert np.array_equal(one.transform, two.transform) and np.array_equal(one.target, two.target)
 
 
-def test_unknown_ranking():
+def test_unknown_ranking_and_bad_jobs():
     with pytest.raises(ValueError, match="ranking must be one of"):
         Matcher(ranking="iou")
+    with pytest.raises(ValueError, match="n_jobs must be at least 1"):
+        Matcher(n_jobs=0)
+
+
+def test_cli_rankings_are_the_matchers():
+    from assemblycomplete.inference.matching import RANKINGS
+
+    from assemblycomplete.cli import match as cli_match
+
+    assert set(cli_match.RANKINGS) == set(RANKINGS) and cli_match.RANKINGS[0] == "partial"
 
 
 def test_alignment_recovers_size_and_pose(chair_query):

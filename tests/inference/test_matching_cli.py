@@ -57,3 +57,15 @@ def test_match_text_and_errors(files, capsys):
     png = root / "never.png"
     assert main(["match", str(tiny), "--library", str(lib), "--png", str(png)]) == 2
     assert not png.exists()
+
+
+def test_malformed_feature_labels_in_a_library_file_name_that_file(files, tmp_path, capsys):
+    _, _, query, _ = files
+    lib = tmp_path / "badlib"
+    lib.mkdir()
+    asm = generate("table")
+    asm.metadata["features"] = {"legs": [0, 10_000]}
+    formats.save(asm, lib / "table_bad.json")
+    assert main(["match", str(query), "--library", str(lib), "--jobs", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "table_bad.json" in err and "names brick 10000" in err

@@ -5,7 +5,14 @@ import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.similarity import s_com
 from assemblycomplete.inference.library import generate, incomplete_pair
-from assemblycomplete.inference.partial import PartialScorer, feature_grids, partial_s_com
+from assemblycomplete.inference.partial import (
+    PartialScorer,
+    ReferenceFeatures,
+    feature_grids,
+    feature_groups,
+    partial_s_com,
+)
+from assemblycomplete.inference.pointcloud import InferenceError
 from assemblycomplete.inference.registration import yaw_matrix
 from assemblycomplete.inference.target import target_grid
 from hypothesis import given, settings
@@ -86,3 +93,70 @@ def test_empty_and_featureless_cases(chair):
     grid_ref = chair.occupancy
     p = partial_s_com(q, grid_ref, np.eye(4))
     assert p.kept == ["(whole)"] and p.s_com == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("scale, offset, ground", [(1.0, (0, 0, 0), 0), (1.7, (14.0, -3.0, 2.0), 3), (2.3, (20.0, 20.0, 0.0), None)])
+def test_placed_features_are_the_target_grid(chair, scale, offset, ground):
+    """The production placement: one pass over the dense samples; its union is bit for bit the
+    target grid (ground shift and clipping at the workspace boundary included)."""
+    t = yaw_matrix(0.7)
+    t[:3, :3] *= scale
+    t[:3, 3] = offset
+    feats = ReferenceFeatures.of(chair)
+    grids, union, moved = feats.place(t, (48, 48, 48), ground=ground)
+    tg = target_grid(chair, t, (48, 48, 48), ground=ground, warn=False)
+    assert np.array_equal(union, tg.grid) and np.array_equal(moved, tg.transform)
+    merged = np.zeros_like(union)
+    for g in grids.values():
+        merged |= g
+    assert np.array_equal(merged, union)
+    if scale > 2:
+        assert tg.clipped > 0  # this pose runs off the workspace: clipping is covered
+    # each feature voxelised alone lands on the same cells
+    for name, g in feature_grids(chair).items():
+        alone = target_grid(g, moved, (48, 48, 48), ground=None, warn=False).grid
+        assert np.array_equal(alone, grids[name])
+
+
+def test_overlapping_features_are_rejected_or_partitioned():
+    bricks = [Brick("2x4", 10, 10, z) for z in range(3)]
+    asm = Assembly(bricks=bricks)
+    asm.metadata["features"] = {"a": [0, 1], "b": [1, 2]}
+    groups = feature_groups(asm)
+    assert groups == {"a": [0, 1], "b": [2]}  # a brick listed twice belongs to the first feature
+    q = Assembly(bricks=bricks[1:]).occupancy
+    p = partial_s_com(q, asm, np.eye(4))
+    union = np.zeros_like(q)
+    for n in p.kept:
+        union |= feature_grids(asm)[n]
+    assert p.s_com == pytest.approx(s_com(q, union), abs=1e-12)
+    g = asm.occupancy
+    with pytest.raises(ValueError, match="overlaps"):
+        ReferenceFeatures({"a": g, "b": g})
+
+
+@pytest.mark.parametrize("features, match", [
+    (["legs"], "must map feature names"),
+    ({"legs": 3}, "must list brick indices"),
+    ({"legs": "01"}, "must list brick indices"),
+    ({"legs": [0, 7]}, "names brick 7"),
+    ({"legs": ["x"]}, "names brick 'x'"),
+])
+def test_malformed_feature_metadata_is_a_clear_error(features, match):
+    asm = Assembly(bricks=[Brick("2x4", 10, 10, 0), Brick("2x4", 10, 10, 1)], name="odd")
+    asm.metadata["features"] = features
+    with pytest.raises(InferenceError, match=match) as info:
+        feature_groups(asm)
+    assert "odd" in str(info.value)
+
+
+def test_too_many_features_fall_back_to_parts_then_the_whole():
+    bricks = [Brick("1x1", 2 * (i % 20), 2 * (i // 20), 0, part="left" if i < 40 else "right") for i in range(70)]
+    asm = Assembly(bricks=bricks, name="long")
+    asm.metadata["features"] = {f"f{i}": [i] for i in range(70)}
+    with pytest.warns(UserWarning, match="70 features, more than the 63"):
+        assert set(feature_groups(asm)) == {"left", "right"}
+    many_parts = Assembly(bricks=[Brick("1x1", 2 * (i % 20), 2 * (i // 20), 0, part=f"p{i}") for i in range(64)],
+                          name="parts")
+    with pytest.warns(UserWarning, match="64 part labels"):
+        assert set(feature_grids(many_parts)) == {"(whole)"}

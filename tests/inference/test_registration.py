@@ -115,6 +115,30 @@ def test_bad_config_is_rejected():
         Registration(icp_thresholds=[1.0, -1.0])
     with pytest.raises(ValueError, match="restart_selection"):
         Registration(restart_selection="vote")
+    for bad in ([], [1.0, 0.0], [-2.0]):
+        with pytest.raises(ValueError, match="selection_thresholds"):
+            Registration(selection_thresholds=bad)
+
+
+def test_fitness_selection_sums_the_inlier_share_over_the_fine_thresholds(clouds, monkeypatch):
+    from assemblycomplete.inference import registration as reg_mod
+
+    source, target, truth = clouds
+    seen: list[float] = []
+    real = reg_mod.two_sided_fitness
+
+    def spy(src, tgt, tree, t, threshold, weight=0.5):
+        seen.append(threshold)
+        return real(src, tgt, tree, t, threshold, weight)
+
+    monkeypatch.setattr(reg_mod, "two_sided_fitness", spy)
+    res = Registration("ransac_icp", scale_search=0)(source, target)
+    assert _error(res.transform, truth, source) < 1e-3
+    # 8 hypotheses (2 restarts x 4 turns), each scored at 2, 1 and 0.6 voxels
+    assert sorted(set(seen)) == [0.6, 1.0, 2.0] and len(seen) == 3 * 8
+    seen.clear()
+    Registration("ransac_icp", scale_search=0, selection_thresholds=[2.0])(source, target)
+    assert seen == [2.0] * 8
 
 
 def test_chamfer_restart_selection_and_coarse_cells(clouds):

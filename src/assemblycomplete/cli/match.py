@@ -1,9 +1,11 @@
-"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR]``.
+"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR] [--ranking R] [--jobs N]``.
 
 Aligns every library object onto the incomplete structure in FILE (PCA scaling, FPFH +
-RANSAC, ICP), ranks them by ``S_com`` and reports the best reference, its 4x4 transform and
-the time spent per stage. ``--json`` prints
-``{"best": {"name", "category", "s_com"}, "ranking": [...], "transform": 4x4, "seconds": {...}}``.
+RANSAC, ICP), ranks them by the partial ``S_com`` (each reference's closest partial build;
+``--ranking s_com``: the paper's plain ``S_com``) and reports the best reference, its 4x4
+transform and the time spent per stage. ``--json`` prints
+``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4, "seconds": {...}}``
+(with the partial ranking every entry also has ``s_com_partial`` and ``kept``).
 ``--png`` writes (atomically) the incomplete structure overlaid with the aligned reference,
 beside the ranking.
 """
@@ -16,19 +18,23 @@ from pathlib import Path
 
 import numpy as np
 from assemblycomplete.geometry import formats
+from assemblycomplete.geometry.errors import AssemblyError
 
 from .common import CliError, atomic_write, print_json
 
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
+RANKINGS = ("partial", "s_com")
+"""``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "match",
-        help="infer what an incomplete structure was meant to be: rank library objects by S_com",
+        help="infer what an incomplete structure was meant to be: rank library objects by (partial) S_com",
         description=(
             "Register every object of the library onto the incomplete structure in FILE "
-            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by S_com."
+            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by the partial S_com "
+            "(S_com with each reference's closest partial build) or, with --ranking s_com, the paper's S_com."
         ),
     )
     p.add_argument("file", metavar="FILE", help="the incomplete structure (native .json, LDraw, StableLego, BrickGPT)")
@@ -46,7 +52,7 @@ def register(subparsers) -> None:
     p.add_argument("--exclude", metavar="NAME", action="append", default=[], help="leave this library object out")
     p.add_argument("--seed", type=int, default=0, help="RANSAC seed (default 0)")
     p.add_argument(
-        "--ranking", choices=("partial", "s_com"), default="partial",
+        "--ranking", choices=RANKINGS, default=RANKINGS[0],
         help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
     )
     p.add_argument(
@@ -61,10 +67,24 @@ class _FileRef:
     """A library entry read from a model file."""
 
     def __init__(self, path: Path) -> None:
+        from assemblycomplete.inference.partial import feature_groups
+
         self.path = path
         self.assembly = formats.load(path)
         self.name = self.assembly.name or path.stem
         self.category = self.assembly.category
+        try:  # the partial ranking reads the feature labels: check them here, where the file is known
+            feature_groups(self.assembly)
+        except AssemblyError as exc:
+            raise exc.located(file=str(path)) from None
+
+
+def _cpus() -> int:
+    """CPUs this process may run on (affinity and cgroup sets honoured where the OS says)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def load_library_arg(library: str | None) -> list:
@@ -154,14 +174,12 @@ def run(args: argparse.Namespace) -> int:
         Registration(args.registration, upright=args.upright, seed=args.seed),
     )
     try:
-        jobs = args.jobs if args.jobs is not None else min(8, os.cpu_count() or 1)
+        jobs = args.jobs if args.jobs is not None else min(8, _cpus())
         if jobs < 1:
             raise CliError(f"--jobs must be at least 1, got {jobs}")
         result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
-    except Exception as exc:
-        from assemblycomplete.geometry.errors import AssemblyError
-
-        if isinstance(exc, AssemblyError) and exc.file is None:
+    except AssemblyError as exc:
+        if exc.file is None:
             raise exc.located(file=str(src)) from None
         raise
     if args.png:

@@ -1,4 +1,5 @@
-"""Align a reference onto an incomplete structure, and match it against a library.
+"""Align a reference onto an incomplete structure, and match it against a library (ranked by
+the partial ``S_com`` by default, or the paper's ``S_com``).
 
 :class:`Aligner` runs the paper's inference chain for one reference: (optional initial
 pose) -> PCA scaling about the reference centroid -> registration (RANSAC / ICP / both /
@@ -203,7 +204,7 @@ class Aligner:
             s = _s_com(q_grid, tg.grid, self.alpha, self.beta)
             seconds["similarity"] = time.perf_counter() - t0
         out = Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
-        if feats is not None:
+        if feats is not None and similarity:
             t0 = time.perf_counter()
             grids, _, _ = feats.place(full, q_grid.shape, ground=ground)
             p = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta)
@@ -221,9 +222,6 @@ class MatchResult:
     ranked_by: str = "s_com"
     """The criterion ``ranking`` is sorted by (:data:`RANKINGS`)."""
 
-    def ranked(self, ranking: str) -> list[Alignment]:
-        """The same alignments sorted by another criterion (highest first, ties by name)."""
-        return sorted(self.ranking, key=lambda a: (-a.score(ranking), str(a.name)))
 
     @property
     def best(self) -> Alignment:
@@ -292,6 +290,8 @@ class Matcher:
         self.aligner = aligner if aligner is not None else Aligner()
         self.library = library
         self.ranking = ranking
+        if int(n_jobs) < 1:
+            raise ValueError(f"n_jobs must be at least 1, got {n_jobs}")
         self.n_jobs = int(n_jobs)
         """Worker processes aligning library objects in parallel (1: in this process; the result
         does not depend on it: every alignment is seeded and single-threaded)."""

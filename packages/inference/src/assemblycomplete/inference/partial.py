@@ -24,13 +24,14 @@ agrees with :func:`assemblycomplete.geometry.similarity.s_com` on the union grid
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
-from .pointcloud import as_grid, points_to_grid
+from .pointcloud import InferenceError, as_grid, points_to_grid
 from .target import placed_samples
 
 _SIX = ndimage.generate_binary_structure(3, 1)
@@ -38,33 +39,65 @@ MAX_FEATURES = 63
 """Features per reference the subset masks can hold (one bit each in an int64)."""
 
 
-def feature_grids(assembly) -> dict[str, np.ndarray]:
-    """Feature name -> bool occupancy in the assembly's own grid (a bool grid: one feature).
+def feature_groups(assembly) -> dict[str, list[int]]:
+    """Feature name -> brick indices of an Assembly: a partition of its bricks.
 
-    From ``metadata["features"]`` (brick indices; bricks no feature names go to
-    ``"(unlabelled)"``), else from the bricks' ``part`` labels, else one feature
-    ``"(whole)"`` (then the partial score is the plain ``S_com``).
+    From ``metadata["features"]`` (a mapping of names to brick indices; a brick listed under
+    several features belongs to the first, bricks under none go to ``"(unlabelled)"``), else
+    from the bricks' ``part`` labels; ``{}`` (score the object whole) when neither labels
+    anything or when the grouping has more than :data:`MAX_FEATURES` groups (then the part
+    labels are tried before giving up, with a warning). Malformed metadata is an
+    :class:`~.pointcloud.InferenceError` naming the reference.
     """
-    if not hasattr(assembly, "occupancy"):
-        return {"(whole)": as_grid(assembly).copy()}
-    occ = as_grid(assembly.occupancy)
     n = len(assembly)
-    groups: dict[str, list[int]] = {}
+    label = getattr(assembly, "name", None) or "the reference"
     meta = getattr(assembly, "metadata", {}) or {}
-    features = meta.get("features") or {}
+    features = meta.get("features")
+    candidates: list[tuple[str, dict[str, list[int]]]] = []
     if features:
+        if not isinstance(features, Mapping):
+            raise InferenceError(f"{label}: metadata 'features' must map feature names to brick indices, "
+                                 f"got {type(features).__name__}")
+        groups: dict[str, list[int]] = {}
         seen: set[int] = set()
         for name, idx in features.items():
-            ok = [int(i) for i in idx if 0 <= int(i) < n]
+            if isinstance(idx, (str, bytes)) or not hasattr(idx, "__iter__"):
+                raise InferenceError(f"{label}: feature {name!r} must list brick indices, got {idx!r}")
+            ok = []
+            for i in idx:
+                if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= int(i) < n:
+                    raise InferenceError(f"{label}: feature {name!r} names brick {i!r}, "
+                                         f"not an index of its {n} bricks")
+                if int(i) not in seen:
+                    ok.append(int(i))
+                    seen.add(int(i))
             if ok:
                 groups[str(name)] = ok
-                seen.update(ok)
         rest = [i for i in range(n) if i not in seen]
         if rest:
             groups["(unlabelled)"] = rest
-    elif any(b.part is not None for b in assembly):
+        candidates.append(("features", groups))
+    if any(b.part is not None for b in assembly):
+        parts: dict[str, list[int]] = {}
         for i, b in enumerate(assembly):
-            groups.setdefault(b.part if b.part is not None else "(unlabelled)", []).append(i)
+            parts.setdefault(b.part if b.part is not None else "(unlabelled)", []).append(i)
+        candidates.append(("part labels", parts))
+    for kind, groups in candidates:
+        if len(groups) <= MAX_FEATURES:
+            return groups
+        warnings.warn(f"{label}: {len(groups)} {kind}, more than the {MAX_FEATURES} the partial S_com can "
+                      "hold; trying a coarser grouping", stacklevel=2)
+    return {}
+
+
+def feature_grids(assembly) -> dict[str, np.ndarray]:
+    """Feature name -> bool occupancy in the assembly's own grid (:func:`feature_groups`;
+    one feature ``"(whole)"`` for a bool grid or an assembly without usable labels, where
+    the partial score is the plain ``S_com``). The grids are disjoint."""
+    if not hasattr(assembly, "occupancy"):
+        return {"(whole)": as_grid(assembly).copy()}
+    occ = as_grid(assembly.occupancy)
+    groups = feature_groups(assembly)
     if not groups:
         return {"(whole)": occ.copy()}
     out: dict[str, np.ndarray] = {}
@@ -167,8 +200,8 @@ class PartialScorer:
 
 
 class ReferenceFeatures:
-    """A reference's features as one label grid (the cells of feature ``i`` hold ``i + 1``),
-    placed on the workspace in one pass over the dense samples of the target grid."""
+    """A reference's features (disjoint bool grids) as one label grid (the cells of feature ``i``
+    hold ``i + 1``), placed on the workspace in one pass over the dense samples of the target grid."""
 
     def __init__(self, features: Mapping[str, np.ndarray]) -> None:
         items = [(str(k), as_grid(g)) for k, g in features.items() if np.asarray(g).any()]
@@ -178,8 +211,10 @@ class ReferenceFeatures:
             raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(items)}")
         self.names = tuple(k for k, _ in items)
         labels = np.zeros(items[0][1].shape, dtype=np.int16)
-        for i, (_, g) in enumerate(items):
-            labels[g & (labels == 0)] = i + 1  # features partition the bricks: no overlap
+        for i, (name, g) in enumerate(items):
+            if (g & (labels > 0)).any():
+                raise ValueError(f"feature {name!r} overlaps an earlier one: features must be disjoint")
+            labels[g] = i + 1
         self.union = labels > 0
         self._cell_labels = labels[self.union]  # np.argwhere order, as the samples are drawn
 
@@ -206,7 +241,7 @@ class PartialScore:
     kept: list[str]
     """The features of that partial build."""
     features: int
-    """How many features the reference has."""
+    """How many features took part (those left with a voxel on the workspace after placement)."""
 
 
 def score_placed(query: np.ndarray, grids: Mapping[str, np.ndarray], *, alpha: float = 0.5,

@@ -230,7 +230,11 @@ class Registration:
         self.scale_selection = scale_selection
         self.refine_max_iteration = max(1, int(refine_max_iteration))
         self.scale_refine = max(0, int(scale_refine))
-        self.selection_thresholds = None if selection_thresholds is None else [float(v) for v in selection_thresholds]
+        if selection_thresholds is not None:
+            selection_thresholds = [float(v) for v in selection_thresholds]
+            if not selection_thresholds or any(not v > 0 for v in selection_thresholds):
+                raise ValueError(f"selection_thresholds must be positive distances, got {selection_thresholds}")
+        self.selection_thresholds = selection_thresholds
         self._feature_cache: dict = {}
         self.min_points = int(min_points)
         self.seed = int(seed)
