@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import hydra
+from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
@@ -58,7 +59,7 @@ def main(cfg: DictConfig) -> float:
         "per_trial": trials,
     }
     out = Path(hc.runtime.output_dir)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
+    atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     log.info("%s / %s: success %.0f%% over %d trials", metrics["method"], tr.category, 100 * success, len(trials))
     return success
 

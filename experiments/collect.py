@@ -16,11 +16,11 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.experimental.callback import Callback
 
 METHODS = ("no_scale", "ransac", "icp", "ransac_icp")
@@ -32,18 +32,6 @@ PAPER_TABLE2 = {  # percent; the paper's cross (no alignment achieved) is 0
     "bench": {"no_scale": 0, "ransac": 55, "icp": 0, "ransac_icp": 100},
     "plane": {"no_scale": 0, "ransac": 40, "icp": 0, "ransac_icp": 100},
 }
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def collect(sweep_dir: str | os.PathLike) -> pd.DataFrame:
@@ -210,12 +198,12 @@ def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: s
     out = Path(out)
     if name == "table2":
         t = table2(collect(sweep_dir))
-        _atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
-        _atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
+        atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
+        atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
         return t
     if name == "matching":
         q = collect_queries(sweep_dir)
-        _atomic_write_text(out.with_suffix(".md"), matching_markdown(q, command=command, sweep_dir=str(sweep_dir)))
+        atomic_write_text(out.with_suffix(".md"), matching_markdown(q, command=command, sweep_dir=str(sweep_dir)))
         return q
     raise ValueError(f"unknown table {name!r} (known: table2, matching)")
 

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import hydra
+from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
@@ -48,7 +49,7 @@ def main(cfg: DictConfig) -> float:
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
+    atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     log.info("shard %d/%d, ranked by %s: top-1 category accuracy %.1f%% over %d queries", cfg.matching.shard,
              cfg.matching.shards, matcher.ranking, 100 * acc, len(rows))
     return acc

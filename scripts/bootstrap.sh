@@ -54,9 +54,11 @@ if [ ! -x .venv/bin/python ]; then
   fi
 fi
 VPY=.venv/bin/python
+# reinstall when the package metadata changed or a package is missing (find_spec: without paying
+# open3d's 1.5 s import on every run; the full import check below runs after each install)
 stamp_src=$(cat pyproject.toml packages/*/pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)
 if [ ! -f .venv/.bootstrap-stamp ] || [ "$(cat .venv/.bootstrap-stamp)" != "$stamp_src" ] \
-   || ! "$VPY" -c 'import assemblycomplete.geometry, assemblycomplete.inference, open3d' >/dev/null 2>&1; then
+   || ! "$VPY" -c 'import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ("assemblycomplete.geometry", "assemblycomplete.inference", "open3d")))' >/dev/null 2>&1; then
   say "installing packages into .venv (a few minutes on a fresh machine)"
   "$VPY" -m pip install -q --upgrade pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
   "$VPY" -m pip install -q -c constraints.txt \

@@ -80,6 +80,9 @@ def test_cli_rankings_are_the_matchers():
     from assemblycomplete.cli import match as cli_match
 
     assert set(cli_match.RANKINGS) == set(RANKINGS) and cli_match.RANKINGS[0] == "partial"
+    from assemblycomplete.inference.registration import METHODS
+
+    assert set(cli_match.REGISTRATIONS) == set(METHODS)
 
 
 def test_alignment_recovers_size_and_pose(chair_query):

@@ -103,9 +103,11 @@ def test_placed_features_are_the_target_grid(chair, scale, offset, ground):
     t[:3, :3] *= scale
     t[:3, 3] = offset
     feats = ReferenceFeatures.of(chair)
-    grids, union, moved = feats.place(t, (48, 48, 48), ground=ground)
+    grids, placed = feats.place(t, (48, 48, 48), ground=ground)
+    union, moved = placed.grid, placed.transform
     tg = target_grid(chair, t, (48, 48, 48), ground=ground, warn=False)
     assert np.array_equal(union, tg.grid) and np.array_equal(moved, tg.transform)
+    assert (placed.clipped, placed.per_axis) == (tg.clipped, tg.per_axis)
     merged = np.zeros_like(union)
     for g in grids.values():
         merged |= g

@@ -62,13 +62,13 @@ def _build(args: argparse.Namespace) -> int:
         if not args.json:
             print(f"[{time.perf_counter() - t0:6.1f} s] {name}", file=sys.stderr, flush=True)
 
+    if args.sheet is not None and args.only:  # before building anything
+        raise CliError("--sheet needs the whole library (leave out --only)")
     try:
         rows = lib.build_library(out, names=args.only, progress=progress)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     if args.sheet is not None:
-        if args.only:
-            raise CliError("--sheet needs the whole library (leave out --only)")
         _draw_sheet(lib.load_library(include_incomplete=True, directory=out), args.sheet)
     if args.json:
         print_json(rows)

@@ -25,13 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in SUBCOMMANDS:
-        try:
-            module = importlib.import_module(f"assemblycomplete.cli.{name}")
-        except ModuleNotFoundError as exc:  # a subcommand whose module is not written yet
-            if exc.name != f"assemblycomplete.cli.{name}":
-                raise
-            continue
-        module.register(sub)
+        importlib.import_module(f"assemblycomplete.cli.{name}").register(sub)
     return parser
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.render import HEIGHT_RATIO
 
 from .common import CliError, atomic_write, print_json
 
@@ -116,7 +117,7 @@ def render_overlay(ax, query: np.ndarray, target: np.ndarray, *, title: str | No
     ax.voxels(t, facecolors=(1.0, 0.55, 0.1, 0.25), edgecolors=(0.8, 0.4, 0.0, 0.15))
     ax.voxels(q, facecolors=(0.15, 0.35, 0.85, 0.9), edgecolors=(0.05, 0.1, 0.3, 0.5))
     ext = hi - lo
-    ax.set_box_aspect((ext[0], ext[1], ext[2] * 1.23))  # a brick is 9.6 mm tall, a stud pitch 7.8 mm
+    ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))  # a brick is 9.6 mm tall, a stud pitch 7.8 mm
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("z")
@@ -173,15 +174,13 @@ def run(args: argparse.Namespace) -> int:
         PCAScaler(enabled=not args.no_scaling),
         Registration(args.registration, upright=args.upright, seed=args.seed),
     )
+    jobs = args.jobs if args.jobs is not None else min(8, _cpus())
+    if jobs < 1:
+        raise CliError(f"--jobs must be at least 1, got {jobs}")
     try:
-        jobs = args.jobs if args.jobs is not None else min(8, _cpus())
-        if jobs < 1:
-            raise CliError(f"--jobs must be at least 1, got {jobs}")
         result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
     except AssemblyError as exc:
-        if exc.file is None:
-            raise exc.located(file=str(src)) from None
-        raise
+        raise exc.located(file=str(src)) from None
     if args.png:
         write_png(args.png, query.occupancy, result, file_label=src.name)
     if args.json:

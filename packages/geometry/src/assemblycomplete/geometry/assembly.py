@@ -17,7 +17,7 @@ import numpy as np
 
 from .bricks import BY_NAME, BrickType
 from .errors import AssemblyError
-from .limits import current_limits
+from .limits import max_bricks, max_grid
 
 DEFAULT_GRID: tuple[int, int, int] = (48, 48, 48)
 
@@ -74,7 +74,7 @@ def check_grid_size(grid_size: Iterable[int], *, file: str | None = None) -> tup
         raise AssemblyError(f"grid size must be three integers, got {grid_size!r}", file=file) from None
     if len(gs) != 3 or any(v <= 0 for v in gs):
         raise AssemblyError(f"grid size must be three positive integers, got {list(gs)}", file=file)
-    limit = current_limits().max_grid
+    limit = max_grid()
     if max(gs) > limit:
         raise AssemblyError(
             f"grid size {list(gs)} exceeds the limit of {limit} cells per axis "
@@ -85,7 +85,7 @@ def check_grid_size(grid_size: Iterable[int], *, file: str | None = None) -> tup
 
 
 def check_brick_count(n: int, *, file: str | None = None) -> None:
-    limit = current_limits().max_bricks
+    limit = max_bricks()
     if n > limit:
         raise AssemblyError(
             f"{n} bricks exceed the limit of {limit} (set ASSEMBLYCOMPLETE_MAX_BRICKS to raise it)",
@@ -155,7 +155,8 @@ class Assembly:
             v = getattr(brick, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
                 raise AssemblyError(f"{name} must be an integer, got {v!r}", brick=i, key=brick.key)
-        brick = replace(brick, x=int(brick.x), y=int(brick.y), z=int(brick.z))
+        if type(brick.x) is not int or type(brick.y) is not int or type(brick.z) is not int:
+            brick = replace(brick, x=int(brick.x), y=int(brick.y), z=int(brick.z))  # numpy integers
         if bt.square and brick.ori != 0:
             brick = replace(brick, ori=0)
         sx, sy = bt.footprint(brick.ori)

@@ -19,9 +19,17 @@ class Limits:
     """Largest number of bricks in one model."""
 
 
+def max_grid() -> int:
+    """``Limits.max_grid`` in force (``ASSEMBLYCOMPLETE_MAX_GRID`` overrides the default)."""
+    return int(os.environ.get("ASSEMBLYCOMPLETE_MAX_GRID", Limits.max_grid))
+
+
+def max_bricks() -> int:
+    """``Limits.max_bricks`` in force (``ASSEMBLYCOMPLETE_MAX_BRICKS`` overrides the default); one
+    environment lookup, cheap enough for the per-brick path of ``Assembly.add``."""
+    return int(os.environ.get("ASSEMBLYCOMPLETE_MAX_BRICKS", Limits.max_bricks))
+
+
 def current_limits() -> Limits:
     """The limits in force: defaults, overridden by the environment."""
-    return Limits(
-        max_grid=int(os.environ.get("ASSEMBLYCOMPLETE_MAX_GRID", Limits.max_grid)),
-        max_bricks=int(os.environ.get("ASSEMBLYCOMPLETE_MAX_BRICKS", Limits.max_bricks)),
-    )
+    return Limits(max_grid=max_grid(), max_bricks=max_bricks())

@@ -45,6 +45,7 @@ __all__ = [
     "iou",
     "pad_to_common",
     "s_com",
+    "s_com_from_terms",
     "s_comp",
     "s_dens",
     "s_feat",
@@ -69,9 +70,6 @@ REPORT_KEYS: tuple[str, ...] = (
 _SIX = ndimage.generate_binary_structure(3, 1)
 """6-connectivity structuring element."""
 
-_NEIGHBOURS = np.array(
-    [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.int64
-)
 
 
 # --------------------------------------------------------------------------------------
@@ -274,6 +272,14 @@ def s_feat(a, b) -> float:
 
 def _combine(d_cd: float, sfeat: float, alpha: float, beta: float) -> float:
     return alpha * math.exp(-d_cd) + beta * sfeat
+
+
+def s_com_from_terms(d_cd: float, cc_a: int, cc_b: int, rho_a: float, rho_b: float,
+                     alpha: float = 0.5, beta: float = 0.5) -> float:
+    """``S_com`` from its terms (``D_CD``, both component counts, both densities), for callers
+    that keep the terms themselves (:class:`IncrementalSimilarity`, the partial ``S_com`` of
+    inference); both sets non-empty."""
+    return _combine(d_cd, 0.5 * (_ratio_similarity(cc_a, cc_b) + _ratio_similarity(rho_a, rho_b)), alpha, beta)
 
 
 def s_com(a, b, alpha: float = 0.5, beta: float = 0.5) -> float:
@@ -531,10 +537,7 @@ class IncrementalSimilarity:
         if self.count == 0 or self.target_count == 0:
             return 0.0
         rho = _density(self.count, self._hi - self._lo)
-        feat = 0.5 * (
-            _ratio_similarity(self.cc, self.target_cc) + _ratio_similarity(rho, self.target_density)
-        )
-        return _combine(self.d_cd(), feat, self.alpha, self.beta)
+        return s_com_from_terms(self.d_cd(), self.cc, self.target_cc, rho, self.target_density, self.alpha, self.beta)
 
     def coverage(self) -> float:
         """``|V ∩ target| / |target|`` (0 for an empty target)."""

@@ -16,7 +16,6 @@ against the reference's closest partial build); the plain ``S_com`` is kept on e
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,7 +26,7 @@ from .partial import ReferenceFeatures, score_placed
 from .pointcloud import InferenceError, as_grid, cell_groups, sample_voxels, transform_points, voxel_centres
 from .registration import Registration, RegistrationResult
 from .scaling import PCAScaler
-from .target import TargetClippedWarning, ground_layer, target_grid, uniform_scale
+from .target import ground_layer, target_grid, uniform_scale
 
 STAGES = ("scaling", "fpfh", "ransac", "icp", "target", "similarity")
 RANKINGS = ("s_com", "partial")
@@ -177,7 +176,8 @@ class Aligner:
                 g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
                 sc = _s_com(q_grid, g, self.alpha, self.beta)
             else:
-                grids, g, _ = feats.place(t @ t_pre, q_grid.shape, ground=ground)
+                grids, placed = feats.place(t @ t_pre, q_grid.shape, ground=ground)
+                g = placed.grid
                 sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta).s_com
             if self.coverage_floor > 0:
                 cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
@@ -191,11 +191,10 @@ class Aligner:
 
         t0 = time.perf_counter()
         full = reg.transform @ t_pre
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", TargetClippedWarning)
-            tg = target_grid(
-                ref_grid, full, q_grid.shape, ground=ground, warn=False
-            )
+        if feats is None:
+            tg = target_grid(ref_grid, full, q_grid.shape, ground=ground, warn=False)
+        else:  # the same target grid, and the placed features beside it
+            grids, tg = feats.place(full, q_grid.shape, ground=ground)
         seconds["target"] = time.perf_counter() - t0
 
         s = 0.0
@@ -206,7 +205,6 @@ class Aligner:
         out = Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
         if feats is not None and similarity:
             t0 = time.perf_counter()
-            grids, _, _ = feats.place(full, q_grid.shape, ground=ground)
             p = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta)
             out.s_com_partial, out.kept = p.s_com, p.kept
             seconds["partial"] = time.perf_counter() - t0
@@ -221,7 +219,6 @@ class MatchResult:
     """Per stage, summed over the library, plus ``total`` (wall clock of the whole match)."""
     ranked_by: str = "s_com"
     """The criterion ``ranking`` is sorted by (:data:`RANKINGS`)."""
-
 
     @property
     def best(self) -> Alignment:
@@ -333,8 +330,6 @@ class Matcher:
             results = [_align_one(self.aligner, self.ranking, q_grid, seed, e) for e in entries]
         results.sort(key=lambda a: (-a.score(self.ranking), str(a.name)))
         seconds = dict.fromkeys(STAGES, 0.0)
-        if self.ranking == "partial":
-            seconds["partial"] = 0.0
         for a in results:
             for k, v in a.seconds.items():
                 seconds[k] = seconds.get(k, 0.0) + v
@@ -425,21 +420,16 @@ def voxel_pair(category: str, factor: float, remove: Sequence[str], grid_size=(4
     """
     from scipy import ndimage
 
-    from .library.generators import GENERATORS
+    from .library.objects import _centre_offset, _generator, _parse_remove
 
-    if category not in GENERATORS:
-        raise ValueError(f"unknown category {category!r} (known: {', '.join(GENERATORS)})")
-    shape = GENERATORS[category](float(factor))
+    shape = _generator(category)(float(factor))
     size = shape.size
-    if any(a > b for a, b in zip(size, grid_size)):
-        raise ValueError(f"a {category} at scale {factor:.3g} ({list(size)}) does not fit the workspace")
-    ox, oy = (grid_size[0] - size[0]) // 2, (grid_size[1] - size[1]) // 2
+    ox, oy, _ = _centre_offset(size, tuple(grid_size))
     truth = np.zeros(tuple(grid_size), dtype=bool)
     truth[ox : ox + size[0], oy : oy + size[1], : size[2]] = shape.occupancy
     gone = np.zeros(size, dtype=bool)
     for spec in remove:
-        name, _, frac_s = str(spec).partition(":")
-        frac = float(frac_s) if frac_s else 1.0
+        name, frac = _parse_remove(spec)
         if name in shape.feature_names:
             cells = shape.feature == shape.feature_names.index(name) + 1
         elif name in shape.part_names:
@@ -467,7 +457,6 @@ def _cached_pair(category: str, factor: float, remove: list[str], seed: int, lib
     """(incomplete occupancy, truth occupancy, bricks or -1) of one trial (cached in ``cache_dir``)."""
     import hashlib
     import json
-    import os
     from pathlib import Path
 
     if generator == "voxels":
@@ -488,10 +477,9 @@ def _cached_pair(category: str, factor: float, remove: list[str], seed: int, lib
     inc, truth = incomplete_pair(complete, list(remove), scale=factor)
     out = (inc.occupancy.copy(), truth.occupancy.copy(), len(inc))
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.npz")
-        np.savez_compressed(tmp, query=out[0], truth=out[1], bricks=out[2])
-        os.replace(tmp, path)
+        from assemblycomplete.geometry.atomic import atomic_write
+
+        atomic_write(path, lambda p: np.savez_compressed(p, query=out[0], truth=out[1], bricks=out[2]))
     return out
 
 
@@ -509,13 +497,7 @@ def _reference(category: str, library_seed: int):
 
 def _voxel_reference(category: str) -> np.ndarray:
     """The complete original's occupancy (scale 1), as :func:`~.library.generate` places it."""
-    from .library.generators import GENERATORS
-
-    shape = GENERATORS[category](1.0)
-    g = np.zeros((48, 48, 48), dtype=bool)
-    ox, oy = (48 - shape.size[0]) // 2, (48 - shape.size[1]) // 2
-    g[ox : ox + shape.size[0], oy : oy + shape.size[1], : shape.size[2]] = shape.occupancy
-    return g
+    return voxel_pair(category, 1.0, ())[1]
 
 
 def trial_factor(rng: np.random.Generator, ranges: Sequence[Sequence[float]]) -> float:

@@ -23,16 +23,16 @@ agrees with :func:`assemblycomplete.geometry.similarity.s_com` on the union grid
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from assemblycomplete.geometry.similarity import s_com_from_terms
 from scipy import ndimage
 
 from .pointcloud import InferenceError, as_grid, points_to_grid
-from .target import placed_samples
+from .target import TargetGrid, placed_samples
 
 _SIX = ndimage.generate_binary_structure(3, 1)
 MAX_FEATURES = 63
@@ -110,12 +110,6 @@ def feature_grids(assembly) -> dict[str, np.ndarray]:
     return out
 
 
-def _ratio(x: float, y: float) -> float:
-    if x <= 0 or y <= 0:
-        return 0.0
-    return 1.0 - abs(x - y) / max(x, y)
-
-
 class PartialScorer:
     """``S_com(query, union of a subset of features)`` for many subsets of one set of
     voxelised features (bool grids on the query's workspace).
@@ -179,8 +173,7 @@ class PartialScorer:
         _, cc = ndimage.label(grid, structure=_SIX)
         ext = cells.max(axis=0) - cells.min(axis=0) + 1
         rho = n / float(np.prod(ext))
-        s_feat = 0.5 * (_ratio(self._cc_q, cc) + _ratio(self._rho_q, rho))
-        return self.alpha * math.exp(-0.5 * (d_qu + d_uq)) + self.beta * s_feat
+        return s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
 
     def best_subset(self) -> tuple[float, int]:
         """Greedy backward elimination from every feature: ``(score, subset)``."""
@@ -223,15 +216,16 @@ class ReferenceFeatures:
         """From an Assembly's features (:func:`feature_grids`) or a bool grid (one feature)."""
         return cls(feature_grids(reference))
 
-    def place(self, transform: np.ndarray, grid_size, *, ground: int | None) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
-        """``(feature grids, union grid, transform with the ground shift)`` on ``grid_size``; the
-        union is exactly :func:`~.target.target_grid` of the whole reference."""
+    def place(self, transform: np.ndarray, grid_size, *, ground: int | None) -> tuple[dict[str, np.ndarray], TargetGrid]:
+        """``(feature grids, target grid of the whole reference)`` on ``grid_size``: the second is
+        exactly what :func:`~.target.target_grid` gives (grid, transform with the ground shift,
+        clipped count, samples per axis)."""
         grid_size = tuple(int(v) for v in grid_size)
         pts, moved, k = placed_samples(self.union, transform, ground=ground)
         lab = np.repeat(self._cell_labels, k**3)
-        union, _ = points_to_grid(pts, grid_size)
+        union, clipped = points_to_grid(pts, grid_size)
         grids = {n: points_to_grid(pts[lab == i + 1], grid_size)[0] for i, n in enumerate(self.names)}
-        return grids, union, moved
+        return grids, TargetGrid(union, moved, clipped, k)
 
 
 @dataclass
@@ -256,5 +250,5 @@ def partial_s_com(query, reference, transform: np.ndarray, *, alpha: float = 0.5
     """:class:`PartialScore` of ``reference`` (an Assembly or bool grid) placed by ``transform``
     (4x4 from its own voxel coordinates to the query's workspace, ground shift included)."""
     q = as_grid(query)
-    grids, _, _ = ReferenceFeatures.of(reference).place(transform, q.shape, ground=None)
+    grids, _ = ReferenceFeatures.of(reference).place(transform, q.shape, ground=None)
     return score_placed(q, grids, alpha=alpha, beta=beta)

@@ -36,7 +36,7 @@ import numpy as np
 from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
 from ..bricks import BY_LDRAW, BY_NAME, LOAD_BLOCK, BrickType
 from ..errors import AssemblyError, FormatError
-from ._common import fit_grid
+from ._common import build, fit_grid
 
 LDU_STUD = 20
 LDU_BRICK = 24
@@ -45,9 +45,6 @@ ROT_TOL = 1e-3
 """Largest deviation of a rotation-matrix entry from 0 or +-1 still read as exact."""
 POS_TOL = 0.1
 """Largest deviation of a position from the stud/brick lattice still read as exact, in LDU."""
-
-# Grid axes -> LDraw axes: the columns are the LDraw images of grid x, y, z.
-GRID_TO_LDRAW = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)
 
 # Identity matrix for ori 1 (long side along LDraw X) and a 90-degree turn about Y for ori 0.
 _ROT = {1: (1, 0, 0, 0, 1, 0, 0, 0, 1), 0: (0, 0, 1, 0, 1, 0, -1, 0, 0)}
@@ -349,14 +346,8 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
     name, category, metadata = model.get("name"), model.get("category"), model.get("metadata")
     if metadata is not None and not isinstance(metadata, dict):
         raise FormatError(f"{META} MODEL metadata must be an object", file=file)
-    asm = Assembly(grid, name=name if isinstance(name, str) else None,
-                   category=category if isinstance(category, str) else None, metadata=metadata)
-    for b, p in zip(bricks, placed):
-        try:
-            asm.add(b)
-        except AssemblyError as exc:
-            raise exc.located(file=file, line=p.line) from None
-    return asm
+    return build(bricks, grid, file=file, lines=[p.line for p in placed], name=name if isinstance(name, str) else None,
+                 category=category if isinstance(category, str) else None, metadata=metadata)
 
 
 def _colour(b: Brick, palette: dict[str, int]) -> int:

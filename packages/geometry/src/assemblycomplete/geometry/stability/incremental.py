@@ -35,8 +35,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from ..assembly import DEFAULT_GRID, Assembly, Brick
 from ..bricks import BY_NAME
@@ -50,6 +48,7 @@ from .model import (
     external_rhs,
     force_block,
     geometry_of_new,
+    grounded_bricks,
 )
 from .solve import (
     COST_SCALE,
@@ -242,12 +241,7 @@ class IncrementalStability:
         return verdict(pull, resid, ground, self.tol)
 
     def _grounded(self) -> np.ndarray:
-        n = len(self._asm)
-        lower = self._conn_l.view
-        lower = np.where(lower >= 0, lower, n)
-        graph = sp.coo_matrix((np.ones(len(lower)), (self._conn_u.view, lower)), shape=(n + 1, n + 1))
-        _, label = connected_components(graph, directed=False)
-        return label[:n] == label[n]
+        return grounded_bricks(len(self._asm), self._conn_u.view, self._conn_l.view)
 
     def _add(self, brick: Brick) -> None:
         h = self._h
@@ -378,7 +372,7 @@ class IncrementalStability:
         self.solve_seconds += time.perf_counter() - t0
         x = np.asarray(h.getSolution().col_value)
         pull, resid = self._per_brick(x)
-        ground = self._grounded()
+        ground = self._grounded()  # (result() also solves structures with floating bricks)
         if needs_second_stage(pull, resid, ground, self.tol):
             t0 = time.perf_counter()
             z = objective(h)

@@ -423,12 +423,16 @@ def build_lp(ba: BrickArrays, index: np.ndarray, loads=()) -> LinearProgram:
 
 def grounded(ba: BrickArrays, geo: Geometry) -> np.ndarray:
     """True for bricks with a path of vertical connections to the ground."""
+    return grounded_bricks(ba.n, geo.conn_u, geo.conn_l)
+
+
+def grounded_bricks(n: int, conn_u: np.ndarray, conn_l: np.ndarray) -> np.ndarray:
+    """:func:`grounded` from the connection arrays (``conn_l`` -1: the ground)."""
     from scipy.sparse.csgraph import connected_components
 
-    n = ba.n
     if n == 0:
         return np.zeros(0, dtype=bool)
-    lower = np.where(geo.conn_l >= 0, geo.conn_l, n)  # node n is the ground
-    graph = sp.coo_matrix((np.ones(geo.n_conn), (geo.conn_u, lower)), shape=(n + 1, n + 1))
+    lower = np.where(conn_l >= 0, conn_l, n)  # node n is the ground
+    graph = sp.coo_matrix((np.ones(len(lower)), (conn_u, lower)), shape=(n + 1, n + 1))
     _, label = connected_components(graph, directed=False)
     return label[:n] == label[n]

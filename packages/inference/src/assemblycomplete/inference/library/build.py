@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -20,6 +19,7 @@ from pathlib import Path
 
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly
+from assemblycomplete.geometry.atomic import atomic_write_text
 
 from .catalog import COMPLETE, INCOMPLETE, Complete, Incomplete, check_catalog
 from .objects import generate, incomplete_pair
@@ -75,19 +75,6 @@ def build_incomplete(entry: Incomplete, original: Assembly) -> tuple[Assembly, A
     return inc, truth
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        Path(tmp).write_text(text, encoding="utf-8")
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def build_library(
     out_dir: str | os.PathLike = DATA_DIR,
     *,
@@ -140,7 +127,7 @@ def build_library(
         rows.append(row)
     if wanted is None:
         text = json.dumps({"version": INDEX_VERSION, "objects": rows}, indent=2) + "\n"
-        _atomic_text(out / INDEX, text)
+        atomic_write_text(out / INDEX, text)
     return rows
 
 
@@ -236,9 +223,3 @@ def find(name: str, *, directory: str | os.PathLike | None = None) -> LibraryObj
         if o.name == name:
             return o
     raise KeyError(f"no library object {name!r} (known: {', '.join(o.name for o in objs)})")
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

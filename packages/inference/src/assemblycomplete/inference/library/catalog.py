@@ -141,13 +141,6 @@ INCOMPLETE: tuple[Incomplete, ...] = (
 )
 
 
-def complete_entry(name: str) -> Complete:
-    for e in COMPLETE:
-        if e.name == name:
-            return e
-    raise KeyError(name)
-
-
 def check_catalog() -> None:
     """Names unique, originals known."""
     names = [e.name for e in COMPLETE] + [e.name for e in INCOMPLETE]

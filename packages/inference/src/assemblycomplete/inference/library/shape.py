@@ -81,6 +81,3 @@ class Shape:
     @property
     def occupancy(self) -> np.ndarray:
         return self.part > 0
-
-    def voxels(self) -> int:
-        return int(np.count_nonzero(self.part))
