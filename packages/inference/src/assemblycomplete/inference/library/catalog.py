@@ -16,6 +16,7 @@ committed files bit for bit. The paper's named objects (``docs/library.md``):
 ``bench_no_backrest``      the paper's bench missing its backrest (h3)
 ``plane_no_wings_tail``    the paper's plane missing its wings and tail (h4)
 ``table_missing_leg_top``  the paper's table missing a leg and part of its top (h5)
+``chair_big_half``         the big chair with about half its bricks removed
 ``chair_missing_1`` ..     one chair with 1, 2, 3 and 4 features removed (Fig. 5)
 =========================  =====================================================
 """
@@ -128,6 +129,8 @@ INCOMPLETE: tuple[Incomplete, ...] = (
                note="paper Fig. h4: plane missing its wings and tail (the paper's input is longer than its reference)"),
     Incomplete("table_missing_leg_top", "table", ("leg_back_right", "tabletop:0.4"),
                note="paper Fig. h5: table missing a leg and part of its top"),
+    Incomplete("chair_big_half", "chair_big", ("backrest", "posts", "seat:0.5", "leg_front_left:0.5", "leg_front_right:0.5"),
+               note="the big chair with about half its bricks removed (completion benchmark, Table 3's big chair)"),
     Incomplete("chair_missing_1", "chair", ("backrest",), note="paper Fig. 5a: 1 feature removed"),
     Incomplete("chair_missing_2", "chair", ("backrest", "leg_front_left"), note="paper Fig. 5b: 2 features removed"),
     Incomplete("chair_missing_3", "chair", ("backrest", "leg_front_left", "post_right"),
