@@ -129,7 +129,7 @@ INCOMPLETE: tuple[Incomplete, ...] = (
                note="paper Fig. h4: plane missing its wings and tail (the paper's input is longer than its reference)"),
     Incomplete("table_missing_leg_top", "table", ("leg_back_right", "tabletop:0.4"),
                note="paper Fig. h5: table missing a leg and part of its top"),
-    Incomplete("chair_big_half", "chair_big", ("backrest", "posts", "seat:0.5", "leg_front_left:0.5", "leg_front_right:0.5"),
+    Incomplete("chair_big_half", "chair_big", ("backrest", "post_left", "leg_front_left", "leg_front_right", "leg_back_left:0.7"),
                note="the big chair with about half its bricks removed (completion benchmark, Table 3's big chair)"),
     Incomplete("chair_missing_1", "chair", ("backrest",), note="paper Fig. 5a: 1 feature removed"),
     Incomplete("chair_missing_2", "chair", ("backrest", "leg_front_left"), note="paper Fig. 5b: 2 features removed"),
