@@ -7,6 +7,8 @@ defaults:
   - library: builtin
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
+  - env: default          # the completion environment's rules and reward
+  - agent: greedy         # greedy | random
   - experiment: null
 
 seed: 0
@@ -28,6 +30,19 @@ matcher:
   _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
   ranking: partial      # partial: S_com with each reference's closest partial build (beyond the paper); s_com: the paper's
+
+# The main job (assemblycomplete complete / experiments/complete.py): what to complete and where
+# the outputs go. The target is the best library match unless `target` or `reference` says otherwise.
+complete:
+  input: null             # the incomplete structure: native .json, LDraw .ldr/.mpd, StableLego .json, BrickGPT .txt
+  target: null            # a target model in the input file's frame (instead of matching)
+  reference: null         # a library object to align onto the input (instead of matching the whole library)
+  truth: null             # the complete original, where known (default: from a library variant's metadata)
+  exclude: []             # library objects left out of the match
+  jobs: null              # matcher worker processes (null: the CPU count, at most 8)
+  out: null               # output folder (null: outputs/complete/<input name>)
+  log: true               # write the MCAP episode log beside the outputs
+  progress: true          # a progress bar on stderr for long episodes
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

@@ -14,7 +14,7 @@ from assemblycomplete.geometry.errors import AssemblyError
 
 from .common import CliError
 
-SUBCOMMANDS = ("convert", "similarity", "stability", "library", "match", "bench", "demo")
+SUBCOMMANDS = ("complete", "convert", "similarity", "stability", "library", "match", "bench", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:

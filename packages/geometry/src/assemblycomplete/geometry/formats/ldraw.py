@@ -362,8 +362,12 @@ def _fmt(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else f"{v:g}"
 
 
-def dumps(assembly: Assembly, *, filename: str | None = None) -> str:
-    """LDraw text of ``assembly``: one part line per brick, each followed by ``0 STEP``."""
+def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 1) -> str:
+    """LDraw text of ``assembly``: one part line per brick, each followed by ``0 STEP``, except
+    that the first ``first_step`` bricks share the first step (e.g. the given bricks of a
+    completed model, then one step per added brick)."""
+    if first_step < 1:
+        raise ValueError(f"first_step must be at least 1, got {first_step}")
     title = " ".join((assembly.name or "AssemblyComplete model").split())  # one line, whatever the name
     filename = " ".join((filename or "model.ldr").split())
     lines = [
@@ -379,7 +383,7 @@ def dumps(assembly: Assembly, *, filename: str | None = None) -> str:
         raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
     lines.append("")
     palette: dict[str, int] = {}
-    for b in assembly:
+    for i, b in enumerate(assembly):
         bt = BY_NAME[b.type]
         part = "3003" if bt.is_load else bt.ldraw_part
         if part is None:  # pragma: no cover - every catalogue brick has a part
@@ -400,7 +404,8 @@ def dumps(assembly: Assembly, *, filename: str | None = None) -> str:
         Z = LDU_STUD * (b.y + sy / 2)
         rot = " ".join(map(str, _ROT[ori]))
         lines.append(f"1 {_colour(b, palette)} {_fmt(X)} {_fmt(Y)} {_fmt(Z)} {rot} {part}.dat")
-        lines.append("0 STEP")
+        if i + 1 >= first_step or i + 1 == len(assembly):
+            lines.append("0 STEP")
     return "\n".join(lines) + "\n"
 
 

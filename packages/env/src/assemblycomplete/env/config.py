@@ -1,0 +1,124 @@
+"""The environment's configuration: one typed field per rule, each with a line of explanation.
+
+Hydra builds it from ``conf/env/*.yaml`` (``_target_: assemblycomplete.env.EnvConfig``);
+code builds it directly or with :meth:`EnvConfig.from_any` from a dict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+from assemblycomplete.geometry.bricks import CATALOGUE
+
+STABILITY_MODES = ("off", "lazy", "exact")
+REWARDS = ("potential", "paper")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    grid_size: tuple[int, int, int] = (48, 48, 48)
+    """Workspace ``(X, Y, Z)`` in cells (studs x studs x brick heights); the action space covers all of it."""
+    tol: int = 1
+    """Boundary rule: every footprint cell within ``tol`` cells (Chebyshev) of the target."""
+    similarity_mask: bool = True
+    """Similarity rule on: a placement must raise ``S_com`` to the target by more than ``epsilon``."""
+    epsilon: float = 0.0
+    """Similarity rule's margin (the paper's tolerance threshold)."""
+    stability: str = "off"
+    """Stability rule: ``off``; ``lazy`` (check the chosen action, refuse it if the structure would not
+    stand: the agent re-picks; exact for argmax and sampling); ``exact`` (check every candidate)."""
+    stability_rule: str = "stablelego"
+    """The verdict the stability rule uses (``stablelego``: the StableLego force model's verdict)."""
+    reward: str = "potential"
+    """``potential``: ``Phi(s') - Phi(s)`` with ``Phi = c |V ∩ T| / |T| + d S_com(V, T)``;
+    ``paper``: the paper's literal ``c |V' ∩ T| + d S_com(V', T)`` (overlap in voxels)."""
+    c: float = 1.0
+    """Weight of the overlap term of the reward."""
+    d: float = 1.0
+    """Weight of the ``S_com`` term of the reward."""
+    alpha: float = 0.5
+    """``S_com`` weight of ``exp(-D_CD)``."""
+    beta: float = 0.5
+    """``S_com`` weight of ``S_feat``."""
+    inventory: Any = 1000
+    """Bricks available: one count for every type, or a mapping ``{"2x4": 50, ...}`` (types left out: 0).
+    The default (1000 of each) lets every library object finish."""
+    max_steps: int = 2000
+    """Truncate the episode after this many placed bricks."""
+    stop_when_covered: bool = True
+    """Terminate once every target cell is filled."""
+
+    def __post_init__(self) -> None:
+        gs = tuple(int(v) for v in self.grid_size)
+        if len(gs) != 3 or min(gs) <= 0:
+            raise ValueError(f"env.grid_size must be three positive integers, got {self.grid_size!r}")
+        object.__setattr__(self, "grid_size", gs)
+        if int(self.tol) < 0:
+            raise ValueError(f"env.tol must be >= 0, got {self.tol!r}")
+        if self.stability not in STABILITY_MODES:
+            raise ValueError(f"env.stability must be one of {', '.join(STABILITY_MODES)}, got {self.stability!r}")
+        if self.reward not in REWARDS:
+            raise ValueError(f"env.reward must be one of {', '.join(REWARDS)}, got {self.reward!r}")
+        if int(self.max_steps) < 1:
+            raise ValueError(f"env.max_steps must be at least 1, got {self.max_steps!r}")
+        inventory_counts(self.inventory)  # validates
+
+    @classmethod
+    def from_any(cls, value: EnvConfig | Mapping[str, Any] | None = None, **overrides: Any) -> EnvConfig:
+        """An ``EnvConfig`` from itself, a mapping (Hydra's ``_target_`` key ignored) or None,
+        with ``overrides`` applied; unknown keys are an error naming them."""
+        if value is None:
+            base = cls()
+        elif isinstance(value, cls):
+            base = value
+        elif isinstance(value, Mapping):
+            data = {k: v for k, v in dict(value).items() if not str(k).startswith("_")}  # Hydra keys
+            known = {f.name for f in fields(cls)}
+            unknown = sorted(set(data) - known)
+            if unknown:
+                raise ValueError(f"unknown env option(s): {', '.join(unknown)} (known: {', '.join(sorted(known))})")
+            base = cls(**data)
+        else:
+            raise TypeError(f"an env config must be an EnvConfig or a mapping, got {type(value).__name__}")
+        if overrides:
+            known = {f.name for f in fields(cls)}
+            unknown = sorted(set(overrides) - known)
+            if unknown:
+                raise ValueError(f"unknown env option(s): {', '.join(unknown)}")
+            base = replace(base, **overrides)
+        return base
+
+    def as_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["grid_size"] = list(self.grid_size)
+        if isinstance(self.inventory, Mapping):
+            d["inventory"] = dict(self.inventory)
+        return d
+
+
+def inventory_counts(inventory: Any) -> list[int]:
+    """The 8 counts of an ``EnvConfig.inventory`` value, in catalogue order."""
+    names = [bt.name for bt in CATALOGUE]
+    if isinstance(inventory, bool):
+        raise ValueError(f"env.inventory must be a count or a mapping of counts, got {inventory!r}")
+    if isinstance(inventory, int):
+        counts = [inventory] * len(names)
+    elif isinstance(inventory, Mapping):
+        unknown = sorted(str(k) for k in inventory if k not in names)
+        if unknown:
+            raise ValueError(f"env.inventory names unknown brick type(s) {', '.join(unknown)} (known: {', '.join(names)})")
+        counts = [inventory.get(n, 0) for n in names]
+    elif isinstance(inventory, (list, tuple)) and len(inventory) == len(names):
+        counts = list(inventory)
+    else:
+        raise ValueError(f"env.inventory must be a count, a mapping of counts or {len(names)} counts, got {inventory!r}")
+    out = []
+    for n, v in zip(names, counts):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise ValueError(f"env.inventory[{n}] must be a non-negative integer, got {v!r}")
+        out.append(int(v))
+    return out
+
+

@@ -1,0 +1,483 @@
+"""``AssemblyComplete-v0``: complete a LEGO structure brick by brick under the action masks.
+
+The Markov decision process of the paper (state = current structure, target, inventory;
+action = one placement; transition = add the brick, take it from the inventory):
+
+- **Observation** ``{"grid": uint8 (3, X, Y, Z), "inventory": float32 (8,)}``; the grid's
+  channels are the current occupancy, the target and the allowed region (the target dilated
+  by the boundary tolerance), each 0/1; the inventory counts the bricks left per type.
+- **Action** one flat index over ``(brick, ori, x, y, z)`` (:mod:`.actions`), the whole grid
+  included (``Discrete(16 * X * Y * Z)``). :meth:`AssemblyCompleteEnv.action_masks` gives the
+  valid ones (rules of :mod:`.masks`, then the stability rule); ``action_space.sample()``
+  draws uniformly among them (with an explicit ``mask=`` it is plain ``Discrete.sample``).
+  ``step`` with a masked action raises :class:`InvalidActionError` naming the first rule it
+  breaks, and changes nothing.
+- **Reward** (:mod:`.reward`) potential-based by default, the paper's literal form by config.
+- **Episode** terminated when no action is valid or every target cell is filled; truncated
+  after ``max_steps`` placed bricks.
+
+Stability (``EnvConfig.stability``): ``off``; ``exact`` masks every candidate whose placement
+would not stand (one incremental LP check per candidate); ``lazy`` checks only the action
+taken: if the structure would not stand, the step is *refused* (state unchanged, reward 0,
+``info["refused"] = True``) and that action is masked until the structure changes, so the
+agent picks again. Because the refused actions are exactly the unstable ones it tried, an
+argmax agent ends on the argmax over the stable actions, and a sampling agent on the
+distribution restricted to them: the same as ``exact``, at one LP check per try. When a
+placement is accepted the refusals are forgotten (a brick that cannot stand now may stand
+once another supports it). If the input itself does not stand, the rule is "no brick
+collapses that did not collapse before", so that supports can be added; ``info`` and the
+outputs then say the input was unstable.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from assemblycomplete.geometry import Assembly
+from assemblycomplete.geometry.bricks import CATALOGUE
+from assemblycomplete.geometry.similarity import IncrementalSimilarity, brick_cells
+from gymnasium import spaces
+
+from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, N_ORI, ActionSpace
+from .config import EnvConfig, inventory_counts
+from .masks import RULES, GeometricMasks, allowed_region, similarity_mask
+from .reward import Reward
+from .task import CompletionTask, default_task
+from .timing import StageSeconds
+
+
+class InvalidActionError(ValueError):
+    """``step`` was given an action that the mask rules out; ``rule`` names the first rule it breaks."""
+
+    def __init__(self, action: int, rule: str, detail: str) -> None:
+        self.action = action
+        self.rule = rule
+        super().__init__(f"action {action} breaks the {rule} rule: {detail}")
+
+
+class ValidActionSpace(spaces.Discrete):
+    """``Discrete(n)`` whose ``sample()`` without a mask draws a valid action of the environment
+    it belongs to: uniformly among the actions valid now that were also valid when the episode
+    began, or, if there are none, among all actions valid now.
+
+    Preferring actions valid at the episode's start makes a sample drawn before a seeded
+    ``reset`` still valid after it, which gymnasium's step-determinism check relies on (it
+    samples, resets, steps). With an explicit ``mask`` or ``probability`` it is plain
+    ``Discrete.sample``; pickled or copied on its own it forgets the environment and behaves
+    as ``Discrete``. Agents draw from ``env.action_masks()`` directly."""
+
+    def __init__(self, n: int, env: AssemblyCompleteEnv | None = None, seed: int | None = None) -> None:
+        super().__init__(n, seed=seed)
+        self._env = env
+
+    def sample(self, mask: np.ndarray | None = None, probability: np.ndarray | None = None) -> np.int64:
+        if mask is None and probability is None and self._env is not None:
+            valid = self._env.action_masks()
+            if valid.any():
+                both = valid & self._env.start_mask()
+                return super().sample(mask=(both if both.any() else valid).astype(np.int8))
+        return super().sample(mask=mask, probability=probability)
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_env"] = None
+        return state
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, spaces.Discrete) and self.n == other.n and self.start == other.start
+
+
+class _Candidates:
+    """The actions that pass rules 1-5 in the current state, with their exact ``S_com`` and
+    target overlap after placement (ascending action order)."""
+
+    __slots__ = ("actions", "s_com", "intersection", "ok")
+
+    def __init__(self, actions: np.ndarray, s_com: np.ndarray, intersection: np.ndarray) -> None:
+        self.actions = actions
+        self.s_com = s_com
+        self.intersection = intersection
+        self.ok = np.ones(len(actions), dtype=bool)
+        """Passes every rule that is applied (similarity, stability, refusals)."""
+
+
+class AssemblyCompleteEnv(gym.Env):
+    """Complete ``task`` (default: :func:`.task.default_task`) under ``config`` (or keyword overrides).
+
+    ``tasks``: several tasks of one grid size; each ``reset`` picks one with the env's seeded
+    random generator (``options={"task": i}`` picks task ``i``).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        task: CompletionTask | None = None,
+        *,
+        tasks: Sequence[CompletionTask] | None = None,
+        config: EnvConfig | dict | None = None,
+        **overrides: Any,
+    ) -> None:
+        super().__init__()
+        self.config = EnvConfig.from_any(config, **overrides)
+        if task is not None and tasks is not None:
+            raise ValueError("give either task or tasks, not both")
+        if tasks is None:
+            tasks = [task if task is not None else default_task(self.config.grid_size)]
+        self.tasks: list[CompletionTask] = list(tasks)
+        if not self.tasks:
+            raise ValueError("no task to complete")
+        for t in self.tasks:
+            if t.grid_size != self.config.grid_size:
+                raise ValueError(
+                    f"task {t.name!r} is on a {'x'.join(map(str, t.grid_size))} grid, but env.grid_size is "
+                    f"{'x'.join(map(str, self.config.grid_size))}"
+                )
+        self.layout = ActionSpace(self.config.grid_size)
+        self._inventory0 = np.array(inventory_counts(self.config.inventory), dtype=np.int64)
+        cap = float(max(1, int(self._inventory0.max())))
+        X, Y, Z = self.config.grid_size
+        self.observation_space = spaces.Dict(
+            {
+                "grid": spaces.Box(0, 1, shape=(3, X, Y, Z), dtype=np.uint8),
+                "inventory": spaces.Box(0.0, cap, shape=(N_BRICKS,), dtype=np.float32),
+            }
+        )
+        self.action_space = ValidActionSpace(self.layout.n, self)
+        self.reward_fn = Reward(self.config.reward, self.config.c, self.config.d)
+        self._stability_cls = None
+        self._start(self.tasks[0])
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        if "task" in options:
+            i = int(options["task"])
+            if not 0 <= i < len(self.tasks):
+                raise ValueError(f"options['task'] = {i}: there are {len(self.tasks)} task(s)")
+            task = self.tasks[i]
+        elif len(self.tasks) > 1:
+            task = self.tasks[int(self.np_random.integers(len(self.tasks)))]
+        else:
+            task = self.tasks[0]
+        if task is not self.task or self.placed or self.refusals:
+            self._start(task)  # (an untouched first state of the same task is reused)
+        return self._observation(), self._info(refused=False, seconds={})
+
+    def step(self, action):
+        t_step = time.perf_counter()
+        a = self._as_action(action)
+        cand = self._candidates()
+        pos = int(np.searchsorted(cand.actions, a))
+        if pos >= len(cand.actions) or cand.actions[pos] != a or not cand.ok[pos]:
+            rule, detail = self.broken_rule(a)
+            raise InvalidActionError(a, rule, detail)
+        p = self.layout.decode(a)
+        brick = p.as_brick()
+        seconds: dict[str, float] = {}
+        valid_before = int(cand.ok.sum())
+        if self.config.stability == "lazy":
+            t0 = time.perf_counter()
+            stands = self._check_stable(a, keep=True)
+            seconds["stability"] = time.perf_counter() - t0
+            if not stands:
+                cand.ok[pos] = False
+                self._refused.add(a)
+                self.refusals += 1
+                self._mask = None
+                seconds["step"] = time.perf_counter() - t_step
+                terminated = not cand.ok.any()
+                info = self._info(refused=True, seconds=seconds, valid_before=valid_before)
+                return self._observation(), 0.0, terminated, False, info
+        # --- transition
+        s_before, inter_before = self._s_com, self._inter
+        s_after, inter_after = float(cand.s_com[pos]), int(cand.intersection[pos])
+        self.assembly.add(brick)
+        self.inventory[p.brick] -= 1
+        t0 = time.perf_counter()
+        self._geo.place(p.channel, p.x, p.y, p.z, int(self.inventory[p.brick]))
+        seconds["masks"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[p.channel])
+        self._sim.add(brick_cells((fx, fy), [[p.x, p.y, p.z]])[0])
+        self._s_com = self._sim.s_com()
+        self._inter = int(self._sim.intersection)
+        seconds["similarity"] = time.perf_counter() - t0
+        if self._stab is not None:
+            t0 = time.perf_counter()
+            if self._pushed != a:
+                self._stab.push(brick)
+            self._pushed = None
+            self._stability_state()
+            seconds["stability"] = seconds.get("stability", 0.0) + time.perf_counter() - t0
+        self.placed += 1
+        self._refused = set()
+        self._verdicts = {}
+        self._cand = None
+        self._mask = None
+        reward = self.reward_fn(s_before, inter_before, s_after, inter_after, self.target_count)
+        # --- the next state's masks (termination needs them)
+        self._candidates(seconds)
+        covered = self.config.stop_when_covered and self._inter == self.target_count
+        terminated = bool(covered or not self._cand.ok.any())
+        truncated = bool(not terminated and self.placed >= self.config.max_steps)
+        seconds["step"] = time.perf_counter() - t_step
+        info = self._info(refused=False, seconds=seconds, valid_before=valid_before)
+        return self._observation(), float(reward), terminated, truncated, info
+
+    def action_masks(self) -> np.ndarray:
+        """Bool ``(n,)``: the valid actions of the current state (every rule applied)."""
+        if self._mask is None:
+            cand = self._candidates()
+            mask = np.zeros(self.layout.n, dtype=bool)
+            mask[cand.actions[cand.ok]] = True
+            self._mask = mask
+        return self._mask.copy()
+
+    def close(self) -> None:
+        self._stab = None
+
+    # ------------------------------------------------------------------ beyond gymnasium
+    def observation(self) -> dict[str, np.ndarray]:
+        """The observation of the current state (a fresh copy)."""
+        return self._observation()
+
+    def start_mask(self) -> np.ndarray:
+        """The valid actions of the episode's first state (bool ``(n,)``, read-only)."""
+        return self._mask0
+
+    def valid_actions(self) -> np.ndarray:
+        """The valid actions, ascending (what :meth:`action_masks` marks True)."""
+        cand = self._candidates()
+        return cand.actions[cand.ok].copy()
+
+    def candidate_rewards(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(actions, rewards)``: every valid action (ascending) and the reward its step would
+        give, computed exactly from the similarity rule's scores (what a greedy agent maximises)."""
+        cand = self._candidates()
+        ok = cand.ok
+        r = self.reward_fn.batch(self._s_com, self._inter, cand.s_com[ok], cand.intersection[ok], self.target_count)
+        return cand.actions[ok].copy(), r
+
+    def broken_rule(self, action) -> tuple[str, str]:
+        """The first rule ``action`` breaks in the current state, and why; ``("none", ...)`` if valid."""
+        a = self._as_action(action)
+        p = self.layout.decode(a)
+        X, Y, Z = self.config.grid_size
+        bt = CATALOGUE[p.brick]
+        fx, fy = p.footprint
+        what = p.describe()
+        if bt.square and p.ori == 1:
+            return "in_grid", f"{what}: a square brick has only orientation 0"
+        if p.x + fx > X or p.y + fy > Y:
+            return "in_grid", f"{what} leaves the {X}x{Y}x{Z} grid"
+        sl = (slice(p.x, p.x + fx), slice(p.y, p.y + fy), p.z)
+        if not self.allowed[sl].all():
+            return "boundary", f"{what} has cells more than {self.config.tol} cell(s) away from the target"
+        if self.assembly.occupancy[sl].any():
+            return "collision", f"{what} overlaps a brick already placed"
+        if self.inventory[p.brick] <= 0:
+            return "inventory", f"no {bt.name} brick left"
+        below = p.z > 0 and self.assembly.occupancy[sl[0], sl[1], p.z - 1].any()
+        above = p.z + 1 < Z and self.assembly.occupancy[sl[0], sl[1], p.z + 1].any()
+        if not (p.z == 0 or below or above):
+            return "hooking", f"{what} has no brick directly below or above it"
+        cand = self._candidates()
+        pos = int(np.searchsorted(cand.actions, a))
+        if pos < len(cand.actions) and cand.actions[pos] == a:
+            if self.config.similarity_mask and not similarity_mask(cand.s_com[pos : pos + 1], self._s_com,
+                                                                   self.config.epsilon)[0]:
+                return "similarity", (
+                    f"{what} gives S_com {cand.s_com[pos]:.6f}, not above {self._s_com:.6f} + {self.config.epsilon:g}"
+                )
+            if not cand.ok[pos]:
+                how = "refused earlier in this state" if a in self._refused else "would not stand"
+                return "stability", f"{what}: the structure {how}"
+            return "none", f"{what} is valid"
+        return "none", f"{what} is valid"  # pragma: no cover - every rule above covers rules 1-5
+
+    def decode(self, action):
+        """The :class:`~.actions.Placement` of a flat index."""
+        return self.layout.decode(self._as_action(action))
+
+    @property
+    def s_com(self) -> float:
+        """``S_com(current, target)``."""
+        return self._s_com
+
+    @property
+    def overlap(self) -> float:
+        """``|current ∩ target| / |target|``."""
+        return self._inter / self.target_count
+
+    @property
+    def added(self) -> list:
+        """The bricks placed in this episode, in order."""
+        return list(self.assembly.bricks[self.n_given :])
+
+    # ------------------------------------------------------------------ internals
+    def _start(self, task: CompletionTask) -> None:
+        self.task = task
+        self.assembly: Assembly = task.initial.copy()
+        self.n_given = len(self.assembly)
+        self.target = task.target
+        self.target_count = int(self.target.sum())
+        self.allowed = allowed_region(self.target, self.config.tol)
+        self.inventory = self._inventory0.copy()
+        occ = self.assembly.occupancy
+        self._geo = GeometricMasks(occ, self.allowed, self.inventory)
+        self._box = _bbox(self.allowed)
+        self._sim = IncrementalSimilarity(self.target, self.config.alpha, self.config.beta, current=occ)
+        self._s_com = self._sim.s_com()
+        self._inter = int(self._sim.intersection)
+        self.placed = 0
+        self.refusals = 0
+        self._refused: set[int] = set()
+        self._verdicts: dict[int, bool] = {}
+        self._pushed: int | None = None
+        self._cand: _Candidates | None = None
+        self._mask: np.ndarray | None = None
+        self._stab = None
+        self.input_stable: bool | None = None
+        self._collapsed0: frozenset[int] = frozenset()
+        self.stability_max_score: float | None = None
+        if self.config.stability != "off":
+            self._stab = self._new_stability(self.assembly)
+            res = self._stab.result()
+            self._collapsed0 = frozenset(int(i) for i in res.collapsing)
+            self.input_stable = not self._collapsed0
+            self.stability_max_score = float(res.max_score)
+        self._mask0 = self.action_masks()
+        self._mask0.flags.writeable = False
+
+    def _new_stability(self, assembly: Assembly):
+        from assemblycomplete.geometry.stability import IncrementalStability
+
+        return IncrementalStability(assembly.grid_size, assembly.bricks)
+
+    def _stability_state(self) -> None:
+        self.stability_max_score = float(self._stab.result().max_score)
+
+    def _check_stable(self, action: int, *, keep: bool) -> bool:
+        """Would the structure stand with ``action`` placed? (Cached per state.) With ``keep``
+        and a yes, the brick stays pushed on the stability model for the step to use."""
+        if action in self._verdicts and not (keep and self._verdicts[action]):
+            return self._verdicts[action]
+        brick = self.layout.decode(action).as_brick()
+        stab = self._stab
+        stab.push(brick)
+        try:
+            if self.input_stable:
+                ok = bool(stab.stable)
+            else:
+                ok = {int(i) for i in stab.result().collapsing} <= self._collapsed0
+        except BaseException:
+            stab.pop()
+            raise
+        if ok and keep:
+            self._pushed = action
+        else:
+            stab.pop()
+        self._verdicts[action] = ok
+        return ok
+
+    def _candidates(self, seconds: dict[str, float] | None = None) -> _Candidates:
+        """Rules 1-5 (kept incrementally), then the exact ``S_com`` of every survivor (rule 6),
+        then stability in ``exact`` mode; cached until the next placement."""
+        if self._cand is not None:
+            return self._cand
+        t0 = time.perf_counter()
+        (x0, y0, z0), (x1, y1, z1) = self._box
+        sub = self._geo.valid[:, x0:x1, y0:y1, z0:z1]
+        c, x, y, z = np.nonzero(sub)
+        x, y, z = x + x0, y + y0, z + z0
+        actions = np.ravel_multi_index((c, x, y, z), self.layout.mask_shape).astype(np.int64)
+        t1 = time.perf_counter()
+        groups, starts = [], np.flatnonzero(np.diff(np.concatenate([[-1], c])))
+        bounds = list(starts) + [len(c)]
+        for s, e in zip(bounds[:-1], bounds[1:]):
+            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c[s]])
+            groups.append(brick_cells((fx, fy), np.stack([x[s:e], y[s:e], z[s:e]], axis=1)))
+        if groups:
+            parts = self._sim.score_candidates(groups, return_parts=True)
+            s_new, inter_new = parts["s_com"], parts["intersection"].astype(np.int64)
+        else:
+            s_new, inter_new = np.zeros(0), np.zeros(0, np.int64)
+        cand = _Candidates(actions, s_new, inter_new)
+        if self.config.similarity_mask:
+            cand.ok &= similarity_mask(s_new, self._s_com, self.config.epsilon)
+        t2 = time.perf_counter()
+        if self._refused:
+            cand.ok &= ~np.isin(actions, np.fromiter(self._refused, np.int64))
+        if self.config.stability == "exact":
+            for i in np.flatnonzero(cand.ok):
+                cand.ok[i] = self._check_stable(int(actions[i]), keep=False)
+        t3 = time.perf_counter()
+        if seconds is not None:
+            seconds["masks"] = seconds.get("masks", 0.0) + (t1 - t0)
+            seconds["similarity"] = seconds.get("similarity", 0.0) + (t2 - t1)
+            if self.config.stability == "exact":
+                seconds["stability"] = seconds.get("stability", 0.0) + (t3 - t2)
+        self._cand = cand
+        return cand
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        X, Y, Z = self.config.grid_size
+        grid = np.empty((3, X, Y, Z), dtype=np.uint8)
+        grid[0] = self.assembly.occupancy
+        grid[1] = self.target
+        grid[2] = self.allowed
+        return {"grid": grid, "inventory": self.inventory.astype(np.float32)}
+
+    def _info(self, *, refused: bool, seconds: dict[str, float], valid_before: int | None = None) -> dict[str, Any]:
+        cand = self._candidates()
+        return {
+            "s_com": float(self._s_com),
+            "overlap": float(self._inter / self.target_count),
+            "valid_actions": int(cand.ok.sum()),
+            "valid_actions_before": valid_before,
+            "refused": bool(refused),
+            "placed": int(self.placed),
+            "stability_max_score": self.stability_max_score,
+            "input_stable": self.input_stable,
+            "seconds": StageSeconds(seconds),
+        }
+
+    def _as_action(self, action) -> int:
+        arr = np.asarray(action)
+        if arr.size != 1 or arr.dtype.kind not in "iu":
+            raise InvalidActionError(-1, "in_grid", f"an action must be one integer index, got {action!r}")
+        a = int(arr.reshape(()))
+        if not 0 <= a < self.layout.n:
+            raise InvalidActionError(a, "in_grid", f"outside the action space [0, {self.layout.n})")
+        return a
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_stab"] = None  # a HiGHS model: rebuilt on unpickling
+        state["_pushed"] = None
+        state["_verdicts"] = {}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.action_space._env = self
+        if self.config.stability != "off":
+            self._stab = self._new_stability(self.assembly)
+
+
+def _bbox(grid: np.ndarray) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+    idx = np.argwhere(grid)
+    if len(idx) == 0:
+        return (0, 0, 0), (0, 0, 0)
+    lo, hi = idx.min(axis=0), idx.max(axis=0) + 1
+    return tuple(int(v) for v in lo), tuple(int(v) for v in hi)  # type: ignore[return-value]
+
+
+__all__ = ["AssemblyCompleteEnv", "InvalidActionError", "ValidActionSpace", "RULES", "N_ORI"]

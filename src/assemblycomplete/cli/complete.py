@@ -1,0 +1,114 @@
+"""``assemblycomplete complete IN [--target FILE | --reference NAME] [--agent A] [--stability M] [--out DIR] [--json] [-- OVERRIDES...]``.
+
+The main job: match IN against the object library (or take the given target model or library
+object), complete it brick by brick under the action masks, analyse the result's stability
+and write the completed model (LDraw with building steps, native JSON), ``parts.csv``,
+``metrics.json`` and ``before_after.png`` into DIR (default ``outputs/complete/<input name>/``).
+Every flag is a Hydra override of ``conf/config.yaml`` (``--agent random`` is ``agent=random``,
+``--stability exact`` is ``env.stability=exact``); anything after ``--`` is passed to Hydra as is,
+e.g. ``-- env.tol=2 env.reward=paper``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .common import CliError, print_json
+
+AGENTS = ("greedy", "random", "ppo")
+STABILITY = ("off", "lazy", "exact")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "complete",
+        help="complete an incomplete structure (match, build under the masks, analyse, write the outputs)",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("file", metavar="IN", help="the incomplete structure (native .json, LDraw, StableLego, BrickGPT)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--target", metavar="FILE", default=None,
+                     help="complete towards this model (taken in IN's frame) instead of matching the library")
+    src.add_argument("--reference", metavar="NAME", default=None,
+                     help="align this library object onto IN instead of matching the whole library")
+    p.add_argument("--truth", metavar="FILE", default=None,
+                   help="the complete original in IN's frame, for IoU and S_com against it "
+                        "(default: from a library variant's metadata)")
+    p.add_argument("--agent", choices=AGENTS, default=None, help="completion agent (default: the config's, greedy)")
+    p.add_argument("--stability", choices=STABILITY, default=None,
+                   help="stability rule: off, lazy (check the chosen brick) or exact (check every candidate); "
+                        "default lazy")
+    p.add_argument("--out", metavar="DIR", default=None, help="output folder (default outputs/complete/<IN name>)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--jobs", type=int, default=None, metavar="N", help="matcher worker processes")
+    p.add_argument("overrides", nargs="*", metavar="OVERRIDE",
+                   help="Hydra overrides after --, e.g. -- env.tol=2 env.reward=paper")
+    p.set_defaults(func=run)
+
+
+def _quote(v: str) -> str:
+    """A value as a Hydra override argument (quoted: paths may hold '=' or spaces)."""
+    return "'" + str(v).replace("\\", "\\\\").replace("'", "\\'") + "'"
+
+
+def overrides_of(args: argparse.Namespace) -> list[str]:
+    """The Hydra overrides the flags stand for, then the user's own."""
+    ov = ["experiment=complete", f"complete.input={_quote(args.file)}"]
+    if args.target:
+        ov.append(f"complete.target={_quote(args.target)}")
+    if args.reference:
+        ov.append(f"complete.reference={_quote(args.reference)}")
+    if args.truth:
+        ov.append(f"complete.truth={_quote(args.truth)}")
+    if args.agent:
+        ov.append(f"agent={args.agent}")
+    if args.stability:
+        ov.append(f"env.stability={args.stability}")
+    if args.out:
+        ov.append(f"complete.out={_quote(args.out)}")
+    if args.no_log:
+        ov.append("complete.log=false")
+    if args.no_progress:
+        ov.append("complete.progress=false")
+    if args.jobs is not None:
+        if args.jobs < 1:
+            raise CliError(f"--jobs must be at least 1, got {args.jobs}")
+        ov.append(f"complete.jobs={args.jobs}")
+    return ov + list(args.overrides)
+
+
+def run(args: argparse.Namespace) -> int:
+    from assemblycomplete.pipeline import default_out_dir
+    from assemblycomplete.pipeline.hydra_config import ConfigError, compose
+    from assemblycomplete.pipeline.run import complete_and_write
+
+    src = Path(args.file)
+    if not src.exists():
+        raise FileNotFoundError(2, "no such file", str(src))
+    try:
+        cfg = compose(overrides_of(args))
+    except ConfigError as exc:
+        raise CliError(str(exc)) from None
+    out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
+    result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty())
+    summary = result.summary(outputs)
+    if args.json:
+        print_json(summary)
+        return 0
+    m = result.metrics
+    stable = f"stable (max score {summary['max_score']:.3f})" if summary["stable"] else "NOT stable"
+    print(f"{src}: completed towards {result.reference.name} ({result.reference.source}): "
+          f"{summary['bricks_given']} bricks given, {summary['bricks_added']} added")
+    print(f"  S_com to the reference {m['initial_s_com']:.4f} -> {m['final_s_com']:.4f}, IoU {m['iou']:.4f}; {stable}"
+          + ("" if summary["input_stable"] else "; the input itself did not stand"))
+    if m.get("truth_s_com") is not None:
+        print(f"  against the ground truth: S_com {m['truth_initial_s_com']:.4f} -> {m['truth_s_com']:.4f}, "
+              f"IoU {m['truth_initial_iou']:.4f} -> {m['truth_iou']:.4f}")
+    print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
+    print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
+    return 0

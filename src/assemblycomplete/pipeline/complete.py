@@ -1,0 +1,302 @@
+"""The main job: infer what an incomplete structure was meant to be, complete it, prove it.
+
+``run_completion(cfg)`` is the one composition of the packages that both the command line
+(``assemblycomplete complete``) and ``experiments/complete.py`` call:
+
+1. load the input and put it on the workspace (:mod:`.workspace`);
+2. the target: match the input against the object library (default), or align one named
+   library object (``complete.reference``), or take a target model in the input's frame
+   (``complete.target``);
+3. run the completion environment with the configured agent to the end of the episode;
+4. analyse the result's stability (the StableLego force model, one-shot);
+5. return a :class:`CompletionResult`; :func:`.outputs.write_outputs` writes the files.
+
+Every option is a Hydra config value (``conf/config.yaml``: ``complete``, ``env``, ``agent``,
+``matcher``).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from assemblycomplete.geometry import Assembly
+from assemblycomplete.geometry.errors import AssemblyError
+from omegaconf import DictConfig, OmegaConf
+
+from .workspace import load_model, move, place_input, truth_from_metadata
+
+
+class CompletionError(AssemblyError):
+    """A completion request that cannot be carried out (names the file or the value)."""
+
+
+@dataclass
+class Reference:
+    name: str
+    category: str | None
+    source: str
+    """``match`` (best of the library), ``library`` (the named object, aligned) or ``file``."""
+    transform: np.ndarray | None
+    """4x4 from the reference's own voxel coordinates to the workspace (None for a target file)."""
+    s_com: float | None = None
+    """``S_com`` of the input to the aligned reference, as the matcher scored it."""
+    ranking: list[dict] | None = None
+    """The matcher's ranking (best first), when the library was matched."""
+
+
+@dataclass
+class CompletionResult:
+    input_file: str
+    input: Assembly
+    """The input on the workspace."""
+    offset: tuple[int, int, int]
+    """How the input was moved onto the workspace."""
+    reference: Reference
+    target: np.ndarray
+    truth: Assembly | None
+    final: Assembly
+    episode: Any
+    """The :class:`~assemblycomplete.agents.EpisodeResult` (steps, terminated, truncated)."""
+    agent: str
+    stability_mode: str
+    metrics: dict[str, Any]
+    stability: Any
+    """The one-shot :class:`~assemblycomplete.geometry.stability.StabilityResult` of the final model."""
+    input_stability: Any
+    seconds: dict[str, float]
+    config: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def bricks_given(self) -> int:
+        return len(self.input)
+
+    @property
+    def bricks_added(self) -> int:
+        return len(self.final) - len(self.input)
+
+    def summary(self, outputs: dict[str, str] | None = None) -> dict[str, Any]:
+        """What ``complete --json`` prints."""
+        m = self.metrics
+        return {
+            "reference": self.reference.name,
+            "initial_s_com": m["initial_s_com"],
+            "final_s_com": m["final_s_com"],
+            "iou": m["iou"],
+            "bricks_given": self.bricks_given,
+            "bricks_added": self.bricks_added,
+            "stable": bool(self.stability.stable),
+            "max_score": float(self.stability.max_score),
+            "input_stable": bool(self.input_stability.stable),
+            "seconds": dict(self.seconds),
+            "outputs": dict(outputs or {}),
+        }
+
+
+def _cpus() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _instantiate(node, **kwargs):
+    from hydra.utils import instantiate
+
+    return instantiate(node, **kwargs)
+
+
+def _as_dict(cfg) -> dict[str, Any]:
+    if isinstance(cfg, DictConfig):
+        return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
+    return dict(cfg)
+
+
+def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) -> tuple[Reference, np.ndarray, float]:
+    """The target grid on the workspace and where it came from; seconds spent matching."""
+    cc = cfg.complete
+    grid = tuple(query.grid_size)
+    if cc.get("target") and cc.get("reference"):
+        raise CompletionError("give either a target model or a library reference, not both")
+    t0 = time.perf_counter()
+    if cc.get("target"):
+        path = str(cc.target)
+        model = move(load_model(path), offset, grid, file=path, what="target")
+        target = model.occupancy.copy()
+        if not (target & query.occupancy).any():
+            raise CompletionError(
+                f"the target does not overlap the input {input_file} (both are taken in the input file's frame)",
+                file=path,
+            )
+        ref = Reference(model.name or Path(path).stem, model.category, "file", None)
+        return ref, target, 0.0
+    matcher = _instantiate(cfg.matcher)
+    jobs = cc.get("jobs")
+    matcher.n_jobs = int(jobs) if jobs is not None else min(8, _cpus())
+    if cc.get("reference"):
+        from assemblycomplete.inference.library import find
+
+        name = str(cc.reference)
+        try:
+            obj = find(name)
+        except KeyError as exc:
+            raise CompletionError(f"--reference {name}: {exc.args[0]}") from None
+        alignment = matcher.aligner.align(
+            obj.assembly(), query.occupancy, name=obj.name, category=obj.category,
+            partial=matcher.ranking == "partial",
+        )
+        seconds = time.perf_counter() - t0
+        ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
+        return ref, np.asarray(alignment.target, dtype=bool), seconds
+    library = list(_instantiate(cfg.library))
+    exclude = [str(v) for v in (cc.get("exclude") or [])]
+    result = matcher.match(query, library, exclude=exclude)
+    seconds = time.perf_counter() - t0
+    best = result.best
+    ranking = [a.summary() for a in result.ranking]
+    ref = Reference(str(best.name), best.category, "match", np.asarray(best.transform), float(best.s_com), ranking)
+    return ref, np.asarray(best.target, dtype=bool), seconds
+
+
+def _metrics(task_target: np.ndarray, initial: np.ndarray, final: np.ndarray, truth: np.ndarray | None,
+             alpha: float, beta: float) -> dict[str, Any]:
+    from assemblycomplete.geometry.similarity import coverage, iou, s_com
+
+    out: dict[str, Any] = {
+        "initial_s_com": float(s_com(initial, task_target, alpha, beta)),
+        "final_s_com": float(s_com(final, task_target, alpha, beta)),
+        "initial_iou": float(iou(initial, task_target)),
+        "iou": float(iou(final, task_target)),
+        "coverage": float(coverage(final, task_target)),
+        "truth_initial_s_com": None,
+        "truth_s_com": None,
+        "truth_initial_iou": None,
+        "truth_iou": None,
+    }
+    if truth is not None:
+        out.update(
+            truth_initial_s_com=float(s_com(initial, truth, alpha, beta)),
+            truth_s_com=float(s_com(final, truth, alpha, beta)),
+            truth_initial_iou=float(iou(initial, truth)),
+            truth_iou=float(iou(final, truth)),
+        )
+    return out
+
+
+def run_completion(
+    cfg: DictConfig,
+    *,
+    on_step: Callable[[Any, Any], None] | None = None,
+    on_start: Callable[[dict[str, Any]], None] | None = None,
+    progress: Callable[[Any], None] | None = None,
+) -> CompletionResult:
+    """Complete ``cfg.complete.input`` (see the module docstring).
+
+    ``on_start(info)`` is called once the environment is ready (``info``: the episode record
+    of the run, for logs); ``on_step(env, step_record)`` after every placed brick; both may
+    be None."""
+    from assemblycomplete.agents import run_episode
+    from assemblycomplete.env import AssemblyCompleteEnv, CompletionTask, EnvConfig
+    from assemblycomplete.geometry.stability import analyze
+
+    t_total = time.perf_counter()
+    cc = cfg.complete
+    if not cc.get("input"):
+        raise CompletionError("no input model given (complete.input)")
+    input_file = str(cc.input)
+    env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
+    grid = env_cfg.grid_size
+    raw = load_model(input_file)
+    query, offset = place_input(raw, grid, file=input_file)
+    # ground truth: a given file, else the input's own metadata (library incomplete variants)
+    truth = None
+    if cc.get("truth"):
+        truth = move(load_model(str(cc.truth)), offset, grid, file=str(cc.truth), what="ground truth")
+    else:
+        recorded = truth_from_metadata(raw, file=input_file)
+        if recorded is not None:
+            truth = move(recorded, offset, grid, file=input_file, what="ground truth")
+    reference, target, match_s = resolve_target(cfg, query, offset, input_file)
+    if not target.any():
+        raise CompletionError("the target is empty: nothing to complete towards", file=input_file)
+    t0 = time.perf_counter()
+    task = CompletionTask(query, target, name=Path(input_file).stem,
+                          truth=truth.occupancy.copy() if truth is not None else None)
+    env = AssemblyCompleteEnv(task, config=env_cfg)
+    agent = _instantiate(cfg.agent)
+    target_s = time.perf_counter() - t0
+    if on_start is not None:
+        on_start({"env": env, "reference": reference, "task": task, "offset": offset})
+
+    def step_hook(rec) -> None:
+        if on_step is not None:
+            on_step(env, rec)
+        if progress is not None:
+            progress(rec)
+
+    t0 = time.perf_counter()
+    episode = run_episode(env, agent, seed=int(cfg.get("seed", 0)), on_step=step_hook)
+    episode_s = time.perf_counter() - t0
+    final = env.assembly.copy()
+    final.name = f"{query.name or task.name} completed"
+    final.metadata = {"completed_from": input_file, "reference": reference.name}
+    t0 = time.perf_counter()
+    stability = analyze(final)
+    stability_s = time.perf_counter() - t0
+    input_stability = analyze(query)
+    metrics = _metrics(target, query.occupancy, final.occupancy, task.truth, env_cfg.alpha, env_cfg.beta)
+    metrics.update(
+        reference=reference.name,
+        reference_category=reference.category,
+        reference_source=reference.source,
+        matched_s_com=reference.s_com,
+        agent=getattr(agent, "name", type(agent).__name__),
+        stability_mode=env_cfg.stability,
+        bricks_given=len(query),
+        bricks_added=len(final) - len(query),
+        steps=len(episode.steps),
+        refusals=episode.refusals,
+        terminated=episode.terminated,
+        truncated=episode.truncated,
+        total_reward=episode.total_reward,
+        stable=bool(stability.stable),
+        max_score=float(stability.max_score),
+        collapsing=list(stability.collapsing),
+        input_stable=bool(input_stability.stable),
+        input_collapsing=list(input_stability.collapsing),
+        truth_known=task.truth is not None,
+    )
+    stage: dict[str, float] = {}
+    for rec in episode.steps:
+        for k, v in rec.seconds.items():
+            stage[k] = stage.get(k, 0.0) + float(v)
+    metrics["stage_seconds"] = stage
+    seconds = {
+        "match": match_s,
+        "target": target_s,
+        "episode": episode_s,
+        "stability": stability_s,
+        "total": time.perf_counter() - t_total,
+    }
+    return CompletionResult(
+        input_file=input_file,
+        input=query,
+        offset=offset,
+        reference=reference,
+        target=target,
+        truth=truth,
+        final=final,
+        episode=episode,
+        agent=metrics["agent"],
+        stability_mode=env_cfg.stability,
+        metrics=metrics,
+        stability=stability,
+        input_stability=input_stability,
+        seconds=seconds,
+        config=_as_dict(cfg),
+    )

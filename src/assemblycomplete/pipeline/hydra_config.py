@@ -1,0 +1,36 @@
+"""Composing the project's Hydra config outside ``@hydra.main`` (for the command line)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from omegaconf import DictConfig
+
+CONF_DIR = Path(__file__).resolve().parents[3] / "conf"
+"""The repository's ``conf/`` (the packages are installed editable from the repository)."""
+
+
+class ConfigError(ValueError):
+    """An override that Hydra cannot apply (message from Hydra)."""
+
+
+def compose(overrides: Sequence[str] = (), *, config_name: str = "config") -> DictConfig:
+    """The project's config with ``overrides`` applied, as ``@hydra.main`` would build it."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    if not (CONF_DIR / f"{config_name}.yaml").is_file():
+        raise ConfigError(f"{CONF_DIR}: the project's Hydra config folder is missing (run from a repository checkout)")
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(version_base="1.3", config_dir=str(CONF_DIR), job_name="complete"):
+            return hydra_compose(config_name=config_name, overrides=list(overrides))
+    except (HydraException, OmegaConfBaseException) as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"config overrides {' '.join(overrides)!r}: {msg}") from None
+    finally:
+        GlobalHydra.instance().clear()

@@ -1,0 +1,195 @@
+"""The files a completion writes, all or none.
+
+Into ``DIR`` (default ``outputs/complete/<input name>/``):
+
+- ``completed.ldr`` — LDraw, the input's bricks as the first building step, then one
+  ``0 STEP`` per added brick (LDraw viewers show the completion as instructions);
+- ``completed.json`` — the same model as native JSON;
+- ``parts.csv`` — per brick type: LDraw part number, how many were given, added, in total;
+- ``metrics.json`` — every figure of the run (similarity to the reference and, where known, to
+  the ground truth; stability; timings; the configuration);
+- ``before_after.png`` — the input, the aligned reference and the result side by side.
+
+Everything is written into a staging folder beside ``DIR`` first; only when every file is
+complete are they moved into ``DIR`` (one rename per file). An error or Ctrl-C before that
+leaves ``DIR`` as it was and removes the staging folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
+from assemblycomplete.geometry.formats import ldraw, native
+
+FILES = ("completed.ldr", "completed.json", "parts.csv", "metrics.json", "before_after.png")
+
+
+def default_out_dir(input_file: str) -> Path:
+    return Path("outputs") / "complete" / Path(input_file).stem
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return _finite(float(o))
+    if isinstance(o, np.bool_):
+        return bool(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _finite(v: float) -> float | None:
+    return v if math.isfinite(v) else None
+
+
+def _clean(obj: Any) -> Any:
+    """NaN and infinities become null (JSON has no such numbers)."""
+    if isinstance(obj, float):
+        return _finite(obj)
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def json_text(obj: Any) -> str:
+    return json.dumps(_clean(obj), indent=2, default=_json_default, allow_nan=False) + "\n"
+
+
+def parts_csv(result) -> str:
+    given = result.input.counts()
+    total = result.final.counts()
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["brick", "ldraw_part", "given", "added", "total"])
+    for bt in CATALOGUE:
+        n = total.get(bt.name, 0)
+        if n:
+            g = given.get(bt.name, 0)
+            w.writerow([bt.name, bt.ldraw_part, g, n - g, n])
+    for name, n in sorted(total.items()):  # load blocks an input may carry
+        if BY_NAME[name].is_load:
+            w.writerow([name, "", given.get(name, 0), n - given.get(name, 0), n])
+    return buf.getvalue()
+
+
+def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
+    doc = dict(result.summary(outputs))
+    doc.update(
+        input=result.input_file,
+        input_offset=list(result.offset),
+        metrics=result.metrics,
+        reference_alignment={
+            "name": result.reference.name,
+            "category": result.reference.category,
+            "source": result.reference.source,
+            "s_com": result.reference.s_com,
+            "transform": None if result.reference.transform is None else np.asarray(result.reference.transform).tolist(),
+            "ranking": result.reference.ranking,
+        },
+        stability={
+            "stable": bool(result.stability.stable),
+            "max_score": float(result.stability.max_score),
+            "scores": [float(v) for v in result.stability.scores],
+            "collapsing": list(result.stability.collapsing),
+        },
+        config=result.config,
+    )
+    return doc
+
+
+def draw_before_after(result, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from assemblycomplete.geometry.render import HEIGHT_RATIO, draw_assembly
+
+    final = result.final
+    n_given = len(result.input)
+    grey = (0.62, 0.62, 0.64)
+    palette = plt.get_cmap("tab10")
+    colours = [grey] * n_given + [palette(i % 10)[:3] for i in range(len(final) - n_given)]
+    fig = plt.figure(figsize=(13.5, 4.8))
+    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    draw_assembly(ax, result.input, colors=[grey] * n_given, box=final,
+                  title=f"input: {Path(result.input_file).name} ({n_given} bricks)")
+    ax = fig.add_subplot(1, 3, 2, projection="3d")
+    t = result.target
+    both = t | final.occupancy
+    lo = np.argwhere(both).min(axis=0)
+    hi = np.argwhere(both).max(axis=0) + 1
+    sub = t[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+    ax.voxels(sub, facecolors=(1.0, 0.55, 0.1, 0.35), edgecolors=(0.7, 0.35, 0.0, 0.25), linewidth=0.2)
+    ext = (hi - lo).astype(float)
+    ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))
+    ax.view_init(elev=28, azim=-58)
+    ax.set_axis_off()
+    m = result.metrics
+    ax.set_title(f"reference: {result.reference.name} ({result.reference.source}), aligned", fontsize=8, pad=0)
+    ax = fig.add_subplot(1, 3, 3, projection="3d")
+    stable = "stable" if result.stability.stable else "NOT stable"
+    draw_assembly(ax, final, colors=colours, box=final,
+                  title=f"result: +{len(final) - n_given} bricks, S_com {m['initial_s_com']:.3f} -> "
+                        f"{m['final_s_com']:.3f}, {stable}")
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.93, wspace=0.02)
+    try:
+        fig.savefig(path, format="png", dpi=110)
+    finally:
+        plt.close(fig)
+
+
+def write_outputs(result, out_dir: str | os.PathLike, *,
+                  extra: dict[str, Callable[[Path], None]] | None = None) -> dict[str, str]:
+    """Write every output of ``result`` into ``out_dir`` (all or none; see the module docstring).
+
+    ``extra``: more files, ``name -> writer(path)`` (e.g. the episode log). Returns
+    ``name -> final path``."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(20, "not a directory", str(out))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
+    try:
+        names = list(FILES) + list(extra or {})
+        paths = {n: str(out / n) for n in names}
+        final = result.final
+        (stage / "completed.ldr").write_text(
+            ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
+        )
+        (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
+        (stage / "parts.csv").write_text(parts_csv(result), encoding="utf-8")
+        (stage / "metrics.json").write_text(json_text(metrics_document(result, paths)), encoding="utf-8")
+        draw_before_after(result, stage / "before_after.png")
+        for name, writer in (extra or {}).items():
+            writer(stage / name)
+        mode = 0o666 & ~_umask()
+        out.mkdir(parents=True, exist_ok=True)
+        for n in names:
+            os.chmod(stage / n, mode)
+            os.replace(stage / n, out / n)
+        return paths
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
