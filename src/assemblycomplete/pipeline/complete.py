@@ -147,7 +147,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
         except KeyError as exc:
             raise CompletionError(f"--reference {name}: {exc.args[0]}") from None
         alignment = matcher.aligner.align(
-            obj.assembly(), query.occupancy, name=obj.name, category=obj.category,
+            obj.assembly, query.occupancy, name=obj.name, category=obj.category,
             partial=matcher.ranking == "partial",
         )
         seconds = time.perf_counter() - t0

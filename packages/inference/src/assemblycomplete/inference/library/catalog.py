@@ -16,7 +16,9 @@ committed files bit for bit. The paper's named objects (``docs/library.md``):
 ``bench_no_backrest``      the paper's bench missing its backrest (h3)
 ``plane_no_wings_tail``    the paper's plane missing its wings and tail (h4)
 ``table_missing_leg_top``  the paper's table missing a leg and part of its top (h5)
-``chair_big_half``         the big chair with about half its bricks removed
+``chair_tiny_no_backrest``  the tiny chair missing its backrest (Table 3)
+``temple_paper_no_roof``   the temple missing its roof (Table 3)
+``chair_big_half``         the big chair with about half its bricks removed (Table 3)
 ``chair_missing_1`` ..     one chair with 1, 2, 3 and 4 features removed (Fig. 5)
 =========================  =====================================================
 """
@@ -129,6 +131,10 @@ INCOMPLETE: tuple[Incomplete, ...] = (
                note="paper Fig. h4: plane missing its wings and tail (the paper's input is longer than its reference)"),
     Incomplete("table_missing_leg_top", "table", ("leg_back_right", "tabletop:0.4"),
                note="paper Fig. h5: table missing a leg and part of its top"),
+    Incomplete("chair_tiny_no_backrest", "chair_tiny", ("backrest",),
+               note="paper Table 3: the tiny chair (17) missing its backrest"),
+    Incomplete("temple_paper_no_roof", "temple_paper", ("roof",),
+               note="paper Table 3: the temple (54) missing its roof"),
     Incomplete("chair_big_half", "chair_big", ("backrest", "post_left", "leg_front_left", "leg_front_right", "leg_back_left:0.7"),
                note="the big chair with about half its bricks removed (completion benchmark, Table 3's big chair)"),
     Incomplete("chair_missing_1", "chair", ("backrest",), note="paper Fig. 5a: 1 feature removed"),
