@@ -12,12 +12,21 @@ import importlib
 from .common import print_json
 
 BENCHMARKS = {
-    "similarity": ("assemblycomplete.geometry.bench_similarity", "S_com of two ~800-brick structures on 48^3"),
+    "similarity": ("assemblycomplete.geometry.bench_similarity:run", "S_com of two ~800-brick structures on 48^3"),
     "stability": (
-        "assemblycomplete.geometry.stability.bench",
+        "assemblycomplete.geometry.stability.bench:run",
         "one-shot LP at ~860 bricks; incremental re-checks while building ~600 bricks",
     ),
+    "masks": (
+        "assemblycomplete.pipeline.bench:run_masks",
+        "action masks 1-5 over the 48^3 action space and the exact similarity mask, ~560-brick chair",
+    ),
+    "complete": (
+        "assemblycomplete.pipeline.bench:run_complete",
+        "greedy completions end to end (tiny chair, temple, big chair; stability off and lazy)",
+    ),
 }
+"""name -> ("module:function", help); the function takes ``seed`` (and ``repeats``) and returns the figures."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,11 +42,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    module = importlib.import_module(BENCHMARKS[args.bench_name][0])
+    module_name, func = BENCHMARKS[args.bench_name][0].split(":")
     kwargs = {"seed": args.seed}
     if args.repeats is not None:
         kwargs["repeats"] = args.repeats
-    figures = module.run(**kwargs)
+    figures = getattr(importlib.import_module(module_name), func)(**kwargs)
     if args.json:
         print_json(figures)
     else:

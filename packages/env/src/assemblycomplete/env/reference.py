@@ -63,3 +63,54 @@ def reference_s_com_after(occupancy: np.ndarray, target: np.ndarray, actions, sh
         v[x : x + fx, y : y + fy, z] = True
         out[i] = s_com(v, target, alpha, beta)
     return out
+
+
+def reference_greedy_episode(task, config, *, max_steps: int | None = None) -> list[int]:
+    """The greedy agent's actions on ``task`` with every rule evaluated the plain way: the
+    per-action loop for rules 1-5, ``S_com`` recomputed from scratch for every candidate, the
+    reward from those values, the largest reward taken (lowest index on ties); stability off.
+    What :class:`~.environment.AssemblyCompleteEnv` with the greedy agent must reproduce."""
+    from .actions import ActionSpace
+    from .config import inventory_counts
+    from .masks import allowed_region
+    from .reward import Reward
+
+    if config.stability != "off":
+        raise ValueError("the reference episode has no stability rule (use stability='off')")
+    occ = task.initial.occupancy.copy()
+    target = task.target
+    t_count = int(target.sum())
+    allowed = allowed_region(target, config.tol)
+    inv = inventory_counts(config.inventory)
+    space = ActionSpace(occ.shape)
+    reward = Reward(config.reward, config.c, config.d)
+    limit = config.max_steps if max_steps is None else max_steps
+    actions: list[int] = []
+    while len(actions) < limit:
+        geo = reference_geometric_mask(occ, allowed, inv)
+        cand = np.flatnonzero(geo.ravel())
+        if len(cand) == 0:
+            break
+        s_now = s_com(occ, target, config.alpha, config.beta) if occ.any() else 0.0
+        s_new = reference_s_com_after(occ, target, cand, space.mask_shape, config.alpha, config.beta)
+        inter_new = np.empty(len(cand))
+        for i, a in enumerate(cand):
+            c, x, y, z = np.unravel_index(int(a), space.mask_shape)
+            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c])
+            v = occ.copy()
+            v[x : x + fx, y : y + fy, z] = True
+            inter_new[i] = np.count_nonzero(v & target)
+        keep = s_new > s_now + config.epsilon if config.similarity_mask else np.ones(len(cand), bool)
+        if not keep.any():
+            break
+        cand, s_new, inter_new = cand[keep], s_new[keep], inter_new[keep]
+        r = reward.batch(s_now, int(np.count_nonzero(occ & target)), s_new, inter_new, t_count)
+        a = int(cand[np.flatnonzero(r == r.max()).min()])
+        c, x, y, z = np.unravel_index(a, space.mask_shape)
+        fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c])
+        occ[x : x + fx, y : y + fy, z] = True
+        inv[c // N_ORI] -= 1
+        actions.append(a)
+        if config.stop_when_covered and np.count_nonzero(occ & target) == t_count:
+            break
+    return actions

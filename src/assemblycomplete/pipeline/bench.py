@@ -1,0 +1,216 @@
+"""Benchmarks of the completion path: the action masks, and whole completions.
+
+``masks`` (:func:`run_masks`): the library's big chair without its backrest (about 560
+bricks) on the 48^3 workspace, the whole chair as the target. Rules 1-5 over the full
+1,769,472-action space — incrementally after one placement (what each step costs), from
+scratch, and by the straightforward per-action loop — and the exact similarity rule over every
+surviving candidate (with the scores carried over from the previous step, as in an episode,
+and cold) beside recomputing ``S_com`` from scratch per candidate (timed on a sample of
+candidates and scaled to all of them; the keys say so). ``same_answer``: all three mask
+computations agree, and the sampled scores agree to 1e-9.
+
+``complete`` (:func:`run_complete`): the greedy agent end to end on the tiny chair, the temple
+and the big chair with about half its bricks removed, each with the stability rule ``off`` and
+``lazy``, the target from aligning the known reference (matching excluded; the full library
+match of the same input is timed once and reported beside it). The tiny chair is also completed
+by the plain reference episode (per-action rules, ``S_com`` recomputed for every candidate):
+``same_answer`` says both chose the same bricks.
+"""
+
+from __future__ import annotations
+
+import copy
+import statistics
+import time
+from typing import Any
+
+import numpy as np
+
+CASES = (
+    ("tiny_chair", "chair_tiny_no_backrest", "chair_tiny"),
+    ("temple", "temple_paper_no_roof", "temple_paper"),
+    ("big_chair", "chair_big_half", "chair_big"),
+)
+"""(key, library input, reference) of the end-to-end cases."""
+
+
+def _ms(values) -> float:
+    return 1000.0 * statistics.median(values)
+
+
+def _library_file(name: str):
+    from assemblycomplete.inference.library import find
+
+    return find(name)
+
+
+def masks_state():
+    """``(state, target)``: the big chair without its backrest, and the whole big chair."""
+    from assemblycomplete.geometry import Assembly
+
+    chair = _library_file("chair_big").assembly
+    state = Assembly(chair.grid_size, [b for b in chair if b.part != "backrest"], name="chair_big without backrest")
+    return state, chair.occupancy.copy()
+
+
+def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, Any]:
+    from assemblycomplete.env.actions import CHANNEL_FOOTPRINTS, N_ORI
+    from assemblycomplete.env.masks import GeometricMasks, allowed_region, geometric_mask
+    from assemblycomplete.env.reference import reference_geometric_mask, reference_s_com_after
+    from assemblycomplete.geometry import Brick
+    from assemblycomplete.geometry.bricks import CATALOGUE
+    from assemblycomplete.geometry.similarity import IncrementalSimilarity, brick_cells
+
+    state, target = masks_state()
+    allowed = allowed_region(target, 1)
+    inv = np.full(8, 1000)
+    base = GeometricMasks(state.occupancy, allowed, inv)
+    # one placement: the first valid 2x4 of the backrest layer range (deterministic)
+    valid = np.argwhere(base.valid)
+    rng = np.random.default_rng(seed)
+    ch, x, y, z = (int(v) for v in valid[rng.integers(len(valid))])
+    placed = state.copy()
+    placed.add(Brick(CATALOGUE[ch // N_ORI].name, x, y, z, ch % N_ORI))
+    inv_after = inv.copy()
+    inv_after[ch // N_ORI] -= 1
+
+    incremental, result = [], None
+    for _ in range(repeats):
+        geo = copy.deepcopy(base)
+        t0 = time.perf_counter()
+        geo.place(ch, x, y, z, int(inv_after[ch // N_ORI]))
+        result = geo.valid.ravel().copy()  # the full (n,) mask the step hands on
+        incremental.append(time.perf_counter() - t0)
+    scratch, scratch_mask = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        scratch_mask = geometric_mask(placed.occupancy, allowed, inv_after).ravel()
+        scratch.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    reference_mask = reference_geometric_mask(placed.occupancy, allowed, inv_after).ravel()
+    reference_s = time.perf_counter() - t0
+    masks_same = bool(np.array_equal(result, scratch_mask) and np.array_equal(result, reference_mask))
+
+    # the similarity rule over every surviving candidate of the state after the placement
+    shape = (16, *placed.grid_size)
+
+    def groups_of(mask_flat):
+        c, gx, gy, gz = np.unravel_index(np.flatnonzero(mask_flat), shape)
+        out = []
+        for channel in np.unique(c):
+            sel = c == channel
+            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[channel])
+            out.append(brick_cells((fx, fy), np.stack([gx[sel], gy[sel], gz[sel]], axis=1)))
+        return out, np.flatnonzero(mask_flat)
+
+    groups_before, _ = groups_of(base.valid.ravel())
+    groups_after, actions = groups_of(result)
+    sim = IncrementalSimilarity(target, current=state.occupancy)
+    sim.score_candidates(groups_before)  # the previous step's scores, carried over by add()
+    fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[ch])
+    sim.add(brick_cells((fx, fy), [[x, y, z]])[0])
+    warm, scores = [], None
+    for _ in range(repeats):
+        s = sim.copy()
+        t0 = time.perf_counter()
+        scores = s.score_candidates(groups_after)
+        warm.append(time.perf_counter() - t0)
+    cold = []
+    for _ in range(max(3, repeats // 2)):
+        s = IncrementalSimilarity(target, current=placed.occupancy)
+        t0 = time.perf_counter()
+        cold_scores = s.score_candidates(groups_after)
+        cold.append(time.perf_counter() - t0)
+    pick = np.sort(rng.choice(len(actions), size=min(sample, len(actions)), replace=False))
+    t0 = time.perf_counter()
+    brute = reference_s_com_after(placed.occupancy, target, actions[pick], shape)
+    per_candidate = (time.perf_counter() - t0) / len(pick)
+    sim_same = bool(np.allclose(scores[pick], brute, rtol=0, atol=1e-9) and np.allclose(cold_scores, scores, atol=1e-9))
+    fast_masks = _ms(incremental)
+    return {
+        "state_bricks": len(placed),
+        "target_cells": int(target.sum()),
+        "actions": int(result.size),
+        "masks_median_ms": fast_masks,
+        "masks_scratch_median_ms": _ms(scratch),
+        "masks_reference_median_ms": 1000.0 * reference_s,
+        "masks_reference_repeats": 1,
+        "masks_ratio_reference_over_incremental": 1000.0 * reference_s / fast_masks,
+        "masks_ratio_scratch_over_incremental": _ms(scratch) / fast_masks,
+        "candidates": int(len(actions)),
+        "similarity_median_ms": _ms(warm),
+        "similarity_cold_median_ms": _ms(cold),
+        "similarity_reference_median_ms": 1000.0 * per_candidate * len(actions),
+        "similarity_reference_sampled": int(len(pick)),
+        "similarity_reference_per_candidate_ms": 1000.0 * per_candidate,
+        "similarity_ratio": 1000.0 * per_candidate * len(actions) / _ms(warm),
+        "masks_same_answer": masks_same,
+        "similarity_same_answer": sim_same,
+        "same_answer": masks_same and sim_same,
+    }
+
+
+def _case_config(inp: str, reference: str, stability: str):
+    from .hydra_config import compose
+
+    return compose([
+        f"complete.input={inp}", f"complete.reference={reference}", f"env.stability={stability}",
+        "complete.log=false", "complete.progress=false", "complete.jobs=1",
+    ])
+
+
+def run_complete(repeats: int = 1, seed: int = 0) -> dict[str, Any]:
+    from assemblycomplete.agents import GreedyAgent, run_episode
+    from assemblycomplete.env import AssemblyCompleteEnv, CompletionTask, EnvConfig
+    from assemblycomplete.env.reference import reference_greedy_episode
+    from assemblycomplete.inference.library import load_library
+    from hydra.utils import instantiate
+
+    from .complete import run_completion
+    from .hydra_config import compose
+
+    out: dict[str, Any] = {}
+    base = compose([])
+    for key, inp, reference in CASES:
+        path = str(_library_file(inp).path)
+        for mode in ("off", "lazy"):
+            runs = [run_completion(_case_config(path, reference, mode)) for _ in range(max(1, repeats))]
+            secs = [r.seconds["target"] + r.seconds["episode"] + r.seconds["stability"] for r in runs]
+            r = runs[0]
+            out[f"{key}_{mode}_seconds"] = statistics.median(secs)
+            out[f"{key}_{mode}_episode_seconds"] = statistics.median(x.seconds["episode"] for x in runs)
+            out[f"{key}_{mode}_align_seconds"] = statistics.median(x.seconds["match"] for x in runs)
+            out[f"{key}_{mode}_bricks_added"] = r.bricks_added
+            out[f"{key}_{mode}_final_s_com"] = r.metrics["final_s_com"]
+            out[f"{key}_{mode}_stable"] = bool(r.stability.stable)
+            out[f"{key}_{mode}_refusals"] = int(r.episode.refusals)
+        # the whole library matched against the same input, once (what `complete` adds without --reference)
+        matcher = instantiate(base.matcher)
+        matcher.n_jobs = 1
+        query = _library_file(inp).assembly
+        t0 = time.perf_counter()
+        best = matcher.match(query, load_library()).best
+        out[f"{key}_match_seconds"] = time.perf_counter() - t0
+        out[f"{key}_match_best"] = best.name
+        out[f"{key}_input_bricks"] = len(query)
+    # the plain reference episode on the tiny chair (rules per action, S_com recomputed)
+    r = run_completion(_case_config(str(_library_file(CASES[0][1]).path), CASES[0][2], "off"))
+    cfg = EnvConfig.from_any(dict(base.env), stability="off")
+    task = CompletionTask(r.input, r.target)
+    t0 = time.perf_counter()
+    env = AssemblyCompleteEnv(task, config=cfg)
+    fast = [s.action for s in run_episode(env, GreedyAgent()).steps]
+    fast_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    ref = reference_greedy_episode(task, cfg)
+    ref_s = time.perf_counter() - t0
+    out.update(
+        tiny_chair_reference_episode_seconds=ref_s,
+        tiny_chair_fast_episode_seconds=fast_s,
+        tiny_chair_reference_ratio=ref_s / fast_s,
+        same_answer=fast == ref,
+        targets={
+            "masks_ms": 20, "similarity_ms": 100, "big_chair_off_s": 60, "big_chair_lazy_s": 120, "tiny_chair_lazy_s": 2,
+        },
+    )
+    return out
