@@ -13,7 +13,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 PACKAGES = ["geometry", "inference", "env", "agents", "evaluation"]
 # import name -> distribution name, where they differ
-DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow"}
+DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow", "rerun": "rerun-sdk"}
 
 
 def _imports(src_dir: Path) -> set[str]:

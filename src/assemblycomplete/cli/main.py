@@ -14,7 +14,7 @@ from assemblycomplete.geometry.errors import AssemblyError
 
 from .common import CliError
 
-SUBCOMMANDS = ("convert", "similarity", "stability", "library", "match", "bench", "demo")
+SUBCOMMANDS = ("convert", "similarity", "stability", "library", "match", "bench", "demo", "replay")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,1 +1,15 @@
-"""Metrics, MCAP episode logs, Rerun recordings and table builders (next milestone)."""
+"""Evaluation: episode metrics, MCAP episode logs, Rerun recordings and results tables.
+
+Modules (import what you need; none of them is imported here, so that writing a log does
+not load Rerun or pandas):
+
+- :mod:`.metrics`: :func:`~.metrics.episode_metrics`, :func:`~.metrics.log_metrics`;
+- :mod:`.records`: the ``/episode``, ``/step``, ``/result`` records and their JSON schemas;
+- :mod:`.episode_log`: :class:`~.episode_log.EpisodeWriter`, :func:`~.episode_log.read_episode`;
+- :mod:`.scene`: Foxglove ``SceneUpdate`` messages (one cube per brick);
+- :mod:`.recording`: :func:`~.recording.record_episode` (a Rerun ``.rrd`` from a log);
+- :mod:`.boxes`: brick and voxel boxes in studs or metres, colours by type and score;
+- :mod:`.tables`: results tables from a multirun's ``metrics.json`` files.
+
+Only :mod:`assemblycomplete.geometry` of the project is imported (import-linter checks it).
+"""

@@ -1,0 +1,257 @@
+"""Results tables from a multirun: per-job ``metrics.json`` -> pandas -> markdown + csv.
+
+A Hydra multirun directory holds one folder per job, each with a ``metrics.json``.
+A :class:`Table` says how to turn the folder into rows (``frame``: a DataFrame, the
+``.csv``) and the rows into markdown (``markdown``: the lines above the footer);
+:func:`write_table` writes ``OUT.md`` (and ``OUT.csv``) atomically with the provenance
+footer: the command that produced the table, the multirun directory, the git revision, and
+the versions of Python and of the packages that shaped the numbers.
+
+Building blocks for the ``frame`` and ``markdown`` of a table: :func:`collect_jobs` (one
+row per job: its scalar metrics), :func:`collect_rows` (the rows of a list in every job,
+e.g. one per query), :func:`grid_markdown` (a row x column grid of cells, e.g. objects x
+methods), :func:`rows_markdown` (one line per row under :class:`Column` specs), and
+:func:`ours_and_paper` (a cell with the paper's figure beside ours).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from assemblycomplete.geometry.atomic import atomic_write_text
+
+__all__ = [
+    "Column",
+    "Table",
+    "TableOutput",
+    "collect_jobs",
+    "collect_rows",
+    "git_revision",
+    "grid_markdown",
+    "job_files",
+    "ours_and_paper",
+    "package_versions",
+    "provenance",
+    "render_table",
+    "rows_markdown",
+    "write_table",
+]
+
+METRICS = "metrics.json"
+
+
+# --- collecting ------------------------------------------------------------------------
+def job_files(sweep_dir: str | os.PathLike) -> list[Path]:
+    """Every ``<job>/metrics.json`` of a multirun directory, in job order (0, 1, ..., 10, ...)."""
+    root = Path(sweep_dir)
+    return sorted(root.glob(f"*/{METRICS}"), key=lambda p: (len(p.parent.name), p.parent.name))
+
+
+def _load(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: a job's metrics must be a JSON object, got {type(data).__name__}")
+    return data
+
+
+def collect_jobs(sweep_dir: str | os.PathLike) -> pd.DataFrame:
+    """One row per job: the scalar entries of its ``metrics.json`` plus ``job`` (its folder)."""
+    rows: list[dict[str, Any]] = []
+    for path in job_files(sweep_dir):
+        row = {k: v for k, v in _load(path).items() if not isinstance(v, (dict, list))}
+        row["job"] = path.parent.name
+        rows.append(row)
+    if not rows:
+        raise FileNotFoundError(f"{sweep_dir}: no */{METRICS} in this multirun directory")
+    return pd.DataFrame(rows)
+
+
+def collect_rows(sweep_dir: str | os.PathLike, key: str) -> pd.DataFrame:
+    """The rows of the list ``key`` of every job's ``metrics.json`` (e.g. ``per_query``), in job order."""
+    rows: list[dict[str, Any]] = []
+    for path in job_files(sweep_dir):
+        items = _load(path).get(key, [])
+        if not isinstance(items, list):
+            raise ValueError(f"{path}: {key!r} must be a list of rows, got {type(items).__name__}")
+        rows.extend(items)
+    if not rows:
+        raise FileNotFoundError(f"{sweep_dir}: no {key!r} rows in */{METRICS}")
+    return pd.DataFrame(rows)
+
+
+# --- markdown building blocks ------------------------------------------------------------
+def ours_and_paper(ours: str, paper: Any, fmt: str = "{:.0f}", unit: str = "") -> str:
+    """``"ours / paper"`` where the paper gives a figure (``paper`` not None nor NaN), else ``ours``."""
+    if paper is None or (isinstance(paper, float) and pd.isna(paper)):
+        return ours
+    return f"{ours} / {fmt.format(paper)}{unit}"
+
+
+def grid_markdown(corner: str, rows: Sequence[Any], columns: Sequence[Any], cell: Callable[[Any, Any], str], *,
+                  row_title: Callable[[Any], str] = str, column_title: Callable[[Any], str] = str) -> list[str]:
+    """A markdown grid: header ``corner | column titles``, one line per row of ``cell(row, column)``."""
+    lines = ["| " + corner + " | " + " | ".join(column_title(c) for c in columns) + " |",
+             "|---|" + "---|" * len(columns)]
+    for r in rows:
+        lines.append(f"| {row_title(r)} | " + " | ".join(cell(r, c) for c in columns) + " |")
+    return lines
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of :func:`rows_markdown`: the frame's ``key`` under ``title``, formatted by
+    ``fmt`` (a format string or a function); with ``paper`` (another column of the frame, the
+    paper's figure), the cell reads ``ours / paper`` where the paper gives one."""
+
+    key: str
+    title: str
+    fmt: str | Callable[[Any], str] = "{}"
+    paper: str | None = None
+    missing: str = "-"
+
+    def cell(self, row: pd.Series) -> str:
+        v = row.get(self.key)
+        ours = self.missing if v is None or (not isinstance(v, str) and pd.isna(v)) else self._format(v)
+        if self.paper is None:
+            return ours
+        p = row.get(self.paper)
+        if p is None or (not isinstance(p, str) and pd.isna(p)):
+            return ours
+        return f"{ours} / {self._format(p)}"
+
+    def _format(self, v: Any) -> str:
+        return self.fmt(v) if callable(self.fmt) else self.fmt.format(v)
+
+
+def rows_markdown(frame: pd.DataFrame, columns: Sequence[Column]) -> list[str]:
+    """A markdown table with one line per row of ``frame`` and one column per :class:`Column`."""
+    lines = ["| " + " | ".join(c.title for c in columns) + " |", "|" + "---|" * len(columns)]
+    for _, row in frame.iterrows():
+        lines.append("| " + " | ".join(c.cell(row) for c in columns) + " |")
+    return lines
+
+
+# --- provenance ----------------------------------------------------------------------------
+def git_revision(cwd: str | os.PathLike | None = None) -> str:
+    """``git rev-parse HEAD`` of the working tree at ``cwd`` (the current directory by default),
+    with `` (+dirty)`` when tracked files differ from it; ``"unknown"`` outside a git tree."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True,
+                             timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
+                               capture_output=True, text=True, check=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return rev + (" (+dirty)" if dirty else "")
+
+
+def package_versions(names: Iterable[str]) -> dict[str, str]:
+    """Installed version of each distribution (``"not installed"`` where it is missing), and Python's."""
+    out = {"python": platform.python_version()}
+    for name in names:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
+    """The ``git_revision`` the jobs recorded in their metrics, where they did (first seen first)."""
+    seen: dict[str, None] = {}
+    for path in job_files(sweep_dir):
+        rev = _load(path).get("git_revision")
+        if isinstance(rev, str) and rev:
+            seen[rev] = None
+    return list(seen)
+
+
+def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str = "", *,
+               revision: str | None = None, versions: dict[str, str] | None = None) -> list[str]:
+    """The closing lines of a generated table: the command, the multirun directory, the git
+    revision and the package versions (each where known)."""
+    lines: list[str] = []
+    if command:
+        lines += ["Produced by:", "", "```", command, "```", ""]
+    if sweep_dir:
+        lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+    if revision:
+        lines += [f"Git revision: `{revision}`.", ""]
+    if versions:
+        lines += ["Versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()) + ".", ""]
+    return lines
+
+
+# --- tables ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Table:
+    """How to build one results table from a multirun directory."""
+
+    name: str
+    """Registry name (``experiments/collect.py --table NAME``, the callback's ``name``)."""
+    frame: Callable[[Path], pd.DataFrame]
+    """Multirun directory -> the table's rows (what the ``.csv`` holds)."""
+    markdown: Callable[[pd.DataFrame], list[str]]
+    """Rows -> the markdown lines above the provenance footer."""
+    packages: tuple[str, ...] = ()
+    """Distributions whose versions shaped the numbers (listed in the footer beside Python's)."""
+    detail: str = ""
+    """Appended to the footer's multirun line, e.g. where per-trial details are."""
+    csv: bool = True
+    """Write ``OUT.csv`` beside ``OUT.md``."""
+    description: str = field(default="", compare=False)
+
+
+@dataclass(frozen=True)
+class TableOutput:
+    """What :func:`write_table` built and wrote."""
+
+    frame: pd.DataFrame
+    markdown: str
+    paths: tuple[Path, ...]
+
+
+def render_table(table: Table, frame: pd.DataFrame, *, command: str | None = None,
+                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None,
+                 versions: dict[str, str] | None = None) -> str:
+    """The markdown text of ``table`` for ``frame``, with its footer."""
+    lines = list(table.markdown(frame))
+    lines += provenance(command, sweep_dir, table.detail, revision=revision, versions=versions)
+    return "\n".join(lines)
+
+
+def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLike, *, command: str | None = None,
+                revision: str | None = None) -> TableOutput:
+    """Build ``table`` from the multirun ``sweep_dir`` and write ``out.md`` (and ``out.csv``)
+    atomically (``out`` without extension; a trailing ``.md`` or ``.csv`` is dropped). ``revision`` defaults to the one the jobs recorded (``git_revision`` in their
+    metrics) or else the working tree's (:func:`git_revision`)."""
+    out = Path(out)
+    if out.suffix in (".md", ".csv"):
+        out = out.with_suffix("")
+    frame = table.frame(Path(sweep_dir))
+    if revision is None:
+        revs = _job_revisions(sweep_dir)
+        revision = ", ".join(revs) if revs else git_revision()
+    versions = package_versions(["assemblycomplete-evaluation", *table.packages])
+    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, versions=versions)
+    paths: list[Path] = []
+    if table.csv:
+        csv_path = out.with_name(out.name + ".csv")
+        atomic_write_text(csv_path, frame.to_csv(index=False))
+        paths.append(csv_path)
+    md_path = out.with_name(out.name + ".md")
+    atomic_write_text(md_path, text)
+    paths.append(md_path)
+    return TableOutput(frame, text, tuple(paths))
