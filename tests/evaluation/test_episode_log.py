@@ -85,6 +85,21 @@ def test_a_finished_file_is_a_standard_mcap_with_schemas(tmp_path):
     assert len(final["cubes"]) == 9 and final["metadata"] == [{"key": "coloured_by", "value": "stability score"}]
 
 
+def test_numpy_values_and_bricks_are_written_as_json(tmp_path):
+    import numpy as np
+    from assemblycomplete.geometry import Brick
+
+    path = tmp_path / "e.mcap"
+    step = step_records(1)[0]
+    with EpisodeWriter(path, episode_record(grid_size=np.array([12, 12, 8]))) as log:
+        log.step({**step, "index": np.int64(0), "reward": np.float32(0.25), "brick": Brick(**step["brick"]),
+                  "valid_actions": np.int32(7), "stability_max_score": np.float64("nan")})
+    (out,) = read_episode(path).steps
+    assert out["index"] == 0 and out["reward"] == 0.25 and out["valid_actions"] == 7
+    assert out["brick"] == step["brick"] and out["stability_max_score"] is None
+    assert read_episode(path).grid_size == (12, 12, 8)
+
+
 def test_no_scene_and_no_result(tmp_path):
     path = tmp_path / "e.mcap"
     write_log(path, steps=step_records(2), result=False, scene=False)
@@ -213,6 +228,7 @@ def test_sigkill_mid_episode_leaves_every_complete_step(tmp_path):
             if not line:
                 break
             acknowledged = int(line)
+        time.sleep(0.01)  # the writer goes on: the kill lands wherever it is in its loop
         os.kill(proc.pid, signal.SIGKILL)
     finally:
         proc.wait(timeout=60)

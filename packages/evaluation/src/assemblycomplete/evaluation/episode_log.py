@@ -44,7 +44,7 @@ from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader
 from mcap.writer import Writer
 
-from .records import RECORD_SCHEMAS, check_record, decode_brick, decode_bricks
+from .records import RECORD_SCHEMAS, brick_record, check_record, decode_brick, decode_bricks
 from .scene import SCENE_UPDATE_SCHEMA, SCENE_UPDATE_SCHEMA_NAME, brick_cubes, cell_cubes, scene_update
 
 __all__ = ["MCAP_MAGIC", "SCENE_TOPICS", "EpisodeLog", "EpisodeWriter", "read_episode", "to_json"]
@@ -72,12 +72,13 @@ def to_json(obj: Any) -> Any:
     if isinstance(obj, os.PathLike):
         return os.fspath(obj)
     if isinstance(obj, Brick):
-        return {"type": obj.type, "x": obj.x, "y": obj.y, "z": obj.z, "ori": obj.ori}
+        return brick_record(obj)
     return obj
 
 
 def _encode(record: Any) -> bytes:
-    return json.dumps(to_json(record), separators=(",", ":"), allow_nan=False).encode("utf-8")
+    """Compact JSON of a record already passed through :func:`to_json`."""
+    return json.dumps(record, separators=(",", ":"), allow_nan=False).encode("utf-8")
 
 
 class EpisodeWriter:
@@ -101,6 +102,7 @@ class EpisodeWriter:
 
     def __init__(self, path: str | os.PathLike, episode: Mapping[str, Any], *, scene: bool = True,
                  clock: Callable[[], int] = time.time_ns) -> None:
+        episode = to_json(episode)
         check_record("/episode", episode)
         self.path = Path(path)
         self.scene = scene
@@ -158,6 +160,7 @@ class EpisodeWriter:
 
     def step(self, record: Mapping[str, Any]) -> None:
         """Append one ``/step`` record (and its scene snapshot); on disk when this returns."""
+        record = to_json(record)
         check_record("/step", record)
         if self._has_result:
             raise ValueError(f"{self.path}: /step {record['index']} after the /result")
@@ -175,6 +178,7 @@ class EpisodeWriter:
 
     def result(self, record: Mapping[str, Any]) -> None:
         """Write the ``/result`` record (once; nothing may follow it but :meth:`close`)."""
+        record = to_json(record)
         check_record("/result", record)
         if self._has_result:
             raise ValueError(f"{self.path}: a second /result")
