@@ -90,12 +90,14 @@ def run(args: argparse.Namespace) -> int:
     src = Path(args.file)
     if not src.exists():
         raise FileNotFoundError(2, "no such file", str(src))
+    overrides = overrides_of(args)
     try:
-        cfg = compose(overrides_of(args))
+        cfg = compose(overrides)
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
-    result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty())
+    result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
+                                         overrides=overrides)
     summary = result.summary(outputs)
     if args.json:
         print_json(summary)

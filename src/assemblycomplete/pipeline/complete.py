@@ -231,7 +231,8 @@ def run_completion(
     agent = _instantiate(cfg.agent)
     target_s = time.perf_counter() - t0
     if on_start is not None:
-        on_start({"env": env, "reference": reference, "task": task, "offset": offset})
+        on_start({"env": env, "reference": reference, "task": task, "offset": offset,
+                  "agent": getattr(agent, "name", type(agent).__name__)})
 
     def step_hook(rec) -> None:
         if on_step is not None:

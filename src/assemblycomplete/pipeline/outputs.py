@@ -24,7 +24,7 @@ import math
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -156,10 +156,12 @@ def draw_before_after(result, path: Path) -> None:
 
 
 def write_outputs(result, out_dir: str | os.PathLike, *,
-                  extra: dict[str, Callable[[Path], None]] | None = None) -> dict[str, str]:
+                  extra: dict[str, Callable[[Path], None]] | None = None,
+                  listed: Sequence[str] = ()) -> dict[str, str]:
     """Write every output of ``result`` into ``out_dir`` (all or none; see the module docstring).
 
-    ``extra``: more files, ``name -> writer(path)`` (e.g. the episode log). Returns
+    ``extra``: more files, ``name -> writer(path)``; ``listed``: files of ``out_dir`` written by
+    someone else (the episode log) that the outputs list should name too. Returns
     ``name -> final path``."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -168,7 +170,7 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
     try:
         names = list(FILES) + list(extra or {})
-        paths = {n: str(out / n) for n in names}
+        paths = {n: str(out / n) for n in [*names, *listed]}
         final = result.final
         (stage / "completed.ldr").write_text(
             ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"

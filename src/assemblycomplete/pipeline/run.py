@@ -1,32 +1,132 @@
-"""One completion run with its side effects: progress on stderr, the outputs on disk."""
+"""One completion run with its side effects: progress on stderr, the episode log, the outputs.
+
+The MCAP episode log (``episode.mcap`` in the output folder, unless ``complete.log`` is off) is
+a log: it is written while the episode runs, one ``/step`` record per placed brick, so that a
+run killed mid-episode still leaves every step it took. An interrupted run (an error, Ctrl-C)
+closes the log with a ``/result`` record marked ``interrupted`` and writes none of the other
+outputs; a finished run writes them all (:func:`.outputs.write_outputs`) and then the log's
+``/result``.
+"""
 
 from __future__ import annotations
 
+import datetime as _dt
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from omegaconf import DictConfig
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
 
 from .complete import CompletionResult, run_completion
 from .outputs import write_outputs
 
+LOG_NAME = "episode.mcap"
 
-def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool = False
-                       ) -> tuple[CompletionResult, dict[str, str]]:
-    """Run the completion of ``cfg`` and write its outputs into ``out_dir`` (all or none)."""
+
+def _brick(b) -> dict[str, Any]:
+    return {"type": b.type, "x": int(b.x), "y": int(b.y), "z": int(b.z), "ori": int(b.ori)}
+
+
+def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
+    """The ``/episode`` record of a run about to start (``start``: what ``run_completion`` hands
+    its ``on_start`` hook)."""
+    from assemblycomplete.evaluation.tables.builder import git_revision
+
+    env, ref, task = start["env"], start["reference"], start["task"]
+    return {
+        "schema": "assemblycomplete.episode/1",
+        "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "git_revision": git_revision(Path(__file__).resolve().parent),
+        "hydra_overrides": list(overrides),
+        "config": OmegaConf.to_container(cfg, resolve=True),
+        "agent": start["agent"],
+        "stability_mode": env.config.stability,
+        "grid_size": list(env.config.grid_size),
+        "input": {
+            "file": str(cfg.complete.input),
+            "name": task.initial.name,
+            "bricks": [_brick(b) for b in task.initial],
+            "stable": env.input_stable,
+        },
+        "reference": {"name": ref.name, "category": ref.category, "source": ref.source},
+        "transform": None if ref.transform is None else np.asarray(ref.transform).tolist(),
+        "target": {"cells": np.argwhere(task.target).tolist()},
+        "allowed": {"tol": int(env.config.tol)},
+        "truth": None if task.truth is None else {"name": None, "cells": np.argwhere(task.truth).tolist()},
+    }
+
+
+def result_record(result: CompletionResult) -> dict[str, Any]:
+    """The ``/result`` record of a finished run."""
+    return {
+        "bricks": [_brick(b) for b in result.final],
+        "bricks_given": result.bricks_given,
+        "bricks_added": result.bricks_added,
+        "terminated": bool(result.episode.terminated),
+        "truncated": bool(result.episode.truncated),
+        "interrupted": False,
+        "metrics": {k: v for k, v in result.metrics.items() if not isinstance(v, (list, dict))},
+        "stability": {
+            "stable": bool(result.stability.stable),
+            "max_score": float(result.stability.max_score),
+            "scores": [float(v) for v in result.stability.scores],
+            "input_stable": bool(result.input_stability.stable),
+        },
+        "seconds": dict(result.seconds),
+    }
+
+
+def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool = False,
+                       overrides: Sequence[str] = ()) -> tuple[CompletionResult, dict[str, str]]:
+    """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``."""
+    out_dir = Path(out_dir)
     bar = None
+    writer = None
+    state: dict[str, Any] = {}
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(desc="completing", unit="brick", leave=False, dynamic_ncols=True)
 
-    def tick(rec) -> None:
-        bar.update(1)
-        bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
+    def on_start(start: dict[str, Any]) -> None:
+        nonlocal writer
+        state["env"] = start["env"]
+        if cfg.complete.log:
+            from assemblycomplete.evaluation.episode_log import EpisodeWriter
+
+            if out_dir.exists() and not out_dir.is_dir():
+                raise NotADirectoryError(20, "not a directory", str(out_dir))
+            out_dir.mkdir(parents=True, exist_ok=True)
+            writer = EpisodeWriter(out_dir / LOG_NAME, episode_record(cfg, start, overrides))
+
+    def on_step(env, rec) -> None:
+        if writer is not None:
+            writer.step(rec.as_dict())
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
 
     try:
-        result = run_completion(cfg, progress=tick if bar is not None else None)
+        result = run_completion(cfg, on_start=on_start, on_step=on_step)
+        outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [])
+        if writer is not None:
+            writer.result(result_record(result))
+    except BaseException:
+        if writer is not None:
+            env = state.get("env")
+            bricks = [_brick(b) for b in env.assembly] if env is not None else []
+            given = env.n_given if env is not None else 0
+            try:
+                writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,
+                               "terminated": False, "truncated": False, "interrupted": True,
+                               "metrics": {}, "stability": None, "seconds": {}})
+            except Exception:  # the log keeps its steps even if the closing record cannot be written
+                pass
+        raise
     finally:
+        if writer is not None:
+            writer.close()
         if bar is not None:
             bar.close()
-    outputs = write_outputs(result, out_dir)
     return result, outputs
