@@ -5,8 +5,9 @@
 
 The job runs :func:`assemblycomplete.pipeline.run.complete_and_write` (the same composition as
 ``assemblycomplete complete``), with the outputs and the episode log in ``complete.out`` or,
-by default, the job's Hydra output directory, and writes ``metrics.json`` there for the table
-builders (every figure of the run, the job's choices and overrides, the git revision).
+by default, ``completion/`` in the job's Hydra output directory, and writes the job's
+``metrics.json`` into that directory for the table builders (every figure of the run, the
+job's choices and overrides, the git revision).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ def main(cfg: DictConfig) -> float:
 
     hc = HydraConfig.get()
     job_dir = Path(hc.runtime.output_dir)
-    out = Path(cfg.complete.out) if cfg.complete.out else job_dir
+    out = Path(cfg.complete.out) if cfg.complete.out else job_dir / "completion"
     overrides = list(hc.overrides.task)
     result, outputs = complete_and_write(cfg, out, progress=False, overrides=overrides)
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
