@@ -8,7 +8,8 @@ defaults:
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
   - env: default          # the completion environment's rules and reward
-  - agent: greedy         # greedy | random
+  - agent: greedy         # greedy | random | ppo
+  - ppo: default          # MaskablePPO hyper-parameters (training)
   - experiment: null
 
 seed: 0
@@ -43,6 +44,16 @@ complete:
   out: null               # output folder (null: outputs/complete/<input name>)
   log: true               # write the MCAP episode log beside the outputs
   progress: true          # a progress bar on stderr for long episodes
+
+# Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
+train:
+  inputs: [chair_paper_no_backrest]   # library names or model files; targets are their library matches
+  eval_inputs: []                     # evaluation episodes on these too (default: the training inputs)
+  eval_every: 5000                    # a logged deterministic episode per eval input every this many steps
+  out: outputs/train/ppo              # checkpoints, SB3 logs (CSV, TensorBoard), evaluation logs
+  publish: null                       # copy model.zip, config.yaml, progress.csv, training_curve.png here
+  resume: false                       # continue from the latest checkpoint in `out` (the step count goes on)
+  progress: true                      # a progress bar on stderr
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

@@ -21,6 +21,10 @@ BENCHMARKS = {
         "assemblycomplete.pipeline.bench:run_masks",
         "action masks 1-5 over the 48^3 action space and the exact similarity mask, ~560-brick chair",
     ),
+    "policy": (
+        "assemblycomplete.pipeline.bench:run_policy",
+        "PPO policy on the paper's chair at 48^3: rollout forward, minibatch, memory, episode time",
+    ),
     "complete": (
         "assemblycomplete.pipeline.bench:run_complete",
         "greedy completions end to end (tiny chair, temple, big chair; stability off and lazy)",

@@ -14,7 +14,7 @@ from assemblycomplete.geometry.errors import AssemblyError
 
 from .common import CliError
 
-SUBCOMMANDS = ("complete", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo")
+SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -31,7 +31,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    extra = None
+    if "--" in argv:  # everything after `--` is Hydra overrides (argparse would reject them after options)
+        i = argv.index("--")
+        argv, extra = argv[:i], argv[i + 1 :]
     args = parser.parse_args(argv)
+    if extra is not None:
+        if not hasattr(args, "overrides"):
+            parser.error(f"{args.command} takes no arguments after --")
+        args.overrides = list(args.overrides or []) + extra
     try:
         return int(args.func(args) or 0)
     except (AssemblyError, CliError) as exc:

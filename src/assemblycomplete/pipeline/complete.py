@@ -111,6 +111,23 @@ def _instantiate(node, **kwargs):
     return instantiate(node, **kwargs)
 
 
+def make_agent(cfg: DictConfig):
+    """The agent of ``cfg.agent``; a missing or unusable PPO checkpoint is a :class:`CompletionError`."""
+    from hydra.errors import InstantiationException
+
+    try:
+        return _instantiate(cfg.agent)
+    except InstantiationException as exc:
+        cause = exc.__cause__ or exc
+        if isinstance(cause, FileNotFoundError):
+            raise CompletionError(
+                f"{cause.filename}: no such checkpoint (train one with `assemblycomplete train`, or set agent.checkpoint)"
+            ) from None
+        if isinstance(cause, ValueError):
+            raise CompletionError(f"agent: {cause}") from None
+        raise
+
+
 def _as_dict(cfg) -> dict[str, Any]:
     if isinstance(cfg, DictConfig):
         return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
@@ -209,7 +226,10 @@ def run_completion(
     if not cc.get("input"):
         raise CompletionError("no input model given (complete.input)")
     input_file = str(cc.input)
-    env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
+    try:
+        env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
+    except (TypeError, ValueError) as exc:
+        raise CompletionError(f"config: {exc}") from None
     grid = env_cfg.grid_size
     raw = load_model(input_file)
     query, offset = place_input(raw, grid, file=input_file)
@@ -228,7 +248,7 @@ def run_completion(
     task = CompletionTask(query, target, name=Path(input_file).stem,
                           truth=truth.occupancy.copy() if truth is not None else None)
     env = AssemblyCompleteEnv(task, config=env_cfg)
-    agent = _instantiate(cfg.agent)
+    agent = make_agent(cfg)
     target_s = time.perf_counter() - t0
     if on_start is not None:
         on_start({"env": env, "reference": reference, "task": task, "offset": offset,

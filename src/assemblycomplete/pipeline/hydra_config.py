@@ -7,8 +7,25 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-CONF_DIR = Path(__file__).resolve().parents[3] / "conf"
-"""The repository's ``conf/`` (the packages are installed editable from the repository)."""
+REPO = Path(__file__).resolve().parents[3]
+"""The repository (the packages are installed editable from it)."""
+CONF_DIR = REPO / "conf"
+"""The repository's ``conf/``."""
+
+
+def _repo_path(relative: str) -> str:
+    return str(REPO / relative)
+
+
+def register_resolvers() -> None:
+    """``${repo:PATH}``: PATH inside the repository, whatever the working directory."""
+    from omegaconf import OmegaConf
+
+    if not OmegaConf.has_resolver("repo"):
+        OmegaConf.register_new_resolver("repo", _repo_path)
+
+
+register_resolvers()
 
 
 class ConfigError(ValueError):

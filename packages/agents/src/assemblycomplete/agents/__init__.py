@@ -1,5 +1,10 @@
 """Completion agents behind one interface (``act(obs, mask, env) -> action``): the ``random``
-and ``greedy`` baselines and the episode runner."""
+and ``greedy`` baselines, the ``ppo`` agent (MaskablePPO with a fully convolutional voxel
+policy), and the episode runner.
+
+The PPO parts (``PPOAgent``, ``PPOConfig``, ``VoxelMaskablePolicy``, ...) import torch, so they
+load on first use: running the baselines does not pay for it.
+"""
 
 from .base import Agent, NoValidAction, valid_indices
 from .baselines import GreedyAgent, RandomAgent
@@ -7,6 +12,27 @@ from .rollout import EpisodeResult, StepRecord, run_episode
 
 AGENTS = ("greedy", "random", "ppo")
 """The agent names the command line and the configs accept."""
+
+_LAZY = {
+    "PPOAgent": ".ppo",
+    "CheckpointError": ".ppo",
+    "load_model": ".ppo",
+    "PPOConfig": ".training",
+    "train": ".training",
+    "VoxelMaskablePolicy": ".policy",
+    "CompactMaskableDictRolloutBuffer": ".buffer",
+    "ValidActionCategorical": ".distribution",
+    "ValidSets": ".distribution",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "AGENTS",
@@ -18,4 +44,5 @@ __all__ = [
     "StepRecord",
     "run_episode",
     "valid_indices",
+    *_LAZY,
 ]

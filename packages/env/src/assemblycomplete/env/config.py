@@ -13,6 +13,8 @@ from typing import Any
 from assemblycomplete.geometry.bricks import CATALOGUE
 
 STABILITY_MODES = ("off", "lazy", "exact")
+STABILITY_RULES = ("stablelego",)
+"""Verdicts the stability rule can use (StableLego's force model)."""
 REWARDS = ("potential", "paper")
 
 
@@ -51,18 +53,26 @@ class EnvConfig:
     """Terminate once every target cell is filled."""
 
     def __post_init__(self) -> None:
-        gs = tuple(int(v) for v in self.grid_size)
-        if len(gs) != 3 or min(gs) <= 0:
+        try:
+            gs = tuple(_integer("grid_size", v, 1) for v in self.grid_size)
+        except TypeError:
+            raise ValueError(f"env.grid_size must be three positive integers, got {self.grid_size!r}") from None
+        if len(gs) != 3:
             raise ValueError(f"env.grid_size must be three positive integers, got {self.grid_size!r}")
         object.__setattr__(self, "grid_size", gs)
-        if int(self.tol) < 0:
-            raise ValueError(f"env.tol must be >= 0, got {self.tol!r}")
+        object.__setattr__(self, "tol", _integer("tol", self.tol, 0))
+        object.__setattr__(self, "max_steps", _integer("max_steps", self.max_steps, 1))
+        for name in ("epsilon", "c", "d", "alpha", "beta"):
+            object.__setattr__(self, name, _number(name, getattr(self, name)))
+        for name in ("similarity_mask", "stop_when_covered"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"env.{name} must be true or false, got {getattr(self, name)!r}")
         if self.stability not in STABILITY_MODES:
             raise ValueError(f"env.stability must be one of {', '.join(STABILITY_MODES)}, got {self.stability!r}")
+        if self.stability_rule not in STABILITY_RULES:
+            raise ValueError(f"env.stability_rule must be one of {', '.join(STABILITY_RULES)}, got {self.stability_rule!r}")
         if self.reward not in REWARDS:
             raise ValueError(f"env.reward must be one of {', '.join(REWARDS)}, got {self.reward!r}")
-        if int(self.max_steps) < 1:
-            raise ValueError(f"env.max_steps must be at least 1, got {self.max_steps!r}")
         inventory_counts(self.inventory)  # validates
 
     @classmethod
@@ -96,6 +106,32 @@ class EnvConfig:
         if isinstance(self.inventory, Mapping):
             d["inventory"] = dict(self.inventory)
         return d
+
+
+def _integer(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ValueError(f"env.{name} must be an integer >= {minimum}, got {value!r}")
+    try:
+        v = int(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"env.{name} must be an integer >= {minimum}, got {value!r}") from None
+    if v != value and not (isinstance(value, str) and value.strip().lstrip("-").isdigit()):
+        raise ValueError(f"env.{name} must be an integer >= {minimum}, got {value!r}")
+    if v < minimum:
+        raise ValueError(f"env.{name} must be an integer >= {minimum}, got {value!r}")
+    return v
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"env.{name} must be a finite number, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"env.{name} must be a finite number, got {value!r}") from None
+    if v != v or v in (float("inf"), float("-inf")):
+        raise ValueError(f"env.{name} must be a finite number, got {value!r}")
+    return v
 
 
 def inventory_counts(inventory: Any) -> list[int]:

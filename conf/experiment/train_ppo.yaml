@@ -1,0 +1,21 @@
+# @package _global_
+# Train the PPO agent on the paper's incomplete chair only (its Fig. h1: 14x12x20, no backrest),
+# the target being its best library match, as the paper does; the committed checkpoint:
+#   .venv/bin/python experiments/train.py experiment=train_ppo      (or: assemblycomplete train)
+# about an hour on a 2-core machine; resume an interrupted run with train.resume=true.
+defaults:
+  - _self_
+
+env:
+  stability: "off"        # no LP per step while training (the lazy rule refuses unstable bricks at test time)
+  max_steps: 200
+
+train:
+  inputs: [chair_paper_no_backrest]
+  eval_inputs: [chair_paper_no_backrest, table_missing_leg_top]
+  eval_every: 5000
+  out: outputs/train/ppo_chair
+  publish: ${repo:results/checkpoints/ppo_chair}
+
+ppo:
+  total_timesteps: 60000

@@ -1,0 +1,81 @@
+"""The fully convolutional 3-D network behind the PPO policy.
+
+Input: the observation grid's three channels (current, target, allowed region) on a crop of
+the workspace, and the inventory as a conditioning vector (each count over the inventory's
+cap, clipped to [0, 1], mapped by a linear layer to a per-channel bias of the first layer's
+features: the same as eight constant input channels, at a third of the first layer's cost).
+Output: one logit per ``(brick, orientation)`` channel at every voxel of the crop — the action
+index's ``(16, X, Y, Z)`` layout restricted to the crop — and one value per state.
+
+Layers (one small encoder-decoder, cheap on a CPU): a 3x3x3 convolution at full resolution;
+a stride-2 3x3x3 convolution and a 3x3x3 convolution at half resolution (the context of
+about 15 cells that a leg or a backrest needs); the half-resolution features upsampled,
+joined with the full-resolution ones and mixed by a 1x1x1 convolution (the coarse part mixed
+before it is upsampled: the same map, cheaper); a 1x1x1 actor head
+with 16 outputs. The critic pools (mean and max) both feature maps into a small MLP. No layer
+depends on the grid size, so the same weights run on any workspace.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch as th
+import torch.nn.functional as F
+from torch import nn
+
+N_CHANNELS = 16
+N_BRICKS = 8
+
+
+class VoxelPolicyNet(nn.Module):
+    def __init__(self, width: int = 16, context: int = 32, critic_hidden: int = 64, inventory_cap: float = 1000.0
+                 ) -> None:
+        super().__init__()
+        self.width = int(width)
+        self.context = int(context)
+        self.inventory_cap = float(inventory_cap)
+        self.enc = nn.Conv3d(3, width, 3, padding=1)
+        self.inventory_bias = nn.Linear(N_BRICKS, width)
+        self.down = nn.Conv3d(width, context, 3, stride=2, padding=1)
+        self.mid = nn.Conv3d(context, context, 3, padding=1)
+        self.fuse_fine = nn.Conv3d(width, width, 1)
+        self.fuse_coarse = nn.Conv3d(context, width, 1, bias=False)
+        self.actor = nn.Conv3d(width, N_CHANNELS, 1)
+        self.critic = nn.Sequential(
+            nn.Linear(2 * (width + context), critic_hidden), nn.Tanh(), nn.Linear(critic_hidden, 1)
+        )
+        self.reset_parameters()
+
+    def reset_parameters(self) -> None:
+        """Orthogonal weights (gain sqrt(2) for hidden layers, 0.01 for the actor head so the first
+        policy is near uniform over the valid actions, 1 for the value), zero biases."""
+        gains = {self.enc: np.sqrt(2), self.down: np.sqrt(2), self.mid: np.sqrt(2), self.fuse_fine: np.sqrt(2),
+                 self.fuse_coarse: np.sqrt(2), self.actor: 0.01}
+        for module, gain in gains.items():
+            nn.init.orthogonal_(module.weight.view(module.weight.shape[0], -1), gain=gain)
+            if module.bias is not None:
+                nn.init.zeros_(module.bias)
+        nn.init.orthogonal_(self.inventory_bias.weight, gain=np.sqrt(2))
+        nn.init.zeros_(self.inventory_bias.bias)
+        for i, layer in enumerate(m for m in self.critic if isinstance(m, nn.Linear)):
+            nn.init.orthogonal_(layer.weight, gain=np.sqrt(2) if i == 0 else 1.0)
+            nn.init.zeros_(layer.bias)
+
+    def forward(self, grid: th.Tensor, inventory: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """``grid`` ``(B, 3, x, y, z)`` in [0, 1], ``inventory`` ``(B, 8)`` counts ->
+        logits ``(B, 16, x, y, z)`` and values ``(B,)``."""
+        b = grid.shape[0]
+        inv = th.clamp(inventory / self.inventory_cap, 0.0, 1.0)
+        grid = grid.contiguous(memory_format=th.channels_last_3d)  # oneDNN's fast layout for Conv3d
+        h = F.relu(self.enc(grid) + self.inventory_bias(inv).view(b, self.width, 1, 1, 1))
+        m = F.relu(self.down(h))
+        m = F.relu(self.mid(m))
+        # the 1x1 mix of [h, upsampled m], computed as fuse_fine(h) + upsample(fuse_coarse(m)):
+        # the same linear map, with the coarse part mixed before it is upsampled (cheaper)
+        up = F.interpolate(self.fuse_coarse(m), size=h.shape[2:], mode="nearest")
+        f = F.relu(self.fuse_fine(h) + up)
+        logits = self.actor(f)
+        pooled = th.cat([f.mean(dim=(2, 3, 4)), m.mean(dim=(2, 3, 4)), f.amax(dim=(2, 3, 4)), m.amax(dim=(2, 3, 4))],
+                        dim=1)
+        values = self.critic(pooled).squeeze(-1)
+        return logits, values

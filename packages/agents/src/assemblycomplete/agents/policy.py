@@ -1,0 +1,142 @@
+"""The PPO policy: sb3-contrib's ``MaskableActorCriticPolicy`` with a fully convolutional actor.
+
+:class:`VoxelMaskablePolicy` runs :class:`~.network.VoxelPolicyNet` only on a crop of the
+workspace: the bounding box of the observation's allowed-region channel (every valid action's
+corner lies inside it: the boundary rule), padded by ``pad`` cells of context, the union over
+the batch. Its logits are in the action index's ``(brick, ori, x, y, z)`` order on that box;
+the distribution (:class:`~.distribution.ValidActionCategorical`) reads only the valid
+actions' logits, so nothing of size 1.77 M is ever built. The critic pools the same features.
+
+The masks it takes are either bool arrays (what MaskablePPO's rollout collection passes) or
+:class:`~.distribution.ValidSets` (what :class:`~.buffer.CompactMaskableDictRolloutBuffer`
+stores); without a mask it refuses to choose (every action outside the crop would be
+undefined), but values need none.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from .distribution import ValidActionCategorical, ValidSets
+from .network import N_CHANNELS, VoxelPolicyNet
+
+
+class PassThroughExtractor(BaseFeaturesExtractor):
+    """Hands the preprocessed observation dict on unchanged (the network crops it itself)."""
+
+    def __init__(self, observation_space: spaces.Dict) -> None:
+        super().__init__(observation_space, features_dim=1)
+
+    def forward(self, observations: dict[str, th.Tensor]) -> dict[str, th.Tensor]:  # type: ignore[override]
+        return observations
+
+
+def allowed_box(allowed: th.Tensor) -> tuple[np.ndarray, np.ndarray]:
+    """Inclusive-exclusive bounding box ``(lo, hi)`` of the union over the batch of ``allowed``
+    (``(B, X, Y, Z)``); the whole grid if it is empty."""
+    union = (allowed > 0.5).any(dim=0)
+    shape = np.array(union.shape)
+    if not bool(union.any()):
+        return np.zeros(3, np.int64), shape
+    lo, hi = [], []
+    for axis in range(3):
+        other = tuple(a for a in range(3) if a != axis)
+        idx = th.nonzero(union.any(dim=other)).flatten()
+        lo.append(int(idx[0]))
+        hi.append(int(idx[-1]) + 1)
+    return np.array(lo), np.array(hi)
+
+
+class VoxelMaskablePolicy(MaskableActorCriticPolicy):
+    """``MaskableActorCriticPolicy`` whose actor is :class:`VoxelPolicyNet` (see the module)."""
+
+    def __init__(self, observation_space: spaces.Dict, action_space: spaces.Discrete, lr_schedule, *,
+                 net_kwargs: dict[str, Any] | None = None, pad: int = 2, **kwargs: Any) -> None:
+        if not isinstance(observation_space, spaces.Dict) or "grid" not in observation_space.spaces:
+            raise ValueError("VoxelMaskablePolicy needs the completion environment's Dict observation (grid, inventory)")
+        self.net_kwargs = dict(net_kwargs or {})
+        self.pad = int(pad)
+        kwargs["features_extractor_class"] = PassThroughExtractor
+        kwargs["ortho_init"] = False  # the network initialises its own Conv3d layers
+        kwargs.pop("net_arch", None)
+        super().__init__(observation_space, action_space, lr_schedule, **kwargs)
+
+    # --- construction -------------------------------------------------------------------
+    def _build(self, lr_schedule) -> None:
+        inv_space = self.observation_space["inventory"]
+        cap = float(np.max(inv_space.high)) if np.isfinite(inv_space.high).all() else 1000.0
+        kwargs = {"inventory_cap": cap, **self.net_kwargs}
+        self.net = VoxelPolicyNet(**kwargs)
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(net_kwargs=self.net_kwargs, pad=self.pad)
+        data.pop("net_arch", None)
+        return data
+
+    # --- the network on the crop ------------------------------------------------------------
+    def run_network(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, th.Tensor, np.ndarray, np.ndarray]:
+        """``(logits on the corner box (B, 16, bx, by, bz), values (B,), lo, hi)``: the corner box
+        is the allowed region's bounding box ``[lo, hi)``."""
+        grid = obs["grid"]
+        shape = np.array(grid.shape[2:])
+        lo, hi = allowed_box(grid[:, 2])
+        in_lo = np.maximum(lo - self.pad, 0)
+        in_hi = np.minimum(hi + self.pad, shape)
+        # crop first, then convert (the raw grid is uint8; only the crop becomes float)
+        crop = {"grid": grid[:, :, in_lo[0] : in_hi[0], in_lo[1] : in_hi[1], in_lo[2] : in_hi[2]],
+                "inventory": obs["inventory"]}
+        feats = self.extract_features(crop)
+        logits, values = self.net(feats["grid"], feats["inventory"])
+        a, b = lo - in_lo, hi - in_lo
+        return logits[:, :, a[0] : b[0], a[1] : b[1], a[2] : b[2]], values, lo, hi
+
+    def distribution(self, logits: th.Tensor, lo: np.ndarray, hi: np.ndarray, masks, grid_shape
+                     ) -> ValidActionCategorical:
+        """The distribution over each state's valid actions from the corner-box logits."""
+        if masks is None:
+            raise ValueError("VoxelMaskablePolicy chooses among the valid actions only: pass action_masks")
+        sets = ValidSets.coerce(masks)
+        b = logits.shape[0]
+        if sets.batch != b:
+            raise ValueError(f"{sets.batch} action masks for {b} observations")
+        c, x, y, z = np.unravel_index(sets.indices, (N_CHANNELS, *grid_shape))
+        ext = hi - lo
+        rel = np.stack([x - lo[0], y - lo[1], z - lo[2]])
+        if len(sets.indices) and ((rel < 0).any() or (rel >= ext[:, None]).any()):
+            raise ValueError("a valid action lies outside the allowed region's box (mask and observation disagree)")
+        per_state = N_CHANNELS * int(np.prod(ext))
+        local = np.ravel_multi_index((c, rel[0], rel[1], rel[2]), (N_CHANNELS, *ext)) + sets.segment_ids() * per_state
+        flat = logits.reshape(-1)
+        return ValidActionCategorical(flat[th.as_tensor(local, device=flat.device)], sets)
+
+    def _dist_values(self, obs, action_masks) -> tuple[ValidActionCategorical, th.Tensor]:
+        logits, values, lo, hi = self.run_network(obs)
+        grid_shape = tuple(obs["grid"].shape[2:])
+        return self.distribution(logits, lo, hi, action_masks, grid_shape), values
+
+    # --- the MaskableActorCriticPolicy interface -----------------------------------------------
+    def forward(self, obs, deterministic: bool = False, action_masks=None):  # type: ignore[override]
+        dist, values = self._dist_values(obs, action_masks)
+        actions = dist.get_actions(deterministic=deterministic)
+        return actions, values.unsqueeze(-1), dist.log_prob(actions)
+
+    def evaluate_actions(self, obs, actions: th.Tensor, action_masks=None):  # type: ignore[override]
+        dist, values = self._dist_values(obs, action_masks)
+        return values.unsqueeze(-1), dist.log_prob(actions), dist.entropy()
+
+    def get_distribution(self, obs, action_masks=None) -> ValidActionCategorical:  # type: ignore[override]
+        return self._dist_values(obs, action_masks)[0]
+
+    def predict_values(self, obs) -> th.Tensor:  # type: ignore[override]
+        return self.run_network(obs)[1].unsqueeze(-1)
+
+    def _predict(self, observation, deterministic: bool = False, action_masks=None) -> th.Tensor:  # type: ignore[override]
+        return self.get_distribution(observation, action_masks).get_actions(deterministic=deterministic)

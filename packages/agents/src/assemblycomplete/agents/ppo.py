@@ -1,0 +1,108 @@
+"""The ``ppo`` agent: a trained :class:`~.policy.VoxelMaskablePolicy` behind the agent interface.
+
+``PPOAgent(checkpoint)`` loads a MaskablePPO checkpoint (``.zip`` as ``MaskablePPO.save``
+writes it) and picks, among the valid actions, the most likely one (``deterministic=True``,
+the default) or a sample. The network is fully convolutional, so a policy trained on one
+workspace runs on any other. Its logits are computed once per state: when the lazy stability
+rule refuses an action and the agent is asked again in the same state, only the mask changes.
+"""
+
+from __future__ import annotations
+
+import os
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from .base import valid_indices
+from .distribution import ValidSets
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used as the PPO agent (names the file)."""
+
+
+def load_model(path: str | os.PathLike, *, device: str = "auto", env=None):
+    """The MaskablePPO model saved at ``path`` (``FileNotFoundError`` if there is none,
+    :class:`CheckpointError` if it is not a MaskablePPO checkpoint of this project's policy)."""
+    from sb3_contrib import MaskablePPO
+
+    from .policy import VoxelMaskablePolicy
+
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(2, "no such checkpoint", str(p))
+    if not zipfile.is_zipfile(p):
+        raise CheckpointError(f"{p}: not a checkpoint (MaskablePPO.save writes a .zip archive)")
+    try:
+        model = MaskablePPO.load(p, env=env, device=device)
+    except Exception as exc:  # corrupt archive, foreign algorithm, missing policy class ...
+        raise CheckpointError(f"{p}: cannot be loaded as a MaskablePPO checkpoint ({type(exc).__name__}: {exc})") from None
+    if not isinstance(model.policy, VoxelMaskablePolicy):
+        raise CheckpointError(
+            f"{p}: its policy is {type(model.policy).__name__}, not this project's VoxelMaskablePolicy"
+        )
+    return model
+
+
+def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
+    out = {}
+    for key, value in obs.items():
+        arr = np.asarray(value)
+        if key == "grid" and arr.ndim == 4:
+            arr = arr[None]
+        if key == "inventory" and arr.ndim == 1:
+            arr = arr[None]
+        out[key] = th.as_tensor(arr, device=device)
+    return out
+
+
+class PPOAgent:
+    """The trained policy as an agent (see the module docstring)."""
+
+    name = "ppo"
+
+    def __init__(self, checkpoint: str | os.PathLike, *, deterministic: bool = True, device: str = "auto",
+                 seed: int | None = 0, torch_threads: int | None = 1) -> None:
+        if torch_threads:
+            th.set_num_threads(int(torch_threads))
+        self.checkpoint = str(checkpoint)
+        self.model = load_model(checkpoint, device=device)
+        self.policy = self.model.policy
+        self.policy.set_training_mode(False)
+        self.deterministic = bool(deterministic)
+        self.seed = seed
+        self._generator = th.Generator(device="cpu")
+        self.reset(seed)
+        self._cache: tuple[Any, Any] | None = None
+
+    def reset(self, seed: int | None = None) -> None:
+        if seed is not None:
+            self.seed = seed
+        if self.seed is not None:
+            self._generator.manual_seed(int(self.seed))
+        self._cache = None
+
+    def _state_key(self, env) -> tuple:
+        u = getattr(env, "unwrapped", env)
+        return (id(u), getattr(u, "placed", None), id(getattr(u, "task", None)), len(getattr(u, "assembly", ())))
+
+    def act(self, obs: Any, mask: np.ndarray, env: Any = None) -> int:
+        valid = valid_indices(mask)
+        key = self._state_key(env) if env is not None else None
+        if key is None or self._cache is None or self._cache[0] != key:
+            with th.no_grad():
+                tensors = _to_tensor(obs, self.policy.device)
+                logits, _, lo, hi = self.policy.run_network(tensors)
+            self._cache = (key, (logits, lo, hi, tuple(np.asarray(obs["grid"]).shape[-3:])))
+        logits, lo, hi, shape = self._cache[1]
+        with th.no_grad():
+            dist = self.policy.distribution(logits, lo, hi, ValidSets.from_lists([valid]), shape)
+            if self.deterministic:
+                action = dist.mode()
+            else:
+                action = dist.sample(generator=self._generator)
+        return int(action[0])

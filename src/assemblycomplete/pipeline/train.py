@@ -1,0 +1,263 @@
+"""Training the PPO agent on incomplete structures, as the paper does (its chair only, by default).
+
+:func:`run_training` (called by ``assemblycomplete train`` and ``experiments/train.py``):
+
+1. the training tasks: each input of ``train.inputs`` on the workspace with its target — the
+   best library match (as the main job would find it; matched once and cached in the output
+   folder as ``tasks.npz``, so a resumed run trains on exactly the same targets);
+2. :func:`assemblycomplete.agents.training.train` on ``ppo.n_envs`` parallel environments of
+   those tasks (``env`` config; the experiment sets the stability rule off during training:
+   one LP per step would dominate the hour, and an agent that tries an unstable brick at test
+   time is refused it by the lazy rule anyway);
+3. every ``train.eval_every`` steps one greedy-deterministic episode of the current policy on
+   each evaluation input, logged as MCAP (``eval/step_<n>/<input>.mcap``) and as ``eval/*``
+   figures in SB3's logs;
+4. the final model (``model.zip``), the exact config (``config.yaml``), SB3's progress CSV and a
+   training-curve PNG in the output folder.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from .complete import CompletionError, resolve_target
+from .workspace import load_model, place_input
+
+
+def _library_path(name_or_path: str) -> str:
+    p = Path(name_or_path)
+    if p.exists():
+        return str(p)
+    from assemblycomplete.inference.library import find
+
+    try:
+        return str(find(name_or_path).path)
+    except KeyError as exc:
+        raise CompletionError(f"train.inputs: {name_or_path}: neither a file nor a library object ({exc.args[0]})") from None
+
+
+def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
+    """The :class:`~assemblycomplete.env.CompletionTask` of every input (matched targets)."""
+    from assemblycomplete.env import CompletionTask, EnvConfig
+
+    grid = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True)).grid_size
+    cached = {}
+    if cache is not None and cache.is_file():
+        with np.load(cache, allow_pickle=False) as data:
+            cached = {k: data[k] for k in data.files}
+    tasks, fresh = [], {}
+    for name in inputs:
+        path = _library_path(str(name))
+        query, offset = place_input(load_model(path), grid, file=path)
+        key = Path(path).stem
+        if key in cached and cached[key].shape == tuple(grid):
+            target = cached[key].astype(bool)
+        else:
+            sub = OmegaConf.merge(cfg, {"complete": {"target": None, "reference": None}})
+            _, target, _ = resolve_target(sub, query, offset, path)
+            fresh[key] = target
+        tasks.append(CompletionTask(query, target, name=key))
+    if cache is not None and fresh:
+        from assemblycomplete.geometry.atomic import atomic_write
+
+        everything = {**cached, **fresh}
+        atomic_write(cache, lambda p: np.savez_compressed(open(p, "wb"), **everything))
+    return tasks
+
+
+class _EnvFactory:
+    """A picklable ``lambda: AssemblyCompleteEnv(tasks=..., config=...)`` for the subprocesses."""
+
+    def __init__(self, tasks, env_config) -> None:
+        self.tasks = tasks
+        self.env_config = env_config
+
+    def __call__(self):
+        from assemblycomplete.env import AssemblyCompleteEnv
+
+        return AssemblyCompleteEnv(tasks=self.tasks, config=self.env_config)
+
+
+def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
+    from assemblycomplete.agents import run_episode
+    from assemblycomplete.agents.distribution import ValidSets
+    from assemblycomplete.env import AssemblyCompleteEnv
+    from assemblycomplete.evaluation.episode_log import EpisodeWriter
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from .run import _brick
+
+    class _PolicyAgent:
+        """The policy being trained, argmax over the valid actions."""
+
+        name = "ppo"
+
+        def __init__(self, policy) -> None:
+            self.policy = policy
+
+        def reset(self, seed=None) -> None:
+            return None
+
+        def act(self, obs, mask, env):
+            import torch as th
+            from assemblycomplete.agents.ppo import _to_tensor
+
+            with th.no_grad():
+                logits, _, lo, hi = self.policy.run_network(_to_tensor(obs, self.policy.device))
+                dist = self.policy.distribution(logits, lo, hi, ValidSets.from_masks(mask), obs["grid"].shape[-3:])
+                return int(dist.mode()[0])
+
+    class EvalEpisodes(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next_at = every
+
+        def _on_step(self) -> bool:
+            if self.model.num_timesteps < self.next_at:
+                return True
+            self.next_at = self.model.num_timesteps + every
+            self.evaluate()
+            return True
+
+        def _on_training_end(self) -> None:
+            self.evaluate()
+
+        def evaluate(self) -> None:
+            self.model.policy.set_training_mode(False)
+            agent = _PolicyAgent(self.model.policy)
+            step_dir = out / "eval" / f"step_{self.model.num_timesteps}"
+            step_dir.mkdir(parents=True, exist_ok=True)
+            finals = []
+            for task in tasks:
+                env = AssemblyCompleteEnv(task, config=env_config)
+                record = {
+                    "schema": "assemblycomplete.episode/1",
+                    "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    "git_revision": None,
+                    "hydra_overrides": [],
+                    "config": OmegaConf.to_container(cfg, resolve=True),
+                    "agent": "ppo",
+                    "stability_mode": env_config.stability,
+                    "grid_size": list(env_config.grid_size),
+                    "input": {"file": task.name, "name": task.name, "bricks": [_brick(b) for b in task.initial],
+                              "stable": None},
+                    "reference": None,
+                    "transform": None,
+                    "target": {"cells": np.argwhere(task.target).tolist()},
+                    "allowed": {"tol": int(env_config.tol)},
+                    "truth": None,
+                }
+                with EpisodeWriter(step_dir / f"{task.name}.mcap", record, scene=False) as log:
+                    res = run_episode(env, agent, on_step=lambda rec: log.step(rec.as_dict()))
+                    bricks = [_brick(b) for b in env.assembly]
+                    log.result({"bricks": bricks, "bricks_given": env.n_given, "bricks_added": len(res.steps),
+                                "terminated": res.terminated, "truncated": res.truncated, "interrupted": False,
+                                "metrics": {"final_s_com": env.s_com, "coverage": env.overlap}, "stability": None,
+                                "seconds": {"episode": res.seconds}})
+                finals.append(env.s_com)
+                self.logger.record(f"eval/{task.name}_final_s_com", env.s_com)
+                self.logger.record(f"eval/{task.name}_return", res.total_reward)
+            self.logger.record("eval/mean_final_s_com", float(np.mean(finals)))
+            self.logger.dump(self.model.num_timesteps)
+            self.model.policy.set_training_mode(False)
+
+    return EvalEpisodes()
+
+
+def training_curve(out: Path, png: Path) -> None:
+    """Episode return and evaluation ``S_com`` over the environment steps (every progress CSV)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
+    if not frames:
+        raise CompletionError(f"{out}: no progress.csv to draw a training curve from")
+    df = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps")
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    steps = df["time/total_timesteps"]
+    for ax, col, title in (
+        (axes[0], "rollout/ep_rew_mean", "mean episode return (training)"),
+        (axes[1], "eval/mean_final_s_com", "final S_com, deterministic evaluation"),
+        (axes[2], "train/entropy_loss", "entropy loss"),
+    ):
+        if col in df:
+            ok = df[col].notna()
+            ax.plot(steps[ok], df[col][ok], marker="." if col.startswith("eval") else None)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("environment steps")
+    fig.tight_layout()
+    from assemblycomplete.geometry.atomic import atomic_write
+
+    try:
+        atomic_write(png, lambda p: fig.savefig(p, format="png", dpi=110))
+    finally:
+        plt.close(fig)
+
+
+PUBLISHED = ("model.zip", "config.yaml", "progress.csv", "training_curve.png")
+
+
+def publish(out: Path, dest: Path) -> str:
+    """Copy what the repository commits of a training run (the final model, its exact config, the
+    training log and curve) from ``out`` to ``dest``, each file atomically."""
+    import pandas as pd
+    from assemblycomplete.geometry.atomic import atomic_write
+
+    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
+    merged = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps") if frames else None
+    for name in PUBLISHED:
+        if name == "progress.csv":
+            if merged is not None:
+                atomic_write(dest / name, lambda p: merged.to_csv(p, index=False))
+            continue
+        data = (out / name).read_bytes()
+        atomic_write(dest / name, lambda p, data=data: p.write_bytes(data))
+    return str(dest)
+
+
+def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, resume: bool = False,
+                 progress: bool = True) -> dict[str, Any]:
+    """Train the PPO agent as ``cfg`` says (see the module docstring); returns a summary."""
+    from assemblycomplete.agents.training import PPOConfig, latest_checkpoint, train
+    from assemblycomplete.env import EnvConfig
+
+    t0 = time.perf_counter()
+    out = Path(out_dir or cfg.train.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
+    env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
+    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "tasks.npz")
+    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "tasks.npz") if cfg.train.eval_inputs else tasks
+    checkpoint = None
+    if resume:
+        checkpoint = latest_checkpoint(out / "checkpoints")
+        if checkpoint is None:
+            raise CompletionError(f"{out / 'checkpoints'}: no checkpoint to resume from")
+    log_dir = out if checkpoint is None else out / f"resumed_{checkpoint.stem.split('_')[1]}"
+    OmegaConf.save(cfg, out / ("config.yaml" if checkpoint is None else f"config_resumed_{checkpoint.stem}.yaml"))
+    callbacks = [_eval_callback(eval_tasks, env_config, int(cfg.train.eval_every), out, cfg)] if cfg.train.eval_every else []
+    model = train(_EnvFactory(tasks, env_config), ppo, log_dir, resume=checkpoint, callbacks=callbacks,
+                  progress=progress)
+    model.save(out / "model.zip")
+    training_curve(out, out / "training_curve.png")
+    published = None
+    if cfg.train.get("publish"):
+        published = publish(out, Path(cfg.train.publish))
+    return {
+        "published": published,
+        "out": str(out),
+        "model": str(out / "model.zip"),
+        "timesteps": int(model.num_timesteps),
+        "resumed_from": None if checkpoint is None else str(checkpoint),
+        "tasks": [t.name for t in tasks],
+        "seconds": time.perf_counter() - t0,
+    }

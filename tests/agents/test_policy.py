@@ -1,0 +1,93 @@
+"""The voxel policy: action-index order, crop, any grid size, compact buffer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from assemblycomplete.agents.buffer import CompactMaskableDictRolloutBuffer
+from assemblycomplete.agents.distribution import ValidSets
+from assemblycomplete.agents.policy import VoxelMaskablePolicy, allowed_box
+from assemblycomplete.env import AssemblyCompleteEnv
+from sb3_contrib.common.maskable.distributions import MaskableCategorical
+
+
+def _policy(env, **kw):
+    return VoxelMaskablePolicy(env.observation_space, env.action_space, lambda _: 3e-4, **kw)
+
+
+def _obs(o):
+    return {k: th.as_tensor(v[None]) for k, v in o.items()}
+
+
+@pytest.mark.parametrize("grid", [(12, 12, 12), (16, 14, 12)])
+def test_logits_are_in_action_index_order_and_match_the_dense_path(grid):
+    env = AssemblyCompleteEnv(grid_size=grid)
+    obs, _ = env.reset()
+    policy = _policy(env)
+    ob = _obs(obs)
+    mask = env.action_masks()[None]
+    with th.no_grad():
+        logits, values, lo, hi = policy.run_network(ob)
+        assert logits.shape[:2] == (1, 16) and tuple(logits.shape[2:]) == tuple(hi - lo)
+        ours = policy.distribution(logits, lo, hi, mask, grid)
+        # the same logits placed in the full (16, X, Y, Z) layout: action a is logits[channel, x, y, z]
+        full = th.full((1, 16, *grid), 7.0)  # masked out anyway
+        full[:, :, lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]] = logits
+        ref = MaskableCategorical(logits=full.reshape(1, -1))
+        ref.apply_masking(th.as_tensor(mask))
+        assert int(ours.mode()[0]) == int(ref.mode[0])
+        assert th.allclose(ours.entropy(), ref.entropy(), atol=1e-6)
+        for a in np.flatnonzero(mask[0]):
+            assert th.allclose(ours.log_prob(th.tensor([a])), ref.log_prob(th.tensor([a])), atol=1e-6)
+    # every valid corner lies in the allowed region's box (the crop)
+    c, x, y, z = np.unravel_index(np.flatnonzero(mask[0]), (16, *grid))
+    assert (x >= lo[0]).all() and (x < hi[0]).all() and (z >= lo[2]).all() and (z < hi[2]).all()
+    assert values.shape == (1,)
+
+
+def test_the_same_weights_run_on_any_grid():
+    small = AssemblyCompleteEnv(grid_size=(12, 12, 12))
+    big = AssemblyCompleteEnv(grid_size=(20, 18, 16))
+    policy = _policy(small)
+    obs, _ = big.reset()
+    with th.no_grad():
+        acts, values, logp = policy(_obs(obs), action_masks=big.action_masks()[None])
+    assert big.action_masks()[int(acts[0])]
+
+
+def test_policy_refuses_to_choose_without_a_mask_but_values_need_none():
+    env = AssemblyCompleteEnv(grid_size=(12, 12, 12))
+    obs, _ = env.reset()
+    policy = _policy(env)
+    with pytest.raises(ValueError, match="action_masks"):
+        policy(_obs(obs))
+    assert policy.predict_values(_obs(obs)).shape == (1, 1)
+
+
+def test_allowed_box_is_the_union_over_the_batch():
+    a = th.zeros(2, 8, 8, 8)
+    a[0, 1, 2, 3] = 1
+    a[1, 5, 6, 7] = 1
+    lo, hi = allowed_box(a)
+    assert list(lo) == [1, 2, 3] and list(hi) == [6, 7, 8]
+
+
+def test_compact_buffer_stores_index_lists_and_serves_them():
+    env = AssemblyCompleteEnv(grid_size=(12, 12, 12))
+    obs, _ = env.reset()
+    buf = CompactMaskableDictRolloutBuffer(4, env.observation_space, env.action_space, device="cpu", n_envs=2)
+    masks = []
+    for _ in range(4):
+        m = np.stack([env.action_masks(), env.action_masks()])
+        masks.append(m)
+        o = {k: np.stack([v, v]) for k, v in obs.items()}
+        buf.add(o, np.array([[0], [1]]), np.zeros(2), np.zeros(2), th.zeros(2), th.zeros(2), action_masks=m)
+    assert buf.observations["grid"].dtype == np.uint8
+    assert buf.nbytes_masks() < 2 * 4 * env.action_masks().sum() * 4 + 1
+    buf.compute_returns_and_advantage(th.zeros(2), np.zeros(2))
+    samples = list(buf.get(3))
+    assert sum(s.action_masks.batch for s in samples) == 8
+    s = samples[0]
+    assert isinstance(s.action_masks, ValidSets)
+    assert np.array_equal(s.action_masks.indices[: s.action_masks.counts[0]], np.flatnonzero(env.action_masks()))
