@@ -2,7 +2,7 @@
 # actions by default, sampling with deterministic=false. The committed checkpoint was trained
 # on the incomplete chair (results/checkpoints/ppo_chair/, experiment=train_ppo).
 _target_: assemblycomplete.agents.PPOAgent
-checkpoint: ${repo:results/checkpoints/ppo_chair/model.zip}
+checkpoint: results/checkpoints/ppo_chair/model.zip   # relative: from the working directory, else the repository
 deterministic: true
 device: auto
 seed: ${seed}

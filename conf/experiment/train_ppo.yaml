@@ -15,7 +15,7 @@ train:
   eval_inputs: [chair_paper_no_backrest, table_missing_leg_top]
   eval_every: 5000
   out: outputs/train/ppo_chair
-  publish: ${repo:results/checkpoints/ppo_chair}
+  publish: results/checkpoints/ppo_chair   # relative: from the working directory, else the repository
 
 ppo:
   total_timesteps: 60000

@@ -17,6 +17,9 @@ from hydra.utils import instantiate
 REPO = Path(__file__).resolve().parents[2]
 CONF = REPO / "conf"
 EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+SINGLE_RUNS = {"complete", "train_ppo"}
+"""Presets of one run (the main job, training); every other preset is a table's multirun."""
+MULTIRUNS = [e for e in EXPERIMENTS if e not in SINGLE_RUNS]
 sys.path.insert(0, str(REPO / "experiments"))
 
 
@@ -30,7 +33,26 @@ def test_experiments_exist():
     assert {"table2", "matching", "smoke"} <= set(EXPERIMENTS)
 
 
-@pytest.mark.parametrize("name", EXPERIMENTS)
+@pytest.mark.parametrize("name", sorted(SINGLE_RUNS))
+def test_single_run_presets_compose_and_build(name):
+    from assemblycomplete.agents.training import PPOConfig
+    from assemblycomplete.env import EnvConfig
+    from omegaconf import OmegaConf
+
+    cfg = _compose([f"experiment={name}"], hydra=True)
+    assert cfg.hydra.mode is None or cfg.hydra.mode.name == "RUN"
+    env = instantiate(cfg.env)
+    assert isinstance(env, EnvConfig) and env.grid_size == (48, 48, 48)
+    assert isinstance(instantiate(cfg.matcher), Matcher)
+    PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
+    if name == "complete":
+        assert type(instantiate(cfg.agent)).__name__ == "GreedyAgent" and cfg.complete.input
+    else:
+        assert env.stability == "off" and list(cfg.train.inputs) == ["chair_paper_no_backrest"]
+        assert str(cfg.train.publish).endswith("results/checkpoints/ppo_chair")
+
+
+@pytest.mark.parametrize("name", MULTIRUNS)
 def test_every_experiment_composes_and_builds(name):
     cfg = _compose([f"experiment={name}"], hydra=True)
     assert cfg.hydra.mode.name == "MULTIRUN"

@@ -3,7 +3,6 @@
 Both ``assemblycomplete complete`` and ``experiments/complete.py`` call :func:`run_completion`
 and :func:`write_outputs`."""
 
-from . import hydra_config as _hydra_config  # noqa: F401  (registers the ${repo:...} resolver)
 from .complete import CompletionError, CompletionResult, Reference, run_completion
 from .outputs import FILES, default_out_dir, write_outputs
 

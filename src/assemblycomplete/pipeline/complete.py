@@ -115,8 +115,13 @@ def make_agent(cfg: DictConfig):
     """The agent of ``cfg.agent``; a missing or unusable PPO checkpoint is a :class:`CompletionError`."""
     from hydra.errors import InstantiationException
 
+    from .hydra_config import repo_path
+
+    kwargs = {}
+    if cfg.agent.get("checkpoint"):
+        kwargs["checkpoint"] = str(repo_path(cfg.agent.checkpoint))
     try:
-        return _instantiate(cfg.agent)
+        return _instantiate(cfg.agent, **kwargs)
     except InstantiationException as exc:
         cause = exc.__cause__ or exc
         if isinstance(cause, FileNotFoundError):

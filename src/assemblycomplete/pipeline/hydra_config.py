@@ -13,19 +13,13 @@ CONF_DIR = REPO / "conf"
 """The repository's ``conf/``."""
 
 
-def _repo_path(relative: str) -> str:
-    return str(REPO / relative)
-
-
-def register_resolvers() -> None:
-    """``${repo:PATH}``: PATH inside the repository, whatever the working directory."""
-    from omegaconf import OmegaConf
-
-    if not OmegaConf.has_resolver("repo"):
-        OmegaConf.register_new_resolver("repo", _repo_path)
-
-
-register_resolvers()
+def repo_path(path: str | Path) -> Path:
+    """A path from the config: absolute as it is; relative, from the working directory if it
+    exists there, else from the repository (so the committed defaults work from anywhere)."""
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p
+    return REPO / p
 
 
 class ConfigError(ValueError):

@@ -232,16 +232,16 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
 
     t0 = time.perf_counter()
     out = Path(out_dir or cfg.train.out)
-    out.mkdir(parents=True, exist_ok=True)
     ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
     env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
-    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "tasks.npz")
-    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "tasks.npz") if cfg.train.eval_inputs else tasks
     checkpoint = None
     if resume:
         checkpoint = latest_checkpoint(out / "checkpoints")
         if checkpoint is None:
             raise CompletionError(f"{out / 'checkpoints'}: no checkpoint to resume from")
+    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "tasks.npz")
+    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "tasks.npz") if cfg.train.eval_inputs else tasks
+    out.mkdir(parents=True, exist_ok=True)
     log_dir = out if checkpoint is None else out / f"resumed_{checkpoint.stem.split('_')[1]}"
     OmegaConf.save(cfg, out / ("config.yaml" if checkpoint is None else f"config_resumed_{checkpoint.stem}.yaml"))
     callbacks = [_eval_callback(eval_tasks, env_config, int(cfg.train.eval_every), out, cfg)] if cfg.train.eval_every else []
@@ -251,7 +251,9 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
     training_curve(out, out / "training_curve.png")
     published = None
     if cfg.train.get("publish"):
-        published = publish(out, Path(cfg.train.publish))
+        from .hydra_config import repo_path
+
+        published = publish(out, repo_path(cfg.train.publish))
     return {
         "published": published,
         "out": str(out),

@@ -1,0 +1,152 @@
+"""The main job end to end: outputs, JSON, the re-importable LDraw, bad input, interruption."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from assemblycomplete.geometry import Assembly, Brick, formats
+from assemblycomplete.inference.library import find
+
+from assemblycomplete.cli.main import main
+
+REPO = Path(__file__).resolve().parents[2]
+KEYS = {"reference", "initial_s_com", "final_s_com", "iou", "bricks_given", "bricks_added", "stable", "max_score",
+        "input_stable", "seconds", "outputs"}
+
+
+def _run(capsys, *args):
+    code = main(["complete", *map(str, args)])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_incomplete_table_is_completed_stable_and_reimports(tmp_path, capsys):
+    """An incomplete table, matched against the whole library, greedy agent, lazy stability."""
+    src = find("table_missing_leg_top").path
+    code, out, err = _run(capsys, src, "--agent", "greedy", "--stability", "lazy", "--json", "--out", tmp_path / "o",
+                          "--jobs", "2")
+    assert code == 0, err
+    res = json.loads(out)
+    assert set(res) == KEYS
+    assert res["final_s_com"] > res["initial_s_com"] and res["stable"] and res["bricks_added"] > 0
+    assert set(res["seconds"]) == {"match", "target", "episode", "stability", "total"}
+    o = tmp_path / "o"
+    names = {p.name for p in o.iterdir()}
+    assert names == {"completed.ldr", "completed.json", "parts.csv", "metrics.json", "before_after.png", "episode.mcap"}
+    ldr = formats.load(o / "completed.ldr")
+    js = formats.load(o / "completed.json")
+    assert [b.pose() for b in ldr] == [b.pose() for b in js]
+    text = (o / "completed.ldr").read_text()
+    assert text.count("0 STEP") == res["bricks_added"] + 1  # the input as one step, then one per brick
+    metrics = json.loads((o / "metrics.json").read_text())
+    assert metrics["metrics"]["truth_known"] and metrics["metrics"]["truth_iou"] > metrics["metrics"]["truth_initial_iou"]
+    parts = (o / "parts.csv").read_text().splitlines()
+    assert parts[0] == "brick,ldraw_part,given,added,total"
+    assert sum(int(r.split(",")[3]) for r in parts[1:]) == res["bricks_added"]
+    from assemblycomplete.evaluation.episode_log import read_episode
+
+    log = read_episode(o / "episode.mcap")
+    assert log.complete and len(log.steps) == res["bricks_added"] and log.result["bricks_added"] == res["bricks_added"]
+
+
+def test_reference_target_and_hydra_overrides(tmp_path, capsys):
+    src = REPO / "examples" / "chair_no_backrest.ldr"
+    code, out, err = _run(capsys, src, "--reference", "chair", "--stability", "off", "--json", "--no-log",
+                          "--out", tmp_path / "a", "--", "env.tol=0", "env.reward=paper")
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["reference"] == "chair" and "episode.mcap" not in res["outputs"]
+    m = json.loads((tmp_path / "a" / "metrics.json").read_text())
+    assert m["config"]["env"]["tol"] == 0 and m["config"]["env"]["reward"] == "paper"
+    # a target model in the input's frame: the library's complete chair, taken as it is
+    truth = find("chair_missing_1").truth_path
+    code, out, err = _run(capsys, src, "--target", truth, "--json", "--no-log", "--out", tmp_path / "b")
+    assert code == 0, err
+    assert json.loads(out)["final_s_com"] > json.loads(out)["initial_s_com"]
+
+
+def _far_model(path: Path) -> None:
+    formats.save(Assembly((48, 48, 48), [Brick("2x4", 40, 40, 0)]), path)
+
+
+@pytest.mark.parametrize("case", ["too_large", "empty", "no_overlap", "unknown_reference", "bad_override", "missing"])
+def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys, case):
+    out = tmp_path / "out"
+    src = REPO / "examples" / "chair_no_backrest.ldr"
+    extra: list = []
+    if case == "too_large":
+        src = tmp_path / "long.json"
+        formats.save(Assembly((80, 4, 2), [Brick("1x8", 8 * i, 0, 0, 1) for i in range(7)]), src)
+        expect = "larger than the 48x48x48 workspace"
+    elif case == "empty":
+        src = tmp_path / "empty.ldr"
+        src.write_text("0 nothing here\n")
+        expect = "no bricks"
+    elif case == "no_overlap":
+        far = tmp_path / "far.json"
+        _far_model(far)
+        extra = ["--target", far]
+        expect = "does not overlap the input"
+    elif case == "unknown_reference":
+        extra = ["--reference", "no_such_object"]
+        expect = "no_such_object"
+    elif case == "bad_override":
+        extra = ["--", "env.tol=-3"]
+        expect = "env.tol"
+    else:
+        src = tmp_path / "nope.ldr"
+        expect = "no such file"
+    code, stdout, err = _run(capsys, src, "--out", out, *extra)
+    assert code == 2
+    assert err.startswith("error: ") and expect in err and "Traceback" not in err
+    assert not out.exists()
+    if case in ("too_large", "empty", "missing"):
+        assert str(src) in err
+
+
+def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
+    """SIGINT mid-episode: exit 130, no outputs but the episode log (closed, marked interrupted),
+    no staging folder."""
+    from assemblycomplete.evaluation.episode_log import read_episode
+
+    out = tmp_path / "out"
+    src = find("chair_big_half").path
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assemblycomplete.cli.main", "complete", str(src), "--reference", "chair_big",
+         "--stability", "lazy", "--out", str(out), "--no-progress"],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "MPLBACKEND": "Agg"},
+    )
+    log = out / "episode.mcap"
+    deadline = time.time() + 240
+    try:
+        while time.time() < deadline:
+            if log.is_file():
+                try:
+                    if len(read_episode(log).steps) >= 2:
+                        break
+                except Exception:  # noqa: BLE001 - still being written
+                    pass
+            if proc.poll() is not None:
+                pytest.fail(f"the run ended before it could be interrupted: {proc.stderr.read().decode()[-500:]}")
+            time.sleep(0.2)
+        else:
+            pytest.fail("no step was logged in time")
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130
+    assert sorted(p.name for p in out.iterdir()) == ["episode.mcap"]
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+    rec = read_episode(log)
+    assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) >= 2
+    assert np.all(np.diff([s["index"] for s in rec.steps]) == 1)
