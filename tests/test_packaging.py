@@ -12,8 +12,10 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 PACKAGES = ["geometry", "inference", "env", "agents", "evaluation"]
+ROOT_MODULES = {"cli", "pipeline"}
+"""Modules of the root distribution itself (src/assemblycomplete/)."""
 # import name -> distribution name, where they differ
-DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow", "rerun": "rerun-sdk"}
+DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow", "rerun": "rerun-sdk", "sb3_contrib": "sb3-contrib", "stable_baselines3": "stable-baselines3"}
 
 
 def _imports(src_dir: Path) -> set[str]:
@@ -36,7 +38,9 @@ def _distributions(imports: set[str]) -> set[str]:
         if top in sys.stdlib_module_names or top == "__future__":
             continue
         if top == "assemblycomplete":
-            dists.add("assemblycomplete-" + name.split(".")[1])
+            part = name.split(".")[1]
+            if part not in ROOT_MODULES:
+                dists.add("assemblycomplete-" + part)
             continue
         dists.add(DIST_OF.get(top, top).lower())
     return dists
@@ -57,9 +61,10 @@ def test_package_declares_what_it_imports(pkg):
     assert declared - used == set(), f"{pkg} declares distributions it never imports"
 
 
-# Hydra launcher plugins are found by Hydra at run time, never imported by our code; the
+# Hydra launcher plugins are found by Hydra at run time, never imported by our code (nor is
+# tensorboard, which SB3's logger writes to when training); the
 # root distribution ties all five packages together, whether or not the CLI uses each yet.
-PLUGINS = {"hydra-joblib-launcher", "hydra-submitit-launcher"} | {f"assemblycomplete-{p}" for p in PACKAGES}
+PLUGINS = {"hydra-joblib-launcher", "hydra-submitit-launcher", "tensorboard"} | {f"assemblycomplete-{p}" for p in PACKAGES}
 
 
 def test_root_declares_what_cli_and_experiments_import():
