@@ -21,10 +21,8 @@ from __future__ import annotations
 import numpy as np
 import torch as th
 import torch.nn.functional as F
+from assemblycomplete.env.actions import N_BRICKS, N_CHANNELS
 from torch import nn
-
-N_CHANNELS = 16
-N_BRICKS = 8
 
 
 class VoxelPolicyNet(nn.Module):
