@@ -6,7 +6,7 @@ answers "still stable?" brick by brick for the action mask. See ``docs/stability
 
 from .incremental import IncrementalStability
 from .model import ALPHA, BETA, HEIGHT, STUD, T_LIMIT, G, PointLoad
-from .solve import RESIDUAL_TOL, BrickStability, StabilityError, StabilityResult, analyze
+from .solve import RESIDUAL_TOL, RULES, BrickStability, StabilityError, StabilityResult, analyze
 
 __all__ = [
     "ALPHA",
@@ -16,6 +16,7 @@ __all__ = [
     "STUD",
     "T_LIMIT",
     "RESIDUAL_TOL",
+    "RULES",
     "PointLoad",
     "BrickStability",
     "StabilityError",

@@ -1,106 +1,84 @@
 """Incremental stability for the action mask: one brick more (or less), "still stable?".
 
-:class:`IncrementalStability` keeps one HiGHS model of the whole structure. ``push(brick)``
-appends the brick's rows and columns (its five balance rows, its residual and max-pull
-columns, the forces of the connections and side faces it creates, one max-pull row per new
-pull) and, when no shortcut answers, re-solves with primal simplex from the previous basis;
-``pop()`` deletes exactly those rows and columns again (they are the last ones) and
-restores the basis and the verdict saved before the push. The LP after any sequence of
-pushes and pops is the LP of the current bricks (up to the order of rows and columns), and
-a pull collapse is confirmed by the second stage of :func:`.solve.second_stage` (does any
-optimal solution hold?), so the verdict is that of a fresh one-shot solve. ``extend(bricks)``
-(and the constructor) add bricks without solving; the verdict is solved for when asked, from
-scratch with dual simplex when the model is mostly new, else warm with primal simplex.
+:class:`IncrementalStability` keeps one HiGHS model of the whole structure (the StableLego
+LP of :mod:`.stablelego`, or the lower-bound LP of :mod:`.lower_bound` with
+``rule="lower_bound"``). ``push(brick)`` appends the brick's rows and columns (its balance
+rows, the forces of the connections and side faces it creates, and for StableLego its
+residual and largest-pull columns and max-pull rows) and, when no shortcut answers, re-solves
+from the previous basis; ``pop()`` deletes exactly those rows and columns again (they are the
+last ones) and restores the basis and the answers saved before the push. The LP after any
+sequence of pushes and pops is the LP of the current bricks (up to the order of rows and
+columns), and every answer is a property of that LP, not of the vertex a solver returns
+(:mod:`.stablelego`), so the verdict and the collapse flags are those of a fresh one-shot
+:func:`.solve.analyze`. ``extend(bricks)`` (and the constructor) add bricks without solving
+anything; the verdict is solved for when asked, from scratch (presolve, dual simplex) when
+the model is mostly new.
 
 Shortcuts, each of which skips a solve whose answer is already known:
 
 * **Floating bricks.** A brick with no path of vertical connections to the ground
-  collapses by definition (:mod:`.solve`); if any brick floats after a push the structure is
-  unstable and no LP is solved (the rows and columns are still added, so a later solve
-  sees the complete model).
+  collapses by definition; if any brick floats the structure is unstable and no LP is
+  solved (the rows and columns are still added, so a later solve sees the complete model).
 * **Isolated bricks.** A brick on the ground with no brick on it, under it or beside it is an
   independent block of the LP whose optimum is zero (its supports carry its weight, no pull,
-  no residual); the optimum of the rest is unchanged, so the verdict is the previous one.
+  no residual); the answers for the rest are unchanged.
 * **Compression certificate** (:mod:`.certificate`). If a pull-free, residual-free force
-  distribution is found, the optimum is 0 and every optimal solution is pull-free: stable,
-  all scores 0, no LP.
+  distribution is found, the structure is stable under both rules (for StableLego the
+  optimum is 0 and every optimal solution is pull-free), all scores 0, no LP.
 * **Pop.** After ``pop`` the model is the one before the matching ``push``: its saved
-  verdict and basis are restored without solving.
+  answers and basis are restored without solving.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..assembly import DEFAULT_GRID, Assembly, Brick
 from ..bricks import BY_NAME
 from .certificate import compression_certificate
-from .model import (
-    ALPHA,
-    N_EQ,
-    BrickArrays,
-    Geometry,
-    contact_points,
-    external_rhs,
-    force_block,
-    geometry_of_new,
-    grounded_bricks,
-)
-from .solve import (
-    COST_SCALE,
-    PULL_LIMIT,
-    RESIDUAL_TOL,
-    StabilityResult,
-    make_result,
-    needs_second_stage,
-    new_highs,
-    objective,
-    run_checked,
-    second_stage,
-    verdict,
-)
+from .highs import RESIDUAL_TOL
+from .lower_bound import LowerBoundLP
+from .lpmodel import Growing
+from .model import T_LIMIT, BrickArrays, Geometry, contact_points, geometry_of_new, grounded_bricks
+from .solve import StabilityResult, check_rule, make_result
+from .stablelego import StableLegoLP
+
+
+@dataclass
+class _Answers:
+    """What is known about the current structure (restored by ``pop``)."""
+
+    stable: bool | None = None
+    values: tuple | None = None
+    """``(largest pull, residual)`` per brick of a solution that holds every brick that does
+    not collapse; None until known."""
+    collapses: np.ndarray | None = None
+    """Canonical collapse flags; None until asked for."""
+    z: float | None = None
+    """StableLego optimum of the current LP (None until solved, 0 when certified)."""
+    ground: np.ndarray | None = field(default=None, repr=False)
+
+
+def _grow(arr: np.ndarray | None, value) -> np.ndarray | None:
+    return None if arr is None else np.append(arr, value)
 
 
 @dataclass
 class _Frame:
-    rows0: int
-    cols0: int
-    basis: object | None
-    state: tuple | None
-    verdict: bool | None
+    mark: tuple
+    basis: object
+    answers: _Answers
     n_conn: int
 
 
-class _Growing:
-    """A 1-D numpy array with amortised O(1) append and truncate."""
-
-    def __init__(self, dtype, capacity: int = 256) -> None:
-        self.buf = np.empty(capacity, dtype=dtype)
-        self.n = 0
-
-    def extend(self, values: np.ndarray) -> None:
-        k = len(values)
-        if self.n + k > len(self.buf):
-            new = np.empty(max(2 * len(self.buf), self.n + k), dtype=self.buf.dtype)
-            new[: self.n] = self.buf[: self.n]
-            self.buf = new
-        self.buf[self.n : self.n + k] = values
-        self.n += k
-
-    def truncate(self, n: int) -> None:
-        self.n = n
-
-    @property
-    def view(self) -> np.ndarray:
-        return self.buf[: self.n]
-
-
 class IncrementalStability:
-    """Stability of a structure built brick by brick, exact at every step."""
+    """Stability of a structure built brick by brick, exact at every step.
+
+    ``rule`` is ``"stablelego"`` (default) or ``"lower_bound"`` (:mod:`.lower_bound`)."""
 
     def __init__(
         self,
@@ -108,43 +86,21 @@ class IncrementalStability:
         bricks: Iterable[Brick] = (),
         *,
         tol: float = RESIDUAL_TOL,
+        rule: str = "stablelego",
     ) -> None:
+        self.rule = check_rule(rule)
         self.tol = tol
         self._asm = Assembly(grid_size)
-        self._h = new_highs()
-        self._h.setOptionValue("presolve", "off")
-        self._h.setOptionValue("solver", "simplex")
-        # primal simplex: a push keeps the old optimum primal feasible but for the new brick's
-        # rows, while the new columns usually break dual feasibility (measured: ~10x fewer
-        # iterations than dual simplex when re-solving after a push)
-        self._h.setOptionValue("simplex_strategy", 4)
-        self._rows_solved = 0
-        """Rows of the model at the last solve (how much a re-solve can reuse)."""
-        self._inf = float(self._h.getInfinity())
-        self._fields = {f: _Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
-        self._mass = _Growing(np.float64)
-        self._bal_row = _Growing(np.int64)
-        self._res_col = _Growing(np.int64)
-        self._m_col = _Growing(np.int64)
-        self._cost = _Growing(np.float64)
-        self._conn_u = _Growing(np.int64)
-        self._conn_l = _Growing(np.int64)
-        self._conn_x = _Growing(np.int64)
-        self._conn_y = _Growing(np.int64)
+        self._lp = StableLegoLP() if rule == "stablelego" else LowerBoundLP()
+        self._fields = {f: Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
+        self._mass = Growing(np.float64)
+        self._conn = {f: Growing(np.int64) for f in ("u", "l", "x", "y")}
+        self._frames: list[_Frame] = []
+        self._answers = _Answers(stable=True, values=(np.zeros(0), np.zeros(0)), collapses=np.zeros(0, bool), z=0.0)
         self.certificates = 0
         """How many verdicts the compression certificate proved without a solve."""
-        self._frames: list[_Frame] = []
-        self._n_rows = 0
-        self._n_cols = 0
-        self._state: tuple | None = (np.zeros(0), np.zeros(0), np.zeros(0, bool))
-        """(largest pull, largest residual, grounded) per brick, None until solved."""
-        self._verdict: bool | None = True
-        """Stable?, None until known."""
-        self.solves = 0
-        """How many LP solves were run."""
         self.shortcuts = 0
-        """How many verdicts a shortcut gave without a solve."""
-        self.solve_seconds = 0.0
+        """How many verdicts a shortcut (isolated or floating brick) gave without a solve."""
         self.extend(bricks)
 
     # --- public API ---------------------------------------------------------------
@@ -161,12 +117,21 @@ class IncrementalStability:
         return self._asm.copy()
 
     @property
+    def solves(self) -> int:
+        """How many LP solves were run (capped re-solves included)."""
+        return self._lp.solves
+
+    @property
+    def solve_seconds(self) -> float:
+        return self._lp.solve_seconds
+
+    @property
     def stable(self) -> bool:
         """True if no brick collapses."""
-        if self._verdict is None:
-            self._solve()
-            self._verdict = not bool(self._collapses().any())
-        return self._verdict
+        a = self._answers
+        if a.stable is None:
+            self._decide()
+        return bool(a.stable)
 
     def push(self, brick: Brick) -> bool:
         """Add ``brick`` (AssemblyError if it does not fit) and return whether the structure
@@ -176,33 +141,25 @@ class IncrementalStability:
 
     def extend(self, bricks: Iterable[Brick]) -> None:
         """Add several bricks (AssemblyError naming the first that does not fit; the ones
-        before it stay). Nothing is solved until a verdict is asked for: loading a structure
-        costs one LP solve (if no shortcut answers), not one per brick. ``pop`` still takes
-        them back one at a time."""
+        before it stay). Nothing is solved and no shortcut is tried until an answer is asked
+        for: loading a structure costs one grounding check, one certificate attempt and (if
+        they do not answer) one LP solve, not one per brick. ``pop`` still takes the bricks
+        back one at a time."""
         for b in bricks:
             self._add(b)
 
     def pop(self) -> Brick:
-        """Take the last brick back; the model and verdict are those before its push."""
+        """Take the last brick back; the model and answers are those before its push."""
         if not self._frames:
             raise IndexError("pop from an empty structure")
         fr = self._frames.pop()
-        h = self._h
-        if self._n_rows > fr.rows0:
-            rows = np.arange(fr.rows0, self._n_rows, dtype=np.int32)
-            h.deleteRows(len(rows), rows)
-        if self._n_cols > fr.cols0:
-            cols = np.arange(fr.cols0, self._n_cols, dtype=np.int32)
-            h.deleteCols(len(cols), cols)
-        self._n_rows, self._n_cols = fr.rows0, fr.cols0
-        if fr.basis is not None:
-            h.setBasis(fr.basis)
-        self._state = fr.state
-        self._verdict = fr.verdict
-        for g in (*self._fields.values(), self._mass, self._bal_row, self._res_col, self._m_col):
+        self._lp.truncate(fr.mark)
+        if fr.basis.valid:
+            self._lp.h.setBasis(fr.basis)
+        self._answers = fr.answers
+        for g in (*self._fields.values(), self._mass):
             g.truncate(g.n - 1)
-        self._cost.truncate(fr.cols0)
-        for g in (self._conn_u, self._conn_l, self._conn_x, self._conn_y):
+        for g in self._conn.values():
             g.truncate(fr.n_conn)
         return self._asm.pop()
 
@@ -217,18 +174,108 @@ class IncrementalStability:
         finally:
             self.pop()
 
-    def result(self) -> StabilityResult:
-        """Per-brick results of the current structure."""
+    def collapsing(self) -> np.ndarray:
+        """Per-brick collapse flags of the current structure (bool array in build order),
+        the same as one-shot :func:`.solve.analyze`'s ``BrickStability.collapses``.
+
+        All False when the structure is stable. Otherwise the canonical set: floating bricks,
+        and, in build order, every brick that cannot be held together with the bricks before
+        it that are held (:func:`.lpmodel.greedy_collapse`); the bricks not flagged are held
+        by one solution together. Costs one LP solve per flagged brick, and is remembered
+        until the structure changes (and restored by ``pop``)."""
+        a = self._answers
+        if a.collapses is None:
+            if self.stable:
+                a.collapses = np.zeros(len(self), dtype=bool)
+            else:
+                self._collapse()
+        return a.collapses.copy()
+
+    def would_collapse_outside(self, brick: Brick, allowed) -> bool:
+        """Whether adding ``brick`` would make some brick collapse that is not in
+        ``allowed``; changes nothing.
+
+        ``allowed``: indices (build order) of bricks that may collapse, or a boolean mask over
+        the current bricks. The new brick (index ``len(self)``) must be held unless its
+        index is listed. True (not an error) for a brick that does not fit. The answer is
+        exact under the rule: False iff some solution of the LP (for StableLego: some
+        optimal solution) holds every brick outside ``allowed`` together. With ``allowed =
+        self.collapsing()`` this is "no brick collapses that did not collapse before"."""
+        if not self._asm.can_add(brick):
+            return True
+        mask = self._allowed_mask(allowed, len(self) + 1)
+        self._add(brick)
+        try:
+            a = self._answers
+            quick = a.stable if a.stable is not None else self._shortcut()
+            if quick:
+                return False
+            ground = self._ground()
+            if self.rule == "stablelego":
+                x, z = self._optimum()
+                return not self._lp.holds_outside(x, z, ground, self.tol, mask)
+            return not self._lp.holds_outside(ground, mask)
+        finally:
+            self.pop()
+
+    def result(self, *, canonical: bool | None = None) -> StabilityResult:
+        """Per-brick results of the current structure. The verdict and the collapse flags
+        are those of :func:`.solve.analyze`; the per-brick pulls are those of one solution
+        (an optimal one for StableLego), which need not be unique. ``canonical`` as in
+        :func:`.solve.analyze` (default: False for StableLego, True for the lower bound)."""
         t0 = time.perf_counter()
-        if self._state is None:
-            self._solve()
-        pull, resid, ground = self._state
-        n_var, n_con = self._n_cols, self._n_rows
+        if canonical is None:
+            canonical = self.rule == "lower_bound"
+        collapses = self.collapsing()
+        a = self._answers
+        ground = self._ground()
+        if a.values is None:  # the answers came from a shortcut or a verdict that kept no forces
+            if not a.stable:
+                self._collapse()
+            elif self.rule == "stablelego":
+                x, z = self._optimum()
+                a.values = self._lp.settle(x, z, ground, self.tol)[1]
+            else:
+                a.values = self._lp.settle(ground, self.tol, read=True)[1]
+        best = None
+        if canonical and a.stable and a.z != 0.0:
+            if self.rule == "stablelego":
+                x, z = self._optimum()
+                t, a.values = self._lp.canonical_max(x, z, ground)
+            else:
+                t, a.values = self._lp.min_max(a.values)
+            best = t / T_LIMIT
+        pull, resid = a.values
         return make_result(
-            self._asm.bricks, pull, resid, ground, self._collapses(), n_var, n_con, 0.0, t0, float("nan")
+            self._asm.bricks,
+            pull,
+            resid,
+            ground,
+            collapses,
+            self._lp.n_cols,
+            self._lp.n_rows,
+            0.0,
+            t0,
+            0.0 if a.z is None else a.z,
+            best_score=best,
         )
 
     # --- internals ------------------------------------------------------------------
+    @staticmethod
+    def _allowed_mask(allowed, n: int) -> np.ndarray:
+        arr = np.asarray(list(allowed) if not isinstance(allowed, np.ndarray) else allowed)
+        mask = np.zeros(n, dtype=bool)
+        if arr.dtype == bool:
+            if len(arr) > n:
+                raise ValueError(f"allowed mask has {len(arr)} entries for {n} bricks")
+            mask[: len(arr)] = arr
+        elif len(arr):
+            idx = arr.astype(np.int64)
+            if (idx < 0).any() or (idx >= n).any():
+                raise ValueError(f"allowed brick index out of range 0..{n - 1}: {idx.tolist()}")
+            mask[idx] = True
+        return mask
+
     def _arrays(self) -> BrickArrays:
         f = self._fields
         sx, sy = f["sx"].view, f["sy"].view
@@ -236,86 +283,39 @@ class IncrementalStability:
             f["x"].view, f["y"].view, f["z"].view, sx, sy, self._mass.view, np.minimum(sx, sy) < 2
         )
 
-    def _collapses(self) -> np.ndarray:
-        pull, resid, ground = self._state
-        return verdict(pull, resid, ground, self.tol)
+    def _ground(self) -> np.ndarray:
+        a = self._answers
+        if a.ground is None or len(a.ground) != len(self):
+            a.ground = grounded_bricks(len(self._asm), self._conn["u"].view, self._conn["l"].view)
+        return a.ground
 
-    def _grounded(self) -> np.ndarray:
-        return grounded_bricks(len(self._asm), self._conn_u.view, self._conn_l.view)
+    def _ground_after_push(self, prev: _Answers, geo: Geometry) -> np.ndarray | None:
+        """Grounding after a push without a graph search when it follows from the one
+        before: if every brick was grounded and the new brick has a vertical connection,
+        every brick still is (its neighbours are grounded, or it stands on the ground)."""
+        g = prev.ground
+        if g is not None and len(g) == len(self) - 1 and g.all() and geo.n_conn:
+            return np.ones(len(self), dtype=bool)
+        return None
 
     def _add(self, brick: Brick) -> None:
-        h = self._h
-        frame = _Frame(
-            self._n_rows,
-            self._n_cols,
-            h.getBasis() if self.solves else None,
-            self._state,
-            self._verdict,
-            self._conn_u.n,
-        )
+        lp = self._lp
+        frame = _Frame(lp.mark(), lp.h.getBasis(), self._answers, self._conn["u"].n)
         b = self._asm.add(brick)  # validates; raises AssemblyError naming the brick
         self._frames.append(frame)
-        bt = BY_NAME[self._asm[b].type]
         placed = self._asm[b]
+        bt = BY_NAME[placed.type]
         sx, sy = bt.footprint(placed.ori)
         for name, v in (("x", placed.x), ("y", placed.y), ("z", placed.z), ("sx", sx), ("sy", sy)):
-            self._fields[name].extend(np.array([v]))
-        self._mass.extend(np.array([bt.mass]))
+            self._fields[name].extend([v])
+        self._mass.extend([bt.mass])
         ba = self._arrays()
         geo = geometry_of_new(ba, self._asm.index, b)
-        self._conn_u.extend(geo.conn_u)
-        self._conn_l.extend(geo.conn_l)
-        self._conn_x.extend(geo.conn_x)
-        self._conn_y.extend(geo.conn_y)
+        for name, arr in (("u", geo.conn_u), ("l", geo.conn_l), ("x", geo.conn_x), ("y", geo.conn_y)):
+            self._conn[name].extend(arr)
+        lp.add_brick(ba, b, geo)
 
-        # 1. the five balance rows of the new brick (entries come with the columns)
-        r0 = self._n_rows
-        self._bal_row.extend(np.array([r0]))
-        rhs = external_rhs(ba.subset(np.array([b])))[0]
-        h.addRows(N_EQ, rhs, rhs, 0, np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0))
-        self._n_rows += N_EQ
-
-        # 2. columns: r+ (5), r- (5), max pull (1), then the force block
-        c0 = self._n_cols
-        self._res_col.extend(np.array([c0]))
-        self._m_col.extend(np.array([c0 + 2 * N_EQ]))
-        blk = force_block(ba, geo, self._bal_row.view)
-        k0 = 2 * N_EQ + 1
-        eq = r0 + np.arange(N_EQ)
-        rows = np.concatenate([eq, eq, blk.rows])
-        cols = np.concatenate([np.arange(N_EQ), N_EQ + np.arange(N_EQ), k0 + blk.cols])
-        vals = np.concatenate([np.full(N_EQ, -1.0), np.ones(N_EQ), blk.vals])
-        n_new = k0 + blk.n_cols
-        cost = np.concatenate([np.ones(2 * N_EQ), [ALPHA], blk.cost])
-        lower = np.concatenate([np.zeros(k0), blk.lower])
-        upper = np.concatenate([np.full(k0, np.inf), blk.upper])
-        starts, idx, val = _csc(cols, rows, vals, n_new)
-        h.addCols(
-            n_new,
-            cost * COST_SCALE,
-            np.maximum(lower, -self._inf),
-            np.minimum(upper, self._inf),
-            len(idx),
-            starts,
-            idx,
-            val,
-        )
-        self._n_cols += n_new
-        self._cost.extend(cost)
-
-        # 3. one max-pull row per new pull: f - max_pull[owner] <= 0
-        P = len(blk.pull_cols)
-        if P:
-            m_cols = self._m_col.view[blk.pull_owner]
-            f_cols = c0 + k0 + blk.pull_cols
-            idx = np.stack([f_cols, m_cols], axis=1).ravel().astype(np.int32)
-            val = np.tile([1.0, -1.0], P)
-            starts = (2 * np.arange(P)).astype(np.int32)
-            h.addRows(P, np.full(P, -self._inf), np.zeros(P), 2 * P, starts, idx, val)
-            self._n_rows += P
-
-        # verdict: shortcuts first
-        prev_state, prev_verdict = frame.state, frame.verdict
+        prev = frame.answers
         isolated = (
             placed.z == 0
             and geo.n_side == 0
@@ -323,76 +323,64 @@ class IncrementalStability:
             and not (geo.conn_l >= 0).any()
             and not (geo.conn_u != b).any()
         )
-        if isolated:
-            # an independent block with optimum zero: the rest of the optimum is unchanged
-            self._verdict = prev_verdict
-            self._state = None
-            if prev_state is not None:
-                pull, resid, g_prev = prev_state
-                self._state = (np.append(pull, 0.0), np.append(resid, 0.0), np.append(g_prev, True))
+        if isolated and prev.stable is not None:
+            # an independent block with optimum zero: every answer for the rest is unchanged
+            values = None if prev.values is None else (_grow(prev.values[0], 0.0), _grow(prev.values[1], 0.0))
+            self._answers = replace(
+                prev, values=values, collapses=_grow(prev.collapses, False), ground=_grow(prev.ground, True)
+            )
             self.shortcuts += 1
             return
-        self._state = None
-        self._verdict = None
-        ground = self._grounded()
+        self._answers = _Answers(ground=self._ground_after_push(prev, geo))
+
+    def _shortcut(self) -> bool | None:
+        """The verdict if a floating brick or the certificate settles it, else None."""
+        a = self._answers
+        ground = self._ground()
+        n = len(self)
         if not ground.all():
-            self._verdict = False  # a floating brick collapses, whatever the LP says
+            a.stable = False  # a floating brick collapses, whatever the LP says
             self.shortcuts += 1
-            return
-        cu = self._conn_u.view
+            return False
+        ba = self._arrays()
+        cu = self._conn["u"].view
         pt_conn, dx, dy = contact_points(ba, cu)
         empty = np.zeros(0, np.int64)
-        full = Geometry(
-            cu, self._conn_l.view, self._conn_x.view, self._conn_y.view, pt_conn, dx, dy, empty, empty, empty
-        )
+        full = Geometry(cu, self._conn["l"].view, self._conn["x"].view, self._conn["y"].view, pt_conn, dx, dy,
+                        empty, empty, empty)
         if compression_certificate(ba, full):
             # optimum 0: every optimal solution is pull- and residual-free (certificate.py)
-            zero = np.zeros(ba.n)
-            self._state = (zero, zero, ground)
-            self._verdict = True
+            zero = np.zeros(n)
+            a.stable, a.values, a.collapses, a.z = True, (zero, zero), np.zeros(n, bool), 0.0
             self.certificates += 1
+            return True
+        return None
 
-    def _solve(self) -> None:
-        h = self._h
-        t0 = time.perf_counter()
-        self.solves += 1
-        # primal simplex re-solves a push from the previous optimal basis (see __init__); a
-        # model that is mostly new (the first solve, a structure loaded with ``extend``) is
-        # solved from scratch, where dual simplex is several times faster (measured: 52 s vs
-        # 15 s on a 596-brick chair); both give an optimal solution of the same LP
-        cold = self._n_rows > 2 * self._rows_solved + 50
-        if cold:
-            h.setOptionValue("simplex_strategy", 1)
-        try:
-            run_checked(h)  # StabilityError if HiGHS fails
-        finally:
-            if cold:
-                h.setOptionValue("simplex_strategy", 4)
-        self._rows_solved = self._n_rows
-        self.solve_seconds += time.perf_counter() - t0
-        x = np.asarray(h.getSolution().col_value)
-        pull, resid = self._per_brick(x)
-        ground = self._grounded()  # (result() also solves structures with floating bricks)
-        if needs_second_stage(pull, resid, ground, self.tol):
-            t0 = time.perf_counter()
-            z = objective(h)
-            t_star, x2 = second_stage(h, self._cost.view, self._m_col.view, z)
-            self.solve_seconds += time.perf_counter() - t0
-            if t_star < PULL_LIMIT:
-                pull2, resid2 = self._per_brick(x2)
-                if not verdict(pull2, resid2, ground, self.tol).any():
-                    pull, resid = pull2, resid2
-        self._state = (pull, resid, ground)
+    def _optimum(self):
+        """The StableLego optimum of the current model (warm: a re-solve from an optimal
+        basis costs no iterations)."""
+        x, z = self._lp.optimum()
+        self._answers.z = z
+        return x, z
 
-    def _per_brick(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rc = self._res_col.view
-        e = np.arange(N_EQ)
-        resid = np.abs(x[rc[:, None] + e] - x[rc[:, None] + N_EQ + e]).max(axis=1)
-        return np.maximum(x[self._m_col.view], 0.0) + 0.0, resid
+    def _decide(self) -> None:
+        a = self._answers
+        if self._shortcut() is not None:
+            return
+        ground = self._ground()
+        if self.rule == "stablelego":
+            x, z = self._optimum()
+            a.stable, a.values = self._lp.settle(x, z, ground, self.tol)
+        else:
+            a.stable, a.values = self._lp.settle(ground, self.tol)
+        if a.stable:
+            a.collapses = np.zeros(len(self), dtype=bool)
 
-
-def _csc(cols: np.ndarray, rows: np.ndarray, vals: np.ndarray, n_cols: int):
-    order = np.argsort(cols, kind="stable")
-    counts = np.bincount(cols, minlength=n_cols)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
-    return starts, rows[order].astype(np.int32), vals[order]
+    def _collapse(self) -> None:
+        a = self._answers
+        ground = self._ground()
+        if self.rule == "stablelego":
+            x, z = self._optimum()
+            a.collapses, a.values = self._lp.collapse(x, z, ground, self.tol)
+        else:
+            a.collapses, a.values = self._lp.collapse(ground, self.tol)

@@ -1,0 +1,204 @@
+"""The lower-bound rule: stable if *some* equilibrium keeps every pull below ``T``.
+
+This is the static (lower-bound) theorem of limit analysis applied to the StableLego force
+model: the same contact points, knob presses, side faces and balance rows, but instead of
+reading the pulls of the StableLego optimum it asks whether any force distribution balances
+every brick exactly with every pull below the limit. It is a separately named rule
+(``rule="lower_bound"``), not a replacement of the StableLego verdict: whenever StableLego's
+optimum holds, that optimum is such an equilibrium (lower-bound stable includes StableLego
+stable), but an equilibrium can exist where the StableLego optimum concentrates pulls on
+one brick (the converse fails).
+
+The LP is a feasibility problem and much smaller than StableLego's: the support ``n >= 0``
+and the pull ``0 <= f <= PULL_CAP`` of every contact point (the limit is a column bound),
+the two knob presses per connection, one compression-only force per side face, and only the
+five balance rows per brick (equalities; no residual, largest-pull or max-pull rows, zero
+objective). New columns start at zero (a single free column ``v = n - f`` bounded below
+would start at its bound, i.e. pulling at the limit). A push appends its rows and columns and re-solves with dual
+simplex from the previous basis: with a zero objective every basis is dual feasible, and
+only the new brick's rows start violated.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .highs import DUAL, PULL_CAP, PULL_LIMIT, col_values
+from .lpmodel import Growing, GrowingLP, greedy_collapse
+from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
+
+MIN_MAX_ATOL = 1e-5 * T_LIMIT
+"""Precision of :meth:`LowerBoundLP.min_max` (a score to 1e-5)."""
+MIN_MAX_STEPS = 40
+
+
+class LowerBoundLP(GrowingLP):
+    """The lower-bound feasibility LP (see the module docstring)."""
+
+    warm_strategy = DUAL
+
+    def __init__(self) -> None:
+        super().__init__()
+        # zero objective: HiGHS's dual simplex would perturb the costs (to fight dual
+        # degeneracy) and so solve a random-cost LP; without perturbation a push onto a
+        # 588-brick chair takes 3-7 iterations instead of thousands
+        self.h.setOptionValue("dual_simplex_cost_perturbation_multiplier", 0.0)
+        self.rhs = self._track(Growing(np.float64))
+        """Right-hand side of every row (five per brick, in brick order)."""
+        self.f_col = self._track(Growing(np.int64))
+        """Pull column of each contact point."""
+        self.f_owner = self._track(Growing(np.int64))
+        """Upper brick of each contact point (the brick its pull holds down)."""
+        self.side_col = self._track(Growing(np.int64))
+        self.side_a = self._track(Growing(np.int64))
+        self.side_b = self._track(Growing(np.int64))
+
+    # --- building -----------------------------------------------------------------
+    def _add_columns(self, ba: BrickArrays, geo: Geometry, bal_row: np.ndarray) -> None:
+        blk = force_block(ba, geo, bal_row)
+        P, C = geo.n_pts, geo.n_conn
+        upper = blk.upper.copy()
+        upper[P : 2 * P] = PULL_CAP  # pulls below the limit
+        c0 = self.add_cols(np.zeros(blk.n_cols), blk.lower, upper, blk.rows, blk.cols, blk.vals)
+        self.f_col.extend(c0 + P + np.arange(P))
+        self.f_owner.extend(geo.conn_u[geo.pt_conn])
+        self.side_col.extend(c0 + 2 * P + 2 * C + np.arange(geo.n_side))
+        self.side_a.extend(geo.side_a)
+        self.side_b.extend(geo.side_b)
+
+    def load(self, ba: BrickArrays, index: np.ndarray, loads=()) -> Geometry:
+        """Add a whole structure at once (the one-shot analysis)."""
+        rhs = external_rhs(ba, loads).ravel()
+        self.add_rows(rhs, rhs)
+        self.rhs.extend(rhs)
+        self.bal_row.extend(N_EQ * np.arange(ba.n))
+        geo = geometry(ba, index)
+        self._add_columns(ba, geo, self.bal_row.view)
+        return geo
+
+    def add_brick(self, ba: BrickArrays, b: int, geo: Geometry) -> None:
+        """Append brick ``b`` (the last of ``ba``) and the forces of ``geo``."""
+        rhs = external_rhs(ba.subset(np.array([b])))[0]
+        r0 = self.add_rows(rhs, rhs)
+        self.rhs.extend(rhs)
+        self.bal_row.extend([r0])
+        self._add_columns(ba, geo, self.bal_row.view)
+
+    # --- answers ------------------------------------------------------------------
+    def values(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(largest pull, residual)`` per brick of the equilibrium ``x`` (residual 0: the
+        rows are equalities, held to HiGHS's tolerance)."""
+        n = self.bal_row.n
+        pull = np.zeros(n)
+        if self.f_col.n:
+            np.maximum.at(pull, self.f_owner.view, x[self.f_col.view])
+        return np.maximum(pull, 0.0) + 0.0, np.zeros(n)
+
+    @staticmethod
+    def held(pull: np.ndarray, resid: np.ndarray, ground: np.ndarray, tol: float) -> np.ndarray:
+        return ground & (pull < PULL_LIMIT)
+
+    def equilibrium(
+        self, uncapped: np.ndarray | None = None, removed: np.ndarray | None = None, cap: float | None = None
+    ):
+        """An equilibrium (column values) with every pull of a brick not in ``uncapped``
+        below the limit, the bricks of ``removed`` taken out (their rows dropped, their side
+        faces with other bricks unloaded); None if there is none. ``cap`` replaces the pull
+        limit of every point. Without arguments this is the verdict's LP, solved warm from
+        the previous basis; with them the bounds are changed for this solve only (and the
+        basis restored)."""
+        h = self.h
+        if self.n_cols == 0:  # no forces at all: only a structure with nothing left to hold balances
+            nothing = self.bal_row.n == 0 or (removed is not None and removed.all())
+            return np.zeros(0) if nothing else None
+        changed = []
+        if cap is not None:
+            cols = self.f_col.view.astype(np.int32)
+            h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), cap))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+        if uncapped is not None and uncapped.any():
+            pts = np.flatnonzero(uncapped[self.f_owner.view])
+            cols = self.f_col.view[pts].astype(np.int32)
+            h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), self.inf))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+        if removed is not None and removed.any():
+            rows = (self.bal_row.view[removed][:, None] + np.arange(N_EQ)).ravel().astype(np.int32)
+            h.changeRowsBounds(len(rows), rows, np.full(len(rows), -self.inf), np.full(len(rows), self.inf))
+            changed.append(("rows", rows, self.rhs.view[rows], self.rhs.view[rows]))
+            a, b = removed[self.side_a.view], removed[self.side_b.view]
+            cut = self.side_col.view[a != b].astype(np.int32)
+            if len(cut):
+                h.changeColsBounds(len(cut), cut, np.zeros(len(cut)), np.zeros(len(cut)))
+                changed.append(("cols", cut, np.zeros(len(cut)), np.full(len(cut), self.inf)))
+        basis = h.getBasis() if changed else None
+        try:
+            ok = self.run()
+            return col_values(h) if ok else None
+        finally:
+            for kind, idx, lo, hi in changed:
+                if kind == "cols":
+                    h.changeColsBounds(len(idx), idx, lo, hi)
+                else:
+                    h.changeRowsBounds(len(idx), idx, lo, hi)
+            if basis is not None and basis.valid:
+                h.setBasis(basis)
+
+    def settle(self, ground: np.ndarray, tol: float, *, read: bool = False):
+        """``(stable, (pull, resid) or None)``: floating bricks collapse without a solve; the
+        equilibrium is read only with ``read`` (the verdict does not need it)."""
+        if not ground.all():
+            return False, None
+        ok = self.feasible()
+        return ok, (self.values(col_values(self.h)) if ok and read else None)
+
+    def feasible(self) -> bool:
+        """The verdict's LP (every pull capped), solved warm; True if it has a solution."""
+        if self.n_cols == 0:
+            return self.bal_row.n == 0
+        return self.run()
+
+    def collapse(self, ground: np.ndarray, tol: float):
+        """Canonical collapse set (see :func:`.lpmodel.greedy_collapse`) and the values of
+        an equilibrium holding the rest."""
+        floating = ~ground
+        everything = np.ones(len(ground), dtype=bool)
+        x0 = self.equilibrium(uncapped=everything, removed=floating)
+        if x0 is None:  # cannot happen: with unbounded pulls every grounded brick balances
+            from .highs import StabilityError
+
+            raise StabilityError("HiGHS found no equilibrium even with unbounded pulls")
+        pull, resid = self.values(x0)
+
+        def hold(keep: np.ndarray):
+            x = self.equilibrium(uncapped=~keep, removed=floating)
+            if x is None:
+                return None
+            p, r = self.values(x)
+            return self.held(p, r, ground, tol) | keep, (p, r)
+
+        return greedy_collapse(ground, self.held(pull, resid, ground, tol), (pull, resid), hold)
+
+    def min_max(self, values: tuple) -> tuple[float, tuple]:
+        """The smallest largest pull over all equilibria, ``t*`` (to :data:`MIN_MAX_ATOL`),
+        and the values of an equilibrium within it; ``values`` are those of one that holds.
+        Bisection on a uniform pull limit, each step a warm dual-simplex re-solve; the upper
+        end moves down to the largest pull of each equilibrium found."""
+        best = values
+        hi, lo = float(values[0].max()) if len(values[0]) else 0.0, 0.0
+        for _ in range(MIN_MAX_STEPS):
+            if hi - lo <= MIN_MAX_ATOL:
+                break
+            t = 0.5 * (lo + hi)
+            x = self.equilibrium(cap=t)
+            if x is None:
+                lo = t
+            else:
+                best = self.values(x)
+                hi = min(t, float(best[0].max()))
+        return hi, best
+
+    def holds_outside(self, ground: np.ndarray, allowed: np.ndarray) -> bool:
+        """Whether some equilibrium holds every brick not ``allowed`` to collapse."""
+        if (~allowed & ~ground).any():
+            return False
+        return self.equilibrium(uncapped=allowed, removed=~ground) is not None
