@@ -83,3 +83,20 @@ def test_bad_input_exit_2(capsys, tmp_path, content, message):
 def test_missing_file_exit_2(capsys, tmp_path):
     rc, _, err = run_cli(capsys, "stability", str(tmp_path / "nope.json"))
     assert rc == 2 and "no such file" in err
+
+
+def test_lower_bound_rule_json(capsys, stablelego_dir):
+    rc, out, _ = run_cli(capsys, "stability", str(stablelego_dir / "stair_20.json"), "--json", "--rule", "lower_bound")
+    data = json.loads(out)
+    assert rc == 0 and data["rule"] == "lower_bound" and data["stable"] is False
+    assert [b["key"] for b in data["bricks"] if b["collapses"]] == ["2"]
+    rc, out, _ = run_cli(capsys, "stability", str(stablelego_dir / "stair_19.json"), "--json", "--rule", "lower_bound")
+    data = json.loads(out)
+    assert data["stable"] is True and 0.85 < data["max_score"] < 0.95  # the margin, not a vertex at the limit
+
+
+def test_canonical_flag(capsys, stablelego_dir):
+    rc, out, _ = run_cli(capsys, "stability", str(stablelego_dir / "stair_19.json"), "--json", "--canonical")
+    assert rc == 0 and json.loads(out)["max_score"] == pytest.approx(0.9007, abs=1e-3)
+    rc, _, err = run_cli(capsys, "stability", str(stablelego_dir / "stair_19.json"), "--canonical", "--rule", "lower_bound")
+    assert rc == 2 and "--canonical" in err

@@ -62,6 +62,18 @@ def test_stair_20_margin(stablelego_dir):
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_lower_bound_rule_agrees_with_stablelego_verdicts(stablelego_dir, name):
+    """The lower-bound rule (some equilibrium holds) gives the nine StableLego verdicts,
+    with the same collapsing brick, and the loop-built reference agrees."""
+    asm = load_stablelego(stablelego_dir / f"{name}.json")
+    res = analyze(asm, rule="lower_bound", shortcuts=False)
+    assert [asm[i].key for i in res.collapsing] == ([] if EXPECTED[name] is None else [EXPECTED[name]])
+    assert reference_analyze(asm, rule="lower_bound").stable == res.stable
+    if res.stable:  # the margin: smallest achievable largest pull, at most StableLego's
+        assert 0.0 < res.max_score <= analyze(asm).max_score + 1e-3
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_vectorized_model_matches_loop_reference(stablelego_dir, name):
     asm = load_stablelego(stablelego_dir / f"{name}.json")
     res = analyze(asm, shortcuts=False)

@@ -111,7 +111,7 @@ def test_lower_bound_margin_matches_stablelego_where_stablelego_holds(stablelego
         sl = analyze(asm, shortcuts=False)
         lb = analyze(asm, shortcuts=False, rule="lower_bound")
         assert sl.stable and lb.stable
-        assert lb.max_score <= sl.max_score + 1e-4
+        assert lb.max_score <= sl.max_score + 1e-3  # (the margin is bisected to 1e-3)
         assert max(b.score for b in lb.bricks) <= lb.max_score + 1e-9
 
 

@@ -15,7 +15,7 @@ BENCHMARKS = {
     "similarity": ("assemblycomplete.geometry.bench_similarity", "S_com of two ~800-brick structures on 48^3"),
     "stability": (
         "assemblycomplete.geometry.stability.bench",
-        "one-shot LP at ~860 bricks; incremental re-checks while building ~600 bricks",
+        "clutch chair / table / shelf (both rules) and compression blocks: one-shot and incremental, beside the reference",
     ),
 }
 

@@ -1,8 +1,12 @@
-"""``assemblycomplete stability FILE [--json] [--png OUT.png]``: the StableLego force model.
+"""``assemblycomplete stability FILE [--json] [--png OUT.png] [--rule R] [--canonical]``:
+the StableLego force model.
 
 Prints a per-brick table (index in build order, brick, position, score, collapses), the
-verdict and the timings. Exit code 0 whenever the analysis ran (stable or not); 2 for bad
-input or a solver failure.
+verdict and the timings. ``--rule lower_bound`` asks the lower-bound question instead (does
+some equilibrium keep every pull below the limit?); its scores are the smallest achievable
+largest pull. ``--canonical`` (StableLego rule) reports the smallest largest score over all
+optimal solutions. Exit code 0 whenever the analysis ran (stable or not); 2 for bad input or
+a solver failure.
 """
 
 from __future__ import annotations
@@ -25,6 +29,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--no-shortcuts", action="store_true", help="always solve the LP (skip the compression certificate)"
     )
+    p.add_argument(
+        "--rule",
+        choices=("stablelego", "lower_bound"),
+        default="stablelego",
+        help="verdict rule: StableLego's optimum (default) or 'some equilibrium holds' (lower bound)",
+    )
+    p.add_argument(
+        "--canonical",
+        action="store_true",
+        help="StableLego rule: max score = smallest largest score over all optimal solutions (a few more solves)",
+    )
     p.set_defaults(func=run)
 
 
@@ -40,8 +55,11 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.file)
     asm = load(path)
     asm.require_nonempty(file=str(path))
+    if args.canonical and args.rule != "stablelego":
+        raise CliError("--canonical applies to the StableLego rule (the lower-bound scores are always canonical)")
     try:
-        res = analyze(asm, shortcuts=not args.no_shortcuts)
+        canonical = True if args.rule == "lower_bound" else args.canonical
+        res = analyze(asm, shortcuts=not args.no_shortcuts, rule=args.rule, canonical=canonical)
     except StabilityError as exc:
         raise CliError(f"{path}: {exc}") from None
     if args.png:
@@ -50,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(
             {
                 "stable": res.stable,
+                "rule": args.rule,
                 "max_score": res.max_score,
                 "bricks": [
                     {"index": b.index, "key": b.key, "score": b.score, "collapses": b.collapses}

@@ -1,29 +1,26 @@
-"""Benchmark: one-shot analysis at ~860 bricks, incremental re-checks while building ~600.
+"""Benchmark: stability at the size of the paper's models, fast path beside a plain reference.
 
-Both beside the straightforward reference (:mod:`.reference`: the model written out cell by
-cell, rebuilt from scratch and solved with ``scipy.optimize.linprog(method="highs")`` for
-every check). Run it with ``assemblycomplete bench stability --json``.
+Run it with ``assemblycomplete bench stability --json``. Every case runs the fast path
+(:func:`.solve.analyze` one-shot, :class:`.IncrementalStability` pushes) and the plain
+reference (:mod:`.reference`: the model written out cell by cell, rebuilt from scratch and
+solved with ``scipy.optimize.linprog(method="highs")`` for every check) in the same run, and
+reports both, their ratio and ``same_answer``.
 
-Two kinds of structure, reported under separate keys:
+Headline (``oneshot_*`` / ``incremental_*``): the structures users hit, which need clutch, so
+no certificate applies and every answer is an LP solve. One-shot: a chair (:func:`chair`:
+four 2x2 legs, a cross-bonded 32 x 24 seat of 6 layers overhanging them, a back rest), 858
+bricks. Incremental: a 596-brick chair loaded with :meth:`.IncrementalStability.extend` up to
+its last ``CLUTCH_PUSHES`` bricks (one cold solve: ``incremental_load_ms``), then those
+bricks (the top of the back rest) pushed one by one; the figure is the median push. The same
+for the lower-bound rule under ``lower_bound_*``. Two more clutch cases, reported the same
+way under ``table_*`` and ``shelf_*``: a 642-brick table (:func:`table`) and a 547-brick
+cantilevered shelf (:func:`shelf`).
 
-* **Compression** (the headline keys ``oneshot_*`` / ``incremental_*``): solid running-bond
-  blocks of 2x4 bricks (2x2 at the ends of every other layer), built layer by layer with the
-  order inside a layer shuffled by ``seed``. They stand in pure compression, so the fast path
-  answers through the compression certificate. ``oneshot_lp_median_ms`` (the HiGHS LP on the
-  same block, no shortcut) and ``incremental_lp_path_median_ms`` (pushes onto a ~250-brick
-  block with a cantilevered roof that only the LP can answer) show what the LP path costs.
-* **Clutch** (``clutch_oneshot_*`` / ``clutch_incremental_*``): a chair (:func:`chair`: four
-  2x2 legs, a cross-bonded seat slab overhanging them, a back rest on the rear edge). Its
-  seat hangs on clutch between and beyond the legs, so no certificate applies and every
-  answer is a full HiGHS solve. One-shot: the 858-brick chair. Incremental: a 596-brick
-  chair is loaded with :meth:`.IncrementalStability.extend` up to its last
-  ``CLUTCH_PUSHES`` bricks (one cold solve, ``clutch_incremental_load_ms``), then those
-  bricks (the top of the back rest) are pushed one by one, each a warm-started LP re-solve.
-  These run once (an LP of ~58 000 columns takes tens of seconds), whatever ``repeats``.
-
-The headline keys are the compression structures because they are the ones the targets of
-SPEC section 8 are met on; the clutch keys are the honest figures for objects that need
-clutch (see docs/stability.md for the gap).
+Beside them (``compression_*``): solid running-bond blocks of 2x4 bricks, which stand in pure
+compression and are answered by the compression certificate (one-shot at 848 bricks,
+incremental while building 596), the LP on the same block without shortcuts, and pushes onto
+a block with a cantilevered roof that only the LP answers. The clutch cases run once each
+(an LP of ~58 000 columns takes seconds), whatever ``repeats``.
 """
 
 from __future__ import annotations
@@ -132,17 +129,143 @@ def chair(
     return asm
 
 
-CLUTCH_PUSHES = 8
-"""Timed incremental pushes on the clutch chair (the last bricks of its back rest)."""
+def table(
+    width: int = 32,
+    depth: int = 24,
+    leg_height: int = 6,
+    top: int = 6,
+    inset: int = 1,
+    seed: int = 0,
+    grid=(48, 48, 48),
+) -> Assembly:
+    """A table: four 2x2 legs ``leg_height`` high, ``inset`` studs in from the corners of a
+    ``width`` x ``depth`` top of ``top`` cross-bonded layers (600 bricks by default). The
+    top hangs on clutch between and beyond the legs."""
+    return chair(width, depth, leg_height, top, 0, inset, seed, grid)
+
+
+def shelf(
+    length: int = 32,
+    depth: int = 8,
+    height: int = 24,
+    shelves: tuple[int, ...] = (6, 13, 20),
+    thickness: int = 3,
+    seed: int = 0,
+    grid=(48, 48, 48),
+) -> Assembly:
+    """A cantilevered shelf: a 2-stud-thick wall ``length`` long and ``height`` layers high
+    on a foot slab ``length`` x ``depth``, with shelf slabs of the same size at the heights
+    in ``shelves`` (foot and shelves ``thickness`` cross-bonded layers). Each shelf is bonded
+    into the wall over its first two studs and sticks out ``depth - 2`` studs with nothing
+    under it: it hangs on the clutch of the wall bricks above and below it. Built layer by
+    layer, the order inside a layer shuffled by ``seed``."""
+    rng = np.random.default_rng(seed)
+    slab = {z for s in (0, *shelves) for z in range(s, s + thickness)}
+    layers, k = [], 0
+    for z in range(height):
+        if z in slab:
+            layers.append(_cross_bond_layer(0, 0, length, depth, z, k))
+            k += 1
+        else:
+            layers.append(_cross_bond_layer(0, 0, length, 2, z, 2 * (z % 2)))
+    asm = Assembly(grid)
+    for layer in layers:
+        for i in rng.permutation(len(layer)):
+            asm.add(layer[i])
+    return asm
+
+
+CLUTCH_PUSHES = 20
+"""Timed incremental pushes on each clutch case (the last bricks of its build order)."""
+
+TARGET_ONESHOT_MS = 2000.0
+"""SPEC section 8: one-shot analysis of a ~860-brick structure that needs clutch."""
+TARGET_INCREMENTAL_MS = 20.0
+"""SPEC section 8: one incremental push at ~600 bricks."""
+
+RULE_PREFIX = {"stablelego": "", "lower_bound": "lower_bound_"}
 
 
 def _median_ms(values) -> float:
     return float(np.median(values) * 1e3)
 
 
-def run(repeats: int = 5, seed: int = 0) -> dict:
-    repeats = max(1, int(repeats))
-    # --- one-shot at ~860 bricks ---
+def _same(fast, ref, rule: str) -> bool:
+    """Same verdict; for StableLego also the same collapsing bricks."""
+    if fast.stable != ref.stable:
+        return False
+    return rule != "stablelego" or fast.collapsing == [int(i) for i in np.flatnonzero(ref.collapses)]
+
+
+def oneshot_case(asm: Assembly, rule: str) -> tuple[dict, object]:
+    """One-shot fast path and reference on ``asm``; returns the figures and the reference."""
+    t0 = time.perf_counter()
+    fast = analyze(asm, rule=rule, canonical=False)
+    t_fast = time.perf_counter() - t0
+    ref = reference_analyze(asm, rule=rule)
+    return {
+        "oneshot_median_ms": t_fast * 1e3,
+        "oneshot_reference_median_ms": ref.seconds * 1e3,
+        "oneshot_ratio": float(ref.seconds / t_fast),
+        "oneshot_bricks": len(asm),
+        "oneshot_variables": fast.n_variables,
+        "oneshot_constraints": fast.n_constraints,
+        "oneshot_stable": bool(fast.stable),
+        "oneshot_max_score": float(fast.max_score),
+        "oneshot_same_answer": _same(fast, ref, rule),
+    }, ref
+
+
+def incremental_case(asm: Assembly, rule: str, pushes: int = CLUTCH_PUSHES, ref=None) -> dict:
+    """Load all but the last ``pushes`` bricks, then push those one by one (median time);
+    the reference is one plain solve of the final structure (``ref`` if already run)."""
+    bricks = asm.bricks
+    k = min(pushes, len(bricks) - 1)
+    inc = IncrementalStability(asm.grid_size, rule=rule)
+    t0 = time.perf_counter()
+    inc.extend(bricks[:-k])
+    load_verdict = inc.stable
+    t_load = time.perf_counter() - t0
+    solves0 = inc.solves
+    times, verdicts = [], []
+    for b in bricks[-k:]:
+        t0 = time.perf_counter()
+        verdicts.append(inc.push(b))
+        times.append(time.perf_counter() - t0)
+    if ref is None:
+        ref = reference_analyze(asm, rule=rule)
+    med = float(np.median(times))
+    return {
+        "incremental_median_ms": med * 1e3,
+        "incremental_max_ms": float(max(times) * 1e3),
+        "incremental_reference_median_ms": ref.seconds * 1e3,
+        "incremental_ratio": float(ref.seconds / med),
+        "incremental_bricks": len(bricks),
+        "incremental_pushes": k,
+        "incremental_lp_solves": inc.solves - solves0,
+        "incremental_load_ms": t_load * 1e3,
+        "incremental_load_stable": bool(load_verdict),
+        "incremental_same_answer": bool(verdicts[-1] == ref.stable),
+    }
+
+
+def clutch_case(prefix: str, oneshot: Assembly | None, incremental: Assembly | None, rules=RULE_PREFIX) -> dict:
+    """Both rules on one clutch case: ``<prefix><rule prefix>oneshot_*`` / ``..incremental_*``."""
+    out = {}
+    for rule, rp in rules.items():
+        ref = None
+        if oneshot is not None:
+            figures, ref = oneshot_case(oneshot, rule)
+            out.update({f"{prefix}{rp}{k}": v for k, v in figures.items()})
+        if incremental is not None:
+            same_structure = oneshot is not None and incremental.bricks == oneshot.bricks
+            figures = incremental_case(incremental, rule, ref=ref if same_structure else None)
+            out.update({f"{prefix}{rp}{k}": v for k, v in figures.items()})
+    return out
+
+
+def compression_case(repeats: int, seed: int) -> dict:
+    """The compression blocks (certificate path), the LP on the block, the roof pushes."""
     big = running_bond_block(32, 8, 25, seed)
     fast_t, fast_res = [], None
     for _ in range(repeats):
@@ -160,7 +283,6 @@ def run(repeats: int = 5, seed: int = 0) -> dict:
         ref_t.append(ref_res.seconds)
     same = fast_res.stable == ref_res.stable == lp_res.stable
 
-    # --- incremental while building ~600 bricks ---
     build = running_bond_block(24, 8, 23, seed + 1)
     bricks = build.bricks
     inc = IncrementalStability(build.grid_size)
@@ -176,7 +298,6 @@ def run(repeats: int = 5, seed: int = 0) -> dict:
         ref = reference_analyze(Assembly(build.grid_size, bricks[: k + 1]))
         inc_ref_t.append(ref.seconds)
         same = same and (ref.stable == verdicts[k])
-    # --- the LP path of the incremental analyzer (pushes no shortcut could answer) ---
     roof = cantilever_roof(12, seed + 2)
     inc_lp = IncrementalStability(roof.grid_size)
     lp_push_t = []
@@ -186,72 +307,46 @@ def run(repeats: int = 5, seed: int = 0) -> dict:
         inc_lp.push(b)
         if inc_lp.solves > before:
             lp_push_t.append(time.perf_counter() - t0)
-
-    # --- clutch: a chair, one-shot (858 bricks) and incremental (596 bricks) ---
-    seat = chair(seat=6, inset=1, seed=seed)
-    t0 = time.perf_counter()
-    c_res = analyze(seat)
-    c_t = time.perf_counter() - t0
-    c_ref = reference_analyze(seat)
-    c_same = c_res.stable == c_ref.stable and c_res.collapsing == [
-        int(i) for i in np.flatnonzero(c_ref.collapses)
-    ]
-    build_chair = chair(back=18, seed=seed + 1)
-    cb = build_chair.bricks
-    k_push = min(CLUTCH_PUSHES, len(cb) - 1)
-    c_inc = IncrementalStability(build_chair.grid_size)
-    c_inc.extend(cb[:-k_push])
-    t0 = time.perf_counter()
-    c_load_verdict = c_inc.stable
-    c_load_t = time.perf_counter() - t0
-    c_push_t, c_verdicts = [], []
-    for b in cb[-k_push:]:
-        t0 = time.perf_counter()
-        c_verdicts.append(c_inc.push(b))
-        c_push_t.append(time.perf_counter() - t0)
-    c_inc_ref = reference_analyze(build_chair)
-    c_same = c_same and c_inc_ref.stable == c_verdicts[-1]
-    same = same and c_same
-
-    out = {
-        "oneshot_median_ms": _median_ms(fast_t),
-        "oneshot_reference_median_ms": _median_ms(ref_t),
-        "oneshot_bricks": len(big),
-        "oneshot_ratio": float(np.median(ref_t) / np.median(fast_t)),
-        "oneshot_lp_median_ms": _median_ms(lp_t),
-        "oneshot_lp_variables": lp_res.n_variables,
-        "oneshot_lp_constraints": lp_res.n_constraints,
-        "incremental_median_ms": _median_ms(push_t[-window:]),
-        "incremental_reference_median_ms": _median_ms(inc_ref_t),
-        "incremental_bricks": len(bricks),
-        "incremental_ratio": float(np.median(inc_ref_t) / np.median(push_t[-window:])),
-        "incremental_window": window,
-        "incremental_max_ms": float(max(push_t) * 1e3),
-        "incremental_lp_solves": inc.solves,
-        "incremental_certificates": inc.certificates,
-        "incremental_shortcuts": inc.shortcuts,
-        "incremental_lp_path_median_ms": _median_ms(lp_push_t) if lp_push_t else 0.0,
-        "incremental_lp_path_pushes": len(lp_push_t),
-        "incremental_lp_path_bricks": len(roof),
-        "stable": bool(fast_res.stable),
-        "headline": "compression block (certificate path); clutch_* keys: chair (LP path)",
-        "clutch_oneshot_median_ms": c_t * 1e3,
-        "clutch_oneshot_reference_median_ms": c_ref.seconds * 1e3,
-        "clutch_oneshot_bricks": len(seat),
-        "clutch_oneshot_ratio": float(c_ref.seconds / c_t),
-        "clutch_oneshot_variables": c_res.n_variables,
-        "clutch_oneshot_constraints": c_res.n_constraints,
-        "clutch_oneshot_max_score": float(c_res.max_score),
-        "clutch_stable": bool(c_res.stable),
-        "clutch_incremental_median_ms": _median_ms(c_push_t),
-        "clutch_incremental_reference_median_ms": c_inc_ref.seconds * 1e3,
-        "clutch_incremental_bricks": len(cb),
-        "clutch_incremental_ratio": float(c_inc_ref.seconds / np.median(c_push_t)),
-        "clutch_incremental_pushes": k_push,
-        "clutch_incremental_lp_solves": c_inc.solves,
-        "clutch_incremental_load_ms": c_load_t * 1e3,
-        "clutch_incremental_load_stable": bool(c_load_verdict),
-        "clutch_same_answer": bool(c_same),
-        "same_answer": bool(same),
+    return {
+        "compression_oneshot_median_ms": _median_ms(fast_t),
+        "compression_oneshot_reference_median_ms": _median_ms(ref_t),
+        "compression_oneshot_bricks": len(big),
+        "compression_oneshot_ratio": float(np.median(ref_t) / np.median(fast_t)),
+        "compression_oneshot_lp_median_ms": _median_ms(lp_t),
+        "compression_oneshot_lp_variables": lp_res.n_variables,
+        "compression_oneshot_lp_constraints": lp_res.n_constraints,
+        "compression_incremental_median_ms": _median_ms(push_t[-window:]),
+        "compression_incremental_reference_median_ms": _median_ms(inc_ref_t),
+        "compression_incremental_bricks": len(bricks),
+        "compression_incremental_ratio": float(np.median(inc_ref_t) / np.median(push_t[-window:])),
+        "compression_incremental_window": window,
+        "compression_incremental_max_ms": float(max(push_t) * 1e3),
+        "compression_incremental_lp_solves": inc.solves,
+        "compression_incremental_certificates": inc.certificates,
+        "compression_incremental_shortcuts": inc.shortcuts,
+        "compression_incremental_lp_path_median_ms": _median_ms(lp_push_t) if lp_push_t else 0.0,
+        "compression_incremental_lp_path_pushes": len(lp_push_t),
+        "compression_incremental_lp_path_bricks": len(roof),
+        "compression_same_answer": bool(same),
     }
+
+
+def run(repeats: int = 5, seed: int = 0) -> dict:
+    repeats = max(1, int(repeats))
+    out: dict = {
+        "headline": "clutch chair (LP path): oneshot_* 858 bricks, incremental_* pushes at 596 bricks",
+        "target_oneshot_ms": TARGET_ONESHOT_MS,
+        "target_incremental_ms": TARGET_INCREMENTAL_MS,
+    }
+    out.update(clutch_case("", chair(seat=6, inset=1, seed=seed), None))
+    out.update(clutch_case("", None, chair(back=18, seed=seed + 1)))
+    t = table(seed=seed + 2)
+    out.update(clutch_case("table_", t, t))
+    sh = shelf(seed=seed + 3)
+    out.update(clutch_case("shelf_", sh, sh))
+    out.update(compression_case(repeats, seed))
+    for rp in RULE_PREFIX.values():
+        out[f"{rp}oneshot_target_met"] = bool(out[f"{rp}oneshot_median_ms"] <= TARGET_ONESHOT_MS)
+        out[f"{rp}incremental_target_met"] = bool(out[f"{rp}incremental_median_ms"] <= TARGET_INCREMENTAL_MS)
+    out["same_answer"] = all(v for k, v in out.items() if k.endswith("same_answer"))
     return out

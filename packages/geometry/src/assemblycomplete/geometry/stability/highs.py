@@ -102,9 +102,10 @@ def to_highs_lp(lp: LinearProgram, cost_scale: float = COST_SCALE):
     return h_lp
 
 
-def run_status(h) -> bool:
+def run_status(h, *, fail: bool = True) -> bool | None:
     """Run ``h``; True if it found an optimal solution, False if the LP is infeasible.
-    Raises :class:`StabilityError` for anything else (a solver failure)."""
+    Anything else (a solver failure) raises :class:`StabilityError`, or with ``fail=False``
+    returns None."""
     import highspy
 
     h.run()
@@ -113,6 +114,8 @@ def run_status(h) -> bool:
         return True
     if status in (highspy.HighsModelStatus.kInfeasible, highspy.HighsModelStatus.kUnboundedOrInfeasible):
         return False
+    if not fail:
+        return None
     raise StabilityError(f"HiGHS did not solve the stability LP: {h.modelStatusToString(status)}")
 
 

@@ -354,6 +354,7 @@ class IncrementalStability:
             a.stable, a.values, a.collapses, a.z = True, (zero, zero), np.zeros(n, bool), 0.0
             self.certificates += 1
             return True
+        self._lp.cold_ipm = self.rule == "stablelego"  # a clutch LP (see GrowingLP.cold_ipm)
         return None
 
     def _optimum(self):

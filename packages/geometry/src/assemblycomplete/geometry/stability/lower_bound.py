@@ -27,8 +27,9 @@ from .highs import DUAL, PULL_CAP, PULL_LIMIT, col_values
 from .lpmodel import Growing, GrowingLP, greedy_collapse
 from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
 
-MIN_MAX_ATOL = 1e-5 * T_LIMIT
-"""Precision of :meth:`LowerBoundLP.min_max` (a score to 1e-5)."""
+MIN_MAX_ATOL = 1e-3 * T_LIMIT
+"""Precision of :meth:`LowerBoundLP.min_max` (a score to 1e-3: each bisection step is an LP
+solve, ~10 in all)."""
 MIN_MAX_STEPS = 40
 
 
@@ -99,7 +100,12 @@ class LowerBoundLP(GrowingLP):
         return ground & (pull < PULL_LIMIT)
 
     def equilibrium(
-        self, uncapped: np.ndarray | None = None, removed: np.ndarray | None = None, cap: float | None = None
+        self,
+        uncapped: np.ndarray | None = None,
+        removed: np.ndarray | None = None,
+        cap: float | None = None,
+        *,
+        steepest: bool = False,
     ):
         """An equilibrium (column values) with every pull of a brick not in ``uncapped``
         below the limit, the bricks of ``removed`` taken out (their rows dropped, their side
@@ -132,7 +138,7 @@ class LowerBoundLP(GrowingLP):
                 changed.append(("cols", cut, np.zeros(len(cut)), np.full(len(cut), self.inf)))
         basis = h.getBasis() if changed else None
         try:
-            ok = self.run()
+            ok = self.run_dual(steepest=True) if steepest and self.rows_solved else self.run()
             return col_values(h) if ok else None
         finally:
             for kind, idx, lo, hi in changed:
@@ -162,7 +168,7 @@ class LowerBoundLP(GrowingLP):
         an equilibrium holding the rest."""
         floating = ~ground
         everything = np.ones(len(ground), dtype=bool)
-        x0 = self.equilibrium(uncapped=everything, removed=floating)
+        x0 = self.equilibrium(uncapped=everything, removed=floating, steepest=True)
         if x0 is None:  # cannot happen: with unbounded pulls every grounded brick balances
             from .highs import StabilityError
 
@@ -170,7 +176,7 @@ class LowerBoundLP(GrowingLP):
         pull, resid = self.values(x0)
 
         def hold(keep: np.ndarray):
-            x = self.equilibrium(uncapped=~keep, removed=floating)
+            x = self.equilibrium(uncapped=~keep, removed=floating, steepest=True)
             if x is None:
                 return None
             p, r = self.values(x)
@@ -189,7 +195,7 @@ class LowerBoundLP(GrowingLP):
             if hi - lo <= MIN_MAX_ATOL:
                 break
             t = 0.5 * (lo + hi)
-            x = self.equilibrium(cap=t)
+            x = self.equilibrium(cap=t, steepest=True)
             if x is None:
                 lo = t
             else:

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .highs import DUAL, new_highs, run_status, simplex
+from .highs import DUAL, StabilityError, new_highs, run_status, simplex
 
 
 class Growing:
@@ -60,6 +60,14 @@ basis per row (measured: 60 of the 64 ms of a 3-iteration re-solve after a push 
 588-brick chair, lower-bound LP); Devex starts from unit weights."""
 
 
+IPM_MIN_ROWS = 4000
+"""Smallest cold model that :attr:`GrowingLP.cold_ipm` sends to the interior point method.
+Measured in one run (dual simplex vs IPM + crossover, cold, presolve): 858-brick chair 50.6
+vs 25.5 s, 642-brick table 30.5 vs 15.7 s, 547-brick shelf 27.1 vs 12.1 s; the other way
+round on a block that stands in compression (848 bricks: 1.85 vs 10.9 s), which the
+certificate answers without an LP."""
+
+
 class GrowingLP:
     """Rows and columns appended at the end, deleted back to a :meth:`mark`.
 
@@ -84,6 +92,10 @@ class GrowingLP:
         """Rows of the model at its last solve (how much a re-solve can reuse)."""
         self.solves = 0
         """LP solves run (each capped re-solve counts)."""
+        self.cold_ipm = False
+        """Solve a cold model of at least :data:`IPM_MIN_ROWS` rows with HiGHS's interior
+        point method and crossover instead of dual simplex (set for structures the
+        compression certificate could not prove: clutch LPs, where it is ~2x faster)."""
         self.solve_seconds = 0.0
 
     def _track(self, g: Growing) -> Growing:
@@ -151,38 +163,55 @@ class GrowingLP:
         """Solve the model as it is: from scratch (presolve, dual simplex) when it is mostly
         new since the last solve (more than twice the rows, plus 50), else from the previous
         basis with :attr:`warm_strategy`. True if optimal, False if infeasible."""
-        h = self.h
+        cold = self.n_rows > 2 * self.rows_solved + 50
+        ok = self._timed(self.warm_strategy, cold)
+        self.rows_solved = self.n_rows
+        return ok
+
+    def run_dual(self, *, steepest: bool = False) -> bool:
+        """Re-solve from the current basis with dual simplex (after bound changes, which
+        keep the basis dual feasible). ``steepest``: dual steepest-edge pricing, worth its
+        set-up (one basis solve per row) when many bounds changed and the re-solve is long.
+        True if optimal, False if infeasible."""
+        if not steepest:
+            return self._timed(DUAL, False)
+        self.h.setOptionValue("simplex_dual_edge_weight_strategy", 2)
+        try:
+            return self._timed(DUAL, False)
+        finally:
+            self.h.setOptionValue("simplex_dual_edge_weight_strategy", WARM_DUAL_PRICING)
+
+    def _timed(self, strategy: int, cold: bool) -> bool:
         t0 = time.perf_counter()
         self.solves += 1
-        cold = self.n_rows > 2 * self.rows_solved + 50
+        try:
+            ok = None if cold else self._attempt(strategy, False)
+            if ok is None:  # cold, or a warm re-solve that HiGHS gave up on: from scratch
+                ok = self._attempt(DUAL, True)
+            if ok is None:
+                raise StabilityError(
+                    f"HiGHS did not solve the stability LP: {self.h.modelStatusToString(self.h.getModelStatus())}"
+                )
+            return ok
+        finally:
+            self.solve_seconds += time.perf_counter() - t0
+
+    def _attempt(self, strategy: int, cold: bool) -> bool | None:
+        h = self.h
         if cold:
             h.clearSolver()
             h.setOptionValue("presolve", "on")
             h.setOptionValue("simplex_dual_edge_weight_strategy", -1)
-            simplex(h, strategy=DUAL)
+        simplex(h, strategy=strategy)
+        if cold and self.cold_ipm and self.n_rows >= IPM_MIN_ROWS:
+            h.setOptionValue("solver", "ipm")  # with crossover: an optimal basis for what follows
         try:
-            ok = run_status(h)
+            return run_status(h, fail=False)
         finally:
             if cold:
                 h.setOptionValue("presolve", "off")
                 h.setOptionValue("simplex_dual_edge_weight_strategy", WARM_DUAL_PRICING)
-                simplex(h, strategy=self.warm_strategy)
-        self.rows_solved = self.n_rows
-        self.solve_seconds += time.perf_counter() - t0
-        return ok
-
-    def run_dual(self) -> bool:
-        """Re-solve from the current basis with dual simplex (after bound changes, which
-        keep the basis dual feasible). True if optimal, False if infeasible."""
-        h = self.h
-        t0 = time.perf_counter()
-        self.solves += 1
-        simplex(h, strategy=DUAL)
-        try:
-            return run_status(h)
-        finally:
             simplex(h, strategy=self.warm_strategy)
-            self.solve_seconds += time.perf_counter() - t0
 
 
 def greedy_collapse(

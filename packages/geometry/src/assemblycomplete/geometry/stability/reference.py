@@ -4,8 +4,11 @@ two free differences), rebuilt from scratch for every call and solved with
 ``scipy.optimize.linprog(method="highs")``. No shortcuts, no warm starts.
 
 Used by the benchmark (the "reference" column) and by the tests as an independent check of
-the vectorized model in :mod:`.model`. It reports the first optimal solution HiGHS returns
-(no second stage, see :func:`.solve.second_stage`), as StableLego does.
+the vectorized model in :mod:`.model`. With the StableLego rule it reports the first optimal
+solution HiGHS returns (no capped re-solves, see :mod:`.stablelego`), as StableLego does.
+With ``rule="lower_bound"`` the same model becomes the feasibility LP of
+:mod:`.lower_bound`: residuals fixed at 0, every pull bounded by :data:`.highs.PULL_CAP`, no
+objective; stable iff feasible and every brick grounded.
 """
 
 from __future__ import annotations
@@ -19,8 +22,8 @@ from scipy.optimize import linprog
 
 from ..assembly import Assembly
 from ..bricks import BY_NAME
+from .highs import PULL_CAP, PULL_RTOL, RESIDUAL_TOL, StabilityError
 from .model import ALPHA, BETA, HEIGHT, OFFSETS_3, OFFSETS_4, STUD, T_LIMIT, G
-from .solve import PULL_RTOL, RESIDUAL_TOL, StabilityError
 
 
 @dataclass
@@ -32,7 +35,12 @@ class ReferenceResult:
     seconds: float
 
 
-def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL) -> ReferenceResult:
+def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL, rule: str = "stablelego") -> ReferenceResult:
+    """The plain reference analysis (see the module docstring). For ``"lower_bound"`` only
+    ``stable`` and the floating bricks (``collapses``) are reported; ``pull`` is that of the
+    equilibrium found (zeros if there is none)."""
+    if rule not in ("stablelego", "lower_bound"):
+        raise ValueError(f"unknown stability rule {rule!r}")
     t0 = time.perf_counter()
     bricks = assembly.bricks
     n = len(bricks)
@@ -138,8 +146,18 @@ def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL) -> Referenc
         b_ub = np.zeros(len(ub_rows))
     else:
         A_ub, b_ub = None, None
+    if rule == "lower_bound":
+        for pairs in res_var:
+            for rp, rm in pairs:
+                bounds[rp] = bounds[rm] = (0.0, 0.0)
+        for fs in pulls_of:
+            for fv in fs:
+                bounds[fv] = (0.0, PULL_CAP)
+        cost = [0.0] * nv
     res = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq, bounds=bounds, method="highs")
-    if res.status != 0:
+    if rule == "lower_bound" and res.status == 2:
+        res.x = np.zeros(nv)  # infeasible: no equilibrium holds every brick
+    elif res.status != 0:
         raise StabilityError(f"reference LP failed: {res.message}")
     x = res.x
     resid = np.array([max(abs(x[rp] - x[rm]) for rp, rm in res_var[i]) for i in range(n)])
@@ -160,5 +178,9 @@ def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL) -> Referenc
             if not grounded[w]:
                 grounded[w] = True
                 stack.append(w)
-    collapses = (resid > tol) | (pull >= T_LIMIT * (1 - PULL_RTOL)) | ~np.array(grounded, dtype=bool)
+    floating = ~np.array(grounded, dtype=bool)
+    if rule == "lower_bound":
+        stable = res.status == 0 and not floating.any()
+        return ReferenceResult(stable, pull, resid, floating, time.perf_counter() - t0)
+    collapses = (resid > tol) | (pull >= T_LIMIT * (1 - PULL_RTOL)) | floating
     return ReferenceResult(not bool(collapses.any()), pull, resid, collapses, time.perf_counter() - t0)

@@ -166,12 +166,14 @@ def analyze(
         return StabilityResult([], True, 0.0, 0, 0, 0.0, time.perf_counter() - t0, 0.0)
     geo = geometry(ba, assembly.index)
     ground = grounded(ba, geo)
-    if shortcuts and ground.all() and compression_certificate(ba, geo, resolved):
+    certified = ground.all() and compression_certificate(ba, geo, resolved)
+    if shortcuts and certified:
         zero = np.zeros(n)
         n_var, n_con = lp_size(n, geo, rule)
         return make_result(bricks, zero, zero, ground, np.zeros(n, bool), n_var, n_con, 0.0, t0, 0.0)
     if rule == "stablelego":
         lp = StableLegoLP()
+        lp.cold_ipm = not certified
         lp.load(ba, assembly.index, resolved)
         x, z = lp.optimum()
         stable, values = lp.settle(x, z, ground, tol)

@@ -22,7 +22,7 @@ from assemblycomplete.geometry.assembly import Assembly
 from assemblycomplete.geometry.atomic import atomic_write_text
 
 from .catalog import COMPLETE, INCOMPLETE, Complete, Incomplete, check_catalog
-from .objects import generate, incomplete_pair
+from .objects import generate, incomplete_pair, rotate
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "library"
 """Where the committed library files live (shipped as package data)."""
@@ -37,9 +37,26 @@ def _stability(asm: Assembly) -> dict:
     res = analyze(asm)
     return {
         "stable": bool(res.stable),
-        "max_score": round(float(res.max_score), 3),
+        "max_score": recorded_score(asm) if res.stable else 1.0,
         "collapsing": [int(i) for i in res.collapsing],
     }
+
+
+def recorded_score(asm: Assembly) -> float:
+    """The stored ``max_score``: canonical, so that it depends neither on the solver's vertex
+    nor on how the object is turned on the grid. Per orientation it is the smallest largest
+    score over all optimal solutions (``analyze(canonical=True)``); StableLego's 3-point
+    contact pattern under 2xN bricks is fixed in the world frame, so a quarter turn is a
+    slightly different LP (one table turned four ways scores 0.0077 / 0.0098 / 0.0091 /
+    0.0101), and the recorded value is the worst of the four quarter turns about z (a turn
+    that collapses scores 1). Rounded to 3 decimals."""
+    from assemblycomplete.geometry.stability import analyze
+
+    worst = 0.0
+    for k in range(4):
+        res = analyze(rotate(asm, k), canonical=True)
+        worst = max(worst, res.max_score if res.stable else 1.0)
+    return round(float(worst), 3)
 
 
 def _summary(asm: Assembly, file: str, kind: str) -> dict:
