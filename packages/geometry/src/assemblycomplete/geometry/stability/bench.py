@@ -197,23 +197,34 @@ def _same(fast, ref, rule: str) -> bool:
     return rule != "stablelego" or fast.collapsing == [int(i) for i in np.flatnonzero(ref.collapses)]
 
 
+def _timed(fn):
+    """``(result, wall seconds, CPU seconds of this process)`` of ``fn()``."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
 def oneshot_case(asm: Assembly, rule: str) -> tuple[dict, object]:
-    """One-shot fast path and reference on ``asm``; returns the figures and the reference."""
-    t0 = time.perf_counter()
-    fast = analyze(asm, rule=rule, canonical=False)
-    t_fast = time.perf_counter() - t0
-    ref = reference_analyze(asm, rule=rule)
-    return {
+    """One-shot fast path and reference on ``asm``; returns the figures and the reference
+    (with its CPU time as ``cpu_seconds``)."""
+    fast, t_fast, c_fast = _timed(lambda: analyze(asm, rule=rule, canonical=False))
+    ref, _, c_ref = _timed(lambda: reference_analyze(asm, rule=rule))
+    ref.cpu_seconds = c_ref
+    out = {
         "oneshot_median_ms": t_fast * 1e3,
         "oneshot_reference_median_ms": ref.seconds * 1e3,
         "oneshot_ratio": float(ref.seconds / t_fast),
+        "oneshot_cpu_ms": c_fast * 1e3,
+        "oneshot_reference_cpu_ms": c_ref * 1e3,
         "oneshot_bricks": len(asm),
         "oneshot_variables": fast.n_variables,
         "oneshot_constraints": fast.n_constraints,
         "oneshot_stable": bool(fast.stable),
-        "oneshot_max_score": float(fast.max_score),
-        "oneshot_same_answer": _same(fast, ref, rule),
-    }, ref
+    }
+    if rule == "stablelego":  # (the lower-bound verdict alone leaves no margin: see analyze)
+        out["oneshot_max_score"] = float(fast.max_score)
+    out["oneshot_same_answer"] = _same(fast, ref, rule)
+    return out, ref
 
 
 def incremental_case(asm: Assembly, rule: str, pushes: int = CLUTCH_PUSHES, ref=None) -> dict:
@@ -227,19 +238,23 @@ def incremental_case(asm: Assembly, rule: str, pushes: int = CLUTCH_PUSHES, ref=
     load_verdict = inc.stable
     t_load = time.perf_counter() - t0
     solves0 = inc.solves
-    times, verdicts = [], []
+    times, cpu, verdicts = [], [], []
     for b in bricks[-k:]:
-        t0 = time.perf_counter()
-        verdicts.append(inc.push(b))
-        times.append(time.perf_counter() - t0)
+        v, t, c = _timed(lambda b=b: inc.push(b))
+        verdicts.append(v)
+        times.append(t)
+        cpu.append(c)
     if ref is None:
-        ref = reference_analyze(asm, rule=rule)
+        ref, _, c_ref = _timed(lambda: reference_analyze(asm, rule=rule))
+        ref.cpu_seconds = c_ref
     med = float(np.median(times))
     return {
         "incremental_median_ms": med * 1e3,
         "incremental_max_ms": float(max(times) * 1e3),
         "incremental_reference_median_ms": ref.seconds * 1e3,
         "incremental_ratio": float(ref.seconds / med),
+        "incremental_cpu_median_ms": _median_ms(cpu),
+        "incremental_reference_cpu_ms": ref.cpu_seconds * 1e3,
         "incremental_bricks": len(bricks),
         "incremental_pushes": k,
         "incremental_lp_solves": inc.solves - solves0,

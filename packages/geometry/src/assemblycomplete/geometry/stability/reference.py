@@ -33,6 +33,8 @@ class ReferenceResult:
     residual: np.ndarray
     collapses: np.ndarray
     seconds: float
+    cpu_seconds: float = float("nan")
+    """CPU time, where a caller measured it (the benchmark)."""
 
 
 def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL, rule: str = "stablelego") -> ReferenceResult:

@@ -57,6 +57,12 @@ class StableLegoLP(GrowingLP):
 
     def __init__(self) -> None:
         super().__init__()
+        # HiGHS's primal simplex perturbs the bounds before it starts; after a push that made
+        # ~2300 degenerate basic variables infeasible (sum 0.02), and phase 1 took the
+        # objective from 1.2 to 22 before phase 2 walked back (869 iterations in all). Without
+        # it phase 1 is the one pivot that hangs the new brick on its residual, then phase 2
+        # (~350 pivots on a 596-brick chair): 178 -> 111 ms CPU per push.
+        self.h.setOptionValue("primal_simplex_bound_perturbation_multiplier", 0.0)
         self.rp0 = self._track(Growing(np.int64))
         """Column of ``r+`` of each brick's first balance row (the others follow)."""
         self.rm0 = self._track(Growing(np.int64))
