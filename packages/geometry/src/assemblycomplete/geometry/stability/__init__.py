@@ -1,7 +1,10 @@
 """Stability analysis: the StableLego force model solved with HiGHS (SPEC section 6).
 
-``analyze(assembly, loads=...)`` is the one-shot analysis; :class:`IncrementalStability`
-answers "still stable?" brick by brick for the action mask. See ``docs/stability.md``.
+``analyze(assembly, loads=..., rule=...)`` is the one-shot analysis; :class:`IncrementalStability`
+answers "still stable?" (and "would anything else collapse?") brick by brick for the action
+mask. Two verdict rules on the same model: ``"stablelego"`` (default: some optimal solution
+of StableLego's LP holds every brick) and ``"lower_bound"`` (some equilibrium keeps every
+pull below the limit). See ``docs/stability.md``.
 """
 
 from .incremental import IncrementalStability
