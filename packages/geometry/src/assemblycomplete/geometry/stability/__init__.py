@@ -1,12 +1,15 @@
 """Stability analysis: the StableLego force model solved with HiGHS (SPEC section 6).
 
-``analyze(assembly, loads=...)`` is the one-shot analysis; :class:`IncrementalStability`
-answers "still stable?" brick by brick for the action mask. See ``docs/stability.md``.
+``analyze(assembly, loads=..., rule=...)`` is the one-shot analysis; :class:`IncrementalStability`
+answers "still stable?" (and "would anything else collapse?") brick by brick for the action
+mask. Two verdict rules on the same model: ``"stablelego"`` (default: some optimal solution
+of StableLego's LP holds every brick) and ``"lower_bound"`` (some equilibrium keeps every
+pull below the limit). See ``docs/stability.md``.
 """
 
 from .incremental import IncrementalStability
 from .model import ALPHA, BETA, HEIGHT, STUD, T_LIMIT, G, PointLoad
-from .solve import RESIDUAL_TOL, BrickStability, StabilityError, StabilityResult, analyze
+from .solve import RESIDUAL_TOL, RULES, BrickStability, StabilityError, StabilityResult, analyze
 
 __all__ = [
     "ALPHA",
@@ -16,6 +19,7 @@ __all__ = [
     "STUD",
     "T_LIMIT",
     "RESIDUAL_TOL",
+    "RULES",
     "PointLoad",
     "BrickStability",
     "StabilityError",
