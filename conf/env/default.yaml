@@ -6,7 +6,7 @@ tol: 1                    # boundary rule: footprint within 1 cell (Chebyshev) o
 similarity_mask: true     # a placement must raise S_com to the target ...
 epsilon: 0.0              # ... by more than this
 stability: lazy           # off | lazy (check the chosen action; exact) | exact (check every candidate)
-stability_rule: stablelego
+stability_rule: stablelego     # stablelego (the force model's verdict) | lower_bound (some equilibrium holds; faster)
 reward: potential         # potential: Phi(s') - Phi(s), Phi = c*overlap/|T| + d*S_com; paper: c*|V∩T| + d*S_com
 c: 1.0
 d: 1.0

@@ -229,10 +229,11 @@ def test_sample_draws_valid_actions():
             env.reset()
 
 
-def test_lazy_gives_the_exact_argmax_and_refuses_unstable_steps():
+@pytest.mark.parametrize("rule", ["stablelego", "lower_bound"])
+def test_lazy_gives_the_exact_argmax_and_refuses_unstable_steps(rule):
     task = overhang_task()
-    exact = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="exact")
-    lazy = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="lazy")
+    exact = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="exact", stability_rule=rule)
+    lazy = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="lazy", stability_rule=rule)
     off = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="off")
     assert off.action_masks().sum() > exact.action_masks().sum(), "the state must have unstable candidates"
     assert greedy_episode(lazy) == greedy_episode(exact)

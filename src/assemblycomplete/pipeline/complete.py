@@ -272,9 +272,9 @@ def run_completion(
     final.name = f"{query.name or task.name} completed"
     final.metadata = {"completed_from": input_file, "reference": reference.name}
     t0 = time.perf_counter()
-    stability = analyze(final)
+    stability = analyze(final, rule=env_cfg.stability_rule)
     stability_s = time.perf_counter() - t0
-    input_stability = analyze(query)
+    input_stability = analyze(query, rule=env_cfg.stability_rule)
     metrics = _metrics(target, query.occupancy, final.occupancy, task.truth, env_cfg.alpha, env_cfg.beta)
     metrics.update(
         reference=reference.name,

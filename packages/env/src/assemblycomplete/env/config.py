@@ -13,8 +13,9 @@ from typing import Any
 from assemblycomplete.geometry.bricks import CATALOGUE
 
 STABILITY_MODES = ("off", "lazy", "exact")
-STABILITY_RULES = ("stablelego",)
-"""Verdicts the stability rule can use (StableLego's force model)."""
+STABILITY_RULES = ("stablelego", "lower_bound")
+"""Verdicts the stability rule can use: StableLego's force model, or the lower-bound theorem of
+limit analysis (stable if some equilibrium keeps every pull below the limit; see stability.md)."""
 REWARDS = ("potential", "paper")
 
 
@@ -32,7 +33,9 @@ class EnvConfig:
     """Stability rule: ``off``; ``lazy`` (check the chosen action, refuse it if the structure would not
     stand: the agent re-picks; exact for argmax and sampling); ``exact`` (check every candidate)."""
     stability_rule: str = "stablelego"
-    """The verdict the stability rule uses (``stablelego``: the StableLego force model's verdict)."""
+    """The verdict the stability rule uses: ``stablelego`` (the StableLego force model) or
+    ``lower_bound`` (some equilibrium keeps every pull below the limit; faster, admits a few more
+    structures)."""
     reward: str = "potential"
     """``potential``: ``Phi(s') - Phi(s)`` with ``Phi = c |V ∩ T| / |T| + d S_com(V, T)``;
     ``paper``: the paper's literal ``c |V' ∩ T| + d S_com(V', T)`` (overlap in voxels)."""

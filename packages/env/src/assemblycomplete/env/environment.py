@@ -344,21 +344,20 @@ class AssemblyCompleteEnv(gym.Env):
         self._mask: np.ndarray | None = None
         self._stab = None
         self.input_stable: bool | None = None
-        self._collapsed0: frozenset[int] = frozenset()
+        self._collapsed0 = np.zeros(0, dtype=np.int64)
         self.stability_max_score: float | None = None
         if self.config.stability != "off":
             self._stab = self._new_stability(self.assembly)
-            res = self._stab.result()
-            self._collapsed0 = frozenset(int(i) for i in res.collapsing)
-            self.input_stable = not self._collapsed0
-            self.stability_max_score = float(res.max_score)
+            self.input_stable = bool(self._stab.stable)
+            self._collapsed0 = np.flatnonzero(self._stab.collapsing())
+            self.stability_max_score = float(self._stab.result().max_score)
         self._mask0 = self.action_masks()
         self._mask0.flags.writeable = False
 
     def _new_stability(self, assembly: Assembly):
         from assemblycomplete.geometry.stability import IncrementalStability
 
-        return IncrementalStability(assembly.grid_size, assembly.bricks)
+        return IncrementalStability(assembly.grid_size, assembly.bricks, rule=self.config.stability_rule)
 
     def _stability_state(self) -> None:
         self.stability_max_score = float(self._stab.result().max_score)
@@ -370,19 +369,22 @@ class AssemblyCompleteEnv(gym.Env):
             return self._verdicts[action]
         brick = self.layout.decode(action).as_brick()
         stab = self._stab
-        stab.push(brick)
-        try:
-            if self.input_stable:
+        if self.input_stable:
+            stab.push(brick)
+            try:
                 ok = bool(stab.stable)
+            except BaseException:
+                stab.pop()
+                raise
+            if ok and keep:
+                self._pushed = action
             else:
-                ok = {int(i) for i in stab.result().collapsing} <= self._collapsed0
-        except BaseException:
-            stab.pop()
-            raise
-        if ok and keep:
-            self._pushed = action
-        else:
-            stab.pop()
+                stab.pop()
+        else:  # the input does not stand: no brick may collapse that did not collapse before
+            ok = not stab.would_collapse_outside(brick, self._collapsed0)
+            if ok and keep:
+                stab.push(brick)
+                self._pushed = action
         self._verdicts[action] = ok
         return ok
 
