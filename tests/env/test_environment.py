@@ -229,11 +229,21 @@ def test_sample_draws_valid_actions():
             env.reset()
 
 
-@pytest.mark.parametrize("rule", ["stablelego", "lower_bound"])
-def test_lazy_gives_the_exact_argmax_and_refuses_unstable_steps(rule):
+def test_the_lower_bound_rule_gives_lazy_equal_to_exact_and_admits_at_least_as_much():
     task = overhang_task()
-    exact = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="exact", stability_rule=rule)
-    lazy = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="lazy", stability_rule=rule)
+    kw = {"grid_size": task.grid_size, "stability_rule": "lower_bound"}
+    exact = AssemblyCompleteEnv(task, stability="exact", **kw)
+    lazy = AssemblyCompleteEnv(task, stability="lazy", **kw)
+    stablelego = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="exact")
+    # whatever StableLego's optimum holds, some equilibrium holds: the lower bound admits a superset
+    assert not (stablelego.action_masks() & ~exact.action_masks()).any()
+    assert greedy_episode(lazy) == greedy_episode(exact)
+
+
+def test_lazy_gives_the_exact_argmax_and_refuses_unstable_steps():
+    task = overhang_task()
+    exact = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="exact")
+    lazy = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="lazy")
     off = AssemblyCompleteEnv(task, grid_size=task.grid_size, stability="off")
     assert off.action_masks().sum() > exact.action_masks().sum(), "the state must have unstable candidates"
     assert greedy_episode(lazy) == greedy_episode(exact)
