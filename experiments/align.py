@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 
 import hydra
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
+from assemblycomplete.geometry.provenance import provenance
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
@@ -56,6 +57,8 @@ def main(cfg: DictConfig) -> float:
         "success_rate": success,
         "mean_iou": sum(t["iou"] for t in trials) / len(trials),
         "seconds": time.perf_counter() - t0,
+        "overrides": list(hc.overrides.task),
+        "provenance": provenance(),
         "per_trial": trials,
     }
     out = Path(hc.runtime.output_dir)

@@ -21,6 +21,7 @@ from typing import Any
 
 import pandas as pd
 from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.provenance import markdown_lines
 from hydra.experimental.callback import Callback
 
 METHODS = ("no_scale", "ransac", "icp", "ransac_icp")
@@ -105,18 +106,53 @@ def table2_markdown(t: pd.DataFrame, *, command: str | None = None, sweep_dir: s
             cells.append("-" if r.empty else f"{r['mean_iou'].iloc[0]:.2f} ({r['seconds'].iloc[0]:.1f} s)")
         lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
     lines.append("")
-    lines += _provenance(command, sweep_dir, " (per-trial details in each job's `metrics.json`)")
+    lines += _provenance(command, sweep_dir, " (every trial in `table2_trials.csv` beside this table)")
     return "\n".join(lines)
 
 
 def _provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str) -> list[str]:
-    """The closing lines of a generated table: the command that produced it and its sweep."""
+    """The closing lines of a generated table: the command that produced it, its sweep, and the
+    revision and package versions the jobs ran with (``metrics.json`` ``provenance``; this
+    process's own where the jobs did not record one)."""
     lines: list[str] = []
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
         lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+    provs = job_provenance(sweep_dir) if sweep_dir else []
+    if len({json.dumps(p, sort_keys=True) for p in provs}) > 1:
+        lines += ["Warning: the jobs ran with different revisions or package versions.", ""]
+    lines += markdown_lines(provs[0] if provs else None)
     return lines
+
+
+def job_provenance(sweep_dir: str | os.PathLike) -> list[dict]:
+    """The ``provenance`` entries of the jobs' ``metrics.json`` files."""
+    out = []
+    for path in sorted(Path(sweep_dir).glob("*/metrics.json")):
+        prov = json.loads(path.read_text(encoding="utf-8")).get("provenance")
+        if prov:
+            out.append(prov)
+    return out
+
+
+TRIAL_COLUMNS = ("object", "method", "overrides", "seed", "trial", "factor", "yaw_deg", "scale", "scale_error", "iou",
+                 "iou_truth", "success", "fallback", "blas_core")
+"""Columns of ``<table>_trials.csv``: every Table 2 trial, exactly as its job computed it
+(``tests/experiments/test_table2_trials.py`` re-runs some of them and compares)."""
+
+
+def trials(sweep_dir: str | os.PathLike) -> pd.DataFrame:
+    """One row per trial of every job (its ``per_trial`` entries), with the job's overrides."""
+    rows = []
+    for path in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: (len(p.parent.name), p.parent.name)):
+        data = json.loads(path.read_text(encoding="utf-8"))
+        core = (data.get("provenance") or {}).get("blas_core")
+        for t in data.get("per_trial", []):
+            rows.append({"object": data["category"], "method": data["method"],
+                         "overrides": " ".join(sorted(data.get("overrides", []))), "seed": data.get("seed"),
+                         **{k: t.get(k) for k in TRIAL_COLUMNS if k in t}, "blas_core": core})
+    return pd.DataFrame(rows, columns=list(TRIAL_COLUMNS)).sort_values(["object", "method", "trial"], kind="stable")
 
 
 def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
@@ -199,6 +235,9 @@ def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: s
     if name == "table2":
         t = table2(collect(sweep_dir))
         atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
+        per = trials(sweep_dir)
+        if len(per):
+            atomic_write_text(out.with_name(out.name + "_trials.csv"), per.to_csv(index=False))
         atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
         return t
     if name == "matching":

@@ -18,7 +18,8 @@ import time
 from pathlib import Path
 
 import hydra
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
+from assemblycomplete.geometry.provenance import provenance
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
@@ -46,6 +47,8 @@ def main(cfg: DictConfig) -> float:
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
         "choices": choices,
+        "overrides": list(hc.overrides.task),
+        "provenance": provenance(),
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)

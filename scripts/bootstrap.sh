@@ -3,8 +3,10 @@
 #  - checks Python >= 3.11
 #  - installs (as root) or names (otherwise) the Debian libraries Open3D needs
 #  - creates the virtual environment .venv in the repository
-#  - installs every package of the monorepo editable, with dev tools, pinned by constraints.txt
-# Re-runs pip only when a pyproject.toml or constraints.txt changed (stamp in .venv).
+#  - installs every package of the monorepo editable, with dev tools, every distribution at the
+#    version requirements.lock names (regenerate it with scripts/lock.sh), then checks that the
+#    environment matches the lock (scripts/lock_check.py)
+# Re-runs pip only when a pyproject.toml, constraints.txt or requirements.lock changed (stamp in .venv).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -56,16 +58,27 @@ fi
 VPY=.venv/bin/python
 # reinstall when the package metadata changed or a package is missing (find_spec: without paying
 # open3d's 1.5 s import on every run; the full import check below runs after each install)
-stamp_src=$(cat pyproject.toml packages/*/pyproject.toml constraints.txt | sha256sum | cut -d' ' -f1)
+if [ ! -f requirements.lock ]; then
+  say "error: requirements.lock is missing (create it with: bash scripts/lock.sh)"
+  exit 1
+fi
+stamp_src=$(cat pyproject.toml packages/*/pyproject.toml constraints.txt requirements.lock | sha256sum | cut -d' ' -f1)
 if [ ! -f .venv/.bootstrap-stamp ] || [ "$(cat .venv/.bootstrap-stamp)" != "$stamp_src" ] \
    || ! "$VPY" -c 'import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ("assemblycomplete.geometry", "assemblycomplete.inference", "open3d")))' >/dev/null 2>&1; then
   say "installing packages into .venv (a few minutes on a fresh machine)"
-  "$VPY" -m pip install -q --upgrade pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
-  "$VPY" -m pip install -q -c constraints.txt \
+  # pip itself at its locked version, then everything else: requirements.lock pins every
+  # distribution (direct and transitive), so a fresh machine gets the environment the tables
+  # in results/ were made with
+  "$VPY" -m pip install -q -c requirements.lock pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
+  "$VPY" -m pip install -q -c constraints.txt -c requirements.lock \
     -e packages/geometry -e packages/inference -e packages/env -e packages/agents -e packages/evaluation \
     -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' >&2 || true
   if ! "$VPY" -c 'import assemblycomplete.geometry, assemblycomplete.inference, open3d, hydra' 2>/dev/null; then
     say "error: installation failed; see pip's messages above"
+    exit 1
+  fi
+  if ! "$VPY" scripts/lock_check.py requirements.lock; then
+    say "error: the installed versions differ from requirements.lock (see above)"
     exit 1
   fi
   echo "$stamp_src" > .venv/.bootstrap-stamp

@@ -12,8 +12,6 @@ from assemblycomplete.geometry.similarity import REPORT_KEYS, s_com
 
 from assemblycomplete.cli.main import main
 
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "stablelego"
-
 
 def _npy(tmp_path: Path, name: str, cells, shape=(6, 6, 6)) -> Path:
     g = np.zeros(shape, dtype=bool)
@@ -37,11 +35,10 @@ def test_same_model_reports_s_com_one(capsys, tmp_path):
     assert report["d_cd"] == 0.0 and report["iou"] == 1.0 and report["coverage"] == 1.0
 
 
-@pytest.mark.skipif(not (DATA / "stair_19.json").exists(), reason="shared StableLego data not present")
-def test_same_stablelego_model_reports_one(capsys):
-    report = _run_json(capsys, DATA / "stair_19.json", DATA / "stair_19.json")
+def test_same_stablelego_model_reports_one(capsys, stablelego_dir: Path):
+    report = _run_json(capsys, stablelego_dir / "stair_19.json", stablelego_dir / "stair_19.json")
     assert report["s_com"] == 1.0
-    other = _run_json(capsys, DATA / "stair_19.json", DATA / "stick_heavy.json")
+    other = _run_json(capsys, stablelego_dir / "stair_19.json", stablelego_dir / "stick_heavy.json")
     assert 0.0 < other["s_com"] < 1.0
 
 
@@ -78,14 +75,21 @@ def test_table_output(capsys, tmp_path):
     assert len({len(line) for line in out[2:]}) == 1
 
 
-def test_empty_model_gives_strict_json(capsys, tmp_path):
+def test_empty_voxel_grid_is_an_error(capsys, tmp_path):
     a = _npy(tmp_path, "a.npy", [])
     b = _npy(tmp_path, "b.npy", [(1, 1, 1)])
-    assert main(["similarity", str(a), str(b), "--json"]) == 0
-    text = capsys.readouterr().out
+    assert main(["similarity", str(a), str(b), "--json"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith(f"error: {a}: ") and "empty" in captured.err
+
+
+def test_json_output_is_strict():
+    from assemblycomplete.cli.common import dumps
+
+    text = dumps({"d_cd": math.inf, "x": [math.nan, 1.0], "y": np.float64("nan"), "z": np.array([np.inf])})
     assert "Infinity" not in text and "NaN" not in text
-    report = json.loads(text)
-    assert report["d_cd"] is None and report["s_com"] == 0.0
+    assert json.loads(text) == {"d_cd": None, "x": [None, 1.0], "y": None, "z": [None]}
 
 
 def test_errors_exit_two_naming_the_file(capsys, tmp_path):

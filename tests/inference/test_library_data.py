@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from assemblycomplete.geometry import formats
+from assemblycomplete.geometry.errors import FileAccessError
 from assemblycomplete.inference.library import (
     CATEGORIES,
     COMPLETE,
@@ -124,7 +125,7 @@ def test_find_and_errors(tmp_path):
     assert tiny.kind == "complete" and tiny.assembly.name == "chair_tiny"
     with pytest.raises(KeyError, match="no library object"):
         find("nothing_like_this")
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FileAccessError, match="no library index"):
         load_library(directory=tmp_path)
     (tmp_path / "index.json").write_text(json.dumps({"version": 99}))
     with pytest.raises(ValueError, match="not a library index"):

@@ -47,7 +47,8 @@ def test_match_text_and_errors(files, capsys):
     text = capsys.readouterr().out
     assert "best match" in text and "ranking (by S_com):" in text and "kept" not in text
     assert main(["match", str(query), "--library", str(lib), "--jobs", "0"]) == 2
-    assert "--jobs must be at least 1" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--jobs" in err and "at least 1" in err
     assert main(["match", str(tiny), "--library", str(lib)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and "tiny.json" in err and "at least" in err

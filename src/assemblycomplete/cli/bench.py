@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib
 
-from .common import print_json
+from .common import integer, print_json
 
 BENCHMARKS = {
     "similarity": ("assemblycomplete.geometry.bench_similarity", "S_com of two ~800-brick structures on 48^3"),
@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     for name, (_, help_text) in BENCHMARKS.items():
         p = bench_sub.add_parser(name, help=help_text)
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
-        p.add_argument("--repeats", type=int, default=None, help="timed repeats (median is reported)")
-        p.add_argument("--seed", type=int, default=0, help="seed of the generated structures")
+        p.add_argument("--repeats", type=integer(lo=1, hi=1000), default=None, help="timed repeats (median is reported)")
+        p.add_argument("--seed", type=integer(lo=0, hi=2**32 - 1), default=0, help="seed of the generated structures")
         p.set_defaults(func=_run, bench_name=name)
 
 

@@ -1,38 +1,240 @@
-"""Helpers shared by the subcommands: JSON output, atomic writes, model loading."""
+"""Helpers shared by the subcommands: errors, argument types, output checks, signals, JSON.
+
+Every command follows the same rules (``docs/architecture.md``, "Errors and interrupts"):
+
+* a failure is ``error: <file or value>: <reason>`` on stderr and exit code 2, with nothing
+  written: :class:`CliError` for the command line's own checks, the geometry package's
+  ``AssemblyError`` family for files (``FormatError``, ``FileAccessError``, ``SettingError``);
+* numbers on the command line are parsed by :func:`integer` and :func:`real` (ASCII digits
+  only, range-checked, finite), so argparse reports a bad value before any work starts;
+* every output path is checked before the work starts (:func:`check_output`,
+  :func:`check_figure`) and written atomically (``atomic_write``/``atomic_write_text``);
+* ``SIGTERM``/``SIGINT`` stop the command and its worker processes
+  (:func:`install_signal_watcher`, installed by the console entry point); the command
+  exits 143/130 and leaves no partial output;
+* ``--json`` output is strict JSON (:func:`dumps`: non-finite numbers become ``null``).
+"""
 
 from __future__ import annotations
 
+import argparse
 import json
+import math
+import os
+import re
+import shutil
+import signal
 import sys
+import tempfile
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.atomic import atomic_write, atomic_write_text
+from assemblycomplete.geometry.atomic import (
+    atomic_write,
+    atomic_write_text,
+    remove_pending,
+    resolve_output,
+    track_pending,
+)
+from assemblycomplete.geometry.atomic import check_output as _check_output
+from assemblycomplete.geometry.errors import FileAccessError
+from assemblycomplete.geometry.processes import stop_children
+from assemblycomplete.geometry.render import check_figure_path
 
-__all__ = ["CliError", "atomic_write", "atomic_write_text", "dumps", "print_json"]
+__all__ = [
+    "CliError",
+    "atomic_write",
+    "atomic_write_text",
+    "check_figure",
+    "check_output",
+    "dumps",
+    "install_signal_watcher",
+    "integer",
+    "print_json",
+    "real",
+    "staged_folder",
+]
 
 
 class CliError(Exception):
     """An error the CLI reports as ``error: <message>`` with exit code 2."""
 
 
+# --------------------------------------------------------------------------- argument types
+_INT = re.compile(r"[+-]?[0-9]+")
+_REAL = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
+
+
+def _span(lo: float | None, hi: float | None) -> str:
+    def fmt(v: float) -> str:
+        return str(v) if isinstance(v, int) else f"{v:g}"
+
+    if lo is not None and hi is not None:
+        return f"from {fmt(lo)} to {fmt(hi)}"
+    return f"at least {fmt(lo)}" if lo is not None else f"at most {fmt(hi)}"
+
+
+def integer(lo: int | None = None, hi: int | None = None):
+    """An argparse ``type``: an integer in ASCII digits within ``[lo, hi]``."""
+
+    def parse(text: str) -> int:
+        if not _INT.fullmatch(text.strip()) or len(text.strip()) > 30:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+        v = int(text)
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"must be {_span(lo, hi)}, got {v}")
+        return v
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def real(lo: float | None = None, hi: float | None = None):
+    """An argparse ``type``: a finite decimal number in ASCII digits within ``[lo, hi]``."""
+
+    def parse(text: str) -> float:
+        if not _REAL.fullmatch(text.strip()):
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}")
+        v = float(text)
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{text!r} is out of range")
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise argparse.ArgumentTypeError(f"must be {_span(lo, hi)}, got {v:g}")
+        return v
+
+    parse.__name__ = "number"
+    return parse
+
+
+# --------------------------------------------------------------------------- outputs
+def check_output(path: str | Path) -> Path:
+    """Check before any work that ``path`` can be written (its folder must exist); the file
+    that will be replaced (a symbolic link's target) is returned."""
+    return _check_output(path, create_parents=False)
+
+
+def check_figure(path: str | Path) -> Path:
+    """:func:`check_output` for an image: also its extension must name a format matplotlib writes."""
+    return check_figure_path(path)
+
+
+@contextmanager
+def staged_folder(out: str | Path) -> Iterator[Path]:
+    """A temporary folder beside ``out`` to write a command's files into; when the block
+    succeeds they are moved into ``out`` (created if missing, each file renamed into place),
+    on any failure or interrupt the temporary folder is removed and ``out`` is left as it was."""
+    out = resolve_output(out)
+    if out.exists() and not out.is_dir():
+        raise FileAccessError("exists and is not a folder", file=str(out))
+    anchor = out.parent
+    while not anchor.exists() and anchor != anchor.parent:
+        anchor = anchor.parent
+    if not anchor.is_dir():
+        raise FileAccessError(f"{str(anchor)!r} is not a directory", file=str(out))
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}.", dir=anchor))
+    except OSError as exc:
+        raise FileAccessError.from_os(exc, out, "write") from None
+    track_pending(tmp)
+    try:
+        yield tmp
+        try:
+            for src in sorted(p for p in tmp.rglob("*") if p.is_file()):
+                dst = out / src.relative_to(tmp)
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(src, dst)
+        except OSError as exc:
+            raise FileAccessError.from_os(exc, out, "write") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        track_pending(tmp, False)
+
+
+# --------------------------------------------------------------------------- signals
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+
+def install_signal_watcher() -> bool:
+    """Make ``SIGTERM``/``SIGINT`` stop this command cleanly, wherever its threads are.
+
+    Both signals are blocked in the calling (main) thread, so in every thread and child
+    process started after it, and one daemon thread waits for them (``sigwait``). On a
+    signal it kills the worker processes (``stop_children``), removes the temporary files and
+    folders of writes in progress (``remove_pending``), prints ``error: interrupted by
+    SIGTERM ...`` and exits with 128 + the signal number (143, 130) -- at once, even while
+    the main thread is inside a long C call. Workers re-enable ``SIGTERM`` and ignore
+    ``SIGINT`` (``prepare_worker``). Call it first thing in a console entry point (not in
+    library code or tests); returns False where it cannot (off the main thread, no
+    ``sigwait``).
+    """
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "sigwait"):
+        return False
+    for s in STOP_SIGNALS:  # fallback where some code unblocks them again in the main thread
+        signal.signal(s, lambda signum, frame: _stop(signum))
+    # multiprocessing starts its resource tracker with SIGINT/SIGTERM blocked and then unblocks
+    # them in the calling thread; started now, before the block, it never touches the mask again
+    try:
+        from multiprocessing import resource_tracker
+
+        resource_tracker.ensure_running()
+    except (OSError, ImportError, AttributeError):  # pragma: no cover - platforms without it
+        pass
+    signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
+    threading.Thread(target=_watch, name="assemblycomplete-signals", daemon=True).start()
+    return True
+
+
+def _watch() -> None:
+    _stop(signal.sigwait(set(STOP_SIGNALS)))
+
+
+def _stop(signum: int) -> None:
+    try:
+        stop_children()
+        remove_pending()
+        name = signal.Signals(signum).name
+        os.write(2, f"error: interrupted by {name}; worker processes stopped, nothing written\n".encode())
+    finally:
+        os._exit(128 + signum)
+
+
+# --------------------------------------------------------------------------- JSON
 def _default(o: Any) -> Any:
     if isinstance(o, np.integer):
         return int(o)
     if isinstance(o, np.floating):
-        return float(o)
+        return _finite(float(o))
     if isinstance(o, np.bool_):
         return bool(o)
     if isinstance(o, np.ndarray):
-        return o.tolist()
+        return _strict(o.tolist())
     if isinstance(o, Path):
         return str(o)
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def _finite(v: float) -> float | None:
+    return v if math.isfinite(v) else None
+
+
+def _strict(obj: Any) -> Any:
+    """``obj`` with every non-finite float replaced by ``None`` (strict JSON has no NaN/Infinity)."""
+    if isinstance(obj, float):
+        return _finite(obj)
+    if isinstance(obj, dict):
+        return {k: _strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_strict(v) for v in obj]
+    return obj
+
+
 def dumps(obj: Any) -> str:
-    return json.dumps(obj, indent=2, default=_default)
+    """Strict JSON (two-space indent): NaN and infinities are written as ``null``."""
+    return json.dumps(_strict(obj), indent=2, default=_default, allow_nan=False)
 
 
 def print_json(obj: Any) -> None:

@@ -1,8 +1,9 @@
 """``assemblycomplete convert IN OUT [--format native|ldraw|stablelego|brickgpt] [--json]``.
 
 The input format comes from the extension and the content, the output format from the
-extension unless ``--format`` names it. The output is written atomically: on any error
-(bad input, a model the output format cannot hold) no file is left at OUT.
+extension unless ``--format`` names it (an extension of another format is refused). OUT is
+checked before IN is read and written atomically: on any error (bad input, a model the
+output format cannot hold, an unwritable path) no file is left at OUT.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from pathlib import Path
 
 from assemblycomplete.geometry import formats
 
-from .common import CliError, print_json
+from .common import CliError, check_output, print_json
 
 
 def register(subparsers) -> None:
@@ -34,10 +35,9 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     src, dst = Path(args.input), Path(args.output)
-    if not src.exists():
-        raise FileNotFoundError(2, "no such file", str(src))
     fmt = formats.format_for_path(dst, args.format)
-    if src.resolve() == dst.resolve():
+    target = check_output(dst)
+    if src.exists() and src.resolve() == target.resolve():
         raise CliError(f"{dst}: the output would overwrite the input")
     assembly = formats.load(src)  # refuses voxel files: a shape, not bricks
     formats.save(assembly, dst, format=fmt)

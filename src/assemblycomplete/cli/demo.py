@@ -19,7 +19,7 @@ import json
 import time
 from pathlib import Path
 
-from .common import CliError, atomic_write_text, dumps
+from .common import CliError, atomic_write_text, dumps, staged_folder
 
 REPO_EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 COMPLETE = "chair.json"
@@ -53,35 +53,42 @@ def run(args: argparse.Namespace) -> int:
         if not f.is_file():
             raise CliError(f"{f}: example model not found (pass --examples DIR)")
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    stages = [
-        ("convert_complete", ["convert", str(complete), str(out / "chair.ldr")]),
-        ("convert_incomplete", ["convert", str(incomplete), str(out / "chair_no_backrest.json")]),
-        ("similarity", ["similarity", str(incomplete), str(complete)]),
-        ("stability_complete", ["stability", str(complete), "--png", str(out / "chair_stability.png")]),
-        (
-            "stability_incomplete",
-            ["stability", str(incomplete), "--png", str(out / "chair_no_backrest_stability.png")],
-        ),
-        ("match", ["match", str(incomplete), "--png", str(out / "match.png")]),
-    ]
-    summary: dict = {"examples": [str(complete), str(incomplete)], "output": str(out), "stages": {}}
-    for name, argv in stages:
-        if not args.json:
-            print(f"$ assemblycomplete {' '.join(argv)}", flush=True)
-        t0 = time.perf_counter()
-        result = _stage(argv)
-        seconds = time.perf_counter() - t0
-        atomic_write_text(out / f"{name}.json", dumps(result) + "\n")
-        summary["stages"][name] = {"seconds": round(seconds, 3), "result": f"{name}.json"}
-        if not args.json:
-            print(f"  {_headline(name, result)}  ({seconds:.2f} s)")
-    atomic_write_text(out / "summary.json", dumps(summary) + "\n")
+    # every file goes to a temporary folder beside OUT first: a failed or interrupted demo leaves nothing
+    with staged_folder(out) as tmp:
+        summary = _run_stages(complete, incomplete, out, tmp, quiet=args.json)
     if args.json:
         print(dumps(summary))
     else:
         print(f"wrote {out}/ (summary.json, converted models, per-stage JSON, PNGs)")
     return 0
+
+
+def _run_stages(complete: Path, incomplete: Path, out: Path, tmp: Path, *, quiet: bool) -> dict:
+    stages = [
+        ("convert_complete", ["convert", str(complete), str(tmp / "chair.ldr")]),
+        ("convert_incomplete", ["convert", str(incomplete), str(tmp / "chair_no_backrest.json")]),
+        ("similarity", ["similarity", str(incomplete), str(complete)]),
+        ("stability_complete", ["stability", str(complete), "--png", str(tmp / "chair_stability.png")]),
+        (
+            "stability_incomplete",
+            ["stability", str(incomplete), "--png", str(tmp / "chair_no_backrest_stability.png")],
+        ),
+        ("match", ["match", str(incomplete), "--png", str(tmp / "match.png")]),
+    ]
+    summary: dict = {"examples": [str(complete), str(incomplete)], "output": str(out), "stages": {}}
+    for name, argv in stages:
+        shown = [a.replace(str(tmp), str(out)) for a in argv]
+        if not quiet:
+            print(f"$ assemblycomplete {' '.join(shown)}", flush=True)
+        t0 = time.perf_counter()
+        result = json.loads(dumps(_stage(argv)).replace(json.dumps(str(tmp))[1:-1], json.dumps(str(out))[1:-1]))
+        seconds = time.perf_counter() - t0
+        atomic_write_text(tmp / f"{name}.json", dumps(result) + "\n")
+        summary["stages"][name] = {"seconds": round(seconds, 3), "result": f"{name}.json"}
+        if not quiet:
+            print(f"  {_headline(name, result)}  ({seconds:.2f} s)")
+    atomic_write_text(tmp / "summary.json", dumps(summary) + "\n")
+    return summary
 
 
 def _headline(name: str, r: dict) -> str:

@@ -7,7 +7,9 @@ import sys
 import time
 from pathlib import Path
 
-from .common import CliError, print_json
+from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
+
+from .common import CliError, check_figure, print_json, staged_folder
 
 DEFAULT_SHEET = Path("results/figures/library.png")
 
@@ -64,8 +66,14 @@ def _build(args: argparse.Namespace) -> int:
 
     if args.sheet is not None and args.only:  # before building anything
         raise CliError("--sheet needs the whole library (leave out --only)")
+    if args.sheet is not None:
+        check_figure(args.sheet)
+    _check_folder(Path(out))
     try:
-        rows = lib.build_library(out, names=args.only, progress=progress)
+        with staged_folder(out) as tmp:  # files land in OUT only when the whole build succeeded
+            rows = lib.build_library(tmp, names=args.only, progress=progress)
+    except AssemblyError:
+        raise
     except ValueError as exc:
         raise CliError(str(exc)) from None
     if args.sheet is not None:
@@ -75,6 +83,16 @@ def _build(args: argparse.Namespace) -> int:
     else:
         print(f"wrote {len(rows)} objects to {out} in {time.perf_counter() - t0:.1f} s")
     return 0
+
+
+def _check_folder(out: Path) -> None:
+    """The folder ``library build`` writes: an existing writable folder, or one that can be
+    created; checked before the minute of building."""
+    from assemblycomplete.geometry.atomic import check_output as check
+
+    if out.exists() and not out.is_dir():
+        raise FileAccessError("exists and is not a folder", file=str(out))
+    check(out / "index.json", create_parents=True)
 
 
 def _objects(args, include_incomplete: bool):
@@ -108,6 +126,8 @@ def _show(args: argparse.Namespace) -> int:
         obj = _lib().find(args.name, directory=args.dir)
     except KeyError as exc:
         raise CliError(exc.args[0]) from None
+    if args.png is not None:
+        check_figure(args.png)
     asm = obj.truth if args.truth else obj.assembly
     desc = obj.as_dict()
     desc["counts"] = dict(sorted(asm.counts().items()))
@@ -140,6 +160,7 @@ def _draw_sheet(objs, out: Path) -> None:
 
 
 def _sheet(args: argparse.Namespace) -> int:
+    check_figure(args.out)
     objs = _objects(args, not args.complete_only)
     if not objs:
         raise CliError("the library is empty")

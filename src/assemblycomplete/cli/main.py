@@ -2,6 +2,13 @@
 
 Each subcommand lives in its own module ``assemblycomplete.cli.<name>`` exposing
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
+
+:func:`main` is the one place that turns failures into ``error: ...`` and an exit code
+(``docs/architecture.md``, "Errors and interrupts"): the project's errors and any
+``OSError`` exit 2, bad arguments exit 2 through argparse. A new subcommand only raises; it
+never prints its own ``error:`` line. :func:`console` (the ``assemblycomplete`` script and
+``python -m assemblycomplete.cli.main``) adds the signal handling: ``SIGTERM``/``SIGINT`` stop
+the worker processes and exit 143/130.
 """
 
 from __future__ import annotations
@@ -10,9 +17,10 @@ import argparse
 import importlib
 import sys
 
-from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.errors import AssemblyError, os_reason
+from assemblycomplete.geometry.limits import current_limits
 
-from .common import CliError
+from .common import CliError, install_signal_watcher
 
 SUBCOMMANDS = ("convert", "similarity", "stability", "library", "match", "bench", "demo")
 
@@ -29,23 +37,37 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _error(message: str) -> int:
+    print(f"error: {message}", file=sys.stderr)
+    return 2
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run one command; its exit code (0 done, 1 a benchmark whose paths disagree, 2 bad input)."""
     try:
+        bad = next((a for a in (argv or []) if "\x00" in a), None)
+        if bad is not None:  # only possible in-process: a shell cannot pass a NUL byte
+            raise CliError(f"{bad!r}: an argument must not contain a NUL byte")
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # argparse: usage error (2) or --help (0), already printed
+            return exc.code if isinstance(exc.code, int) else 2
+        current_limits()  # a bad ASSEMBLYCOMPLETE_MAX_* is reported before any work
         return int(args.func(args) or 0)
     except (AssemblyError, CliError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except FileNotFoundError as exc:
-        print(f"error: {exc.filename}: no such file", file=sys.stderr)
-        return 2
-    except IsADirectoryError as exc:
-        print(f"error: {exc.filename}: is a directory", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 130
+        return _error(str(exc))
+    except OSError as exc:  # a file the command opened itself (the readers raise FileAccessError)
+        where = exc.filename if exc.filename is not None else "i/o"
+        return _error(f"{where}: {os_reason(exc)}")
+
+
+def console() -> None:
+    """The console script: signals first (``SIGTERM``/``SIGINT`` stop the command and its
+    workers, exit 143/130, nothing written), then :func:`main`."""
+    install_signal_watcher()
+    sys.exit(main())
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

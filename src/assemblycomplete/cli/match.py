@@ -18,12 +18,14 @@ from pathlib import Path
 
 import numpy as np
 from assemblycomplete.geometry import formats
-from assemblycomplete.geometry.errors import AssemblyError
-from assemblycomplete.geometry.render import HEIGHT_RATIO
+from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
+from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
 
-from .common import CliError, atomic_write, print_json
+from .common import CliError, check_figure, integer, print_json
 
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
+MAX_SEED = 2**30 - 1
+"""Largest ``--seed``: RANSAC restart ``r`` of seed ``s`` seeds Open3D with ``2 s + r``, a C ``int``."""
 RANKINGS = ("partial", "s_com")
 """``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
 
@@ -51,16 +53,17 @@ def register(subparsers) -> None:
     p.add_argument("--no-scaling", action="store_true", help="skip PCA scaling of the references")
     p.add_argument("--upright", action="store_true", help="restrict the rotation to a yaw about z")
     p.add_argument("--exclude", metavar="NAME", action="append", default=[], help="leave this library object out")
-    p.add_argument("--seed", type=int, default=0, help="RANSAC seed (default 0)")
+    p.add_argument("--seed", type=integer(lo=0, hi=MAX_SEED), default=0,
+                   help=f"RANSAC seed, 0 to {MAX_SEED} (default 0)")
     p.add_argument(
         "--ranking", choices=RANKINGS, default=RANKINGS[0],
         help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
     )
     p.add_argument(
-        "--jobs", type=int, default=None, metavar="N",
+        "--jobs", type=integer(lo=1), default=None, metavar="N",
         help="worker processes aligning library objects in parallel (default: the CPU count, at most 8)",
     )
-    p.add_argument("--top", type=int, default=10, help="ranking rows to print without --json (default 10)")
+    p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
     p.set_defaults(func=run)
 
 
@@ -95,13 +98,31 @@ def load_library_arg(library: str | None) -> list:
         return list(load_library(include_incomplete=False))
     root = Path(library)
     if not root.exists():
-        raise FileNotFoundError(2, "no such file", str(root))
-    files = [root] if root.is_file() else sorted(
-        p for p in root.iterdir() if p.is_file() and p.suffix.lower() in (".json", ".ldr", ".mpd", ".txt")
-    )
+        raise FileAccessError("no such file or directory", file=str(root))
+    try:
+        files = [root] if root.is_file() else sorted(
+            p for p in root.iterdir() if p.is_file() and p.suffix.lower() in (".json", ".ldr", ".mpd", ".txt")
+        )
+    except OSError as exc:
+        raise FileAccessError.from_os(exc, root, "list the folder") from None
     if not files:
         raise CliError(f"{root}: the object library is empty (no model files)")
-    return [_FileRef(p) for p in files]
+    refs = [_FileRef(p) for p in files]
+    seen: dict[str, Path] = {}
+    for r in refs:
+        if r.name in seen:
+            raise CliError(f"{r.path}: library object name {r.name!r} is also the name of {seen[r.name]}")
+        seen[r.name] = r.path
+    return refs
+
+
+def check_exclude(library: list, exclude: list[str]) -> None:
+    """Every ``--exclude`` name must be a library object (a typo would silently match against it)."""
+    names = [getattr(o, "name", None) for o in library]
+    unknown = [n for n in exclude if n not in names]
+    if unknown:
+        shown = ", ".join(str(n) for n in names[:60]) + (", ..." if len(names) > 60 else "")
+        raise CliError(f"--exclude {', '.join(map(repr, unknown))}: no such library object (known: {shown})")
 
 
 def render_overlay(ax, query: np.ndarray, target: np.ndarray, *, title: str | None = None) -> None:
@@ -154,7 +175,7 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
     bx.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
     try:
-        atomic_write(path, lambda p: fig.savefig(p, format="png", dpi=110))
+        save_figure(fig, path, dpi=110)
     finally:
         plt.close(fig)
 
@@ -165,18 +186,17 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.inference.scaling import PCAScaler
 
     src = Path(args.file)
-    if not src.exists():
-        raise FileNotFoundError(2, "no such file", str(src))
+    if args.png:
+        check_figure(args.png)
     query = formats.load(src)
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
+    check_exclude(library, args.exclude)
     aligner = Aligner(
         PCAScaler(enabled=not args.no_scaling),
         Registration(args.registration, upright=args.upright, seed=args.seed),
     )
     jobs = args.jobs if args.jobs is not None else min(8, _cpus())
-    if jobs < 1:
-        raise CliError(f"--jobs must be at least 1, got {jobs}")
     try:
         result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
     except AssemblyError as exc:

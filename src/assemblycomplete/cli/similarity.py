@@ -19,7 +19,7 @@ import math
 import numpy as np
 from assemblycomplete.geometry.similarity import REPORT_KEYS, pad_to_common, similarity_report
 
-from .common import CliError, print_json
+from .common import CliError, print_json, real
 
 LABELS = {
     "d_cd": "D_CD (Chamfer, voxels)",
@@ -41,15 +41,16 @@ def register(subparsers) -> None:
         "similarity",
         help="compare two models: Chamfer distance, components, density, S_com, IoU, coverage",
         description=(
-            "Compare model A (current) with model B (reference): every metric of SPEC section 5. "
+            "Compare model A (current) with model B (reference): D_CD, CC, density, S_comp, S_dens, S_feat, "
+            "S_com, IoU and coverage. "
             "Models of different grid sizes are padded to the larger size (coordinates unchanged)."
         ),
     )
     p.add_argument("a", metavar="A", help="current model (.json, .ldr, .mpd, .txt or voxel .npy)")
     p.add_argument("b", metavar="B", help="reference model")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--alpha", type=float, default=0.5, help="weight of exp(-D_CD) in S_com (default 0.5)")
-    p.add_argument("--beta", type=float, default=0.5, help="weight of S_feat in S_com (default 0.5)")
+    p.add_argument("--alpha", type=real(lo=0.0), default=0.5, help="weight of exp(-D_CD) in S_com (default 0.5)")
+    p.add_argument("--beta", type=real(lo=0.0), default=0.5, help="weight of S_feat in S_com (default 0.5)")
     p.set_defaults(func=run)
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import CliError, print_json
+from .common import CliError, check_figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,6 +38,8 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.geometry.stability import StabilityError, analyze
 
     path = Path(args.file)
+    if args.png:
+        check_figure(args.png)
     asm = load(path)
     asm.require_nonempty(file=str(path))
     try:

@@ -55,3 +55,44 @@ class AssemblyError(ValueError):
 
 class FormatError(AssemblyError):
     """A file that cannot be read: syntax, unknown part, unsupported rotation, bad schema."""
+
+
+class FileAccessError(AssemblyError):
+    """A path that cannot be read or written: missing, unreadable, a directory, over the size
+    limit, or an output whose folder is missing, read-only or not a folder. The message names
+    the path the user gave (never a temporary file)."""
+
+    @classmethod
+    def from_os(cls, exc: OSError, path: object, action: str) -> "FileAccessError":
+        """The error for an ``OSError`` met while doing ``action`` ("read", "write", ...) on ``path``."""
+        return cls(f"cannot {action}: {os_reason(exc)}", file=str(path))
+
+
+class SettingError(AssemblyError):
+    """An environment variable or option whose value the project cannot use; ``file`` holds
+    the variable's name and value (``ASSEMBLYCOMPLETE_MAX_GRID='abc'``)."""
+
+
+_ERRNO_WORDS = {
+    "ENOENT": "no such file or directory",
+    "EACCES": "permission denied",
+    "EPERM": "operation not permitted",
+    "EISDIR": "is a directory",
+    "ENOTDIR": "a parent of the path is not a directory",
+    "ENAMETOOLONG": "file name too long",
+    "ENOSPC": "no space left on the device",
+    "EROFS": "read-only file system",
+    "EXDEV": "the temporary file and the target are on different file systems",
+    "ELOOP": "too many levels of symbolic links",
+    "EEXIST": "already exists",
+}
+
+
+def os_reason(exc: OSError) -> str:
+    """A short lower-case reason for an ``OSError`` (without the file names it carries)."""
+    import errno
+
+    name = errno.errorcode.get(exc.errno or -1)
+    if name in _ERRNO_WORDS:
+        return _ERRNO_WORDS[name]
+    return (exc.strerror or type(exc).__name__).lower()

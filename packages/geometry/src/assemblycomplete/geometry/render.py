@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .assembly import Assembly
-from .atomic import atomic_write
+from .atomic import atomic_write, check_output
+from .errors import FormatError
 
 HEIGHT_RATIO = 9.6 / 7.8
 """Brick height over stud pitch."""
@@ -150,8 +151,43 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
         ax.set_title(title, fontsize=8, pad=0)
 
 
+def figure_format(path: str | os.PathLike) -> str:
+    """The image format the extension of ``path`` names (``"png"``, ``"pdf"``, ``"svg"``, ...),
+    or a :class:`~.errors.FormatError` naming the path when matplotlib cannot write it."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    supported = FigureCanvasBase.get_supported_filetypes()
+    ext = Path(path).suffix.lower().lstrip(".")
+    if ext not in supported:
+        known = ", ".join(f".{k}" for k in sorted(supported))
+        what = f"extension .{ext}" if ext else "no extension"
+        raise FormatError(f"cannot write an image with {what} (known: {known})", file=str(path))
+    return ext
+
+
+def check_figure_path(path: str | os.PathLike) -> Path:
+    """Check, before any work, that a figure can be written to ``path`` (format and folder)."""
+    figure_format(path)
+    return check_output(path)
+
+
+def save_figure(fig, path: str | os.PathLike, *, dpi: int, bbox_inches: str | None = None,
+                create_parents: bool = True) -> None:
+    """Write ``fig`` to ``path`` atomically, in the format its extension names, with the
+    provenance (revision, versions) as metadata where the format keeps it."""
+    from .provenance import figure_metadata
+
+    fmt = figure_format(path)
+    meta = figure_metadata(fmt)
+    atomic_write(
+        path,
+        lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches=bbox_inches, metadata=meta),
+        create_parents=create_parents,
+    )
+
+
 def _save(fig, path: str | os.PathLike, dpi: int) -> None:
-    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=Path(path).suffix[1:] or "png"))
+    save_figure(fig, path, dpi=dpi, bbox_inches="tight")
 
 
 def render_assembly(

@@ -264,6 +264,9 @@ _WORKER: dict[str, Any] = {}
 
 
 def _worker_init(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None) -> None:
+    from assemblycomplete.geometry.processes import prepare_worker
+
+    prepare_worker()  # ignore Ctrl-C (the parent stops us), die with the parent
     _WORKER.update(aligner=aligner, ranking=ranking, q_grid=q_grid, seed=seed)
 
 

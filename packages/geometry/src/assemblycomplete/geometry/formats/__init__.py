@@ -23,8 +23,10 @@ import numpy as np
 from ..assembly import Assembly
 from ..atomic import atomic_write_text
 from ..errors import AssemblyError, FormatError
+from ..limits import open_input, read_bytes
 from . import native, stablelego
 from ._common import parse_json
+from .voxels import NPY_MAGIC
 
 FORMATS = ("native", "ldraw", "stablelego", "brickgpt")
 """Formats that can be written (and read)."""
@@ -42,6 +44,8 @@ EXTENSIONS: dict[str, str] = {
 __all__ = [
     "FORMATS",
     "EXTENSIONS",
+    "WRITE_EXTENSIONS",
+    "format_for_path",
     "load",
     "loads",
     "save",
@@ -59,25 +63,25 @@ def module(fmt: str) -> ModuleType:
     return importlib.import_module(f".{fmt}", __name__)
 
 
-def _read_text(path: Path) -> str:
-    data = path.read_bytes()
+def _decode(data: bytes, path: Path) -> str:
     try:
-        text = data.decode("utf-8-sig")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         line = data[: exc.start].count(b"\n") + 1
         raise FormatError(f"not UTF-8 text (byte {exc.start})", file=str(path), line=line) from None
-    return text
 
 
 def _sniff(text: str) -> str | None:
-    """Format of text whose extension says nothing."""
+    """Format of text whose extension says nothing (``None``: cannot tell)."""
     stripped = text.lstrip()
     if stripped.startswith("{"):
         return "json"
     first = next((ln.strip() for ln in text.splitlines() if ln.strip()), "")
-    if first[:1] in "012345" and (len(first) == 1 or first[1] in " \t"):
+    if not first:
+        return None
+    if first[0] in "012345" and (len(first) == 1 or first[1] in " \t"):
         return "ldraw"
-    if first[:1].isdigit() and "x" in first and "(" in first:
+    if first[0] in "0123456789" and "x" in first and "(" in first:
         return "brickgpt"
     return None
 
@@ -99,24 +103,33 @@ def _json_format(data: object, file: str) -> str:
 def _is_voxels(p: Path) -> bool:
     if p.suffix.lower() == ".npy":
         return True
-    with open(p, "rb") as fh:
-        return fh.read(6) == b"\x93NUMPY"
+    with open_input(p) as fh:
+        return fh.read(6) == NPY_MAGIC
 
 
 def _detect(p: Path) -> tuple[str, str | None, object]:
-    """``(format, text, parsed JSON or None)``: each file is read and parsed once."""
-    if _is_voxels(p):
-        return "voxels", None, None
+    """``(format, text, parsed JSON or None)``: each file is read (size-limited) and parsed once."""
     ext = p.suffix.lower()
-    text = _read_text(p)
-    kind = {".json": "json", ".ldr": "ldraw", ".mpd": "ldraw", ".txt": "brickgpt"}.get(ext) or _sniff(text)
+    if ext == ".npy":
+        return "voxels", None, None
+    data = read_bytes(p)
+    if data[:6] == NPY_MAGIC:
+        return "voxels", None, None
+    text = _decode(data, p)
+    kind = {".json": "json", ".ldr": "ldraw", ".mpd": "ldraw", ".txt": "brickgpt"}.get(ext)
+    if kind is None:
+        if not text.strip():
+            raise AssemblyError("the file is empty: the model has no bricks", file=str(p))
+        kind = _sniff(text)
     if kind is None:
         raise FormatError(
             f"cannot tell the format (extension {ext or 'none'!r}; known: {', '.join(EXTENSIONS)})", file=str(p)
         )
     if kind == "json":
-        data = parse_json(text, file=str(p))
-        return _json_format(data, str(p)), text, data
+        if not text.strip():
+            raise AssemblyError("the file is empty: the model has no bricks", file=str(p))
+        parsed = parse_json(text, file=str(p))
+        return _json_format(parsed, str(p)), text, parsed
     return kind, text, None
 
 
@@ -165,13 +178,33 @@ def dumps(assembly: Assembly, fmt: str) -> str:
     return module(fmt).dumps(assembly)
 
 
+WRITE_EXTENSIONS: dict[str, tuple[str, ...]] = {
+    "native": (".json",),
+    "stablelego": (".json",),
+    "ldraw": (".ldr", ".mpd"),
+    "brickgpt": (".txt",),
+}
+"""The extensions a file of each writable format may have (reading picks the format by them)."""
+
+
 def format_for_path(path: str | os.PathLike, fmt: str | None = None) -> str:
-    """The format ``save`` writes to ``path``: ``fmt`` if given, else from the extension."""
+    """The format ``save`` writes to ``path``: ``fmt`` if given, else from the extension.
+
+    With ``fmt`` the extension must not be one that means another format (``--format
+    stablelego`` into ``x.ldr`` is refused: it would not read back as what was written); an
+    extension no format claims (``.dat``) or none is fine, the content tells the format then.
+    """
+    ext = Path(path).suffix.lower()
     if fmt is not None:
         if fmt not in FORMATS:
             raise FormatError(f"cannot write format {fmt!r} (writable: {', '.join(FORMATS)})", file=str(path))
+        allowed = WRITE_EXTENSIONS[fmt]
+        if ext in EXTENSIONS and ext not in allowed:
+            raise FormatError(
+                f"extension {ext!r} does not fit format {fmt!r} (use {' or '.join(allowed)})",
+                file=str(path),
+            )
         return fmt
-    ext = Path(path).suffix.lower()
     guess = EXTENSIONS.get(ext)
     if guess is None or guess in READ_ONLY:
         raise FormatError(

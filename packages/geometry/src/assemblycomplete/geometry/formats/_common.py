@@ -7,7 +7,7 @@ from collections.abc import Iterable, Sequence
 
 from ..assembly import DEFAULT_GRID, Assembly, Brick, check_brick_count, check_grid_size
 from ..bricks import BY_NAME
-from ..errors import AssemblyError, FormatError
+from ..errors import AssemblyError, FormatError, SettingError
 
 
 def fit_grid(
@@ -32,6 +32,8 @@ def fit_grid(
         need[2] = max(need[2], b.z + 1)
     try:
         return check_grid_size(need, file=file)
+    except SettingError:
+        raise
     except AssemblyError as exc:
         raise FormatError(f"the bricks need a grid of {need}: {exc.reason}", file=file) from None
 
@@ -74,16 +76,29 @@ class _DuplicateKey(Exception):
         self.key = key
 
 
+def _no_constant(name: str) -> object:
+    raise _BadConstant(name)
+
+
+class _BadConstant(Exception):
+    pass
+
+
 def parse_json(text: str, *, file: str | None = None) -> object:
-    """``json.loads`` that refuses duplicate keys and reports syntax errors with the line."""
+    """Strict ``json.loads``: refuses duplicate keys and the non-standard ``NaN``/``Infinity``,
+    and reports syntax errors with the line."""
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicates)
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_constant=_no_constant)
     except _DuplicateKey as exc:
         raise FormatError(f"duplicate key {exc.key!r} in a JSON object", file=file) from None
+    except _BadConstant as exc:
+        raise FormatError(f"invalid JSON: {exc.args[0]} is not a JSON number", file=file) from None
     except json.JSONDecodeError as exc:
         raise FormatError(f"invalid JSON: {exc.msg} (column {exc.colno})", file=file, line=exc.lineno) from None
     except RecursionError:
         raise FormatError("invalid JSON: nested too deeply", file=file) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise FormatError(f"invalid JSON: {exc}", file=file) from None
 
 
 def is_int(v: object) -> bool:

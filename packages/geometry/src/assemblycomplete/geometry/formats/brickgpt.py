@@ -17,7 +17,8 @@ from ..bricks import BY_NAME, CATALOGUE
 from ..errors import FormatError
 from ._common import build, fit_grid
 
-_LINE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*\(\s*(-?\d+)\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*\)\s*$")
+_LINE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*\(\s*(-?\d+)\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*\)\s*$", re.ASCII)
+"""One brick line; ``re.ASCII``: only ASCII digits are numbers."""
 
 _BY_FOOTPRINT: dict[tuple[int, int], tuple[str, int]] = {}
 for _bt in CATALOGUE:
@@ -36,6 +37,8 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
         m = _LINE.match(raw)
         if m is None:
             raise FormatError(f"expected 'HxW (x,y,z)', got {raw.strip()[:80]!r}", file=file, line=lineno)
+        if max(len(g) for g in m.groups()) > 18:
+            raise FormatError(f"number out of range in {raw.strip()[:80]!r}", file=file, line=lineno)
         h, w, x, y, z = (int(g) for g in m.groups())
         found = _BY_FOOTPRINT.get((h, w))
         if found is None:

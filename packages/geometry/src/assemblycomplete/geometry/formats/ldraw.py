@@ -36,13 +36,15 @@ import numpy as np
 from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
 from ..bricks import BY_LDRAW, BY_NAME, LOAD_BLOCK, BrickType
 from ..errors import AssemblyError, FormatError
-from ._common import build, fit_grid
+from ._common import build, fit_grid, parse_json
 
 LDU_STUD = 20
 LDU_BRICK = 24
 META = "!ASSEMBLYCOMPLETE"
 ROT_TOL = 1e-3
 """Largest deviation of a rotation-matrix entry from 0 or +-1 still read as exact."""
+_FAR = 1e9
+"""Largest grid coordinate (in cells) a part may have before the grid limits are checked."""
 POS_TOL = 0.1
 """Largest deviation of a position from the stud/brick lattice still read as exact, in LDU."""
 
@@ -53,7 +55,9 @@ _PALETTE = (4, 1, 2, 14, 15, 0, 25, 71, 19, 10, 5, 26, 27, 28, 73, 85)
 _DEFAULT_COLOUR = 4  # red
 _LOAD_COLOUR = 72  # dark bluish grey
 
-_NUM = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+_NUM = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
+"""A plain decimal number in ASCII digits (no ``nan``, ``inf``, ``1_0`` or other scripts' digits)."""
+_UINT = re.compile(r"[0-9]+")
 
 
 def _part_name(name: str) -> str:
@@ -69,14 +73,16 @@ def _part_number(name: str) -> str:
 
 
 def _numbers(toks: list[str], file: str | None, line: int) -> list[float]:
-    """Plain decimal numbers (no ``nan``, ``inf`` or ``1_0``), else an error naming the token."""
-    try:
-        vals = [float(t) for t in toks]
-    except ValueError:
-        vals = None
-    if vals is None or not all(map(math.isfinite, vals)) or any("_" in t for t in toks):
-        bad = next(t for t in toks if not _NUM.match(t))
-        raise FormatError(f"a coordinate must be a number, got {bad!r}", file=file, line=line)
+    """Plain decimal numbers (ASCII digits; no ``nan``, ``inf`` or ``1_0``) that fit a double,
+    else an error naming the token."""
+    vals = []
+    for t in toks:
+        if not _NUM.fullmatch(t):
+            raise FormatError(f"a coordinate must be a number, got {t!r}", file=file, line=line)
+        v = float(t)
+        if not math.isfinite(v):
+            raise FormatError(f"number {t!r} is out of range", file=file, line=line)
+        vals.append(v)
     return vals
 
 
@@ -147,7 +153,7 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
                 cmd, arg = _parse_meta(s.split(None, 2)[2] if len(toks) > 2 else "", file, lineno)
                 if cmd == "GRID":
                     vals = arg.split()
-                    if len(vals) != 3 or not all(v.isdigit() for v in vals):
+                    if len(vals) != 3 or not all(_UINT.fullmatch(v) and len(v) <= 18 for v in vals):
                         raise FormatError(f"{META} GRID needs three positive integers, got {arg!r}",
                                           file=file, line=lineno)
                     try:
@@ -156,10 +162,9 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
                         raise exc.located(line=lineno) from None
                 elif cmd in ("MODEL", "BRICK"):
                     try:
-                        payload = json.loads(arg)
-                    except json.JSONDecodeError as exc:
-                        raise FormatError(f"{META} {cmd}: invalid JSON ({exc.msg})", file=file,
-                                          line=lineno) from None
+                        payload = parse_json(arg, file=file)
+                    except FormatError as exc:
+                        raise FormatError(f"{META} {cmd}: {exc.reason}", file=file, line=lineno) from None
                     if not isinstance(payload, dict):
                         raise FormatError(f"{META} {cmd}: expected a JSON object", file=file, line=lineno)
                     if cmd == "MODEL":
@@ -186,7 +191,7 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
                     line=lineno,
                 )
             colour = parts[1]
-            if not (re.fullmatch(r"\d+", colour) or re.fullmatch(r"0x[0-9a-fA-F]+", colour)):
+            if not (_UINT.fullmatch(colour) or re.fullmatch(r"0x[0-9a-fA-F]+", colour)):
                 raise FormatError(f"colour must be a number, got {colour!r}", file=file, line=lineno)
             nums = _numbers(parts[2:14], file, lineno)
             pos = np.array(nums[0:3])
@@ -314,6 +319,10 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
     fy = pos[:, 2] / LDU_STUD - sy / 2.0
     fz = -pos[:, 1] / LDU_BRICK - 1.0
     corner = np.stack([fx, fy, fz], axis=1)
+    far = ~(np.abs(corner) <= _FAR).all(axis=1)  # also catches inf and nan from composed sub-models
+    if far.any():
+        p = placed[int(np.argmax(far))]
+        raise FormatError(f"part at LDraw ({', '.join(f'{v:g}' for v in p.pos)}) is out of range", file=file, line=p.line)
     if main.grid is None:
         corner = corner - corner.min(axis=0)
     ints = np.round(corner)
@@ -374,8 +383,8 @@ def dumps(assembly: Assembly, *, filename: str | None = None) -> str:
     ]
     model = {"name": assembly.name, "category": assembly.category, "metadata": assembly.metadata}
     try:
-        lines.append(f"0 {META} MODEL {json.dumps(model, sort_keys=True)}")
-    except TypeError as exc:
+        lines.append(f"0 {META} MODEL {json.dumps(model, sort_keys=True, allow_nan=False)}")
+    except (TypeError, ValueError, RecursionError) as exc:
         raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
     lines.append("")
     palette: dict[str, int] = {}

@@ -29,6 +29,13 @@ _BRICK_FIELDS = ("type", "x", "y", "z", "ori", "part", "key")
 _REQUIRED_BRICK = ("type", "x", "y", "z", "ori")
 
 
+def _short(v: object) -> str:
+    try:
+        return json.dumps(v)[:60]
+    except (TypeError, ValueError, RecursionError):
+        return type_name(v)
+
+
 def is_native(data: object) -> bool:
     """True if parsed JSON claims to be a native file (any version)."""
     return isinstance(data, dict) and data.get("format") == FORMAT
@@ -62,7 +69,7 @@ def from_data(data: object, *, file: str | None = None, grid_size: Iterable[int]
             raise fail(f'missing field "{f}"')
     grid = data["grid"]
     if not (isinstance(grid, list) and len(grid) == 3 and all(is_int(v) for v in grid)):
-        raise fail(f'"grid" must be an array of three integers, got {json.dumps(grid)[:60]}')
+        raise fail(f'"grid" must be an array of three integers, got {_short(grid)}')
     for f in ("name", "category"):
         if data.get(f) is not None and not isinstance(data[f], str):
             raise fail(f'"{f}" must be a string or null, got {type_name(data[f])}')
@@ -124,8 +131,8 @@ def dumps(assembly: Assembly) -> str:
     """The native JSON text of ``assembly`` (deterministic, trailing newline)."""
     enc = lambda v: json.dumps(v, ensure_ascii=False)  # noqa: E731
     try:
-        meta = json.dumps(assembly.metadata, ensure_ascii=False, indent=2, sort_keys=True)
-    except (TypeError, ValueError) as exc:
+        meta = json.dumps(assembly.metadata, ensure_ascii=False, indent=2, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError, RecursionError) as exc:
         raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
     meta = meta.replace("\n", "\n  ")
     lines = [

@@ -182,35 +182,128 @@ class LibraryObject:
         return d
 
 
+_ROW_FIELDS: dict[str, tuple[type, ...]] = {
+    "name": (str,),
+    "kind": (str,),
+    "category": (str,),
+    "size": (list,),
+    "bricks": (int,),
+    "stable": (bool,),
+    "parts": (list,),
+    "file": (str,),
+}
+_OPTIONAL_FIELDS: dict[str, tuple[type, ...]] = {
+    "original": (str,),
+    "removed": (list,),
+    "scale": (int, float),
+    "rotation_k": (int,),
+    "truth": (str,),
+}
+
+
+def _index_path(base: Path, index: Path, value: str, what: str, row: int, name: str) -> Path:
+    """``base / value``, refused unless it is a file inside ``base`` (no ``..``, no absolute path)."""
+    from assemblycomplete.geometry.errors import FormatError
+
+    where = {"file": str(index), "brick": None, "key": None}
+    rel = Path(value)
+    if not value or rel.is_absolute() or ".." in rel.parts:
+        raise FormatError(f"entry {row} ({name!r}): {what} {value!r} must be a file name inside the library folder",
+                          **where)
+    path = base / rel
+    try:
+        inside = path.resolve().is_relative_to(base.resolve())
+    except OSError:
+        inside = False
+    if not inside:
+        raise FormatError(f"entry {row} ({name!r}): {what} {value!r} points outside the library folder", **where)
+    if not path.is_file():
+        raise FormatError(f"entry {row} ({name!r}): {what} {value!r} does not exist", **where)
+    return path
+
+
+def _check_row(row: object, i: int, index: Path) -> dict:
+    from assemblycomplete.geometry.errors import FormatError
+
+    def fail(msg: str) -> FormatError:
+        return FormatError(f"entry {i}" + (f" ({row.get('name')!r})" if isinstance(row, dict) else "") + f": {msg}",
+                           file=str(index))
+
+    if not isinstance(row, dict):
+        raise fail(f"an entry must be an object, got {type(row).__name__}")
+    for field_name in _ROW_FIELDS:
+        if field_name not in row:
+            raise fail(f'missing field "{field_name}"')
+    for field_name, types in (*_ROW_FIELDS.items(), *_OPTIONAL_FIELDS.items()):
+        if field_name not in row or (field_name in _OPTIONAL_FIELDS and row[field_name] is None):
+            continue
+        v = row[field_name]
+        if not isinstance(v, types) or (isinstance(v, bool) and bool not in types):
+            raise fail(f'"{field_name}" has the wrong type ({type(v).__name__})')
+    if row["kind"] not in ("complete", "incomplete"):
+        raise fail(f'"kind" must be "complete" or "incomplete", got {row["kind"]!r}')
+    if len(row["size"]) != 3 or not all(isinstance(v, int) and not isinstance(v, bool) for v in row["size"]):
+        raise fail('"size" must be three integers')
+    for field_name in ("parts", "removed"):
+        if not all(isinstance(v, str) for v in row.get(field_name) or []):
+            raise fail(f'"{field_name}" must be a list of strings')
+    return row
+
+
 def load_library(*, include_incomplete: bool = False, directory: str | os.PathLike | None = None) -> list[LibraryObject]:
     """The library objects listed in ``index.json`` (complete ones; with
-    ``include_incomplete`` also the incomplete variants), in catalogue order."""
+    ``include_incomplete`` also the incomplete variants), in catalogue order.
+
+    The index is checked as untrusted input: strict JSON of the known version, every entry with
+    its fields and types, names unique, every file it names present inside the library folder.
+    Any problem is a :class:`~assemblycomplete.geometry.errors.FormatError` (or
+    ``FileAccessError``) naming the index and the entry.
+    """
+    from assemblycomplete.geometry.errors import FileAccessError, FormatError
+    from assemblycomplete.geometry.formats._common import parse_json
+    from assemblycomplete.geometry.limits import read_bytes
+
     base = Path(directory) if directory is not None else DATA_DIR
     index = base / INDEX
     if not index.is_file():
-        raise FileNotFoundError(2, "no library index (run `assemblycomplete library build`)", str(index))
-    data = json.loads(index.read_text(encoding="utf-8"))
+        if base.exists() and not base.is_dir():
+            raise FileAccessError("is not a library folder", file=str(base))
+        raise FileAccessError("no library index (run `assemblycomplete library build`)", file=str(index))
+    try:
+        text = read_bytes(index).decode("utf-8")
+    except UnicodeDecodeError:
+        raise FormatError("not UTF-8 text", file=str(index)) from None
+    data = parse_json(text, file=str(index))
     if not isinstance(data, dict) or data.get("version") != INDEX_VERSION or not isinstance(data.get("objects"), list):
-        raise ValueError(f"{index}: not a library index of version {INDEX_VERSION}")
+        raise FormatError(f'not a library index of version {INDEX_VERSION} ({{"version": 1, "objects": [...]}})',
+                          file=str(index))
     out = []
-    for row in data["objects"]:
+    seen: dict[str, int] = {}
+    for i, raw in enumerate(data["objects"]):
+        row = _check_row(raw, i, index)
+        name = row["name"]
+        if name in seen:
+            raise FormatError(f"entry {i}: the name {name!r} is also entry {seen[name]}'s", file=str(index))
+        seen[name] = i
+        path = _index_path(base, index, row["file"], "file", i, name)
+        truth = _index_path(base, index, row["truth"], "truth", i, name) if row.get("truth") else None
         if row["kind"] == "incomplete" and not include_incomplete:
             continue
         out.append(
             LibraryObject(
-                name=row["name"],
+                name=name,
                 category=row["category"],
                 size=tuple(row["size"]),
                 bricks=int(row["bricks"]),
                 stable=bool(row["stable"]),
                 parts=list(row["parts"]),
-                path=base / row["file"],
+                path=path,
                 kind=row["kind"],
                 original=row.get("original"),
-                removed=list(row.get("removed", [])),
-                scale=float(row.get("scale", 1.0)),
-                rotation_k=int(row.get("rotation_k", 0)),
-                truth_path=base / row["truth"] if row.get("truth") else None,
+                removed=list(row.get("removed") or []),
+                scale=float(row.get("scale", 1.0) if row.get("scale") is not None else 1.0),
+                rotation_k=int(row.get("rotation_k") or 0),
+                truth_path=truth,
             )
         )
     return out

@@ -1,0 +1,146 @@
+"""``SIGTERM`` / ``SIGINT`` stop a command and its worker processes, with no partial outputs."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from assemblycomplete.geometry import formats
+from assemblycomplete.inference.library import generate, make_incomplete
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+
+def _children(pid: int) -> set[int]:
+    out: set[int] = set()
+    try:
+        for tid in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{tid}/children") as fh:
+                out |= {int(c) for c in fh.read().split()}
+    except (FileNotFoundError, ProcessLookupError):
+        pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(") ")[1][0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory) -> tuple[Path, Path]:
+    root = tmp_path_factory.mktemp("signals")
+    lib = root / "lib"
+    lib.mkdir()
+    for cat in ("chair", "table", "bench", "plane"):
+        formats.save(generate(cat), lib / f"{cat}.json")
+    query = root / "query.json"
+    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
+    return lib, query
+
+
+@pytest.mark.parametrize(
+    "sig, group, wait",
+    [(signal.SIGTERM, False, 1.0), (signal.SIGINT, False, 1.0), (signal.SIGINT, True, 0.0), (signal.SIGINT, True, 2.0)],
+    ids=["kill-TERM", "kill-INT", "ctrl-c-while-workers-start", "ctrl-c-while-aligning"],
+)
+def test_signal_stops_match_and_its_workers(library, tmp_path, sig, group, wait):
+    """``kill -TERM``/``kill -INT`` to the command, or a Ctrl-C (SIGINT to the whole process
+    group, workers included, also while they are still starting)."""
+    lib, query = library
+    png = tmp_path / "overlay.png"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assemblycomplete.cli.main", "match", str(query), "--library", str(lib),
+         "--jobs", "2", "--png", str(png), "--json"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=group,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        workers: set[int] = set()
+        while time.monotonic() < deadline and proc.poll() is None:
+            workers = {c for c in _children(proc.pid) if _alive(c)}
+            # the resource tracker is a child too; wait for the two pool workers besides it
+            if len(workers) >= 3:
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None and len(workers) >= 3, "the match ended before its workers could be seen"
+        time.sleep(wait)  # 0: the workers are still importing; 1-2 s: they are aligning
+        if group:
+            os.killpg(proc.pid, sig)
+        else:
+            proc.send_signal(sig)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + sig, (proc.returncode, err)
+    assert out == ""
+    assert err.startswith(f"error: interrupted by {signal.Signals(sig).name}"), err
+    assert "Traceback" not in err, err
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not [w for w in workers if _alive(w)], "worker processes left behind"
+    assert list(tmp_path.iterdir()) == []  # no PNG, no temporary file
+
+
+def test_workers_end_with_a_killed_parent(library, tmp_path):
+    """Even SIGKILL (no handler can run) leaves no worker behind: they die with their parent."""
+    lib, query = library
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assemblycomplete.cli.main", "match", str(query), "--library", str(lib), "--jobs", "2"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        workers: set[int] = set()
+        while time.monotonic() < deadline and proc.poll() is None:
+            workers = {c for c in _children(proc.pid) if _alive(c)}
+            if len(workers) >= 3:
+                break
+            time.sleep(0.1)
+        assert len(workers) >= 3
+        time.sleep(2.0)  # past the workers' initializer
+        proc.kill()
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    deadline = time.monotonic() + 15
+    pool = workers  # the resource tracker exits by itself once its pipe closes
+    while time.monotonic() < deadline and any(_alive(w) for w in pool):
+        time.sleep(0.2)
+    assert not [w for w in pool if _alive(w)], "workers outlived a killed parent"
+
+
+def test_interrupted_demo_writes_nothing(tmp_path):
+    out = tmp_path / "demo"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assemblycomplete.cli.main", "demo", "--out", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        staged: list[Path] = []
+        while time.monotonic() < deadline and proc.poll() is None:
+            staged = [p for p in tmp_path.iterdir() if p.name.startswith(".demo.")]
+            if staged and any(staged[0].glob("*.json")):  # a stage has finished
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None and staged
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
