@@ -35,6 +35,27 @@ def _alive(pid: int) -> bool:
         return False
 
 
+def _wait_for_workers(proc: subprocess.Popen, timeout: float = 60) -> set[int]:
+    """The live children of ``proc`` once there are three: the two pool workers and the
+    resource tracker that multiprocessing starts beside them."""
+    deadline = time.monotonic() + timeout
+    workers: set[int] = set()
+    while time.monotonic() < deadline and proc.poll() is None:
+        workers = {c for c in _children(proc.pid) if _alive(c)}
+        if len(workers) >= 3:
+            break
+        time.sleep(0.1)
+    assert proc.poll() is None and len(workers) >= 3, "the match ended before its workers could be seen"
+    return workers
+
+
+def _all_gone(pids: set[int], timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and any(_alive(w) for w in pids):
+        time.sleep(0.1)
+    return not any(_alive(w) for w in pids)
+
+
 @pytest.fixture(scope="module")
 def library(tmp_path_factory) -> tuple[Path, Path]:
     root = tmp_path_factory.mktemp("signals")
@@ -63,15 +84,7 @@ def test_signal_stops_match_and_its_workers(library, tmp_path, sig, group, wait)
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=group,
     )
     try:
-        deadline = time.monotonic() + 60
-        workers: set[int] = set()
-        while time.monotonic() < deadline and proc.poll() is None:
-            workers = {c for c in _children(proc.pid) if _alive(c)}
-            # the resource tracker is a child too; wait for the two pool workers besides it
-            if len(workers) >= 3:
-                break
-            time.sleep(0.1)
-        assert proc.poll() is None and len(workers) >= 3, "the match ended before its workers could be seen"
+        workers = _wait_for_workers(proc)
         time.sleep(wait)  # 0: the workers are still importing; 1-2 s: they are aligning
         if group:
             os.killpg(proc.pid, sig)
@@ -85,10 +98,7 @@ def test_signal_stops_match_and_its_workers(library, tmp_path, sig, group, wait)
     assert out == ""
     assert err.startswith(f"error: interrupted by {signal.Signals(sig).name}"), err
     assert "Traceback" not in err, err
-    deadline = time.monotonic() + 10
-    while time.monotonic() < deadline and any(_alive(w) for w in workers):
-        time.sleep(0.1)
-    assert not [w for w in workers if _alive(w)], "worker processes left behind"
+    assert _all_gone(workers, 10), "worker processes left behind"
     assert list(tmp_path.iterdir()) == []  # no PNG, no temporary file
 
 
@@ -100,25 +110,15 @@ def test_workers_end_with_a_killed_parent(library, tmp_path):
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )
     try:
-        deadline = time.monotonic() + 60
-        workers: set[int] = set()
-        while time.monotonic() < deadline and proc.poll() is None:
-            workers = {c for c in _children(proc.pid) if _alive(c)}
-            if len(workers) >= 3:
-                break
-            time.sleep(0.1)
-        assert len(workers) >= 3
+        workers = _wait_for_workers(proc)
         time.sleep(2.0)  # past the workers' initializer
         proc.kill()
         proc.wait(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
-    deadline = time.monotonic() + 15
-    pool = workers  # the resource tracker exits by itself once its pipe closes
-    while time.monotonic() < deadline and any(_alive(w) for w in pool):
-        time.sleep(0.2)
-    assert not [w for w in pool if _alive(w)], "workers outlived a killed parent"
+    # the pool workers die with the parent (PR_SET_PDEATHSIG); the resource tracker ends once its pipe closes
+    assert _all_gone(workers, 15), "workers outlived a killed parent"
 
 
 def test_interrupted_demo_writes_nothing(tmp_path):
