@@ -247,8 +247,10 @@ def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: s
     raise ValueError(f"unknown table {name!r} (known: table2, matching)")
 
 
-def render(name: str, t: pd.DataFrame, command: str | None) -> str:
-    return table2_markdown(t, command=command) if name == "table2" else matching_markdown(t, command=command)
+def render(name: str, t: pd.DataFrame, command: str | None, sweep_dir: str | None = None) -> str:
+    if name == "table2":
+        return table2_markdown(t, command=command, sweep_dir=sweep_dir)
+    return matching_markdown(t, command=command, sweep_dir=sweep_dir)
 
 
 class CollectCallback(Callback):
@@ -265,7 +267,7 @@ class CollectCallback(Callback):
         sweep_dir = self.sweep_dir or str(config.hydra.sweep.dir)
         out = self.out or str(Path(sweep_dir) / self.name)  # null: inside the sweep directory
         t = write_table(sweep_dir, out, name=self.name, command=self.command)
-        print(render(self.name, t, self.command))
+        print(render(self.name, t, self.command, sweep_dir))
         print(f"wrote {out}.md" + (f" and {out}.csv" if self.name == "table2" else ""))
 
 

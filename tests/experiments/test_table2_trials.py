@@ -74,7 +74,7 @@ def test_committed_table2_trials_are_reproduced_exactly(committed, tmp_path, ind
     rows = sorted(committed[key], key=lambda r: int(r["trial"]))[:PER_JOB]
     overrides = [o for o in key.split() if not o.startswith(("hydra.", "trial.count="))]
     cmd = [sys.executable, str(REPO / "experiments" / "align.py"), *overrides, f"trial.count={len(rows)}",
-           "hydra.mode=RUN", f"hydra.run.dir={tmp_path}", "hydra/launcher=basic"]
+           "hydra.mode=RUN", f"hydra.run.dir={tmp_path}"]
     env = {**os.environ, "HYDRA_FULL_ERROR": "1"}
     done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, env=env, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
