@@ -58,7 +58,8 @@ def main(cfg: DictConfig) -> float:
         "mean_iou": sum(t["iou"] for t in trials) / len(trials),
         "seconds": time.perf_counter() - t0,
         "overrides": list(hc.overrides.task),
-        "provenance": provenance(),
+        "provenance": (prov := provenance()),
+        "git_revision": prov["revision"],
         "per_trial": trials,
     }
     out = Path(hc.runtime.output_dir)

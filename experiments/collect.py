@@ -136,25 +136,6 @@ def job_provenance(sweep_dir: str | os.PathLike) -> list[dict]:
     return out
 
 
-TRIAL_COLUMNS = ("object", "method", "overrides", "seed", "trial", "factor", "yaw_deg", "scale", "scale_error", "iou",
-                 "iou_truth", "success", "fallback", "blas_core")
-"""Columns of ``<table>_trials.csv``: every Table 2 trial, exactly as its job computed it
-(``tests/experiments/test_table2_trials.py`` re-runs some of them and compares)."""
-
-
-def trials(sweep_dir: str | os.PathLike) -> pd.DataFrame:
-    """One row per trial of every job (its ``per_trial`` entries), with the job's overrides."""
-    rows = []
-    for path in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: (len(p.parent.name), p.parent.name)):
-        data = json.loads(path.read_text(encoding="utf-8"))
-        core = (data.get("provenance") or {}).get("blas_core")
-        for t in data.get("per_trial", []):
-            rows.append({"object": data["category"], "method": data["method"],
-                         "overrides": " ".join(sorted(data.get("overrides", []))), "seed": data.get("seed"),
-                         **{k: t.get(k) for k in TRIAL_COLUMNS if k in t}, "blas_core": core})
-    return pd.DataFrame(rows, columns=list(TRIAL_COLUMNS)).sort_values(["object", "method", "trial"], kind="stable")
-
-
 def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
     """The per-query rows of every matching job (``per_query`` in its metrics.json)."""
     rows = []
@@ -235,9 +216,6 @@ def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: s
     if name == "table2":
         t = table2(collect(sweep_dir))
         atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
-        per = trials(sweep_dir)
-        if len(per):
-            atomic_write_text(out.with_name(out.name + "_trials.csv"), per.to_csv(index=False))
         atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
         return t
     if name == "matching":

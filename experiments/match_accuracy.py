@@ -48,7 +48,8 @@ def main(cfg: DictConfig) -> float:
         "seconds": time.perf_counter() - t0,
         "choices": choices,
         "overrides": list(hc.overrides.task),
-        "provenance": provenance(),
+        "provenance": (prov := provenance()),
+        "git_revision": prov["revision"],
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)

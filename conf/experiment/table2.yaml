@@ -35,3 +35,6 @@ hydra:
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}
+    trials:                 # every trial (<table.out>_trials.csv), for the test that re-runs committed trials
+      _target_: table2_trials.TrialsCallback
+      table: ${table.out}
