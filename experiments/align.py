@@ -30,6 +30,7 @@ def main(cfg: DictConfig) -> float:
     from assemblycomplete.inference.matching import run_alignment_trials
 
     t0 = time.perf_counter()
+    prov = provenance()  # at the start: the code and environment this job runs with
     aligner = instantiate(cfg.aligner)
     tr = cfg.trial
     trials = run_alignment_trials(
@@ -58,7 +59,7 @@ def main(cfg: DictConfig) -> float:
         "mean_iou": sum(t["iou"] for t in trials) / len(trials),
         "seconds": time.perf_counter() - t0,
         "overrides": list(hc.overrides.task),
-        "provenance": (prov := provenance()),
+        "provenance": prov,
         "git_revision": prov["revision"],
         "per_trial": trials,
     }

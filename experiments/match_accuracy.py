@@ -32,6 +32,7 @@ def main(cfg: DictConfig) -> float:
     from assemblycomplete.inference.matching import leave_one_out
 
     t0 = time.perf_counter()
+    prov = provenance()  # at the start: the code and environment this job runs with
     matcher = instantiate(cfg.matcher)
     library = list(instantiate(cfg.library))
     rows = leave_one_out(matcher, library, shard=cfg.matching.shard, shards=cfg.matching.shards)
@@ -48,7 +49,7 @@ def main(cfg: DictConfig) -> float:
         "seconds": time.perf_counter() - t0,
         "choices": choices,
         "overrides": list(hc.overrides.task),
-        "provenance": (prov := provenance()),
+        "provenance": prov,
         "git_revision": prov["revision"],
         "per_query": rows,
     }

@@ -11,7 +11,7 @@ marker="not slow"
 if [ "${1:-}" = "--slow" ]; then marker="slow"; shift; fi
 echo "== ruff check"
 .venv/bin/ruff check .
-echo "== import-linter (SPEC section 2 import directions)"
+echo "== import-linter (the import directions of docs/architecture.md)"
 .venv/bin/lint-imports
 echo "== pytest -m '$marker'"
 .venv/bin/python -m pytest -m "$marker" -n 2 "$@"
