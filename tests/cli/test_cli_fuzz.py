@@ -172,11 +172,15 @@ def _bench_stub(monkeypatch) -> None:
 
     from assemblycomplete.cli import bench
 
-    def run(seed=0, repeats=3):
+    def run(seed=0, repeats=3, **kwargs):
         return {"fast_seconds": 0.01, "reference_seconds": float("nan"), "ratio": float("inf"), "seed": seed,
                 "repeats": repeats, "same_answer": True}
 
-    monkeypatch.setattr(bench, "importlib", types.SimpleNamespace(import_module=lambda name: types.SimpleNamespace(run=run)))
+    class AnyBenchmark:  # every attribute is the stub, whatever the benchmark function is called
+        def __getattr__(self, name):
+            return run
+
+    monkeypatch.setattr(bench, "importlib", types.SimpleNamespace(import_module=lambda name: AnyBenchmark()))
 
 
 def _no_temporaries(root: Path) -> None:
