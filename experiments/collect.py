@@ -215,7 +215,8 @@ def write_table(sweep_dir: str | os.PathLike, out: str | os.PathLike, *, name: s
     out = Path(out)
     if name == "table2":
         t = table2(collect(sweep_dir))
-        atomic_write_text(out.with_suffix(".csv"), t.to_csv(index=False))
+        # the CSV holds what a re-run reproduces exactly; wall times are in the markdown only
+        atomic_write_text(out.with_suffix(".csv"), t.drop(columns=["seconds"]).to_csv(index=False))
         atomic_write_text(out.with_suffix(".md"), table2_markdown(t, command=command, sweep_dir=str(sweep_dir)))
         return t
     if name == "matching":

@@ -28,7 +28,7 @@ def test_table2_from_a_multirun_dir(tmp_path):
     assert "| Plane | 10 % / 0 % | - |" in md
     assert "experiment=table2" in md
     csv = out.with_suffix(".csv").read_text().splitlines()
-    assert csv[0] == "object,method,trials,success_pct,paper_pct,mean_iou,seconds" and len(csv) == 4
+    assert csv[0] == "object,method,trials,success_pct,paper_pct,mean_iou" and len(csv) == 4  # no wall times
 
 
 def test_matching_table(tmp_path):
