@@ -18,7 +18,8 @@ import time
 from pathlib import Path
 
 import hydra
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
+from assemblycomplete.geometry.provenance import provenance
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
@@ -31,6 +32,7 @@ def main(cfg: DictConfig) -> float:
     from assemblycomplete.inference.matching import leave_one_out
 
     t0 = time.perf_counter()
+    prov = provenance()  # at the start: the code and environment this job runs with
     matcher = instantiate(cfg.matcher)
     library = list(instantiate(cfg.library))
     rows = leave_one_out(matcher, library, shard=cfg.matching.shard, shards=cfg.matching.shards)
@@ -46,6 +48,9 @@ def main(cfg: DictConfig) -> float:
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
         "choices": choices,
+        "overrides": list(hc.overrides.task),
+        "provenance": prov,
+        "git_revision": prov["revision"],
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)
