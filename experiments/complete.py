@@ -25,7 +25,7 @@ log = logging.getLogger(__name__)
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> float:
-    from assemblycomplete.evaluation.tables.builder import git_revision
+    from assemblycomplete.geometry.provenance import git_revision
 
     from assemblycomplete.pipeline.outputs import json_text
     from assemblycomplete.pipeline.run import complete_and_write
@@ -42,7 +42,7 @@ def main(cfg: DictConfig) -> float:
         "input": result.input_file,
         "choices": choices,
         "overrides": overrides,
-        "git_revision": git_revision(Path(__file__).resolve().parent),
+        "git_revision": git_revision(),
     }
     atomic_write_text(job_dir / "metrics.json", json_text(metrics))
     log.info("%s -> %s: S_com %.4f -> %.4f, +%d bricks, %s", result.input_file, result.reference.name,

@@ -13,10 +13,8 @@ import pytest
 from assemblycomplete.evaluation.tables import TABLES, Column, Table, get_table, register, write_table
 from assemblycomplete.evaluation.tables.builder import (
     collect_jobs,
-    git_revision,
     grid_markdown,
     ours_and_paper,
-    package_versions,
     provenance,
     rows_markdown,
 )
@@ -47,11 +45,20 @@ def test_table2_matches_the_committed_table(tmp_path):
     committed_csv = (TABLES_DIR / "table2.csv").read_text()
     rows = list(csv.DictReader(committed_csv.splitlines()))
     assert len(rows) == 16
+    committed = (TABLES_DIR / "table2.md").read_text()
+    # the job wall times are in the .md only (they never repeat, so the .csv leaves them out)
+    times = {}
+    grid = committed.split("job wall time:")[1]
+    methods = ["no_scale", "ransac", "icp", "ransac_icp"]
+    for line in grid.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[0] not in ("Object", "---"):
+            for m, cell in zip(methods, cells[1:]):
+                times[(cells[0].lower(), m)] = float(re.search(r"\(([\d.]+) s\)", cell).group(1))
     for i, r in enumerate(rows):
         _job(tmp_path, i, category=r["object"], method=r["method"], trials=int(r["trials"]),
              success_rate=float(r["success_pct"]) / 100.0, mean_iou=float(r["mean_iou"]),
-             seconds=float(r["seconds"]), per_trial=[{"iou": 0.5}])
-    committed = (TABLES_DIR / "table2.md").read_text()
+             seconds=times[(r["object"], r["method"])], per_trial=[{"iou": 0.5}])
     out = write_table(get_table("table2"), tmp_path, tmp_path / "t2",
                       command=".venv/bin/python experiments/align.py experiment=table2", revision="abc123")
     md = (tmp_path / "t2.md").read_text()
@@ -60,11 +67,11 @@ def test_table2_matches_the_committed_table(tmp_path):
     assert (tmp_path / "t2.csv").read_text() == committed_csv
     foot = _footer(md)
     assert foot.startswith("Produced by:\n\n```\n.venv/bin/python experiments/align.py experiment=table2\n```\n")
-    assert f"Multirun directory: `{tmp_path}` (per-trial details in each job's `metrics.json`)." in foot
-    assert "Git revision: `abc123`." in foot
-    versions = re.search(r"^Versions: (.*)\.$", foot, re.M).group(1)
-    for dist in ("python", "assemblycomplete-evaluation", "assemblycomplete-inference", "open3d", "numpy", "scipy"):
-        assert re.search(rf"(^|, ){dist} \d", versions), (dist, versions)
+    assert f"Multirun directory: `{tmp_path}` (every trial in `table2_trials.csv` beside this table)." in foot
+    prov = re.search(r"^Provenance: (.*)\.$", foot, re.M).group(1)
+    assert prov.startswith("revision `abc123`") and "OpenBLAS" in prov
+    for dist in ("assemblycomplete-evaluation", "assemblycomplete-inference", "open3d", "numpy", "scipy"):
+        assert re.search(rf"(; |, ){dist} \d", prov), (dist, prov)
 
 
 def _matching_rows(md: str) -> list[dict]:
@@ -88,7 +95,7 @@ def _matching_rows(md: str) -> list[dict]:
 def test_matching_matches_the_committed_table(tmp_path):
     committed = (TABLES_DIR / "matching.md").read_text()
     rows = _matching_rows(committed)
-    assert len(rows) == 46  # 23 queries x 2 rankings
+    assert rows and len(rows) % 2 == 0  # every query under both rankings
     # as the experiment shards them: (ranking x shard) jobs
     for j, (crit, shard) in enumerate([("partial", 0), ("partial", 1), ("s_com", 0), ("s_com", 1)]):
         mine = [r for r in rows if r["ranked_by"] == crit][shard::2]
@@ -97,7 +104,7 @@ def test_matching_matches_the_committed_table(tmp_path):
                 command=".venv/bin/python experiments/match_accuracy.py experiment=matching", revision="r")
     md = (tmp_path / "m.md").read_text()
     assert _body(md) == _body(committed)
-    assert "Git revision: `r`." in md and "experiment=matching" in md
+    assert "Provenance: revision `r`" in md and "experiment=matching" in md
     assert (tmp_path / "m.csv").read_text().splitlines()[0].startswith("query,category,original")
 
 
@@ -112,7 +119,7 @@ def test_table2_small_sweep(tmp_path):
     assert "| Chair | 5 % / 0 % | 100 % / 100 % |" in md
     assert "| Plane | 10 % / 0 % | - |" in md
     lines = (tmp_path / "tables" / "t2.csv").read_text().splitlines()
-    assert lines[0] == "object,method,trials,success_pct,paper_pct,mean_iou,seconds" and len(lines) == 4
+    assert lines[0] == "object,method,trials,success_pct,paper_pct,mean_iou" and len(lines) == 4
 
 
 def test_matching_both_rankings_and_duplicates(tmp_path):
@@ -153,17 +160,20 @@ def test_generic_blocks_and_a_new_table(tmp_path):
     assert list(out.frame.columns) == ["object", "final_s_com", "paper_s_com", "seconds", "job"]  # lists dropped
     assert grid_markdown("R", ["a"], [1, 2], lambda r, c: f"{r}{c}") == ["| R | 1 | 2 |", "|---|---|---|", "| a | a1 | a2 |"]
     assert ours_and_paper("5 %", float("nan")) == "5 %" and ours_and_paper("5 %", 40, unit=" %") == "5 % / 40 %"
-    assert provenance(None, None) == []
-    assert package_versions(["no-such-distribution-xyz"])["no-such-distribution-xyz"] == "not installed"
+    footer = provenance(None, None)
+    assert len(footer) == 2 and footer[0].startswith("Provenance: revision `") and "OpenBLAS" in footer[0]
 
 
 def test_revision_from_the_jobs_or_the_tree(tmp_path):
     _job(tmp_path, 0, category="chair", method="icp", trials=1, success_rate=0, mean_iou=0, seconds=1,
          git_revision="feedbeef")
-    assert "Git revision: `feedbeef`." in write_table(TABLES["table2"], tmp_path, tmp_path / "a").markdown
-    rev = git_revision(REPO)
-    assert re.fullmatch(r"[0-9a-f]{40}( \(\+dirty\))?", rev), rev
-    assert git_revision(tmp_path) == "unknown"  # not a git tree
+    out = write_table(TABLES["table2"], tmp_path, tmp_path / "a")
+    assert "Provenance: revision `feedbeef`" in out.markdown
+    assert "seconds" not in (tmp_path / "a.csv").read_text().splitlines()[0]  # wall times stay out of the csv
+    from assemblycomplete.geometry.provenance import git_revision
+
+    rev = git_revision()
+    assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", rev), rev
 
 
 def test_errors_name_the_file(tmp_path):

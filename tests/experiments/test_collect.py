@@ -29,7 +29,7 @@ def test_command_line(tmp_path, capsys):
     out = tmp_path / "tables" / "t2"
     assert collect.main([str(tmp_path / "sweep"), "--out", str(out), "--command", "python x.py"]) == 0
     md = out.with_suffix(".md").read_text()
-    assert "| Chair | - | 100 % / 100 % |" in md and "python x.py" in md and "Git revision:" in md
+    assert "| Chair | - | 100 % / 100 % |" in md and "python x.py" in md and "Provenance: revision" in md
     assert out.with_suffix(".csv").read_text().startswith("object,method,")
     assert f"wrote {out}.csv and {out}.md" in capsys.readouterr().out
 

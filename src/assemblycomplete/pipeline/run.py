@@ -31,13 +31,13 @@ def _brick(b) -> dict[str, Any]:
 def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
     """The ``/episode`` record of a run about to start (``start``: what ``run_completion`` hands
     its ``on_start`` hook)."""
-    from assemblycomplete.evaluation.tables.builder import git_revision
+    from assemblycomplete.geometry.provenance import git_revision
 
     env, ref, task = start["env"], start["reference"], start["task"]
     return {
         "schema": "assemblycomplete.episode/1",
         "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "git_revision": git_revision(Path(__file__).resolve().parent),
+        "git_revision": git_revision(),
         "hydra_overrides": list(overrides),
         "config": OmegaConf.to_container(cfg, resolve=True),
         "agent": start["agent"],

@@ -94,7 +94,8 @@ TABLE2 = Table(
     frame=lambda sweep: table2_frame(collect_jobs(sweep)),
     markdown=table2_markdown,
     packages=("assemblycomplete-geometry", "assemblycomplete-inference", "open3d", "numpy", "scipy"),
-    detail=" (per-trial details in each job's `metrics.json`)",
+    detail=" (every trial in `table2_trials.csv` beside this table)",
+    csv_drop=("seconds",),
     description="paper Table 2: success rate of the point-cloud steps (objects x methods)",
 )
 """Paper Table 2, from a multirun of ``experiments/align.py``."""

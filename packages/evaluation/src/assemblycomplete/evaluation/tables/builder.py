@@ -18,11 +18,8 @@ from __future__ import annotations
 
 import json
 import os
-import platform
-import subprocess
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -35,11 +32,9 @@ __all__ = [
     "TableOutput",
     "collect_jobs",
     "collect_rows",
-    "git_revision",
     "grid_markdown",
     "job_files",
     "ours_and_paper",
-    "package_versions",
     "provenance",
     "render_table",
     "rows_markdown",
@@ -144,30 +139,6 @@ def rows_markdown(frame: pd.DataFrame, columns: Sequence[Column]) -> list[str]:
 
 
 # --- provenance ----------------------------------------------------------------------------
-def git_revision(cwd: str | os.PathLike | None = None) -> str:
-    """``git rev-parse HEAD`` of the working tree at ``cwd`` (the current directory by default),
-    with `` (+dirty)`` when tracked files differ from it; ``"unknown"`` outside a git tree."""
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True,
-                             timeout=30).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=cwd,
-                               capture_output=True, text=True, check=True, timeout=30).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return rev + (" (+dirty)" if dirty else "")
-
-
-def package_versions(names: Iterable[str]) -> dict[str, str]:
-    """Installed version of each distribution (``"not installed"`` where it is missing), and Python's."""
-    out = {"python": platform.python_version()}
-    for name in names:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
-
-
 def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
     """The ``git_revision`` the jobs recorded in their metrics, where they did (first seen first)."""
     seen: dict[str, None] = {}
@@ -179,18 +150,23 @@ def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
 
 
 def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str = "", *,
-               revision: str | None = None, versions: dict[str, str] | None = None) -> list[str]:
-    """The closing lines of a generated table: the command, the multirun directory, the git
-    revision and the package versions (each where known)."""
+               revision: str | None = None, packages: Iterable[str] = ()) -> list[str]:
+    """The closing lines of a generated table: the command, the multirun directory, and what
+    shaped the numbers (git revision, lock digest, BLAS kernels, package versions:
+    :mod:`assemblycomplete.geometry.provenance`)."""
+    from assemblycomplete.geometry.provenance import package_versions, summary
+    from assemblycomplete.geometry.provenance import provenance as run_provenance
+
     lines: list[str] = []
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
         lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+    prov = run_provenance()
+    prov["packages"] = {**package_versions(("assemblycomplete-evaluation", *packages)), **prov["packages"]}
     if revision:
-        lines += [f"Git revision: `{revision}`.", ""]
-    if versions:
-        lines += ["Versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()) + ".", ""]
+        prov["revision"] = revision
+    lines += [f"Provenance: {summary(prov)}.", ""]
     return lines
 
 
@@ -211,6 +187,9 @@ class Table:
     """Appended to the footer's multirun line, e.g. where per-trial details are."""
     csv: bool = True
     """Write ``OUT.csv`` beside ``OUT.md``."""
+    csv_drop: tuple[str, ...] = ()
+    """Columns left out of the ``.csv`` (wall-clock times: they never repeat, and the ``.csv`` is
+    what a fresh install must reproduce exactly); the ``.md`` shows them."""
     description: str = field(default="", compare=False)
 
 
@@ -224,11 +203,10 @@ class TableOutput:
 
 
 def render_table(table: Table, frame: pd.DataFrame, *, command: str | None = None,
-                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None,
-                 versions: dict[str, str] | None = None) -> str:
+                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None) -> str:
     """The markdown text of ``table`` for ``frame``, with its footer."""
     lines = list(table.markdown(frame))
-    lines += provenance(command, sweep_dir, table.detail, revision=revision, versions=versions)
+    lines += provenance(command, sweep_dir, table.detail, revision=revision, packages=table.packages)
     return "\n".join(lines)
 
 
@@ -243,13 +221,12 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     frame = table.frame(Path(sweep_dir))
     if revision is None:
         revs = _job_revisions(sweep_dir)
-        revision = ", ".join(revs) if revs else git_revision()
-    versions = package_versions(["assemblycomplete-evaluation", *table.packages])
-    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, versions=versions)
+        revision = ", ".join(revs) if revs else None  # None: this checkout's
+    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision)
     paths: list[Path] = []
     if table.csv:
         csv_path = out.with_name(out.name + ".csv")
-        atomic_write_text(csv_path, frame.to_csv(index=False))
+        atomic_write_text(csv_path, frame.drop(columns=[c for c in table.csv_drop if c in frame]).to_csv(index=False))
         paths.append(csv_path)
     md_path = out.with_name(out.name + ".md")
     atomic_write_text(md_path, text)
