@@ -145,8 +145,37 @@ def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 130
+    assert "interrupted by SIGINT" in proc.stderr.read().decode()
     assert sorted(p.name for p in out.iterdir()) == ["episode.mcap"]
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".partial")]
-    rec = read_episode(log)
-    assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) >= 2
+    rec = read_episode(log)  # the log keeps every complete step, up to where the signal stopped it
+    assert len(rec.steps) >= 2 and rec.result is None
     assert np.all(np.diff([s["index"] for s in rec.steps]) == 1)
+
+
+def test_an_error_mid_episode_closes_the_log_as_interrupted(tmp_path, monkeypatch):
+    """An exception during the episode: no outputs but the log, closed with /result interrupted."""
+    from assemblycomplete.evaluation.episode_log import read_episode
+
+    from assemblycomplete.pipeline import run as run_module
+    from assemblycomplete.pipeline.hydra_config import compose
+
+    cfg = compose(["experiment=complete", f"complete.input={REPO / 'examples' / 'chair_no_backrest.ldr'}",
+                   "complete.reference=chair", "env.stability=off"])
+    calls = {"n": 0}
+    real = run_module.run_completion
+
+    def failing(cfg, on_start=None, on_step=None, progress=None):
+        def step(env, rec):
+            on_step(env, rec)
+            calls["n"] += 1
+            if calls["n"] == 2:
+                raise RuntimeError("boom")
+        return real(cfg, on_start=on_start, on_step=step)
+
+    monkeypatch.setattr(run_module, "run_completion", failing)
+    with pytest.raises(RuntimeError, match="boom"):
+        run_module.complete_and_write(cfg, tmp_path / "o")
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["episode.mcap"]
+    rec = read_episode(tmp_path / "o" / "episode.mcap")
+    assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) == 2

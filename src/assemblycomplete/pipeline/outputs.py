@@ -11,8 +11,8 @@ Into ``DIR`` (default ``outputs/complete/<input name>/``):
 - ``before_after.png`` — the input, the aligned reference and the result side by side.
 
 Everything is written into a staging folder beside ``DIR`` first; only when every file is
-complete are they moved into ``DIR`` (one rename per file). An error or Ctrl-C before that
-leaves ``DIR`` as it was and removes the staging folder.
+complete are they moved into ``DIR`` (one rename per file). An error, Ctrl-C or SIGTERM before
+that leaves ``DIR`` as it was and removes the staging folder.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.atomic import track_pending
 from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 from assemblycomplete.geometry.formats import ldraw, native
 
@@ -168,6 +169,7 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
         raise NotADirectoryError(20, "not a directory", str(out))
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
+    track_pending(stage)  # a command stopped by a signal removes it before exiting
     try:
         names = list(FILES) + list(extra or {})
         paths = {n: str(out / n) for n in [*names, *listed]}
@@ -189,6 +191,7 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
         return paths
     finally:
         shutil.rmtree(stage, ignore_errors=True)
+        track_pending(stage, False)
 
 
 def _umask() -> int:

@@ -2,10 +2,11 @@
 
 The MCAP episode log (``episode.mcap`` in the output folder, unless ``complete.log`` is off) is
 a log: it is written while the episode runs, one ``/step`` record per placed brick, so that a
-run killed mid-episode still leaves every step it took. An interrupted run (an error, Ctrl-C)
-closes the log with a ``/result`` record marked ``interrupted`` and writes none of the other
-outputs; a finished run writes them all (:func:`.outputs.write_outputs`) and then the log's
-``/result``.
+run stopped mid-episode still leaves every step it took. A run that fails with an error closes
+the log with a ``/result`` record marked ``interrupted``; one stopped by a signal (Ctrl-C,
+SIGTERM, SIGKILL) ends at once and leaves the log readable up to its last complete step. Either
+way none of the other outputs is written; a finished run writes them all
+(:func:`.outputs.write_outputs`) and then the log's ``/result``.
 """
 
 from __future__ import annotations

@@ -80,7 +80,9 @@ class _EnvFactory:
 
     def __call__(self):
         from assemblycomplete.env import AssemblyCompleteEnv
+        from assemblycomplete.geometry.processes import prepare_worker
 
+        prepare_worker()  # (in a SubprocVecEnv worker: dies with the trainer, leaves signals to it)
         return AssemblyCompleteEnv(tasks=self.tasks, config=self.env_config)
 
 
