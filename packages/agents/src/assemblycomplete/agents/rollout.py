@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .base import Agent
+from .timeout import Limit, TimeLimitExceeded
+from .timeout import time_limit as _time_limit
 
 
 @dataclass
@@ -54,6 +56,12 @@ class EpisodeResult:
     refusals: int = 0
     seconds: float = 0.0
     """Wall clock of the whole episode."""
+    timed_out: bool = False
+    """The episode was stopped by ``run_episode``'s ``time_limit`` (neither terminated nor
+    truncated). ``steps`` are then the record of what was built: the environment may have been
+    stopped inside a step, holding one more brick than ``steps``, and must be reset before reuse."""
+    time_limit: float | None = None
+    """The wall-clock limit the episode ran under (None: none)."""
 
 
 def run_episode(
@@ -63,32 +71,52 @@ def run_episode(
     seed: int | None = None,
     reset: bool = True,
     on_step: Callable[[StepRecord], None] | None = None,
+    time_limit: float | None = None,
 ) -> EpisodeResult:
     """Let ``agent`` complete ``env``'s task until the episode ends.
 
     A refused step (the lazy stability rule found the chosen placement would not stand) leaves
     the state unchanged and masks that action, so the agent simply chooses again: that makes
     the lazy rule exact for argmax and sampling agents. ``on_step`` is called after every placed
-    brick (logging, progress)."""
+    brick (logging, progress).
+
+    ``time_limit`` (seconds of wall clock, None: none) stops the episode when it passes, even
+    inside a long step (:mod:`.timeout`): the result is then ``timed_out``, and its ``steps``
+    are what was built (the step that was cut is not among them)."""
     t_start = time.perf_counter()
+    result = EpisodeResult(time_limit=None if time_limit is None else float(time_limit))
+    try:
+        with _time_limit(time_limit) as limit:
+            _run(env, agent, seed, reset, on_step, result, limit)
+    except TimeLimitExceeded:  # (an episode that ended as the limit passed did not time out)
+        result.timed_out = not (result.terminated or result.truncated)
+    result.seconds = time.perf_counter() - t_start
+    return result
+
+
+def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[StepRecord], None] | None,
+         result: EpisodeResult, limit: Limit) -> None:
     if reset:
         obs, info = env.reset(seed=seed)
     else:
         obs = env.unwrapped.observation()
     agent.reset(seed)
-    result = EpisodeResult()
     mask = env.action_masks()
     if not mask.any():
         result.terminated = True
-        result.seconds = time.perf_counter() - t_start
-        return result
+        return
     refused, policy_s, extra = 0, 0.0, {}
     while True:
+        if limit.expired():
+            result.timed_out = True
+            result.refusals += refused
+            return
         t0 = time.perf_counter()
         action = agent.act(obs, mask, env)
         policy_s += time.perf_counter() - t0
         valid = int(mask.sum())
         obs, reward, terminated, truncated, info = env.step(action)
+        limit.hold()  # the step's bookkeeping and the on_step hook (a log record) are never cut
         secs = info["seconds"]
         if info["refused"]:
             refused += 1
@@ -121,6 +149,5 @@ def run_episode(
             result.terminated, result.truncated = bool(terminated), bool(truncated)
             result.refusals += refused
             break
+        limit.release()
         mask = env.action_masks()
-    result.seconds = time.perf_counter() - t_start
-    return result
