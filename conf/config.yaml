@@ -12,6 +12,7 @@ defaults:
   - experiment: null
 
 seed: 0
+case: null                # a library object to complete, by name (experiments/complete.py makes its file complete.input)
 
 # The paper's inference chain for one reference; built with hydra.utils.instantiate.
 aligner:
@@ -43,6 +44,8 @@ complete:
   out: null               # output folder (null: outputs/complete/<input name>)
   log: true               # write the MCAP episode log beside the outputs
   progress: true          # a progress bar on stderr for long episodes
+  time_limit: null        # seconds of wall clock for the case (match + set-up + episode); past it the run stops, timed_out
+  match_cache: null       # a directory: the match of each input is computed once and shared (sweeps set it)
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

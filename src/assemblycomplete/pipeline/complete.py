@@ -7,12 +7,15 @@
 2. the target: match the input against the object library (default), or align one named
    library object (``complete.reference``), or take a target model in the input's frame
    (``complete.target``);
-3. run the completion environment with the configured agent to the end of the episode;
+3. run the completion environment with the configured agent to the end of the episode (or
+   until ``complete.time_limit`` seconds have passed since the run began: the case is then
+   ``timed_out`` and its result is what was built by then);
 4. analyse the result's stability (the StableLego force model, one-shot);
 5. return a :class:`CompletionResult`; :func:`.outputs.write_outputs` writes the files.
 
 Every option is a Hydra config value (``conf/config.yaml``: ``complete``, ``env``, ``agent``,
-``matcher``).
+``matcher``). ``complete.match_cache`` (a directory, :mod:`.match_cache`) lets the jobs of a
+sweep share one match per input.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ class Reference:
     """``S_com`` of the input to the aligned reference, as the matcher scored it."""
     ranking: list[dict] | None = None
     """The matcher's ranking (best first), when the library was matched."""
+    cached: bool = False
+    """Read from ``complete.match_cache`` (computed by an earlier run with the same key)."""
 
 
 @dataclass
@@ -118,7 +123,8 @@ def _as_dict(cfg) -> dict[str, Any]:
 
 
 def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) -> tuple[Reference, np.ndarray, float]:
-    """The target grid on the workspace and where it came from; seconds spent matching."""
+    """The target grid on the workspace and where it came from; seconds spent matching (for a
+    match read from ``complete.match_cache``: the seconds it took when it was computed)."""
     cc = cfg.complete
     grid = tuple(query.grid_size)
     if cc.get("target") and cc.get("reference"):
@@ -146,21 +152,62 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             obj = find(name)
         except KeyError as exc:
             raise CompletionError(f"--reference {name}: {exc.args[0]}") from None
-        alignment = matcher.aligner.align(
-            obj.assembly, query.occupancy, name=obj.name, category=obj.category,
-            partial=matcher.ranking == "partial",
-        )
-        seconds = time.perf_counter() - t0
-        ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
-        return ref, np.asarray(alignment.target, dtype=bool), seconds
-    library = list(_instantiate(cfg.library))
-    exclude = [str(v) for v in (cc.get("exclude") or [])]
-    result = matcher.match(query, library, exclude=exclude)
-    seconds = time.perf_counter() - t0
-    best = result.best
-    ranking = [a.summary() for a in result.ranking]
-    ref = Reference(str(best.name), best.category, "match", np.asarray(best.transform), float(best.s_com), ranking)
-    return ref, np.asarray(best.target, dtype=bool), seconds
+        objects: list[Any] = [obj]
+
+        def compute() -> tuple[Reference, np.ndarray, float]:
+            alignment = matcher.aligner.align(
+                obj.assembly, query.occupancy, name=obj.name, category=obj.category,
+                partial=matcher.ranking == "partial",
+            )
+            seconds = time.perf_counter() - t0
+            ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
+            return ref, np.asarray(alignment.target, dtype=bool), seconds
+    else:
+        library = list(_instantiate(cfg.library))
+        exclude = [str(v) for v in (cc.get("exclude") or [])]
+        skip = set(exclude)
+        objects = [o for o in library if getattr(o, "name", None) not in skip]
+
+        def compute() -> tuple[Reference, np.ndarray, float]:
+            result = matcher.match(query, library, exclude=exclude)
+            seconds = time.perf_counter() - t0
+            best = result.best
+            ranking = [a.summary() for a in result.ranking]
+            ref = Reference(str(best.name), best.category, "match", np.asarray(best.transform), float(best.s_com),
+                            ranking)
+            return ref, np.asarray(best.target, dtype=bool), seconds
+
+    if not cc.get("match_cache"):
+        return compute()
+    return _cached_match(cfg, query, objects, compute)
+
+
+def _cached_match(cfg: DictConfig, query: Assembly, objects: list[Any], compute) -> tuple[Reference, np.ndarray, float]:
+    """``compute()``'s match through the cache in ``complete.match_cache`` (:mod:`.match_cache`)."""
+    from .match_cache import MatchCache, match_key, object_digest
+
+    cc = cfg.complete
+    cache = MatchCache(str(cc.match_cache))
+    key = match_key(
+        query.occupancy, _as_dict(cfg.matcher), None if cc.get("reference") else _as_dict(cfg.library),
+        [object_digest(o) for o in objects], exclude=[str(v) for v in (cc.get("exclude") or [])],
+        reference=str(cc.reference) if cc.get("reference") else None,
+    )
+    with cache.lock(key):
+        hit = cache.get(key)
+        if hit is not None:
+            rec, target = hit
+            transform = None if rec["transform"] is None else np.asarray(rec["transform"], dtype=float)
+            ref = Reference(rec["name"], rec["category"], rec["source"], transform, rec["s_com"], rec["ranking"],
+                            cached=True)
+            return ref, target, float(rec["seconds"])
+        ref, target, seconds = compute()
+        cache.put(key, {
+            "name": ref.name, "category": ref.category, "source": ref.source,
+            "transform": None if ref.transform is None else np.asarray(ref.transform).tolist(),
+            "s_com": ref.s_com, "ranking": ref.ranking, "seconds": seconds,
+        }, target)
+    return ref, target, seconds
 
 
 def _metrics(task_target: np.ndarray, initial: np.ndarray, final: np.ndarray, truth: np.ndarray | None,
@@ -188,6 +235,20 @@ def _metrics(task_target: np.ndarray, initial: np.ndarray, final: np.ndarray, tr
     return out
 
 
+def _time_limit(cc) -> float | None:
+    """``complete.time_limit`` in seconds (None: no limit)."""
+    value = cc.get("time_limit")
+    if value is None:
+        return None
+    try:
+        limit = float(value)
+    except (TypeError, ValueError):
+        raise CompletionError(f"complete.time_limit must be a number of seconds or null, got {value!r}") from None
+    if not limit > 0 or limit == float("inf"):
+        raise CompletionError(f"complete.time_limit must be a positive number of seconds, got {value!r}")
+    return limit
+
+
 def run_completion(
     cfg: DictConfig,
     *,
@@ -200,7 +261,7 @@ def run_completion(
     ``on_start(info)`` is called once the environment is ready (``info``: the episode record
     of the run, for logs); ``on_step(env, step_record)`` after every placed brick; both may
     be None."""
-    from assemblycomplete.agents import run_episode
+    from assemblycomplete.agents import EpisodeResult, TimeLimitExceeded, run_episode, time_limit
     from assemblycomplete.env import AssemblyCompleteEnv, CompletionTask, EnvConfig
     from assemblycomplete.geometry.stability import analyze
 
@@ -208,6 +269,7 @@ def run_completion(
     cc = cfg.complete
     if not cc.get("input"):
         raise CompletionError("no input model given (complete.input)")
+    limit = _time_limit(cc)
     input_file = str(cc.input)
     env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
     grid = env_cfg.grid_size
@@ -221,18 +283,33 @@ def run_completion(
         recorded = truth_from_metadata(raw, file=input_file)
         if recorded is not None:
             truth = move(recorded, offset, grid, file=input_file, what="ground truth")
+    t_match = time.perf_counter()
     reference, target, match_s = resolve_target(cfg, query, offset, input_file)
+    # a match read from the cache is charged what it took when computed, not the lookup
+    charge = match_s - (time.perf_counter() - t_match)
     if not target.any():
         raise CompletionError("the target is empty: nothing to complete towards", file=input_file)
+    hooks_s = 0.0  # the caller's on_start (opening a log) is not the run's time
+
+    def left() -> float | None:  # of the time limit (the match as charged, the set-up and the episode)
+        return None if limit is None else max(0.0, limit - (time.perf_counter() - t_total + charge - hooks_s))
+
     t0 = time.perf_counter()
     task = CompletionTask(query, target, name=Path(input_file).stem,
                           truth=truth.occupancy.copy() if truth is not None else None)
-    env = AssemblyCompleteEnv(task, config=env_cfg)
+    env = None
+    try:  # the first state's masks (the exact stability rule's on a large structure) may take long
+        with time_limit(left()):
+            env = AssemblyCompleteEnv(task, config=env_cfg)
+    except TimeLimitExceeded:
+        pass
     agent = _instantiate(cfg.agent)
     target_s = time.perf_counter() - t0
-    if on_start is not None:
+    if on_start is not None and env is not None:
+        t0 = time.perf_counter()
         on_start({"env": env, "reference": reference, "task": task, "offset": offset,
                   "agent": getattr(agent, "name", type(agent).__name__)})
+        hooks_s = time.perf_counter() - t0
 
     def step_hook(rec) -> None:
         if on_step is not None:
@@ -241,9 +318,17 @@ def run_completion(
             progress(rec)
 
     t0 = time.perf_counter()
-    episode = run_episode(env, agent, seed=int(cfg.get("seed", 0)), on_step=step_hook)
+    if env is not None:
+        episode = run_episode(env, agent, seed=int(cfg.get("seed", 0)), on_step=step_hook, time_limit=left())
+    else:
+        episode = EpisodeResult(timed_out=True, time_limit=0.0)
     episode_s = time.perf_counter() - t0
-    final = env.assembly.copy()
+    if episode.timed_out:  # the steps are the record (a step cut by the limit is not among them)
+        final = query.copy()
+        for rec in episode.steps:
+            final.add(rec.brick)
+    else:
+        final = env.assembly.copy()
     final.name = f"{query.name or task.name} completed"
     final.metadata = {"completed_from": input_file, "reference": reference.name}
     t0 = time.perf_counter()
@@ -271,6 +356,9 @@ def run_completion(
         input_stable=bool(input_stability.stable),
         input_collapsing=list(input_stability.collapsing),
         truth_known=task.truth is not None,
+        time_limit=limit,
+        timed_out=bool(episode.timed_out),
+        match_cached=bool(reference.cached),
     )
     stage: dict[str, float] = {}
     for rec in episode.steps:
@@ -282,7 +370,7 @@ def run_completion(
         "target": target_s,
         "episode": episode_s,
         "stability": stability_s,
-        "total": time.perf_counter() - t_total,
+        "total": time.perf_counter() - t_total + charge,
     }
     return CompletionResult(
         input_file=input_file,
