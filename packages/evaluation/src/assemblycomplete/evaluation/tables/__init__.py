@@ -1,16 +1,22 @@
 """Results tables built from the per-job ``metrics.json`` of a Hydra multirun.
 
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
-footer, atomic writes); each other module holds one table's layout. :data:`TABLES` names
+footer, atomic writes); :mod:`.completion` the row every completion job records; each other
+module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
+``table3``, ``missing_features``, ``ablation``). :data:`TABLES` names
 every table that ``experiments/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
 
 from __future__ import annotations
 
+from .ablation import ABLATION_MASKS
 from .alignment import TABLE2
 from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, render_table, write_table
 from .matching import MATCHING
+from .missing_features import MISSING_FEATURES
+from .table1 import TABLE1
+from .table3 import TABLE3
 
 __all__ = [
     "TABLES",
@@ -45,3 +51,7 @@ def get_table(name: str) -> Table:
 
 register(TABLE2)
 register(MATCHING)
+register(TABLE1)
+register(TABLE3)
+register(MISSING_FEATURES)
+register(ABLATION_MASKS)

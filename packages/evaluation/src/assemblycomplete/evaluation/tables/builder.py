@@ -212,6 +212,9 @@ class Table:
     csv: bool = True
     """Write ``OUT.csv`` beside ``OUT.md``."""
     description: str = field(default="", compare=False)
+    figures: Callable[[Path, pd.DataFrame, Path], list[Path]] | None = field(default=None, compare=False)
+    """Figures drawn from the same multirun: ``(sweep_dir, rows, figures_dir) -> files written``
+    (:func:`write_table` calls it when given a ``figures_dir``)."""
 
 
 @dataclass(frozen=True)
@@ -233,10 +236,11 @@ def render_table(table: Table, frame: pd.DataFrame, *, command: str | None = Non
 
 
 def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLike, *, command: str | None = None,
-                revision: str | None = None) -> TableOutput:
+                revision: str | None = None, figures_dir: str | os.PathLike | None = None) -> TableOutput:
     """Build ``table`` from the multirun ``sweep_dir`` and write ``out.md`` (and ``out.csv``)
     atomically (``out`` without extension; a trailing ``.md`` or ``.csv`` is dropped). ``revision`` defaults to the one the jobs recorded (``git_revision`` in their
-    metrics) or else the working tree's (:func:`git_revision`)."""
+    metrics) or else the working tree's (:func:`git_revision`). With ``figures_dir``, the
+    table's :attr:`Table.figures` are drawn into it too (their paths follow the table's)."""
     out = Path(out)
     if out.suffix in (".md", ".csv"):
         out = out.with_suffix("")
@@ -254,4 +258,6 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     md_path = out.with_name(out.name + ".md")
     atomic_write_text(md_path, text)
     paths.append(md_path)
+    if table.figures is not None and figures_dir is not None:
+        paths.extend(table.figures(Path(sweep_dir), frame, Path(figures_dir)))
     return TableOutput(frame, text, tuple(paths))

@@ -1,0 +1,196 @@
+"""Results figures drawn from episode logs and table rows (matplotlib, Agg, PNG).
+
+Every structure in these figures comes from an MCAP episode log (:mod:`.episode_log`): the
+input bricks and the target cells of its ``/episode`` record, the final bricks of its
+``/result``. So a figure shows exactly what the logged run did, and can be redrawn from the
+logs alone.
+
+- :func:`completion_grid`: the paper's Fig. 4 — one column per episode, rows input / matched
+  reference (aligned onto the input, as voxels) / completed model (added bricks coloured);
+- :func:`before_after_sheet`: the paper's Fig. 5 layout — inputs above, results below;
+- :func:`similarity_bars`: final similarity per case (bars per agent), from table rows.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from assemblycomplete.geometry import Assembly, Brick
+from assemblycomplete.geometry.atomic import atomic_write
+from assemblycomplete.geometry.render import draw_assembly
+
+from .episode_log import EpisodeLog, read_episode
+
+__all__ = ["before_after_sheet", "completion_grid", "similarity_bars"]
+
+GREY = (0.62, 0.62, 0.64)
+REFERENCE = (1.0, 0.55, 0.1)
+
+Panel = tuple[str, "str | os.PathLike | None"]
+"""A column title and the episode log to draw (None: the column says there is none)."""
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: str | os.PathLike, dpi: int) -> None:
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+
+
+def _structures(log: EpisodeLog) -> tuple[Assembly, Assembly, Assembly]:
+    """(input, target as 1x1 cells, final) of one log, on its grid."""
+    grid = log.grid_size
+    inp = Assembly(grid, list(log.input_bricks))
+    final = Assembly(grid, list(log.final_bricks))
+    cells = np.asarray(log.target_cells, dtype=int).reshape(-1, 3)
+    target = Assembly(grid, [Brick("1x1", int(x), int(y), int(z), 0) for x, y, z in cells])
+    return inp, target, final
+
+
+def _frame(*parts: Assembly) -> Assembly:
+    """An assembly spanning every part (the shared box of a column)."""
+    boxes = [p.bounding_box() for p in parts if len(p)]
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0) - 1
+    grid = parts[0].grid_size
+    return Assembly(grid, [Brick("1x1", *map(int, lo), 0), Brick("1x1", *map(int, hi), 0)])
+
+
+def _colours(final: Assembly, n_given: int) -> list:
+    plt = _pyplot()
+    palette = plt.get_cmap("tab10")
+    return [GREY] * n_given + [palette(i % 10)[:3] for i in range(len(final) - n_given)]
+
+
+def _empty(ax, text: str) -> None:
+    ax.set_axis_off()
+    ax.text2D(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8)
+
+
+def _load(path) -> EpisodeLog | None:
+    if path is None or not Path(path).is_file():
+        return None
+    return read_episode(path)
+
+
+def _columns(panels: Sequence[Panel], rows: int, cell: float, draw) -> object:
+    """A figure of ``rows`` x len(panels) 3-D axes; ``draw(axes, title, log)`` fills one column
+    (``log`` None: the column says there is no finished log)."""
+    if not panels:
+        raise ValueError("no episodes to draw")
+    plt = _pyplot()
+    n = len(panels)
+    fig = plt.figure(figsize=(cell * n, cell * rows + 0.4))
+    for j, (title, log_path) in enumerate(panels):
+        log = _load(log_path)
+        axes = [fig.add_subplot(rows, n, i * n + j + 1, projection="3d") for i in range(rows)]
+        if log is None or log.result is None:
+            for ax in axes:
+                _empty(ax, f"{title}: no finished episode log")
+            continue
+        draw(axes, title, log)
+    return fig
+
+
+def _finish(fig, path, *, suptitle: str | None, top: float, dpi: int) -> Path:
+    plt = _pyplot()
+    if suptitle:
+        fig.suptitle(suptitle, fontsize=11)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=top if suptitle else min(0.97, top + 0.05),
+                        wspace=0.02, hspace=0.12)
+    try:
+        _save(fig, path, dpi)
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
+def completion_grid(panels: Sequence[Panel], path: str | os.PathLike, *, suptitle: str | None = None,
+                    cell: float = 3.0, dpi: int = 100) -> Path:
+    """Input / matched reference / completed model, one column per ``(title, log path)``."""
+
+    def draw(axes, title: str, log: EpisodeLog) -> None:
+        inp, target, final = _structures(log)
+        box = _frame(inp, target, final)
+        ref = log.episode.get("reference") or {}
+        m = log.result.get("metrics") or {}
+        draw_assembly(axes[0], inp, colors=[GREY] * len(inp), box=box,
+                      title=f"{title}: input ({len(inp)} bricks)")
+        draw_assembly(axes[1], target, colors=[REFERENCE] * len(target), alpha=0.35, linewidth=0.1, box=box,
+                      title=f"matched: {ref.get('name')} (aligned)")
+        stable = (log.result.get("stability") or {}).get("stable")
+        verdict = "" if stable is None else (", stable" if stable else ", not stable")
+        s0, s1 = m.get("initial_s_com"), m.get("final_s_com")
+        sim = "" if s0 is None or s1 is None else f", S_com {100 * s0:.1f} -> {100 * s1:.1f} %"
+        draw_assembly(axes[2], final, colors=_colours(final, len(inp)), box=box,
+                      title=f"completed: +{len(final) - len(inp)}{sim}{verdict}")
+
+    fig = _columns(panels, 3, cell, draw)
+    return _finish(fig, path, suptitle=suptitle, top=0.93, dpi=dpi)
+
+
+def before_after_sheet(panels: Sequence[Panel], path: str | os.PathLike, *, suptitle: str | None = None,
+                       cell: float = 3.0, dpi: int = 100) -> Path:
+    """Inputs (top row) and finished structures (bottom row), one column per ``(title, log)``."""
+
+    def draw(axes, title: str, log: EpisodeLog) -> None:
+        inp, _, final = _structures(log)
+        box = _frame(inp, final)
+        s1 = (log.result.get("metrics") or {}).get("final_s_com")
+        draw_assembly(axes[0], inp, colors=[GREY] * len(inp), box=box, title=f"{title} ({len(inp)} bricks)")
+        draw_assembly(axes[1], final, colors=_colours(final, len(inp)), box=box,
+                      title=f"finished: +{len(final) - len(inp)}" + ("" if s1 is None else f", S_com {100 * s1:.1f} %"))
+
+    fig = _columns(panels, 2, cell, draw)
+    return _finish(fig, path, suptitle=suptitle, top=0.9, dpi=dpi)
+
+
+def similarity_bars(rows: pd.DataFrame, path: str | os.PathLike, *, x: str, xlabel: str, title: str,
+                    dpi: int = 110) -> Path:
+    """Bars of the final ``S_com`` (percent) per ``x`` value and agent: to the matched reference
+    (``final_s_com_pct``) and, hatched, to the ground truth (``truth_s_com_pct``); the initial
+    ``S_com`` to the reference as a tick (``initial_s_com_pct``)."""
+    plt = _pyplot()
+    agents = list(dict.fromkeys(rows["agent"]))
+    xs = list(dict.fromkeys(rows[x]))
+    fig, ax = plt.subplots(figsize=(1.6 + 1.5 * len(xs) * max(1, len(agents)) / 2, 3.6))
+    width = 0.8 / (2 * len(agents))
+    palette = plt.get_cmap("tab10")
+    for k, agent in enumerate(agents):
+        sub = rows[rows["agent"] == agent].set_index(x)
+        pos = np.arange(len(xs)) + (k * 2 - len(agents) + 0.5) * width
+        ref = [sub.loc[v, "final_s_com_pct"] if v in sub.index else np.nan for v in xs]
+        tru = [sub.loc[v, "truth_s_com_pct"] if v in sub.index else np.nan for v in xs]
+        ini = [sub.loc[v, "initial_s_com_pct"] if v in sub.index else np.nan for v in xs]
+        c = palette(k % 10)
+        ax.bar(pos, ref, width, color=c, label=f"{agent}: to the reference")
+        ax.bar(pos + width, tru, width, color=c, alpha=0.45, hatch="//", label=f"{agent}: to the ground truth")
+        ax.scatter(pos, ini, marker="_", s=200, color="black", zorder=3,
+                   label="initial (to the reference)" if k == 0 else None)
+        for p, v in zip(pos, ref):
+            if not np.isnan(v):
+                ax.text(p, v + 0.5, f"{v:.1f}", ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(np.arange(len(xs)) + 0.5 * width * (1 if len(agents) == 1 else 0))
+    ax.set_xticklabels([str(v) for v in xs])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("final S_com (%)")
+    lo = np.nanmin(rows[["initial_s_com_pct", "final_s_com_pct", "truth_s_com_pct"]].to_numpy(dtype=float))
+    ax.set_ylim(max(0.0, np.floor(lo / 10) * 10 - 5), 102)
+    ax.set_title(title, fontsize=10)
+    ax.legend(fontsize=7, loc="lower left", ncol=2)
+    fig.tight_layout()
+    try:
+        _save(fig, path, dpi)
+    finally:
+        plt.close(fig)
+    return Path(path)
