@@ -30,9 +30,17 @@ def test_experiments_exist():
     assert {"table2", "matching", "smoke"} <= set(EXPERIMENTS)
 
 
+SINGLE_RUN = {"complete"}
+"""Presets of one job (the main job as ``assemblycomplete complete`` runs it); every other preset is a multirun."""
+
+
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_every_experiment_composes_and_builds(name):
     cfg = _compose([f"experiment={name}"], hydra=True)
+    if name in SINGLE_RUN:
+        assert cfg.hydra.mode is None or cfg.hydra.mode.name == "RUN"
+        assert isinstance(instantiate(cfg.matcher), Matcher)
+        return
     assert cfg.hydra.mode.name == "MULTIRUN"
     assert cfg.hydra.sweeper.params, "an experiment preset sweeps something"
     assert "joblib" in cfg.hydra.launcher._target_.lower()
