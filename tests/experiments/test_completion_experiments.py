@@ -133,3 +133,38 @@ def test_tiny_completion_multirun_end_to_end(tmp_path):
     assert header.startswith("object,case,agent,stability_mode,reference,initial_s_com_pct,paper_initial_pct")
     png = sweep / "figures" / "fig4_completions.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _committed_row(table: str, **where) -> dict:
+    import csv
+
+    rows = list(csv.DictReader((REPO / "results" / "tables" / f"{table}.csv").read_text().splitlines()))
+    found = [r for r in rows if all(r[k] == v for k, v in where.items())]
+    assert len(found) == 1, (table, where)
+    return found[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("preset, case, extra, table", [
+    ("table1", "table_missing_leg_top", [], "table1"),
+    ("table3", "chair_tiny_no_backrest", ["env.stability=off"], "table3"),
+])
+def test_a_fresh_run_reproduces_a_committed_row(tmp_path, preset, case, extra, table):
+    """One job of the preset, run on its own, gives the committed row's figures (matching is
+    seeded and single-threaded; the greedy agent is deterministic)."""
+    run_dir = tmp_path / "run"
+    proc = subprocess.run(
+        [sys.executable, str(REPO / "experiments" / "complete.py"), f"experiment={preset}", "hydra.mode=RUN",
+         f"case={case}", "agent=greedy", "complete.match_cache=null", *extra, f"hydra.run.dir={run_dir}"],
+        cwd=REPO, env=dict(os.environ, MPLBACKEND="Agg"), capture_output=True, text=True, timeout=1200,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    m = json.loads((run_dir / "metrics.json").read_text())
+    where = {"case": case, "agent": "greedy"} | ({"stability_mode": "off"} if extra else {})
+    row = _committed_row(table, **where)
+    assert m["reference"] == row["reference"]
+    assert round(100 * m["final_s_com"], 1) == float(row["final_s_com_pct"])
+    assert round(100 * m["truth_s_com"], 1) == float(row["truth_s_com_pct"])
+    if table == "table1":
+        assert round(100 * m["initial_s_com"], 1) == float(row["initial_s_com_pct"])
+        assert str(m["stable"]) == row["stable"] and m["bricks_added"] == int(row["bricks_added"])

@@ -15,7 +15,17 @@ from pathlib import Path
 import pandas as pd
 
 from .builder import Column, Table, grid_markdown, rows_markdown
-from .completion import COMPLETION_DETAIL, COMPLETION_PACKAGES, completion_frame, fmt_pct, fmt_seconds, pct
+from .completion import (
+    AGENT_ORDER,
+    COMPLETION_DETAIL,
+    COMPLETION_PACKAGES,
+    REWARD_ORDER,
+    completion_frame,
+    fmt_pct,
+    fmt_seconds,
+    pct,
+    rank,
+)
 from .table1 import CASES
 
 __all__ = ["ABLATION_MASKS", "ablation_frame", "ablation_markdown"]
@@ -57,10 +67,10 @@ def _setting(key: tuple) -> str:
 
 def ablation_markdown(t: pd.DataFrame) -> list[str]:
     keys = ["agent", "tol", "similarity_mask", "reward"]
-    settings = list(dict.fromkeys(
-        tuple(r) for r in t.sort_values(["agent", "tol", "similarity_mask", "reward"],
-                                        ascending=[True, True, False, True], kind="stable")[keys].itertuples(index=False)
-    ))
+    order = t.assign(_a=rank(t["agent"], AGENT_ORDER), _r=rank(t["reward"], REWARD_ORDER))
+    order = order.sort_values(["_a", "agent", "tol", "similarity_mask", "_r", "reward"],
+                              ascending=[True, True, True, False, True, True], kind="stable")
+    settings = list(dict.fromkeys(tuple(r) for r in order[keys].itertuples(index=False)))
     objects = list(dict.fromkeys(t["object"]))
     cells = {(tuple(r[k] for k in keys), r["object"]): r for _, r in t.iterrows()}
     modes = ", ".join(sorted(set(t["stability_mode"])))

@@ -28,6 +28,7 @@ __all__ = [
     "COMPLETION_DETAIL",
     "COMPLETION_PACKAGES",
     "JOB_KEYS",
+    "REWARD_ORDER",
     "STABILITY_ORDER",
     "STAGE_COLUMNS",
     "STAGE_KEYS",
@@ -36,6 +37,7 @@ __all__ = [
     "fmt_seconds",
     "fmt_stable",
     "pct",
+    "rank",
 ]
 
 JOB_KEYS: tuple[str, ...] = (
@@ -95,6 +97,7 @@ COMPLETION_DETAIL = " (each job's episode log in `<job>/completion/episode.mcap`
 
 AGENT_ORDER = ("greedy", "random", "ppo")
 STABILITY_ORDER = ("off", "lazy", "exact")
+REWARD_ORDER = ("potential", "paper")
 STAGE_KEYS = ("seconds_match", "seconds_masks", "seconds_similarity", "seconds_stability", "seconds_policy")
 
 
@@ -130,15 +133,16 @@ STAGE_COLUMNS: tuple[Column, ...] = (
 """Per-stage seconds of a run (the markdown columns every completion table shows)."""
 
 
-def _rank(values: pd.Series, order: Sequence[str]) -> pd.Series:
+def rank(values: pd.Series, order: Sequence[str]) -> pd.Series:
+    """Each value's place in ``order`` (values not in it after all of them)."""
     known = {v: i for i, v in enumerate(order)}
     return values.map(lambda v: known.get(v, len(known)))
 
 
 def completion_frame(sweep_dir: str | Path, cases: Sequence[str] = ()) -> pd.DataFrame:
     """One row per completion job of ``sweep_dir`` (:data:`JOB_KEYS`, plus ``job``), ordered by
-    ``cases`` (then other cases by name), agent, stability rule, tolerance, similarity rule and
-    reward. ``ValueError`` if a job lacks the completion row (not a completion sweep)."""
+    ``cases`` (then other cases by name), agent, stability rule, tolerance, similarity rule (on
+    first) and reward (potential first). ``ValueError`` if a job lacks the completion row (not a completion sweep)."""
     jobs = collect_jobs(sweep_dir)
     missing = [k for k in ("case", "agent", "final_s_com", "seconds_total") if k not in jobs.columns]
     if missing:
@@ -147,9 +151,10 @@ def completion_frame(sweep_dir: str | Path, cases: Sequence[str] = ()) -> pd.Dat
         if k not in jobs.columns:
             jobs[k] = None
     jobs = jobs[[*JOB_KEYS, "job"]].copy()
-    jobs["_c"] = _rank(jobs["case"], list(cases))
-    jobs["_a"] = _rank(jobs["agent"], AGENT_ORDER)
-    jobs["_s"] = _rank(jobs["stability_mode"], STABILITY_ORDER)
+    jobs["_c"] = rank(jobs["case"], list(cases))
+    jobs["_a"] = rank(jobs["agent"], AGENT_ORDER)
+    jobs["_s"] = rank(jobs["stability_mode"], STABILITY_ORDER)
     jobs["_m"] = ~jobs["env_similarity_mask"].astype(bool)
-    keys = ["_c", "case", "_a", "agent", "_s", "env_tol", "_m", "env_reward", "job"]
-    return jobs.sort_values(keys, kind="stable").drop(columns=["_c", "_a", "_s", "_m"]).reset_index(drop=True)
+    jobs["_r"] = rank(jobs["env_reward"], REWARD_ORDER)
+    keys = ["_c", "case", "_a", "agent", "_s", "env_tol", "_m", "_r", "env_reward", "job"]
+    return jobs.sort_values(keys, kind="stable").drop(columns=["_c", "_a", "_s", "_m", "_r"]).reset_index(drop=True)
