@@ -1,6 +1,6 @@
 """Completion agents behind one interface (``act(obs, mask, env) -> action``): the ``random``
 and ``greedy`` baselines, the ``ppo`` agent (MaskablePPO with a fully convolutional voxel
-policy), and the episode runner.
+policy), the episode runner and its wall-clock limit.
 
 The PPO parts (``PPOAgent``, ``PPOConfig``, ``VoxelMaskablePolicy``, ...) import torch, so they
 load on first use: running the baselines does not pay for it.
@@ -9,6 +9,7 @@ load on first use: running the baselines does not pay for it.
 from .base import Agent, NoValidAction, valid_indices
 from .baselines import GreedyAgent, RandomAgent
 from .rollout import EpisodeResult, StepRecord, run_episode
+from .timeout import TimeLimitExceeded, time_limit
 
 AGENTS = ("greedy", "random", "ppo")
 """The agent names the command line and the configs accept."""
@@ -42,7 +43,9 @@ __all__ = [
     "NoValidAction",
     "RandomAgent",
     "StepRecord",
+    "TimeLimitExceeded",
     "run_episode",
+    "time_limit",
     "valid_indices",
     *_LAZY,
 ]
