@@ -128,7 +128,7 @@ def test_tiny_completion_multirun_end_to_end(tmp_path):
     assert len(list((sweep / "match_cache").glob("*.npz"))) == 1
     md = (sweep / "table1.md").read_text()
     assert "| chair_tiny_no_backrest | greedy | chair_tiny |" in md and "experiment=complete_smoke" in md
-    assert "Git revision:" in md and "assemblycomplete-agents" in md
+    assert "Provenance: revision" in md and "assemblycomplete-agents" in md
     header = (sweep / "table1.csv").read_text().splitlines()[0]
     assert header.startswith("object,case,agent,stability_mode,reference,initial_s_com_pct,paper_initial_pct")
     png = sweep / "figures" / "fig4_completions.png"
