@@ -2,7 +2,7 @@
 # Train the PPO agent on the paper's incomplete chair only (its Fig. h1: 14x12x20, no backrest),
 # the target being its best library match, as the paper does; the committed checkpoint:
 #   .venv/bin/python experiments/train.py experiment=train_ppo      (or: assemblycomplete train)
-# about an hour on a 2-core machine; resume an interrupted run with train.resume=true.
+# at most an hour on a 2-core machine (55 minutes of training after the match); resume an interrupted run with train.resume=true.
 defaults:
   - _self_
 
@@ -18,4 +18,5 @@ train:
   publish: results/checkpoints/ppo_chair   # relative: from the working directory, else the repository
 
 ppo:
-  total_timesteps: 60000
+  total_timesteps: 200000   # an upper bound: the hour below ends the run first on a 2-core CPU
+  max_minutes: 55

@@ -15,10 +15,11 @@ clip_range: 0.2
 ent_coef: 0.01
 vf_coef: 1.0
 max_grad_norm: 0.5
-width: 16
-context: 32
+width: 8
+context: 16
 pad: 2
 seed: ${seed}
 device: auto
 torch_threads: 1
 checkpoint_every: 5000
+max_minutes: null          # stop after this much wall time (null: when total_timesteps are done)

@@ -7,7 +7,7 @@ features: the same as eight constant input channels, at a third of the first lay
 Output: one logit per ``(brick, orientation)`` channel at every voxel of the crop — the action
 index's ``(16, X, Y, Z)`` layout restricted to the crop — and one value per state.
 
-Layers (one small encoder-decoder, cheap on a CPU): a 3x3x3 convolution at full resolution;
+Layers (one small encoder-decoder, cheap on a CPU; widths by default 8 and 16 channels): a 3x3x3 convolution at full resolution;
 a stride-2 3x3x3 convolution and a 3x3x3 convolution at half resolution (the context of
 about 15 cells that a leg or a backrest needs); the half-resolution features upsampled,
 joined with the full-resolution ones and mixed by a 1x1x1 convolution (the coarse part mixed
@@ -26,7 +26,7 @@ from torch import nn
 
 
 class VoxelPolicyNet(nn.Module):
-    def __init__(self, width: int = 16, context: int = 32, critic_hidden: int = 64, inventory_cap: float = 1000.0
+    def __init__(self, width: int = 8, context: int = 16, critic_hidden: int = 64, inventory_cap: float = 1000.0
                  ) -> None:
         super().__init__()
         self.width = int(width)

@@ -43,9 +43,10 @@ class PPOConfig:
     would outweigh the rewards (~0.01-0.1 per step)."""
     vf_coef: float = 1.0
     max_grad_norm: float = 0.5
-    width: int = 16
-    """Full-resolution feature channels of the network."""
-    context: int = 32
+    width: int = 8
+    """Full-resolution feature channels of the network (8: a PPO minibatch of 64 on the chair
+    takes about 0.5 s on one CPU thread, against 1.2 s with 16)."""
+    context: int = 16
     """Half-resolution feature channels."""
     pad: int = 2
     """Cells of context around the allowed region's box."""
@@ -56,6 +57,9 @@ class PPOConfig:
     """Threads for torch in the learner (the environments take the other cores)."""
     checkpoint_every: int = 5_000
     """Save a checkpoint every this many steps."""
+    max_minutes: float | None = None
+    """Stop training after this many minutes of wall time (whatever ``total_timesteps`` says);
+    the model is saved as usual, and a resumed run gets a budget of its own."""
 
     @classmethod
     def from_any(cls, value: Any = None, **overrides: Any) -> PPOConfig:
@@ -75,6 +79,29 @@ class PPOConfig:
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+class TimeBudget(BaseCallback):
+    """Stops ``learn`` once ``minutes`` of wall time have passed since training started."""
+
+    def __init__(self, minutes: float) -> None:
+        super().__init__()
+        self.seconds = 60.0 * float(minutes)
+        self.start = 0.0
+        self.stopped_at: int | None = None
+
+    def _on_training_start(self) -> None:
+        import time
+
+        self.start = time.monotonic()
+
+    def _on_step(self) -> bool:
+        import time
+
+        if time.monotonic() - self.start < self.seconds:
+            return True
+        self.stopped_at = int(self.model.num_timesteps)
+        return False
 
 
 class ProgressBar(BaseCallback):
@@ -196,6 +223,8 @@ def train(env_fn, cfg: PPOConfig, out_dir: str | os.PathLike, *, resume: str | o
             ProgressBar(cfg.total_timesteps, enabled=progress),
             *callbacks,
         ]
+        if cfg.max_minutes is not None:
+            cbs.insert(0, TimeBudget(cfg.max_minutes))
         if remaining > 0:
             model.learn(remaining, callback=CallbackList(cbs), reset_num_timesteps=resume is None,
                         tb_log_name="ppo")
