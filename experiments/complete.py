@@ -51,6 +51,7 @@ def job_row(result, cfg: DictConfig, case: str, log_file: str | None, removed: l
         "case": case,
         "features_removed": None if not removed else ", ".join(removed),
         "agent": m["agent"],
+        "seed": int(cfg.seed),
         "stability_mode": m["stability_mode"],
         "env_tol": int(env.tol),
         "env_similarity_mask": bool(env.similarity_mask),

@@ -8,6 +8,7 @@
 # missing_features  the paper's Fig. 5         results/figures/missing_features.{md,csv,png}, missing_features_sheet.png
 # ablation_masks    beyond the paper           results/tables/ablation_masks.{md,csv}
 # table3            paper Table 3              results/tables/table3.{md,csv}
+# agents            beyond the paper           results/tables/agents.{md,csv} (needs the committed PPO checkpoint)
 # matching          leave-one-out matching accuracy (not in the default set: about 10 min)
 # Each multirun's jobs print their own lines; this script prints one line per table with its
 # elapsed time. See docs/reproduce.md for what each takes on a 2-core machine.
@@ -23,16 +24,16 @@ fi
 declare -A ENTRY=(
     [table1]=experiments/complete.py [table3]=experiments/complete.py
     [missing_features]=experiments/complete.py [ablation_masks]=experiments/complete.py
-    [table2]=experiments/align.py [matching]=experiments/match_accuracy.py
+    [table2]=experiments/align.py [matching]=experiments/match_accuracy.py [agents]=experiments/complete.py
 )
-DEFAULT=(table1 table2 missing_features ablation_masks table3)
+DEFAULT=(table1 table2 missing_features ablation_masks table3 agents)
 
 names=()
 overrides=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --) shift; overrides=("$@"); break ;;
-        -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *)
             if [ -z "${ENTRY[$1]+x}" ]; then
                 echo "[tables] unknown table '$1' (known: ${!ENTRY[*]})" >&2

@@ -156,3 +156,22 @@ def test_committed_tables_are_the_builders_rendering_of_their_csv(name, path):
     frame = frame.astype(object).where(frame.notna(), None)
     body = "\n".join(get_table(name).markdown(frame))
     assert md.read_text().split("Produced by:")[0].rstrip() == body.rstrip()
+
+
+def test_agents_table_means_and_spreads_over_seeds(tmp_path):
+    rows = [_row(case="chair_paper_no_backrest", agent="greedy", seed=0, final_s_com=0.99, reference="chair_paper"),
+            _row(case="stool_incomplete", agent="greedy", seed=0, final_s_com=0.95, reference="stool")]
+    rows += [_row(case="stool_incomplete", agent="random", seed=s, final_s_com=v, stable=s != 2, reference="stool")
+             for s, v in ((0, 0.80), (1, 0.90), (2, 0.85))]
+    sweep = _jobs(tmp_path / "s", rows)
+    out = write_table(get_table("agents"), sweep, tmp_path / "agents", command="cmd")
+    t = out.frame
+    rand = t[(t["case"] == "stool_incomplete") & (t["agent"] == "random")].iloc[0]
+    assert rand["runs"] == 3 and rand["seeds"] == "0,1,2" and rand["stable_runs"] == 2
+    assert rand["final_s_com_mean"] == pytest.approx(0.85) and rand["final_s_com_spread"] == pytest.approx(0.0408248, rel=1e-4)
+    greedy = t[(t["case"] == "chair_paper_no_backrest")].iloc[0]
+    assert bool(greedy["seen"]) and greedy["final_s_com_spread"] is None or pd.isna(greedy["final_s_com_spread"])
+    md = out.markdown
+    assert "| Chair (trained on) | greedy | chair_paper | 99.0 % |" in md
+    assert "| Stool (unseen) | random | stool | 85.0 ± 4.1 % |" in md and "| 2/3 |" in md
+    assert "seconds_completion_mean" not in (tmp_path / "agents.csv").read_text().splitlines()[0]

@@ -35,6 +35,7 @@ PRESETS = {  # preset: (table, jobs)
     "missing_features": ("missing_features", 8),
     "ablation_masks": ("ablation_masks", 60),
     "complete_smoke": ("table1", 2),
+    "agents": ("agents", 80),
 }
 
 

@@ -406,7 +406,7 @@ def _untrained_or_committed(env, policy):
     if ck.is_file():
         return PPOAgent(ck)
     agent = PPOAgent.__new__(PPOAgent)
-    agent.policy, agent.deterministic, agent.seed, agent._cache = policy, True, 0, None
+    agent.policy, agent.deterministic, agent.seed, agent._cache, agent.name = policy, True, 0, None, "ppo"
     import torch as th
 
     agent._generator = th.Generator()

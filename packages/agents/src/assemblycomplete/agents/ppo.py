@@ -63,8 +63,6 @@ def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
 class PPOAgent:
     """The trained policy as an agent (see the module docstring)."""
 
-    name = "ppo"
-
     def __init__(self, checkpoint: str | os.PathLike, *, deterministic: bool = True, device: str = "auto",
                  seed: int | None = 0, torch_threads: int | None = 1) -> None:
         if torch_threads:
@@ -74,6 +72,8 @@ class PPOAgent:
         self.policy = self.model.policy
         self.policy.set_training_mode(False)
         self.deterministic = bool(deterministic)
+        self.name = "ppo" if self.deterministic else "ppo_sampled"
+        """``ppo`` (argmax over the valid actions) or ``ppo_sampled``."""
         self.seed = seed
         self._generator = th.Generator(device="cpu")
         self.reset(seed)

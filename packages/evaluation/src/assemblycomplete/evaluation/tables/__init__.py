@@ -3,7 +3,7 @@
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
-``table3``, ``missing_features``, ``ablation``). :data:`TABLES` names
+``table3``, ``missing_features``, ``ablation``, ``agents``). :data:`TABLES` names
 every table that ``experiments/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
@@ -11,6 +11,7 @@ every table that ``experiments/collect.py`` and its Hydra callback can build;
 from __future__ import annotations
 
 from .ablation import ABLATION_MASKS
+from .agents import AGENTS_TABLE
 from .alignment import TABLE2
 from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, render_table, write_table
 from .matching import MATCHING
@@ -55,3 +56,4 @@ register(TABLE1)
 register(TABLE3)
 register(MISSING_FEATURES)
 register(ABLATION_MASKS)
+register(AGENTS_TABLE)

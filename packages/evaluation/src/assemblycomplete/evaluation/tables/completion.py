@@ -43,7 +43,8 @@ __all__ = [
 JOB_KEYS: tuple[str, ...] = (
     "case",                  # the input's name (a library variant, or the input file's stem)
     "features_removed",      # the features the library variant was cut without ("backrest, seat:0.5"), or None
-    "agent",                 # greedy | random | ppo
+    "agent",                 # greedy | random | ppo | ppo_sampled
+    "seed",                  # the run's seed (the random and sampling agents draw from it)
     "stability_mode",        # env.stability: off | lazy | exact
     "env_tol",               # env.tol: the boundary rule's tolerance (cells)
     "env_similarity_mask",   # env.similarity_mask
@@ -95,7 +96,7 @@ COMPLETION_PACKAGES = ("assemblycomplete-geometry", "assemblycomplete-inference"
 """The distributions whose versions shape a completion table (its footer lists them)."""
 COMPLETION_DETAIL = " (each job's episode log in `<job>/completion/episode.mcap`)"
 
-AGENT_ORDER = ("greedy", "random", "ppo")
+AGENT_ORDER = ("greedy", "random", "ppo", "ppo_sampled")
 STABILITY_ORDER = ("off", "lazy", "exact")
 REWARD_ORDER = ("potential", "paper")
 STAGE_KEYS = ("seconds_match", "seconds_masks", "seconds_similarity", "seconds_stability", "seconds_policy")
@@ -156,5 +157,5 @@ def completion_frame(sweep_dir: str | Path, cases: Sequence[str] = ()) -> pd.Dat
     jobs["_s"] = rank(jobs["stability_mode"], STABILITY_ORDER)
     jobs["_m"] = ~jobs["env_similarity_mask"].astype(bool)
     jobs["_r"] = rank(jobs["env_reward"], REWARD_ORDER)
-    keys = ["_c", "case", "_a", "agent", "_s", "env_tol", "_m", "_r", "env_reward", "job"]
+    keys = ["_c", "case", "_a", "agent", "seed", "_s", "env_tol", "_m", "_r", "env_reward", "job"]
     return jobs.sort_values(keys, kind="stable").drop(columns=["_c", "_a", "_s", "_m", "_r"]).reset_index(drop=True)
