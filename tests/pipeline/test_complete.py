@@ -179,3 +179,22 @@ def test_an_error_mid_episode_closes_the_log_as_interrupted(tmp_path, monkeypatc
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["episode.mcap"]
     rec = read_episode(tmp_path / "o" / "episode.mcap")
     assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) == 2
+
+
+def test_ppo_agent_completes_an_incomplete_house_with_the_committed_checkpoint(tmp_path, capsys):
+    """The committed checkpoint (results/checkpoints/ppo_chair/model.zip) as the agent, on a
+    category it never saw."""
+    assert (REPO / "results" / "checkpoints" / "ppo_chair" / "model.zip").is_file()
+    src = find("house_unfinished_roof").path
+    code, out, err = _run(capsys, src, "--agent", "ppo", "--reference", "house", "--json", "--no-log",
+                          "--out", tmp_path / "o")
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["final_s_com"] > res["initial_s_com"] and res["bricks_added"] > 0
+    assert json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["agent"] == "ppo"
+
+
+def test_a_missing_checkpoint_is_a_clear_error(tmp_path, capsys):
+    code, _, err = _run(capsys, REPO / "examples" / "chair_no_backrest.ldr", "--agent", "ppo", "--reference", "chair",
+                        "--out", tmp_path / "o", "--", f"agent.checkpoint={tmp_path / 'none.zip'}")
+    assert code == 2 and "no such checkpoint" in err and not (tmp_path / "o").exists()

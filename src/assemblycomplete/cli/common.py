@@ -18,7 +18,6 @@ Every command follows the same rules (``docs/architecture.md``, "Errors and inte
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import re
@@ -32,7 +31,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import (
     atomic_write,
     atomic_write_text,
@@ -203,38 +202,9 @@ def _stop(signum: int) -> None:
 
 
 # --------------------------------------------------------------------------- JSON
-def _default(o: Any) -> Any:
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return _finite(float(o))
-    if isinstance(o, np.bool_):
-        return bool(o)
-    if isinstance(o, np.ndarray):
-        return _strict(o.tolist())
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-
-def _finite(v: float) -> float | None:
-    return v if math.isfinite(v) else None
-
-
-def _strict(obj: Any) -> Any:
-    """``obj`` with every non-finite float replaced by ``None`` (strict JSON has no NaN/Infinity)."""
-    if isinstance(obj, float):
-        return _finite(obj)
-    if isinstance(obj, dict):
-        return {k: _strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_strict(v) for v in obj]
-    return obj
-
-
 def dumps(obj: Any) -> str:
     """Strict JSON (two-space indent): NaN and infinities are written as ``null``."""
-    return json.dumps(_strict(obj), indent=2, default=_default, allow_nan=False)
+    return jsonio.dumps(obj, indent=2)
 
 
 def print_json(obj: Any) -> None:

@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
-import math
 import os
 import shutil
 import tempfile
@@ -29,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import track_pending
 from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 from assemblycomplete.geometry.formats import ldraw, native
@@ -40,37 +39,9 @@ def default_out_dir(input_file: str) -> Path:
     return Path("outputs") / "complete" / Path(input_file).stem
 
 
-def _json_default(o: Any) -> Any:
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return _finite(float(o))
-    if isinstance(o, np.bool_):
-        return bool(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-
-def _finite(v: float) -> float | None:
-    return v if math.isfinite(v) else None
-
-
-def _clean(obj: Any) -> Any:
-    """NaN and infinities become null (JSON has no such numbers)."""
-    if isinstance(obj, float):
-        return _finite(obj)
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    return obj
-
-
 def json_text(obj: Any) -> str:
-    return json.dumps(_clean(obj), indent=2, default=_json_default, allow_nan=False) + "\n"
+    """Strict JSON with a final newline (NaN and infinities as null)."""
+    return jsonio.dumps(obj, indent=2) + "\n"
 
 
 def parts_csv(result) -> str:

@@ -29,7 +29,6 @@ Non-finite floats are written as ``null``, numpy scalars and arrays as JSON numb
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
 from collections.abc import Callable, Mapping
@@ -40,6 +39,7 @@ from typing import IO, Any
 import numpy as np
 from assemblycomplete.geometry import Brick
 from assemblycomplete.geometry.errors import FormatError
+from assemblycomplete.geometry.jsonio import plain
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader
 from mcap.writer import Writer
@@ -54,26 +54,14 @@ SCENE_TOPICS = ("/scene/target", "/scene/input", "/scene/added", "/scene/final")
 LIBRARY = "assemblycomplete-evaluation"
 
 
+def _brick(obj: Any) -> Any:
+    return brick_record(obj) if isinstance(obj, Brick) else obj
+
+
 def to_json(obj: Any) -> Any:
-    """``obj`` with numpy scalars and arrays as Python numbers and lists, tuples as lists,
-    paths as strings, and non-finite floats as None (JSON has no NaN or infinity)."""
-    if isinstance(obj, Mapping):
-        return {str(k): to_json(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_json(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_json(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, os.PathLike):
-        return os.fspath(obj)
-    if isinstance(obj, Brick):
-        return brick_record(obj)
-    return obj
+    """``obj`` as plain JSON values (:func:`assemblycomplete.geometry.jsonio.plain`; bricks as
+    brick records)."""
+    return plain(obj, _brick)
 
 
 def _encode(record: Any) -> bytes:

@@ -1,0 +1,49 @@
+"""Strict JSON for every file and printout the project writes.
+
+:func:`plain` turns what the code holds into what JSON can say: numpy scalars and arrays into
+Python numbers and lists, tuples into lists, paths into strings, mapping keys into strings,
+and every non-finite float (NaN, infinities) into ``null`` (strict JSON has no such numbers);
+``extra`` converts types of the caller's own (e.g. bricks). :func:`dumps` writes the result
+with ``allow_nan=False``, so nothing non-standard can slip through.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["dumps", "plain"]
+
+
+def plain(obj: Any, extra: Callable[[Any], Any] | None = None) -> Any:
+    """``obj`` as plain JSON values (see the module docstring)."""
+    if isinstance(obj, Mapping):
+        return {str(k): plain(v, extra) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [plain(v, extra) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist(), extra)
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    if extra is not None:
+        converted = extra(obj)
+        if converted is not obj:
+            return plain(converted, extra)
+    return obj
+
+
+def dumps(obj: Any, *, indent: int | None = 2, compact: bool = False, extra: Callable[[Any], Any] | None = None) -> str:
+    """Strict JSON text of ``obj`` (``compact``: no spaces, for records in a log)."""
+    seps = (",", ":") if compact else None
+    return json.dumps(plain(obj, extra), indent=None if compact else indent, separators=seps, allow_nan=False)
