@@ -16,15 +16,12 @@ import pandas as pd
 
 from .builder import Column, Table, rows_markdown
 from .completion import COMPLETION_DETAIL, COMPLETION_PACKAGES, completion_frame, rank
+from .table1 import CASES as TABLE1_CASES
 
 __all__ = ["AGENTS_TABLE", "CASES", "TRAINED_ON", "agents_frame", "agents_markdown"]
 
 CASES = {
-    "plane_no_wings_tail": "Plane",
-    "house_unfinished_roof": "House",
-    "bench_no_backrest": "Bench",
-    "table_missing_leg_top": "Table",
-    "chair_paper_no_backrest": "Chair",
+    **TABLE1_CASES,
     "stool_incomplete": "Stool",
     "sofa_incomplete": "Sofa",
     "bed_incomplete": "Bed",
@@ -32,7 +29,7 @@ CASES = {
     "boat_incomplete": "Boat",
 }
 """Inputs in table order, with their row names: the paper's objects, then unseen categories."""
-PAPER_OBJECTS = ("Plane", "House", "Bench", "Table", "Chair")
+PAPER_OBJECTS = tuple(TABLE1_CASES.values())
 TRAINED_ON = "chair_paper_no_backrest"
 """The one input the PPO policy was trained on (its category is the only one it saw)."""
 
