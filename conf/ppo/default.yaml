@@ -17,7 +17,7 @@ vf_coef: 1.0
 max_grad_norm: 0.5
 width: 8
 context: 16
-pad: 2
+pad: 5                     # the network's receptive radius: crop logits = whole-grid logits
 seed: ${seed}
 device: auto
 torch_threads: 1

@@ -91,3 +91,31 @@ def test_compact_buffer_stores_index_lists_and_serves_them():
     s = samples[0]
     assert isinstance(s.action_masks, ValidSets)
     assert np.array_equal(s.action_masks.indices[: s.action_masks.counts[0]], np.flatnonzero(env.action_masks()))
+
+
+def test_the_crop_gives_the_whole_grid_networks_logits_and_values_independent_of_the_batch():
+    """With ``pad`` at the receptive radius and an even crop start, the logits in the allowed
+    region's box are exactly those of the network run on the whole workspace; a state's value does
+    not depend on the other states of its batch."""
+    from assemblycomplete.agents.network import RECEPTIVE_RADIUS
+
+    env = AssemblyCompleteEnv(grid_size=(24, 22, 20))
+    obs, _ = env.reset(seed=0)
+    policy = _policy(env, pad=RECEPTIVE_RADIUS)
+    ob = _obs(obs)
+    with th.no_grad():
+        logits, value, lo, hi = policy.run_network(ob)
+        assert (hi - lo < np.array([24, 22, 20])).any(), "the test needs a crop smaller than the grid"
+        feats = policy.extract_features(ob)
+        full, _ = policy.net(feats["grid"], feats["inventory"])
+        crop = full[:, :, lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]
+        assert th.allclose(logits, crop, atol=1e-6)
+        # the same state beside another one whose allowed region is elsewhere: same value and logits
+        other = {k: v.clone() for k, v in ob.items()}
+        other["grid"][:, 2] = 0
+        other["grid"][:, 2, :3, :3, :3] = 1
+        both = {k: th.cat([ob[k], other[k]]) for k in ob}
+        logits2, values2, lo2, hi2 = policy.run_network(both)
+        a, b = lo - lo2, hi - lo2
+        assert th.allclose(values2[0], value[0], atol=1e-6)
+        assert th.allclose(logits2[:1, :, a[0]:b[0], a[1]:b[1], a[2]:b[2]], logits, atol=1e-6)

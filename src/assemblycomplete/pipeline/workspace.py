@@ -20,9 +20,15 @@ def _fmt(v) -> str:
     return "x".join(str(int(a)) for a in v)
 
 
-def place_input(model: Assembly, grid_size, *, file: str | None = None) -> tuple[Assembly, tuple[int, int, int]]:
-    """``model`` on the workspace and the offset it was moved by (see the module's rule)."""
+def place_input(model: Assembly, grid_size, *, file: str | None = None, keep: bool | None = None
+                ) -> tuple[Assembly, tuple[int, int, int]]:
+    """``model`` on the workspace and the offset it was moved by (see the module's rule).
+
+    ``keep``: whether the model's file stated its grid (:func:`formats.declares_grid`, asked of
+    ``file`` when None); only then, and only on the workspace's grid, do coordinates stay."""
     grid = tuple(int(v) for v in grid_size)
+    if keep is None:
+        keep = file is not None and formats.declares_grid(file)
     model.require_nonempty(file=file)
     lo, hi = model.bounding_box()
     ext = hi - lo
@@ -30,7 +36,7 @@ def place_input(model: Assembly, grid_size, *, file: str | None = None) -> tuple
         raise AssemblyError(
             f"the model is {_fmt(ext)} cells, larger than the {_fmt(grid)} workspace", file=file
         )
-    if tuple(model.grid_size) == grid:
+    if keep and tuple(model.grid_size) == grid:
         return model.copy(), (0, 0, 0)
     offset = (
         int((grid[0] - ext[0]) // 2 - lo[0]),

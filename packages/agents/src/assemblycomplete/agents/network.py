@@ -8,8 +8,8 @@ Output: one logit per ``(brick, orientation)`` channel at every voxel of the cro
 index's ``(16, X, Y, Z)`` layout restricted to the crop — and one value per state.
 
 Layers (one small encoder-decoder, cheap on a CPU; widths by default 8 and 16 channels): a 3x3x3 convolution at full resolution;
-a stride-2 3x3x3 convolution and a 3x3x3 convolution at half resolution (the context of
-about 15 cells that a leg or a backrest needs); the half-resolution features upsampled,
+a stride-2 3x3x3 convolution and a 3x3x3 convolution at half resolution (an input cell reaches a logit up to
+5 cells away: the context of a leg or a backrest); the half-resolution features upsampled,
 joined with the full-resolution ones and mixed by a 1x1x1 convolution (the coarse part mixed
 before it is upsampled: the same map, cheaper); a 1x1x1 actor head
 with 16 outputs. The critic pools (mean and max) both feature maps into a small MLP. No layer
@@ -23,6 +23,12 @@ import torch as th
 import torch.nn.functional as F
 from assemblycomplete.env.actions import N_BRICKS, N_CHANNELS
 from torch import nn
+
+
+RECEPTIVE_RADIUS = 5
+"""How far (in cells, along an axis) an input cell can reach an output logit: the full-resolution
+3x3x3 layer (1), the stride-2 and the half-resolution 3x3x3 layers (4 at full resolution), and the
+nearest upsampling (1 more on odd cells)."""
 
 
 class VoxelPolicyNet(nn.Module):
@@ -59,9 +65,10 @@ class VoxelPolicyNet(nn.Module):
             nn.init.orthogonal_(layer.weight, gain=np.sqrt(2) if i == 0 else 1.0)
             nn.init.zeros_(layer.bias)
 
-    def forward(self, grid: th.Tensor, inventory: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+    def forward(self, grid: th.Tensor, inventory: th.Tensor, boxes=None) -> tuple[th.Tensor, th.Tensor]:
         """``grid`` ``(B, 3, x, y, z)`` in [0, 1], ``inventory`` ``(B, 8)`` counts ->
-        logits ``(B, 16, x, y, z)`` and values ``(B,)``."""
+        logits ``(B, 16, x, y, z)`` and values ``(B,)``. ``boxes``: per state, the ``(lo, hi)``
+        box (in the grid's cells) its critic pools over; default the whole grid."""
         b = grid.shape[0]
         inv = th.clamp(inventory / self.inventory_cap, 0.0, 1.0)
         grid = grid.contiguous(memory_format=th.channels_last_3d)  # oneDNN's fast layout for Conv3d
@@ -73,7 +80,18 @@ class VoxelPolicyNet(nn.Module):
         up = F.interpolate(self.fuse_coarse(m), size=h.shape[2:], mode="nearest")
         f = F.relu(self.fuse_fine(h) + up)
         logits = self.actor(f)
-        pooled = th.cat([f.mean(dim=(2, 3, 4)), m.mean(dim=(2, 3, 4)), f.amax(dim=(2, 3, 4)), m.amax(dim=(2, 3, 4))],
-                        dim=1)
+        if boxes is None:
+            pooled = th.cat([f.mean(dim=(2, 3, 4)), m.mean(dim=(2, 3, 4)), f.amax(dim=(2, 3, 4)),
+                             m.amax(dim=(2, 3, 4))], dim=1)
+        else:
+            pooled = th.stack([self._pool(f[i], m[i], lo, hi) for i, (lo, hi) in enumerate(boxes)])
         values = self.critic(pooled).squeeze(-1)
         return logits, values
+
+    @staticmethod
+    def _pool(f: th.Tensor, m: th.Tensor, lo, hi) -> th.Tensor:
+        """Mean and max of the full- and half-resolution features over one state's box."""
+        lo, hi = [int(v) for v in lo], [int(v) for v in hi]
+        fb = f[:, lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+        mb = m[:, lo[0] // 2 : (hi[0] + 1) // 2, lo[1] // 2 : (hi[1] + 1) // 2, lo[2] // 2 : (hi[2] + 1) // 2]
+        return th.cat([fb.mean(dim=(1, 2, 3)), mb.mean(dim=(1, 2, 3)), fb.amax(dim=(1, 2, 3)), mb.amax(dim=(1, 2, 3))])

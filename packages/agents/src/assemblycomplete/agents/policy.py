@@ -57,7 +57,7 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
     """``MaskableActorCriticPolicy`` whose actor is :class:`VoxelPolicyNet` (see the module)."""
 
     def __init__(self, observation_space: spaces.Dict, action_space: spaces.Discrete, lr_schedule, *,
-                 net_kwargs: dict[str, Any] | None = None, pad: int = 2, **kwargs: Any) -> None:
+                 net_kwargs: dict[str, Any] | None = None, pad: int = 5, **kwargs: Any) -> None:
         if not isinstance(observation_space, spaces.Dict) or "grid" not in observation_space.spaces:
             raise ValueError("VoxelMaskablePolicy needs the completion environment's Dict observation (grid, inventory)")
         self.net_kwargs = dict(net_kwargs or {})
@@ -87,14 +87,20 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         is the allowed region's bounding box ``[lo, hi)``."""
         grid = obs["grid"]
         shape = np.array(grid.shape[2:])
-        lo, hi = allowed_box(grid[:, 2])
-        in_lo = np.maximum(lo - self.pad, 0)
+        boxes = [allowed_box(grid[i : i + 1, 2]) for i in range(grid.shape[0])]
+        lo = np.min([b[0] for b in boxes], axis=0)
+        hi = np.max([b[1] for b in boxes], axis=0)
+        # the crop starts on an even cell (the stride-2 layer then samples the cells it samples on
+        # the whole grid) and reaches `pad` cells beyond the box: with `pad` at least the
+        # network's receptive radius, the logits in the box are the whole-grid network's, exactly
+        in_lo = np.maximum(lo - self.pad, 0) // 2 * 2
         in_hi = np.minimum(hi + self.pad, shape)
         # crop first, then convert (the raw grid is uint8; only the crop becomes float)
         crop = {"grid": grid[:, :, in_lo[0] : in_hi[0], in_lo[1] : in_hi[1], in_lo[2] : in_hi[2]],
                 "inventory": obs["inventory"]}
         feats = self.extract_features(crop)
-        logits, values = self.net(feats["grid"], feats["inventory"])
+        own = [(b_lo - in_lo, b_hi - in_lo) for b_lo, b_hi in boxes]  # each state's box, for the critic
+        logits, values = self.net(feats["grid"], feats["inventory"], boxes=own)
         a, b = lo - in_lo, hi - in_lo
         return logits[:, :, a[0] : b[0], a[1] : b[1], a[2] : b[2]], values, lo, hi
 

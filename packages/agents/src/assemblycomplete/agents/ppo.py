@@ -75,7 +75,7 @@ class PPOAgent:
         self.name = "ppo" if self.deterministic else "ppo_sampled"
         """``ppo`` (argmax over the valid actions) or ``ppo_sampled``."""
         self.seed = seed
-        self._generator = th.Generator(device="cpu")
+        self._generator = th.Generator(device=self.policy.device)  # sampling runs where the logits are
         self.reset(seed)
         self._cache: tuple[Any, Any] | None = None
 

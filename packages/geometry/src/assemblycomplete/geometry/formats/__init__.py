@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import re
 from collections.abc import Iterable
 from pathlib import Path
 from types import ModuleType
@@ -24,7 +25,7 @@ from ..assembly import Assembly
 from ..atomic import atomic_write_text
 from ..errors import AssemblyError, FormatError
 from ..limits import open_input, read_bytes
-from . import native, stablelego
+from . import ldraw, native, stablelego
 from ._common import parse_json
 from .voxels import NPY_MAGIC
 
@@ -42,6 +43,7 @@ EXTENSIONS: dict[str, str] = {
 """The format an extension means when writing (``.json``: native unless told otherwise)."""
 
 __all__ = [
+    "declares_grid",
     "FORMATS",
     "EXTENSIONS",
     "WRITE_EXTENSIONS",
@@ -136,6 +138,17 @@ def _detect(p: Path) -> tuple[str, str | None, object]:
 def detect_format(path: str | os.PathLike) -> str:
     """``native``, ``stablelego``, ``ldraw``, ``brickgpt`` or ``voxels``, from extension and content."""
     return _detect(Path(path))[0]
+
+
+def declares_grid(path: str | os.PathLike) -> bool:
+    """Whether the file states the grid its coordinates are on (native JSON always does; LDraw
+    when it has the project's ``GRID`` line); other models are placed on a default grid."""
+    fmt, text, _ = _detect(Path(path))
+    if fmt == "native":
+        return True
+    if fmt == "ldraw" and text is not None:
+        return re.search(rf"^\s*0\s+{re.escape(ldraw.META)}\s+GRID\b", text, re.M) is not None
+    return False
 
 
 def loads(text: str, fmt: str, *, file: str | None = None, grid_size: Iterable[int] | None = None) -> Assembly:
