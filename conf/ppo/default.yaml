@@ -17,7 +17,9 @@ vf_coef: 1.0
 max_grad_norm: 0.5
 width: 8
 context: 16
-pad: 5                     # the network's receptive radius: crop logits = whole-grid logits
+pad: 2                     # context cells around the allowed box (5, the receptive radius, makes the crop's
+                           # logits the whole grid's exactly, at 3x the cost; training on one task needs no more:
+                           # every state of a batch shares one box, so rollout and update see the same policy)
 seed: ${seed}
 device: auto
 torch_threads: 1

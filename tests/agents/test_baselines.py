@@ -44,3 +44,14 @@ def test_run_episode_records_every_placed_brick():
                         "stability_max_score", "refused", "seconds"}
     assert "policy" in rec["seconds"] and rec["stability_max_score"] is not None
     assert sum(s.reward for s in res.steps) == pytest.approx(res.total_reward)
+
+
+def test_run_episode_works_on_an_env_made_by_gymnasium():
+    """gymnasium.make wraps the env (its wrappers forward only the gymnasium API): the rollout
+    and the agents reach the env's own methods through ``unwrapped``."""
+    import gymnasium as gym
+    from assemblycomplete.env import ENV_ID
+
+    plain = run_episode(AssemblyCompleteEnv(grid_size=(12, 12, 12)), GreedyAgent(), seed=0)
+    wrapped = run_episode(gym.make(ENV_ID, grid_size=(12, 12, 12)), GreedyAgent(), seed=0)
+    assert [s.action for s in wrapped.steps] == [s.action for s in plain.steps] and plain.steps

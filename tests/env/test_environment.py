@@ -316,3 +316,51 @@ def test_config_validation_names_the_option():
         EnvConfig.from_any({"tolerance": 2})
     with pytest.raises(ValueError, match="grid"):
         AssemblyCompleteEnv(default_task(GRID), grid_size=(16, 16, 16))
+
+
+def test_a_target_covered_at_the_start_leaves_no_valid_action():
+    task = default_task(GRID)
+    env = AssemblyCompleteEnv(CompletionTask(task.initial, task.initial.occupancy.copy()), grid_size=GRID)
+    env.reset()
+    assert len(env.valid_actions()) == 0 and not env.action_masks().any()
+
+
+def test_reset_rebuilds_the_state_after_a_step_cut_short():
+    env = AssemblyCompleteEnv(grid_size=GRID)
+    env.reset()
+    n0, inv0 = len(env.assembly), env.inventory.copy()
+
+    def interrupted(*_a, **_k):
+        raise KeyboardInterrupt
+
+    env._sim.add = interrupted  # the step dies after the brick went into the assembly
+    with pytest.raises(KeyboardInterrupt):
+        env.step(int(env.valid_actions()[0]))
+    assert len(env.assembly) == n0 + 1
+    env.reset()
+    assert len(env.assembly) == n0 and (env.inventory == inv0).all()
+    env.step(int(env.valid_actions()[0]))  # and the rebuilt state works
+    env.close()
+    env.reset()
+    assert len(env.assembly) == n0
+
+
+def test_the_unstable_input_rule_ratchets_after_each_placement():
+    """A brick that a placement saved may not collapse again: the allowed collapses are those of
+    the current structure, not of the input."""
+    X, Y, Z = 10, 10, 6
+    init = Assembly((X, Y, Z), [Brick("1x1", 2, 2, 0), Brick("1x1", 2, 2, 1), Brick("2x2", 6, 6, 2)])
+    target = init.occupancy.copy()
+    target[6:8, 6:8, 0:2] = True
+    env = AssemblyCompleteEnv(CompletionTask(init, target), grid_size=(X, Y, Z), stability="lazy", tol=0)
+    env.reset()
+    assert list(env._collapsed0) == [2]
+    while True:
+        acts = env.valid_actions()
+        if len(acts) == 0:
+            break
+        *_, term, trunc, info = env.step(int(acts[0]))
+        if not info["refused"]:
+            assert set(env._collapsed0) == set(np.flatnonzero(env._stab.collapsing()))
+        if term or trunc:
+            break

@@ -101,7 +101,8 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
     else:
         obs = env.unwrapped.observation()
     agent.reset(seed)
-    mask = env.action_masks()
+    inner = env.unwrapped  # (the env may come wrapped from gymnasium.make; the masks are the env's own)
+    mask = inner.action_masks()
     if not mask.any():
         result.terminated = True
         return
@@ -130,7 +131,7 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
             rec = StepRecord(
                 index=len(result.steps),
                 action=int(action),
-                brick=env.unwrapped.assembly[-1],
+                brick=inner.assembly[-1],
                 reward=float(reward),
                 s_com=float(info["s_com"]),
                 overlap=float(info["overlap"]),
@@ -150,4 +151,4 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
             result.refusals += refused
             break
         limit.release()
-        mask = env.action_masks()
+        mask = inner.action_masks()

@@ -165,12 +165,15 @@ class AssemblyCompleteEnv(gym.Env):
             task = self.tasks[int(self.np_random.integers(len(self.tasks)))]
         else:
             task = self.tasks[0]
-        if task is not self.task or self.placed or self.refusals:
+        if task is not self.task or self._touched:
             self._start(task)  # (an untouched first state of the same task is reused)
         return self._observation(), self._info(refused=False, seconds={})
 
     def step(self, action):
         t_step = time.perf_counter()
+        # any step (even one cut short by an exception or a time limit) makes the next reset
+        # rebuild the state rather than reuse it
+        self._touched = True
         a = self._as_action(action)
         cand = self._candidates()
         pos = int(np.searchsorted(cand.actions, a))
@@ -241,6 +244,7 @@ class AssemblyCompleteEnv(gym.Env):
 
     def close(self) -> None:
         self._stab = None
+        self._touched = True  # a closed env's next reset starts afresh
 
     # ------------------------------------------------------------------ beyond gymnasium
     def observation(self) -> dict[str, np.ndarray]:
@@ -337,6 +341,7 @@ class AssemblyCompleteEnv(gym.Env):
         self._inter = int(self._sim.intersection)
         self.placed = 0
         self.refusals = 0
+        self._touched = False
         self._refused: set[int] = set()
         self._verdicts: dict[int, bool] = {}
         self._pushed: int | None = None
@@ -361,6 +366,10 @@ class AssemblyCompleteEnv(gym.Env):
 
     def _stability_state(self) -> None:
         self.stability_max_score = float(self._stab.result().max_score)
+        if not self.input_stable:
+            # the unstable-input rule ratchets: a brick that a placement saved stays saved (no
+            # later brick may make it collapse again)
+            self._collapsed0 = np.flatnonzero(self._stab.collapsing())
 
     def _check_stable(self, action: int, *, keep: bool) -> bool:
         """Would the structure stand with ``action`` placed? (Cached per state.) With ``keep``
@@ -416,6 +425,8 @@ class AssemblyCompleteEnv(gym.Env):
         t2 = time.perf_counter()
         if self._refused:
             cand.ok &= ~np.isin(actions, np.fromiter(self._refused, np.int64))
+        if self.config.stop_when_covered and self._inter == self.target_count:
+            cand.ok[:] = False  # the target is covered: the episode is over, even in its first state
         if self.config.stability == "exact":
             for i in np.flatnonzero(cand.ok):
                 cand.ok[i] = self._check_stable(int(actions[i]), keep=False)
