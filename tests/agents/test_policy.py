@@ -119,3 +119,17 @@ def test_the_crop_gives_the_whole_grid_networks_logits_and_values_independent_of
         a, b = lo - lo2, hi - lo2
         assert th.allclose(values2[0], value[0], atol=1e-6)
         assert th.allclose(logits2[:1, :, a[0]:b[0], a[1]:b[1], a[2]:b[2]], logits, atol=1e-6)
+
+
+def test_allowed_boxes_are_per_state_and_their_union_is_the_batch_box():
+    from assemblycomplete.agents.policy import allowed_boxes
+
+    rng = np.random.default_rng(0)
+    a = th.as_tensor(rng.random((5, 9, 8, 7)) > 0.97)
+    a[3] = False  # an empty state: the whole grid
+    lo, hi = allowed_boxes(a)
+    for i in range(5):
+        ref_lo, ref_hi = allowed_box(a[i : i + 1])
+        assert list(lo[i]) == list(ref_lo) and list(hi[i]) == list(ref_hi)
+    ulo, uhi = allowed_box(a[[0, 1, 2, 4]])
+    assert list(lo[[0, 1, 2, 4]].min(axis=0)) == list(ulo) and list(hi[[0, 1, 2, 4]].max(axis=0)) == list(uhi)

@@ -77,7 +77,8 @@ def _far_model(path: Path) -> None:
     formats.save(Assembly((48, 48, 48), [Brick("2x4", 40, 40, 0)]), path)
 
 
-@pytest.mark.parametrize("case", ["too_large", "empty", "no_overlap", "unknown_reference", "bad_override", "missing"])
+@pytest.mark.parametrize("case", ["too_large", "empty", "no_overlap", "unknown_reference", "bad_override", "missing",
+                                  "bad_seed", "bad_agent_seed"])
 def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys, case):
     out = tmp_path / "out"
     src = REPO / "examples" / "chair_no_backrest.ldr"
@@ -101,6 +102,12 @@ def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys, case):
     elif case == "bad_override":
         extra = ["--", "env.tol=-3"]
         expect = "env.tol"
+    elif case == "bad_seed":
+        extra = ["--", "seed=abc"]
+        expect = "seed must be an integer"
+    elif case == "bad_agent_seed":
+        extra = ["--agent", "random", "--", "agent.seed=abc"]
+        expect = "agent: "
     else:
         src = tmp_path / "nope.ldr"
         expect = "no such file"

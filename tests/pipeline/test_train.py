@@ -34,3 +34,13 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
 def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path, capsys):
     code = main(["train", "--out", str(tmp_path / "empty"), "--resume", "--no-publish", "--", *TINY])
     assert code == 2 and "no checkpoint to resume from" in capsys.readouterr().err
+
+
+def test_bad_training_options_are_clear_errors_before_any_work(tmp_path, capsys):
+    for extra, expect in ((["ppo.n_envs=0"], "ppo.n_envs must be at least 1"), (["seed=1.5"], "seed must be an integer"),
+                          (["ppo.vec_env=threads"], "ppo.vec_env")):
+        out = tmp_path / "bad"
+        code = main(["train", "--out", str(out), "--no-publish", "--", *TINY, *extra])
+        err = capsys.readouterr().err
+        assert code == 2 and err.startswith("error: ") and expect in err and "Traceback" not in err, err
+        assert not out.exists()

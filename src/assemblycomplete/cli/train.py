@@ -31,9 +31,11 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
     from assemblycomplete.pipeline.train import run_training
 
+    from .complete import _quote
+
     ov = ["experiment=train_ppo"]
     if args.out:
-        ov.append(f"train.out='{args.out}'")
+        ov.append(f"train.out={_quote(args.out)}")
     if args.timesteps is not None:
         if args.timesteps < 1:
             raise CliError(f"--timesteps must be at least 1, got {args.timesteps}")

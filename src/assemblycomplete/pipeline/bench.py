@@ -403,12 +403,4 @@ def _untrained_or_committed(env, policy):
     from .hydra_config import REPO
 
     ck = REPO / "results" / "checkpoints" / "ppo_chair" / "model.zip"
-    if ck.is_file():
-        return PPOAgent(ck)
-    agent = PPOAgent.__new__(PPOAgent)
-    agent.policy, agent.deterministic, agent.seed, agent._cache, agent.name = policy, True, 0, None, "ppo"
-    import torch as th
-
-    agent._generator = th.Generator()
-    policy.set_training_mode(False)
-    return agent
+    return PPOAgent(ck) if ck.is_file() else PPOAgent.from_policy(policy)

@@ -110,10 +110,26 @@ def _cpus() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _instantiate(node, **kwargs):
+def _instantiate(node, what: str, **kwargs):
+    """``hydra.utils.instantiate``; a config value the target refuses (a ``ValueError`` or
+    ``TypeError``, e.g. ``seed=abc``) is a :class:`CompletionError` naming ``what``."""
+    from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
-    return instantiate(node, **kwargs)
+    try:
+        return instantiate(node, **kwargs)
+    except InstantiationException as exc:
+        cause = exc.__cause__ or exc
+        if isinstance(cause, (ValueError, TypeError)):
+            raise CompletionError(f"{what}: {cause}") from None
+        raise
+
+
+def check_seed(cfg: DictConfig) -> None:
+    """``seed`` must be an integer (or null); checked before anything runs."""
+    seed = cfg.get("seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise CompletionError(f"seed must be an integer, got {seed!r}")
 
 
 def make_agent(cfg: DictConfig):
@@ -126,15 +142,13 @@ def make_agent(cfg: DictConfig):
     if cfg.agent.get("checkpoint"):
         kwargs["checkpoint"] = str(repo_path(cfg.agent.checkpoint))
     try:
-        return _instantiate(cfg.agent, **kwargs)
+        return _instantiate(cfg.agent, "agent", **kwargs)
     except InstantiationException as exc:
         cause = exc.__cause__ or exc
         if isinstance(cause, FileNotFoundError):
             raise CompletionError(
                 f"{cause.filename}: no such checkpoint (train one with `assemblycomplete train`, or set agent.checkpoint)"
             ) from None
-        if isinstance(cause, ValueError):
-            raise CompletionError(f"agent: {cause}") from None
         raise
 
 
@@ -163,7 +177,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             )
         ref = Reference(model.name or Path(path).stem, model.category, "file", None)
         return ref, target, 0.0
-    matcher = _instantiate(cfg.matcher)
+    matcher = _instantiate(cfg.matcher, "matcher")
     jobs = cc.get("jobs")
     matcher.n_jobs = int(jobs) if jobs is not None else min(8, _cpus())
     if cc.get("reference"):
@@ -185,7 +199,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
             return ref, np.asarray(alignment.target, dtype=bool), seconds
     else:
-        library = list(_instantiate(cfg.library))
+        library = list(_instantiate(cfg.library, "library"))
         exclude = [str(v) for v in (cc.get("exclude") or [])]
         skip = set(exclude)
         objects = [o for o in library if getattr(o, "name", None) not in skip]
@@ -297,6 +311,8 @@ def run_completion(
         env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
     except (TypeError, ValueError) as exc:
         raise CompletionError(f"config: {exc}") from None
+    check_seed(cfg)
+    agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     grid = env_cfg.grid_size
     raw = load_model(input_file)
     query, offset = place_input(raw, grid, file=input_file)
@@ -328,7 +344,6 @@ def run_completion(
             env = AssemblyCompleteEnv(task, config=env_cfg)
     except TimeLimitExceeded:
         pass
-    agent = make_agent(cfg)
     target_s = time.perf_counter() - t0
     if on_start is not None and env is not None:
         t0 = time.perf_counter()

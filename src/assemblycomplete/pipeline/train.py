@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from .complete import CompletionError, resolve_target
+from .complete import CompletionError, check_seed, resolve_target
 from .workspace import load_model, place_input
 
 
@@ -88,32 +88,12 @@ class _EnvFactory:
 
 def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
     from assemblycomplete.agents import run_episode
-    from assemblycomplete.agents.distribution import ValidSets
+    from assemblycomplete.agents.ppo import PPOAgent
     from assemblycomplete.env import AssemblyCompleteEnv
     from assemblycomplete.evaluation.episode_log import EpisodeWriter
     from stable_baselines3.common.callbacks import BaseCallback
 
     from .run import _brick
-
-    class _PolicyAgent:
-        """The policy being trained, argmax over the valid actions."""
-
-        name = "ppo"
-
-        def __init__(self, policy) -> None:
-            self.policy = policy
-
-        def reset(self, seed=None) -> None:
-            return None
-
-        def act(self, obs, mask, env):
-            import torch as th
-            from assemblycomplete.agents.ppo import _to_tensor
-
-            with th.no_grad():
-                logits, _, lo, hi = self.policy.run_network(_to_tensor(obs, self.policy.device))
-                dist = self.policy.distribution(logits, lo, hi, ValidSets.from_masks(mask), obs["grid"].shape[-3:])
-                return int(dist.mode()[0])
 
     class EvalEpisodes(BaseCallback):
         def __init__(self) -> None:
@@ -132,7 +112,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
 
         def evaluate(self) -> None:
             self.model.policy.set_training_mode(False)
-            agent = _PolicyAgent(self.model.policy)
+            agent = PPOAgent.from_policy(self.model.policy)
             step_dir = out / "eval" / f"step_{self.model.num_timesteps}"
             step_dir.mkdir(parents=True, exist_ok=True)
             finals = []
@@ -234,8 +214,13 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
 
     t0 = time.perf_counter()
     out = Path(out_dir or cfg.train.out)
-    ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
-    env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
+    try:
+        ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
+        env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
+    except (TypeError, ValueError) as exc:  # before any matching: a bad option fails at once
+        raise CompletionError(f"config: {exc}") from None
+    check_seed(cfg)
+    resume = bool(resume or cfg.train.get("resume", False))
     checkpoint = None
     if resume:
         checkpoint = latest_checkpoint(out / "checkpoints")

@@ -24,7 +24,6 @@ import torch.nn.functional as F
 from assemblycomplete.env.actions import N_BRICKS, N_CHANNELS
 from torch import nn
 
-
 RECEPTIVE_RADIUS = 5
 """How far (in cells, along an axis) an input cell can reach an output logit: the full-resolution
 3x3x3 layer (1), the stride-2 and the half-resolution 3x3x3 layers (4 at full resolution), and the
@@ -84,14 +83,25 @@ class VoxelPolicyNet(nn.Module):
             pooled = th.cat([f.mean(dim=(2, 3, 4)), m.mean(dim=(2, 3, 4)), f.amax(dim=(2, 3, 4)),
                              m.amax(dim=(2, 3, 4))], dim=1)
         else:
-            pooled = th.stack([self._pool(f[i], m[i], lo, hi) for i, (lo, hi) in enumerate(boxes)])
+            lo, hi = (np.asarray([box[k] for box in boxes], dtype=np.int64) for k in (0, 1))
+            fm, mm = _pool(f, lo, hi), _pool(m, lo // 2, (hi + 1) // 2)
+            pooled = th.cat([fm[0], mm[0], fm[1], mm[1]], dim=1)
         values = self.critic(pooled).squeeze(-1)
         return logits, values
 
-    @staticmethod
-    def _pool(f: th.Tensor, m: th.Tensor, lo, hi) -> th.Tensor:
-        """Mean and max of the full- and half-resolution features over one state's box."""
-        lo, hi = [int(v) for v in lo], [int(v) for v in hi]
-        fb = f[:, lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
-        mb = m[:, lo[0] // 2 : (hi[0] + 1) // 2, lo[1] // 2 : (hi[1] + 1) // 2, lo[2] // 2 : (hi[2] + 1) // 2]
-        return th.cat([fb.mean(dim=(1, 2, 3)), mb.mean(dim=(1, 2, 3)), fb.amax(dim=(1, 2, 3)), mb.amax(dim=(1, 2, 3))])
+
+def _pool(x: th.Tensor, lo: np.ndarray, hi: np.ndarray) -> tuple[th.Tensor, th.Tensor]:
+    """Mean and max of ``x`` ``(B, C, X, Y, Z)`` over each state's box ``[lo[i], hi[i])``, as one
+    masked reduction (slicing per state costs a full-size gradient buffer per state). ``x`` is a
+    ReLU output (>= 0), so zeroing the cells outside the box leaves the max unchanged."""
+    masks = []
+    for axis in range(3):
+        idx = th.arange(x.shape[2 + axis], device=x.device)
+        lo_t = th.as_tensor(lo[:, axis], device=x.device)[:, None]
+        hi_t = th.as_tensor(hi[:, axis], device=x.device)[:, None]
+        masks.append(((idx >= lo_t) & (idx < hi_t)).to(x.dtype))
+    mask = masks[0][:, :, None, None] * masks[1][:, None, :, None] * masks[2][:, None, None, :]
+    mask = mask[:, None]
+    inside = x * mask
+    count = mask.sum(dim=(2, 3, 4)).clamp(min=1.0)
+    return inside.sum(dim=(2, 3, 4)) / count, inside.amax(dim=(2, 3, 4))

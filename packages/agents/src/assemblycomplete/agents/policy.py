@@ -53,6 +53,24 @@ def allowed_box(allowed: th.Tensor) -> tuple[np.ndarray, np.ndarray]:
     return np.array(lo), np.array(hi)
 
 
+def allowed_boxes(allowed: th.Tensor) -> tuple[np.ndarray, np.ndarray]:
+    """Each state's inclusive-exclusive bounding box of ``allowed`` (``(B, X, Y, Z)``): ``lo`` and
+    ``hi`` of shape ``(B, 3)``, from two passes over the batch (numpy: several times faster than
+    torch's ``any`` over inner axes); the whole grid for an empty state."""
+    arr = allowed.detach().cpu().numpy()
+    occ = arr.view(bool) if arr.dtype == np.uint8 else arr > 0.5  # (the observation's 0/1 bytes)
+    b = occ.shape[0]
+    shape = np.array(occ.shape[1:])
+    lo, hi = np.zeros((b, 3), np.int64), np.tile(shape, (b, 1))
+    xy = occ.any(axis=3)
+    profiles = (xy.any(axis=2), xy.any(axis=1), occ.any(axis=(1, 2)))  # (B, extent) per axis
+    for axis, prof in enumerate(profiles):
+        has = prof.any(axis=1)
+        lo[has, axis] = prof[has].argmax(axis=1)
+        hi[has, axis] = prof.shape[1] - prof[has][:, ::-1].argmax(axis=1)
+    return lo, hi
+
+
 class VoxelMaskablePolicy(MaskableActorCriticPolicy):
     """``MaskableActorCriticPolicy`` whose actor is :class:`VoxelPolicyNet` (see the module)."""
 
@@ -87,9 +105,8 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         is the allowed region's bounding box ``[lo, hi)``."""
         grid = obs["grid"]
         shape = np.array(grid.shape[2:])
-        boxes = [allowed_box(grid[i : i + 1, 2]) for i in range(grid.shape[0])]
-        lo = np.min([b[0] for b in boxes], axis=0)
-        hi = np.max([b[1] for b in boxes], axis=0)
+        los, his = allowed_boxes(grid[:, 2])
+        lo, hi = los.min(axis=0), his.max(axis=0)
         # the crop starts on an even cell (the stride-2 layer then samples the cells it samples on
         # the whole grid) and reaches `pad` cells beyond the box: with `pad` at least the
         # network's receptive radius, the logits in the box are the whole-grid network's, exactly
@@ -99,7 +116,7 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         crop = {"grid": grid[:, :, in_lo[0] : in_hi[0], in_lo[1] : in_hi[1], in_lo[2] : in_hi[2]],
                 "inventory": obs["inventory"]}
         feats = self.extract_features(crop)
-        own = [(b_lo - in_lo, b_hi - in_lo) for b_lo, b_hi in boxes]  # each state's box, for the critic
+        own = list(zip(los - in_lo, his - in_lo))  # each state's box, for the critic
         logits, values = self.net(feats["grid"], feats["inventory"], boxes=own)
         a, b = lo - in_lo, hi - in_lo
         return logits[:, :, a[0] : b[0], a[1] : b[1], a[2] : b[2]], values, lo, hi

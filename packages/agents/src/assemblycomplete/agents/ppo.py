@@ -63,13 +63,19 @@ def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
 class PPOAgent:
     """The trained policy as an agent (see the module docstring)."""
 
-    def __init__(self, checkpoint: str | os.PathLike, *, deterministic: bool = True, device: str = "auto",
-                 seed: int | None = 0, torch_threads: int | None = 1) -> None:
+    def __init__(self, checkpoint: str | os.PathLike | None, *, deterministic: bool = True, device: str = "auto",
+                 seed: int | None = 0, torch_threads: int | None = 1, policy: Any = None) -> None:
         if torch_threads:
             th.set_num_threads(int(torch_threads))
-        self.checkpoint = str(checkpoint)
-        self.model = load_model(checkpoint, device=device)
-        self.policy = self.model.policy
+        self.checkpoint = None if checkpoint is None else str(checkpoint)
+        if policy is None:
+            if checkpoint is None:
+                raise ValueError("PPOAgent needs a checkpoint or a policy")
+            self.model = load_model(checkpoint, device=device)
+            policy = self.model.policy
+        else:
+            self.model = None
+        self.policy = policy
         self.policy.set_training_mode(False)
         self.deterministic = bool(deterministic)
         self.name = "ppo" if self.deterministic else "ppo_sampled"
@@ -78,6 +84,12 @@ class PPOAgent:
         self._generator = th.Generator(device=self.policy.device)  # sampling runs where the logits are
         self.reset(seed)
         self._cache: tuple[Any, Any] | None = None
+
+    @classmethod
+    def from_policy(cls, policy: Any, *, deterministic: bool = True, seed: int | None = 0) -> PPOAgent:
+        """An agent acting with a policy in memory (the one being trained, an untrained one);
+        leaves torch's thread count alone."""
+        return cls(None, deterministic=deterministic, seed=seed, torch_threads=None, policy=policy)
 
     def reset(self, seed: int | None = None) -> None:
         if seed is not None:

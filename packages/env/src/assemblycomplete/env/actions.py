@@ -110,11 +110,6 @@ class ActionSpace:
         c, x, y, z = np.unravel_index(a, self.mask_shape)
         return Placement(int(c) // N_ORI, int(c) % N_ORI, int(x), int(y), int(z))
 
-    def decode_many(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(channel, x, y, z)`` arrays of many flat indices."""
-        c, x, y, z = np.unravel_index(np.asarray(actions, dtype=np.int64), self.mask_shape)
-        return c, x, y, z
-
 
 def _as_index(action) -> int:
     arr = np.asarray(action)

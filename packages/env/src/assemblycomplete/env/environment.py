@@ -149,7 +149,6 @@ class AssemblyCompleteEnv(gym.Env):
         )
         self.action_space = ValidActionSpace(self.layout.n, self)
         self.reward_fn = Reward(self.config.reward, self.config.c, self.config.d)
-        self._stability_cls = None
         self._start(self.tasks[0])
 
     # ------------------------------------------------------------------ gymnasium API

@@ -26,9 +26,6 @@ class Reward:
         self.c = float(c)
         self.d = float(d)
 
-    def potential(self, s_com: float, inter: float, target_count: int) -> float:
-        return self.c * inter / target_count + self.d * s_com
-
     def __call__(self, s_before: float, inter_before: int, s_after: float, inter_after: int, target_count: int) -> float:
         return float(self.batch(s_before, inter_before, np.array([s_after]), np.array([inter_after]), target_count)[0])
 

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 
-STAGES = ("masks", "similarity", "stability", "step")
-"""``masks``: rules 1-5; ``similarity``: exact ``S_com`` of the candidates (rule 6) and the
-state update; ``stability``: LP checks; ``step``: the whole ``step`` call."""
-
 
 class StageSeconds(Mapping):
-    """A read-only mapping ``stage -> seconds`` for one step.
+    """A read-only mapping ``stage -> seconds`` for one step: ``masks`` (rules 1-5),
+    ``similarity`` (exact ``S_com`` of the candidates, rule 6, and the state update),
+    ``stability`` (LP checks), ``step`` (the whole ``step`` call); a stage that did not run is
+    absent.
 
     Timings measure the run, not the transition: two ``StageSeconds`` compare equal when they
     time the same stages, whatever the clock said, so that a replayed step (same seed, same
