@@ -19,8 +19,9 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
     assert main(["train", "--out", str(out), "--timesteps", "128", "--no-publish", "--json", "--", *TINY]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["timesteps"] == 128 and summary["tasks"] == ["chair_tiny_no_backrest"]
-    for name in ("model.zip", "config.yaml", "progress.csv", "training_curve.png", "tasks.npz"):
+    for name in ("model.zip", "config.yaml", "progress.csv", "training_curve.png"):
         assert (out / name).is_file(), name
+    assert any((out / "match_cache").iterdir()), "the training tasks' matches are cached"
     assert (out / "checkpoints" / "ppo_128_steps.zip").is_file()
     evals = sorted((out / "eval").glob("step_*/*.mcap"))
     assert evals and read_episode(evals[-1]).complete

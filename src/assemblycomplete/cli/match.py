@@ -13,12 +13,12 @@ beside the ranking.
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
+from assemblycomplete.geometry.processes import available_cpus
 from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
 
 from .common import CliError, check_figure, integer, print_json
@@ -81,14 +81,6 @@ class _FileRef:
             feature_groups(self.assembly)
         except AssemblyError as exc:
             raise exc.located(file=str(path)) from None
-
-
-def _cpus() -> int:
-    """CPUs this process may run on (affinity and cgroup sets honoured where the OS says)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def load_library_arg(library: str | None) -> list:
@@ -196,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
         PCAScaler(enabled=not args.no_scaling),
         Registration(args.registration, upright=args.upright, seed=args.seed),
     )
-    jobs = args.jobs if args.jobs is not None else min(8, _cpus())
+    jobs = args.jobs if args.jobs is not None else min(8, available_cpus())
     try:
         result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
     except AssemblyError as exc:

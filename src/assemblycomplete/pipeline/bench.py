@@ -56,7 +56,7 @@ def masks_state():
 
 def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, Any]:
     from assemblycomplete.env.actions import CHANNEL_FOOTPRINTS, N_ORI
-    from assemblycomplete.env.masks import GeometricMasks, allowed_region, geometric_mask
+    from assemblycomplete.env.masks import GeometricMasks, allowed_region, candidate_cells, geometric_mask
     from assemblycomplete.env.reference import reference_geometric_mask, reference_s_com_after
     from assemblycomplete.geometry import Brick
     from assemblycomplete.geometry.bricks import CATALOGUE
@@ -66,7 +66,7 @@ def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, An
     allowed = allowed_region(target, 1)
     inv = np.full(8, 1000)
     base = GeometricMasks(state.occupancy, allowed, inv)
-    # one placement: the first valid 2x4 of the backrest layer range (deterministic)
+    # one placement: a valid action drawn with the seed (deterministic)
     valid = np.argwhere(base.valid)
     rng = np.random.default_rng(seed)
     ch, x, y, z = (int(v) for v in valid[rng.integers(len(valid))])
@@ -96,13 +96,7 @@ def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, An
     shape = (16, *placed.grid_size)
 
     def groups_of(mask_flat):
-        c, gx, gy, gz = np.unravel_index(np.flatnonzero(mask_flat), shape)
-        out = []
-        for channel in np.unique(c):
-            sel = c == channel
-            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[channel])
-            out.append(brick_cells((fx, fy), np.stack([gx[sel], gy[sel], gz[sel]], axis=1)))
-        return out, np.flatnonzero(mask_flat)
+        return candidate_cells(*np.unravel_index(np.flatnonzero(mask_flat), shape)), np.flatnonzero(mask_flat)
 
     groups_before, _ = groups_of(base.valid.ravel())
     groups_after, actions = groups_of(result)

@@ -20,7 +20,6 @@ sweep share one match per input.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,6 +29,7 @@ from typing import Any
 import numpy as np
 from assemblycomplete.geometry import Assembly
 from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.processes import available_cpus
 from omegaconf import DictConfig, OmegaConf
 
 from .workspace import load_model, move, place_input, truth_from_metadata
@@ -103,13 +103,6 @@ class CompletionResult:
         }
 
 
-def _cpus() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def _instantiate(node, what: str, **kwargs):
     """``hydra.utils.instantiate``; a config value the target refuses (a ``ValueError`` or
     ``TypeError``, e.g. ``seed=abc``) is a :class:`CompletionError` naming ``what``."""
@@ -179,7 +172,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
         return ref, target, 0.0
     matcher = _instantiate(cfg.matcher, "matcher")
     jobs = cc.get("jobs")
-    matcher.n_jobs = int(jobs) if jobs is not None else min(8, _cpus())
+    matcher.n_jobs = int(jobs) if jobs is not None else min(8, available_cpus())
     if cc.get("reference"):
         from assemblycomplete.inference.library import find
 

@@ -3,8 +3,9 @@
 :func:`run_training` (called by ``assemblycomplete train`` and ``experiments/train.py``):
 
 1. the training tasks: each input of ``train.inputs`` on the workspace with its target — the
-   best library match (as the main job would find it; matched once and cached in the output
-   folder as ``tasks.npz``, so a resumed run trains on exactly the same targets);
+   best library match (as the main job would find it; matched once and kept in the output
+   folder's ``match_cache``, keyed on the input, the matcher and the library's bytes, so a
+   resumed run trains on the same targets and a rebuilt library matches again);
 2. :func:`assemblycomplete.agents.training.train` on ``ppo.n_envs`` parallel environments of
    those tasks (``env`` config; the experiment sets the stability rule off during training:
    one LP per step would dominate the hour, and an agent that tries an unstable brick at test
@@ -43,31 +44,22 @@ def _library_path(name_or_path: str) -> str:
 
 
 def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
-    """The :class:`~assemblycomplete.env.CompletionTask` of every input (matched targets)."""
+    """The :class:`~assemblycomplete.env.CompletionTask` of every input (matched targets).
+    ``cache``: a match-cache directory (:mod:`.match_cache`: keyed on the input, the matcher's
+    config and the library's bytes, so a changed library or matcher matches again)."""
     from assemblycomplete.env import CompletionTask, EnvConfig
 
     grid = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True)).grid_size
-    cached = {}
-    if cache is not None and cache.is_file():
-        with np.load(cache, allow_pickle=False) as data:
-            cached = {k: data[k] for k in data.files}
-    tasks, fresh = [], {}
+    over: dict[str, Any] = {"target": None, "reference": None}
+    if cache is not None:
+        over["match_cache"] = str(cache)
+    sub = OmegaConf.merge(cfg, {"complete": over})
+    tasks = []
     for name in inputs:
         path = _library_path(str(name))
         query, offset = place_input(load_model(path), grid, file=path)
-        key = Path(path).stem
-        if key in cached and cached[key].shape == tuple(grid):
-            target = cached[key].astype(bool)
-        else:
-            sub = OmegaConf.merge(cfg, {"complete": {"target": None, "reference": None}})
-            _, target, _ = resolve_target(sub, query, offset, path)
-            fresh[key] = target
-        tasks.append(CompletionTask(query, target, name=key))
-    if cache is not None and fresh:
-        from assemblycomplete.geometry.atomic import atomic_write
-
-        everything = {**cached, **fresh}
-        atomic_write(cache, lambda p: np.savez_compressed(open(p, "wb"), **everything))
+        _, target, _ = resolve_target(sub, query, offset, path)
+        tasks.append(CompletionTask(query, target, name=Path(path).stem))
     return tasks
 
 
@@ -226,8 +218,8 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
         checkpoint = latest_checkpoint(out / "checkpoints")
         if checkpoint is None:
             raise CompletionError(f"{out / 'checkpoints'}: no checkpoint to resume from")
-    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "tasks.npz")
-    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "tasks.npz") if cfg.train.eval_inputs else tasks
+    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "match_cache")
+    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "match_cache") if cfg.train.eval_inputs else tasks
     out.mkdir(parents=True, exist_ok=True)
     log_dir = out if checkpoint is None else out / f"resumed_{checkpoint.stem.split('_')[1]}"
     OmegaConf.save(cfg, out / ("config.yaml" if checkpoint is None else f"config_resumed_{checkpoint.stem}.yaml"))

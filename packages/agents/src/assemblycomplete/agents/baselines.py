@@ -20,9 +20,11 @@ class RandomAgent:
         self.rng = np.random.default_rng(seed)
 
     def reset(self, seed: int | None = None) -> None:
+        """A seed restarts the stream from it; ``None`` keeps the stream going (as gymnasium's
+        ``reset(seed=None)``: the next episode differs, the run stays reproducible)."""
         if seed is not None:
             self.seed = seed
-        self.rng = np.random.default_rng(self.seed)
+            self.rng = np.random.default_rng(seed)
 
     def act(self, obs: Any, mask: np.ndarray, env: Any = None) -> int:
         idx = valid_indices(mask)

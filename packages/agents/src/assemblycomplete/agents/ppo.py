@@ -82,7 +82,8 @@ class PPOAgent:
         """``ppo`` (argmax over the valid actions) or ``ppo_sampled``."""
         self.seed = seed
         self._generator = th.Generator(device=self.policy.device)  # sampling runs where the logits are
-        self.reset(seed)
+        if seed is not None:
+            self._generator.manual_seed(int(seed))
         self._cache: tuple[Any, Any] | None = None
 
     @classmethod
@@ -92,10 +93,10 @@ class PPOAgent:
         return cls(None, deterministic=deterministic, seed=seed, torch_threads=None, policy=policy)
 
     def reset(self, seed: int | None = None) -> None:
+        """A seed restarts the sampling stream from it; ``None`` keeps it going."""
         if seed is not None:
             self.seed = seed
-        if self.seed is not None:
-            self._generator.manual_seed(int(self.seed))
+            self._generator.manual_seed(int(seed))
         self._cache = None
 
     def _state_key(self, env) -> tuple:

@@ -44,7 +44,7 @@ from gymnasium import spaces
 
 from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, N_ORI, ActionSpace
 from .config import EnvConfig, inventory_counts
-from .masks import RULES, GeometricMasks, allowed_region, similarity_mask
+from .masks import RULES, GeometricMasks, allowed_region, candidate_cells, similarity_mask
 from .reward import Reward
 from .task import CompletionTask, default_task
 from .timing import StageSeconds
@@ -408,11 +408,7 @@ class AssemblyCompleteEnv(gym.Env):
         x, y, z = x + x0, y + y0, z + z0
         actions = np.ravel_multi_index((c, x, y, z), self.layout.mask_shape).astype(np.int64)
         t1 = time.perf_counter()
-        groups, starts = [], np.flatnonzero(np.diff(np.concatenate([[-1], c])))
-        bounds = list(starts) + [len(c)]
-        for s, e in zip(bounds[:-1], bounds[1:]):
-            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c[s]])
-            groups.append(brick_cells((fx, fy), np.stack([x[s:e], y[s:e], z[s:e]], axis=1)))
+        groups = candidate_cells(c, x, y, z)
         if groups:
             parts = self._sim.score_candidates(groups, return_parts=True)
             s_new, inter_new = parts["s_com"], parts["intersection"].astype(np.int64)

@@ -182,3 +182,20 @@ class GeometricMasks:
                     self.valid[c, wx, wy, zz] = self.static[c, wx, wy, zz] & self.free[c, wx, wy, zz]
         if inventory_left <= 0:
             self.valid[N_ORI * brick : N_ORI * brick + N_ORI] = False
+
+
+def candidate_cells(c: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[np.ndarray]:
+    """The cells of candidate placements ``(channel, x, y, z)`` sorted by channel (as
+    ``np.nonzero`` of the ``(16, X, Y, Z)`` mask gives them), one array per channel present
+    (:func:`~assemblycomplete.geometry.similarity.brick_cells` of that channel's footprint):
+    the groups :meth:`IncrementalSimilarity.score_candidates` scores."""
+    from assemblycomplete.geometry.similarity import brick_cells
+
+    c = np.asarray(c)
+    starts = np.flatnonzero(np.diff(np.concatenate([[-1], c])))
+    bounds = list(starts) + [len(c)]
+    groups = []
+    for s, e in zip(bounds[:-1], bounds[1:]):
+        fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c[s]])
+        groups.append(brick_cells((fx, fy), np.stack([x[s:e], y[s:e], z[s:e]], axis=1)))
+    return groups

@@ -14,10 +14,12 @@ the temporary files of writes in progress (:func:`~.atomic.remove_pending`) and 
   thread or a long-lived one).
 * :func:`stop_children` kills every live child started through ``multiprocessing`` (process
   pools included) and waits for them; workers hold no state worth a graceful shutdown.
+* :func:`available_cpus`: how many CPUs this process may use (for default worker counts).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
@@ -67,3 +69,11 @@ def stop_children(timeout: float = 5.0) -> int:
         except (OSError, ChildProcessError):
             pass
     return len(children)
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity set where the OS has one; at least 1)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
