@@ -30,7 +30,7 @@ hydra:
     dir: multirun/missing_features/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      agent: greedy,random
+      agent: greedy,ppo,random
       case: chair_missing_1,chair_missing_2,chair_missing_3,chair_missing_4
   launcher:
     n_jobs: 2

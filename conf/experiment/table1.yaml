@@ -7,7 +7,7 @@
 # at a time through joblib. The match is computed once per input and shared by the agents (the
 # match cache in the sweep directory). The collector callback writes results/tables/table1.{md,csv}
 # and results/figures/fig4_completions.png when the sweep ends.
-# More agents: add them to hydra.sweeper.params.agent (e.g. greedy,random,ppo).
+# Agents: greedy (the default agent), ppo (the committed checkpoint, the paper's agent), random.
 defaults:
   - override /agent: greedy
   - override /env: default
@@ -33,7 +33,7 @@ hydra:
     dir: multirun/table1/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      agent: greedy,random
+      agent: greedy,ppo,random
       case: plane_no_wings_tail,house_unfinished_roof,bench_no_backrest,table_missing_leg_top,chair_paper_no_backrest
   launcher:
     n_jobs: 2

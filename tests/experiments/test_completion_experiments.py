@@ -83,7 +83,7 @@ def test_table_presets_pin_the_paper_protocols():
         "plane_no_wings_tail", "house_unfinished_roof", "bench_no_backrest", "table_missing_leg_top",
         "chair_paper_no_backrest"]
     assert t1.complete.reference is None and t1.complete.target is None  # matched against the whole library
-    assert t1.hydra.sweeper.params.agent.split(",") == ["greedy", "random"]
+    assert t1.hydra.sweeper.params.agent.split(",") == ["greedy", "ppo", "random"]
     t3 = _compose(["experiment=table3"], hydra=True)
     assert t3.complete.time_limit == 600
     assert t3.hydra.sweeper.params["env.stability"].split(",") == ["off", "lazy", "exact"]
@@ -95,10 +95,10 @@ def test_table_presets_pin_the_paper_protocols():
         "env.tol": ["0", "1", "2"], "env.similarity_mask": ["true", "false"], "env.reward": ["potential", "paper"]}
     mf = _compose(["experiment=missing_features"], hydra=True)
     assert mf.hydra.sweeper.params.case.split(",") == [f"chair_missing_{i}" for i in range(1, 5)]
-    # an agent is a config group: another agent is one more value of the sweep
+    # an agent is a config group: the sweep is one job per (agent, input)
     with open_dict(t1):
-        t1.hydra.sweeper.params.agent = "greedy,random,ppo"
-    assert len(_sweep(t1)) == 15
+        t1.hydra.sweeper.params.agent = "greedy"
+    assert len(_sweep(t1)) == 5
 
 
 def test_tiny_completion_multirun_end_to_end(tmp_path):

@@ -154,7 +154,9 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
         draw_before_after(result, stage / "before_after.png")
         for name, writer in (extra or {}).items():
             writer(stage / name)
-        mode = 0o666 & ~_umask()
+        from assemblycomplete.geometry.atomic import file_mode
+
+        mode = file_mode()
         out.mkdir(parents=True, exist_ok=True)
         for n in names:
             os.chmod(stage / n, mode)
@@ -163,9 +165,3 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     finally:
         shutil.rmtree(stage, ignore_errors=True)
         track_pending(stage, False)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

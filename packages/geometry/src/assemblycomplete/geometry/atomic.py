@@ -59,10 +59,12 @@ def remove_pending() -> int:
     return len(paths)
 
 
-def _umask() -> int:
+def file_mode() -> int:
+    """The mode a newly created file gets (0666 less the umask); temporary files are created
+    0600, so a file moved into place gets this mode first."""
     mask = os.umask(0)
     os.umask(mask)
-    return mask
+    return 0o666 & ~mask
 
 
 def _name_max(folder: Path) -> int:
@@ -152,7 +154,7 @@ def atomic_write(path: str | os.PathLike, write: Callable[[Path], None], *, crea
     track_pending(tmp_path)
     try:
         write(tmp_path)
-        os.chmod(tmp_path, 0o666 & ~_umask())
+        os.chmod(tmp_path, file_mode())
         os.replace(tmp_path, target)
     except OSError as exc:
         tmp_path.unlink(missing_ok=True)
