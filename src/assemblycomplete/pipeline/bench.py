@@ -254,7 +254,9 @@ def run_policy(repeats: int = 7, seed: int = 0, rss: bool = True, episodes: bool
     env = AssemblyCompleteEnv(task, config=env_cfg)
     obs, _ = env.reset()
     space = env.action_space
-    policy = VoxelMaskablePolicy(env.observation_space, space, lambda _: 3e-4)
+    trained = PPOConfig()  # the network and crop the training preset trains (and the checkpoint holds)
+    policy = VoxelMaskablePolicy(env.observation_space, space, lambda _: 3e-4, pad=trained.pad,
+                                 net_kwargs={"width": trained.width, "context": trained.context})
     policy.set_training_mode(False)
     n = space.n
 
@@ -341,7 +343,8 @@ def run_policy(repeats: int = 7, seed: int = 0, rss: bool = True, episodes: bool
         "grid": list(env_cfg.grid_size),
         "actions": n,
         "valid_actions": int(mask.sum()),
-        "crop": [int(v) for v in (hi - lo)],
+        "crop": [int(v) for v in (hi - lo)],  # the allowed box; the network runs on it padded by "pad"
+        "pad": int(policy.pad),
         "rollout_forward_median_ms": _ms(fwd),
         "rollout_forward_plain_median_ms": _ms(plain),
         "rollout_forward_ratio": _ms(plain) / _ms(fwd),

@@ -48,8 +48,10 @@ class PPOConfig:
     takes about 0.5 s on one CPU thread, against 1.2 s with 16)."""
     context: int = 16
     """Half-resolution feature channels."""
-    pad: int = 5
-    """Cells of context around the allowed region's box (5, the network's receptive radius: the crop's logits are then exactly the whole grid's)."""
+    pad: int = 2
+    """Cells of context around the allowed region's box. 5 (the network's receptive radius)
+    makes the crop's logits exactly the whole grid's, at three times the cost on the chair; one
+    training task needs no more than 2 (every state of a batch shares one box)."""
     seed: int = 0
     device: str = "auto"
     """``auto``: CUDA when present, else the CPU."""
