@@ -25,7 +25,9 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
     assert (out / "checkpoints" / "ppo_128_steps.zip").is_file()
     evals = sorted((out / "eval").glob("step_*/*.mcap"))
     assert evals and read_episode(evals[-1]).complete
-    assert "eval/mean_final_s_com" in pd.read_csv(out / "progress.csv").columns
+    progress = pd.read_csv(out / "progress.csv")
+    evals = progress[progress["eval/mean_final_s_com"].notna()]
+    assert len(evals) and evals["time/total_timesteps"].notna().all()  # each evaluation at its step
     # resume: the step count goes on from the latest checkpoint
     assert main(["train", "--out", str(out), "--timesteps", "192", "--resume", "--no-publish", "--json", "--", *TINY]) == 0
     resumed = json.loads(capsys.readouterr().out)

@@ -138,10 +138,27 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                 self.logger.record(f"eval/{task.name}_final_s_com", env.s_com)
                 self.logger.record(f"eval/{task.name}_return", res.total_reward)
             self.logger.record("eval/mean_final_s_com", float(np.mean(finals)))
+            self.logger.record("time/total_timesteps", self.model.num_timesteps)  # (the row's x in the curve)
             self.logger.dump(self.model.num_timesteps)
             self.model.policy.set_training_mode(False)
 
     return EvalEpisodes()
+
+
+def _progress_frames(out: Path) -> list:
+    """Every progress CSV under ``out`` (a resumed run writes its own), each row with its step
+    count: rows an older run logged without one (its evaluations) take the step of the row
+    before them, the rollout they followed."""
+    import pandas as pd
+
+    frames = []
+    for p in sorted(out.glob("**/progress.csv")):
+        if p.stat().st_size:
+            df = pd.read_csv(p)
+            if "time/total_timesteps" in df:
+                df["time/total_timesteps"] = df["time/total_timesteps"].ffill()
+            frames.append(df)
+    return frames
 
 
 def training_curve(out: Path, png: Path) -> None:
@@ -152,10 +169,10 @@ def training_curve(out: Path, png: Path) -> None:
     import matplotlib.pyplot as plt
     import pandas as pd
 
-    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
+    frames = _progress_frames(out)
     if not frames:
         raise CompletionError(f"{out}: no progress.csv to draw a training curve from")
-    df = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps")
+    df = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable")
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     steps = df["time/total_timesteps"]
     for ax, col, title in (
@@ -186,8 +203,8 @@ def publish(out: Path, dest: Path) -> str:
     import pandas as pd
     from assemblycomplete.geometry.atomic import atomic_write
 
-    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
-    merged = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps") if frames else None
+    frames = _progress_frames(out)
+    merged = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable") if frames else None
     for name in PUBLISHED:
         if name == "progress.csv":
             if merged is not None:
