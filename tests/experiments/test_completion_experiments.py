@@ -148,6 +148,7 @@ def _committed_row(table: str, **where) -> dict:
 @pytest.mark.slow
 @pytest.mark.parametrize("preset, case, extra, table", [
     ("table1", "table_missing_leg_top", [], "table1"),
+    ("table1", "house_unfinished_roof", [], "table1"),
     ("table3", "chair_tiny_no_backrest", ["env.stability=off"], "table3"),
 ])
 def test_a_fresh_run_reproduces_a_committed_row(tmp_path, preset, case, extra, table):
