@@ -73,3 +73,22 @@ def test_valid_sets_round_trip_and_select():
     assert list(s.counts) == [2, 1, 3] and s.batch == 3
     t = s.select(np.array([2, 0]))
     assert list(t.indices) == [3, 5, 9, 1, 4]
+
+
+def test_an_invalid_action_gets_the_masked_categoricals_log_prob():
+    """An action outside a state's valid set: about -1e8 below the valid ones, as sb3-contrib's
+    masked categorical gives it (its logit is -1e8), never an index error or a valid value."""
+    logits, masks = _case(3)
+    logits = logits.to(th.float64)
+    sets = ValidSets.from_masks(masks)
+    ours = ValidActionCategorical(logits[th.as_tensor(sets.segment_ids()), th.as_tensor(sets.indices)], sets)
+    ref = MaskableCategorical(logits=logits)
+    ref.apply_masking(th.as_tensor(masks))
+    acts = th.as_tensor([int(np.flatnonzero(~m)[0]) for m in masks])  # one invalid action per state
+    got, want = ours.log_prob(acts), ref.log_prob(acts)
+    assert (got < -1e7).all() and th.isfinite(got).all()
+    assert th.allclose(got, want, rtol=1e-6, atol=0.0)
+    # a batch that mixes valid and invalid actions keeps the valid ones' exact values
+    mixed = acts.clone()
+    mixed[0] = int(np.flatnonzero(masks[0])[0])
+    assert th.allclose(ours.log_prob(mixed)[0], ref.log_prob(mixed)[0], atol=1e-12, rtol=1e-12)

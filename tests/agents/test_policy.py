@@ -133,3 +133,32 @@ def test_allowed_boxes_are_per_state_and_their_union_is_the_batch_box():
         assert list(lo[i]) == list(ref_lo) and list(hi[i]) == list(ref_hi)
     ulo, uhi = allowed_box(a[[0, 1, 2, 4]])
     assert list(lo[[0, 1, 2, 4]].min(axis=0)) == list(ulo) and list(hi[[0, 1, 2, 4]].max(axis=0)) == list(uhi)
+
+
+def test_compact_buffer_serves_each_sample_its_own_mask():
+    """Distinct masks per (step, env): every sample of a shuffled minibatch comes with the mask
+    that was stored beside its own action."""
+    env = AssemblyCompleteEnv(grid_size=(12, 12, 12))
+    obs, _ = env.reset()
+    n_steps, n_envs = 5, 3
+    buf = CompactMaskableDictRolloutBuffer(n_steps, env.observation_space, env.action_space, device="cpu",
+                                           n_envs=n_envs)
+    rng = np.random.default_rng(0)
+    stored = {}
+    for t in range(n_steps):
+        m = rng.random((n_envs, env.action_space.n)) < 1e-3  # a different set per sample
+        acts = np.array([[t * n_envs + e] for e in range(n_envs)])  # distinct: they name the sample
+        m[np.arange(n_envs), acts[:, 0]] = True
+        for e in range(n_envs):
+            stored[int(acts[e, 0])] = np.flatnonzero(m[e])
+        o = {k: np.stack([v] * n_envs) for k, v in obs.items()}
+        buf.add(o, acts, np.zeros(n_envs), np.zeros(n_envs), th.zeros(n_envs), th.zeros(n_envs), action_masks=m)
+    buf.compute_returns_and_advantage(th.zeros(n_envs), np.zeros(n_envs))
+    seen = 0
+    for s in buf.get(4):
+        sets = s.action_masks
+        offsets = np.concatenate([[0], np.cumsum(sets.counts)])
+        for i, a in enumerate(s.actions.flatten().long().tolist()):
+            assert np.array_equal(sets.indices[offsets[i]:offsets[i + 1]], stored[a])
+            seen += 1
+    assert seen == n_steps * n_envs

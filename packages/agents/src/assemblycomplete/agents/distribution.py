@@ -116,8 +116,10 @@ class ValidActionCategorical:
         return th.as_tensor(pos, device=self.logits.device)
 
     def log_prob(self, actions: th.Tensor) -> th.Tensor:
-        """Log-probability of one action per state (an action that is not valid: the masked
-        categorical's value, about -1e8 below the valid ones, as ``MaskableCategorical``)."""
+        """Log-probability of one action per state. An action that is not valid gets ``-1e8``
+        less the valid logits' logsumexp: about -1e8, as ``MaskableCategorical`` gives it (that
+        one also subtracts the logsumexp over all the logits it was given, which this
+        distribution never sees: equal to a relative 1e-6, not exactly)."""
         pos = self._positions(actions)
         ok = pos >= 0
         out = self.log_p[pos.clamp(min=0)]
