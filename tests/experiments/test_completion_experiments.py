@@ -30,9 +30,9 @@ CONF = REPO / "conf"
 sys.path.insert(0, str(REPO / "experiments"))
 
 PRESETS = {  # preset: (table, jobs)
-    "table1": ("table1", 10),
+    "table1": ("table1", 15),
     "table3": ("table3", 12),
-    "missing_features": ("missing_features", 8),
+    "missing_features": ("missing_features", 12),
     "ablation_masks": ("ablation_masks", 60),
     "complete_smoke": ("table1", 2),
     "agents": ("agents", 80),
