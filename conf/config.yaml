@@ -22,7 +22,7 @@ aligner:
   registration: ${registration}
   resample: true        # resample the scaled reference to one point per unit cell before FPFH
   ground: true          # the target grid stands on the incomplete structure's lowest layer
-  alpha: 0.5            # S_com weights (SPEC section 5)
+  alpha: 0.5            # S_com weights
   beta: 0.5
   dense_below: 0        # > 0: incomplete structures under this many voxels are registered at 2x2x2 points per voxel
   dense_per_axis: 2

@@ -17,10 +17,14 @@ README = REPO / "docs" / "README.md"
 OUTSIDE = re.compile(r"\bSPEC\b|§|\bissues? #?\d+|\.\./shared|\bthe lead\b|\bthis session\b")
 
 
-@pytest.mark.parametrize("page", DOCS, ids=lambda p: p.name)
+# every page a reader of the repository meets: docs/, the READMEs (root and packages)
+PAGES = DOCS + [REPO / "README.md"] + sorted((REPO / "packages").glob("*/README.md"))
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(REPO)))
 def test_pages_do_not_point_outside_the_repository(page):
     hits = [f"{page.name}:{n}: {line.strip()}" for n, line in enumerate(page.read_text().splitlines(), 1)
-            if OUTSIDE.search(line)]
+            if OUTSIDE.search(line) or "milestone" in line.lower()]
     assert hits == []
 
 

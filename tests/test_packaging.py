@@ -1,4 +1,4 @@
-"""Each package declares exactly the third-party dependencies it imports (SPEC section 2)."""
+"""Each package declares exactly the third-party dependencies it imports."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Similarity metrics (SPEC section 5): values by hand, brute-force agreement, incremental exactness."""
+"""Similarity metrics: values by hand, brute-force agreement, incremental exactness."""
 
 from __future__ import annotations
 

@@ -25,7 +25,7 @@ EXPECTED = {
     "external_weight_fail": "2",
     "stick_heavy_good_test_horizontal_force": None,
 }
-"""SPEC section 6: the collapsing brick's key, None for stable structures."""
+"""The collapsing brick's key, None for stable structures."""
 
 
 def load_stablelego(path: Path) -> Assembly:

@@ -1,6 +1,6 @@
-"""``assemblycomplete demo``: the main job on built-in defaults (``bash scripts/run.sh``).
+"""``assemblycomplete demo``: the stages before completion, alone, on the bundled examples.
 
-Until the completion pipeline exists (next milestone) it runs every finished stage on the
+It runs the format, similarity, stability and matching stages on the
 two bundled example models, through the same subcommands a user would type, and writes
 each stage's JSON beside the converted models in the output folder:
 

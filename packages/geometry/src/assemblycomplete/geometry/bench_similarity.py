@@ -1,4 +1,4 @@
-"""Benchmark of the similarity metrics (issue 2, item 7; SPEC section 8).
+"""Benchmark of the similarity metrics (against its performance targets).
 
 :func:`run` builds two different ~800-brick structures on the 48^3 workspace,
 deterministically from a seed, by placing catalogue bricks with ``Assembly.add``
@@ -9,7 +9,7 @@ times
   beside a brute-force reference (all-pairs distances in bounded chunks, components by
   breadth-first search), and checks both give the same answer;
 - :meth:`.similarity.IncrementalSimilarity.score_candidates` on every hooking placement
-  (masks 1-3 and 5 of SPEC section 7) around the 600-brick state of the first structure,
+  (the in-grid, boundary, collision and hooking masks) around the 600-brick state of the first structure,
   beside recomputing ``S_com`` from scratch for each candidate (timed on a sample and
   scaled to the whole batch; the keys say so).
 
@@ -96,7 +96,7 @@ def brute_force_density(grid: np.ndarray) -> float:
 
 
 def brute_force_s_com(a: np.ndarray, b: np.ndarray, alpha: float = 0.5, beta: float = 0.5) -> float:
-    """``S_com`` straight from the definitions (SPEC section 5), no distance transforms."""
+    """``S_com`` straight from the definitions, no distance transforms."""
     if not np.any(a) or not np.any(b):
         return 0.0
 
@@ -211,7 +211,7 @@ def build_structure(kind: str, seed: int = 0, bricks: int = 800, grid=GRID) -> A
 
 
 # --------------------------------------------------------------------------------------
-# candidate placements (masks 1-3 and 5 of SPEC section 7, for the benchmark only)
+# candidate placements (the in-grid, boundary, collision and hooking masks, for the benchmark only)
 # --------------------------------------------------------------------------------------
 def _window_sums(grid: np.ndarray, sx: int, sy: int) -> np.ndarray:
     """``out[x, y, z] = grid[x:x+sx, y:y+sy, z].sum()`` for every in-grid corner."""

@@ -1,4 +1,4 @@
-"""The brick catalogue (SPEC section 3).
+"""The brick catalogue.
 
 Sizes are ``short x long``. ``ori = 0``: the short side runs along x, the long side
 along y; ``ori = 1`` swaps them. Square bricks have one orientation.

@@ -1,4 +1,4 @@
-"""Shape similarity of voxel sets (SPEC section 5; paper eq. 2-3), made exact.
+"""Shape similarity of voxel sets (paper eq. 2-3), made exact.
 
 A voxel set V is a boolean occupancy grid (or, where natural, an ``(n, 3)`` array of
 integer cell coordinates). Its point cloud is the set of the centres of **all** its

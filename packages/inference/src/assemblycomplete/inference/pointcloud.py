@@ -2,7 +2,7 @@
 
 A voxel ``(i, j, k)`` is the unit cube ``[i, i+1) x [j, j+1) x [k, k+1)``; its centre is
 ``(i + 0.5, j + 0.5, k + 0.5)``. All coordinates are in voxel units (one stud pitch along
-x and y, one brick height along z), the units of the similarity metrics (SPEC section 5).
+x and y, one brick height along z), the units of the similarity metrics.
 
 ``voxel_centres`` gives one point per occupied voxel (all of them, not only the surface:
 the same point set the Chamfer term of ``S_com`` uses). ``sample_voxels`` fills every

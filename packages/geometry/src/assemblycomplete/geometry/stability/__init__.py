@@ -1,4 +1,4 @@
-"""Stability analysis: the StableLego force model solved with HiGHS (SPEC section 6).
+"""Stability analysis: the StableLego force model solved with HiGHS.
 
 ``analyze(assembly, loads=..., rule=...)`` is the one-shot analysis; :class:`IncrementalStability`
 answers "still stable?" (and "would anything else collapse?") brick by brick for the action

@@ -179,9 +179,9 @@ CLUTCH_PUSHES = 20
 """Timed incremental pushes on each clutch case (the last bricks of its build order)."""
 
 TARGET_ONESHOT_MS = 2000.0
-"""SPEC section 8: one-shot analysis of a ~860-brick structure that needs clutch."""
+"""Target: one-shot analysis of a ~860-brick structure that needs clutch."""
 TARGET_INCREMENTAL_MS = 20.0
-"""SPEC section 8: one incremental push at ~600 bricks."""
+"""Target: one incremental push at ~600 bricks."""
 
 RULE_PREFIX = {"stablelego": "", "lower_bound": "lower_bound_"}
 

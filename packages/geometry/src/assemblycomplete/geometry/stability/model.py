@@ -1,4 +1,4 @@
-"""The StableLego force model (SPEC section 6) as a sparse linear program.
+"""The StableLego force model as a sparse linear program.
 
 Everything here is vectorized with numpy: the geometry of a set of bricks (cells, vertical
 connections, contact points, side faces) is extracted with array operations on the brick

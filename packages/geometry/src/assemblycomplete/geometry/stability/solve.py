@@ -2,7 +2,7 @@
 
 Two verdict rules on the same force model (``rule=``):
 
-* ``"stablelego"`` (default, SPEC section 6): a brick **collapses** if one of its five balance
+* ``"stablelego"`` (default, the StableLego model): a brick **collapses** if one of its five balance
   residuals exceeds ``tol``, if its largest pull reaches the limit ``T`` (0.98 N), or if it
   has no path of vertical connections to the ground (a floating brick cannot be held up by
   anything; StableLego's LP would mark at least one brick of such a group, we mark all).

@@ -48,7 +48,7 @@ CANONICAL_STEPS = 30
 
 
 class StableLegoLP(GrowingLP):
-    """The StableLego LP of SPEC section 6 (columns ``r+``, ``r-`` per balance row, a largest
+    """The StableLego LP (columns ``r+``, ``r-`` per balance row, a largest
     pull per brick, the forces; rows: balance, one max-pull row per pull)."""
 
     warm_strategy = PRIMAL
