@@ -18,7 +18,7 @@ max_grad_norm: 0.5
 width: 8
 context: 16
 pad: 2                     # context cells around the allowed box (5, the receptive radius, makes the crop's
-                           # logits the whole grid's exactly, at 3x the cost; training on one task needs no more:
+                           # logits the whole grid's exactly, on twice the cells; training on one task needs no more:
                            # every state of a batch shares one box, so rollout and update see the same policy)
 seed: ${seed}
 device: auto

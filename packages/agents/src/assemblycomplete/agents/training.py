@@ -45,12 +45,12 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     width: int = 8
     """Full-resolution feature channels of the network (8: a PPO minibatch of 64 on the chair
-    takes about 0.5 s on one CPU thread, against 1.2 s with 16)."""
+    takes 0.30 s on one CPU thread, ``assemblycomplete bench policy``)."""
     context: int = 16
     """Half-resolution feature channels."""
     pad: int = 2
     """Cells of context around the allowed region's box. 5 (the network's receptive radius)
-    makes the crop's logits exactly the whole grid's, at three times the cost on the chair; one
+    makes the crop's logits exactly the whole grid's, on twice the cells on the chair; one
     training task needs no more than 2 (every state of a batch shares one box)."""
     seed: int = 0
     device: str = "auto"
