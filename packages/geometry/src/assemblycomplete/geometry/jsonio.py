@@ -43,7 +43,6 @@ def plain(obj: Any, extra: Callable[[Any], Any] | None = None) -> Any:
     return obj
 
 
-def dumps(obj: Any, *, indent: int | None = 2, compact: bool = False, extra: Callable[[Any], Any] | None = None) -> str:
-    """Strict JSON text of ``obj`` (``compact``: no spaces, for records in a log)."""
-    seps = (",", ":") if compact else None
-    return json.dumps(plain(obj, extra), indent=None if compact else indent, separators=seps, allow_nan=False)
+def dumps(obj: Any, *, indent: int | None = 2) -> str:
+    """Strict JSON text of ``obj``."""
+    return json.dumps(plain(obj), indent=indent, allow_nan=False)

@@ -119,12 +119,6 @@ def run_status(h, *, fail: bool = True) -> bool | None:
     raise StabilityError(f"HiGHS did not solve the stability LP: {h.modelStatusToString(status)}")
 
 
-def run_checked(h) -> None:
-    """Run ``h`` and require an optimal solution (:class:`StabilityError` otherwise)."""
-    if not run_status(h):
-        raise StabilityError("HiGHS found the stability LP infeasible (it has residual columns: a solver failure)")
-
-
 def objective(h) -> float:
     """The (unscaled) objective value of the last solve of ``h``."""
     return float(h.getInfo().objective_function_value) / COST_SCALE

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .highs import DUAL, PULL_CAP, PULL_LIMIT, col_values
+from .highs import DUAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
 from .lpmodel import Growing, GrowingLP, greedy_collapse
 from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
 
@@ -170,8 +170,6 @@ class LowerBoundLP(GrowingLP):
         everything = np.ones(len(ground), dtype=bool)
         x0 = self.equilibrium(uncapped=everything, removed=floating, steepest=True)
         if x0 is None:  # cannot happen: with unbounded pulls every grounded brick balances
-            from .highs import StabilityError
-
             raise StabilityError("HiGHS found no equilibrium even with unbounded pulls")
         pull, resid = self.values(x0)
 

@@ -24,6 +24,7 @@ from ..assembly import Assembly
 from ..bricks import BY_NAME
 from .highs import PULL_CAP, PULL_RTOL, RESIDUAL_TOL, StabilityError
 from .model import ALPHA, BETA, HEIGHT, OFFSETS_3, OFFSETS_4, STUD, T_LIMIT, G
+from .solve import check_rule
 
 
 @dataclass
@@ -41,8 +42,7 @@ def reference_analyze(assembly: Assembly, tol: float = RESIDUAL_TOL, rule: str =
     """The plain reference analysis (see the module docstring). For ``"lower_bound"`` only
     ``stable`` and the floating bricks (``collapses``) are reported; ``pull`` is that of the
     equilibrium found (zeros if there is none)."""
-    if rule not in ("stablelego", "lower_bound"):
-        raise ValueError(f"unknown stability rule {rule!r}")
+    check_rule(rule)
     t0 = time.perf_counter()
     bricks = assembly.bricks
     n = len(bricks)

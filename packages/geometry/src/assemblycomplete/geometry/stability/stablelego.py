@@ -35,13 +35,14 @@ from .highs import (
     PULL_CAP,
     PULL_LIMIT,
     RESIDUAL_CAP,
+    StabilityError,
     col_values,
     objective,
     to_highs_lp,
     within_optimum,
 )
 from .lpmodel import Growing, GrowingLP, greedy_collapse
-from .model import ALPHA, N_EQ, T_LIMIT, BrickArrays, Geometry, build_lp, external_rhs, force_block
+from .model import ALPHA, N_EQ, BrickArrays, Geometry, build_lp, external_rhs, force_block
 
 CANONICAL_STEPS = 30
 """Most capped re-solves :meth:`StableLegoLP.canonical_max` runs (it needs 1-3 in practice)."""
@@ -144,8 +145,6 @@ class StableLegoLP(GrowingLP):
     # --- answers ------------------------------------------------------------------
     def optimum(self) -> tuple[np.ndarray, float]:
         """Solve the LP (cold or warm, see :meth:`GrowingLP.run`): ``(x, z*)``."""
-        from .highs import StabilityError
-
         if not self.run():
             raise StabilityError("HiGHS found the StableLego LP infeasible (it has residual columns)")
         return col_values(self.h), objective(self.h)
@@ -251,7 +250,3 @@ class StableLegoLP(GrowingLP):
             t = t_next
         return hi, best
 
-
-def score_of(pull: np.ndarray) -> np.ndarray:
-    """``pull / T`` clipped to 1 (the score of a brick that holds is below 1)."""
-    return np.minimum(pull / T_LIMIT, 1.0)
