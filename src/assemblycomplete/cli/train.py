@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import CliError, print_json
+from .common import CliError, integer, print_json
 
 
 def register(subparsers) -> None:
@@ -20,7 +20,7 @@ def register(subparsers) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default: the experiment's train.out)")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint in the output folder")
-    p.add_argument("--timesteps", type=int, default=None, metavar="N", help="total environment steps")
+    p.add_argument("--timesteps", type=integer(lo=1), default=None, metavar="N", help="total environment steps")
     p.add_argument("--no-publish", action="store_true", help="do not copy the result to results/checkpoints/")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("overrides", nargs="*", metavar="OVERRIDE", help="Hydra overrides after --")
@@ -37,8 +37,6 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         ov.append(f"train.out={_quote(args.out)}")
     if args.timesteps is not None:
-        if args.timesteps < 1:
-            raise CliError(f"--timesteps must be at least 1, got {args.timesteps}")
         ov.append(f"ppo.total_timesteps={args.timesteps}")
     if args.no_publish:
         ov.append("train.publish=null")

@@ -83,6 +83,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
     from assemblycomplete.agents.ppo import PPOAgent
     from assemblycomplete.env import AssemblyCompleteEnv
     from assemblycomplete.evaluation.episode_log import EpisodeWriter
+    from assemblycomplete.geometry.provenance import git_revision
     from stable_baselines3.common.callbacks import BaseCallback
 
     from .run import _brick
@@ -103,8 +104,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
             self.evaluate()
 
         def evaluate(self) -> None:
-            self.model.policy.set_training_mode(False)
-            agent = PPOAgent.from_policy(self.model.policy)
+            agent = PPOAgent.from_policy(self.model.policy)  # (puts the policy in evaluation mode)
             step_dir = out / "eval" / f"step_{self.model.num_timesteps}"
             step_dir.mkdir(parents=True, exist_ok=True)
             finals = []
@@ -113,7 +113,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                 record = {
                     "schema": "assemblycomplete.episode/1",
                     "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    "git_revision": None,
+                    "git_revision": git_revision(),
                     "hydra_overrides": [],
                     "config": OmegaConf.to_container(cfg, resolve=True),
                     "agent": "ppo",
@@ -140,15 +140,14 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
             self.logger.record("eval/mean_final_s_com", float(np.mean(finals)))
             self.logger.record("time/total_timesteps", self.model.num_timesteps)  # (the row's x in the curve)
             self.logger.dump(self.model.num_timesteps)
-            self.model.policy.set_training_mode(False)
 
     return EvalEpisodes()
 
 
-def _progress_frames(out: Path) -> list:
-    """Every progress CSV under ``out`` (a resumed run writes its own), each row with its step
-    count: rows an older run logged without one (its evaluations) take the step of the row
-    before them, the rollout they followed."""
+def merged_progress(out: Path):
+    """Every progress CSV under ``out`` (a resumed run writes its own) as one DataFrame in step
+    order, or None. Rows an older run logged without a step count (its evaluations) take the
+    step of the row before them, the rollout they followed."""
     import pandas as pd
 
     frames = []
@@ -158,7 +157,9 @@ def _progress_frames(out: Path) -> list:
             if "time/total_timesteps" in df:
                 df["time/total_timesteps"] = df["time/total_timesteps"].ffill()
             frames.append(df)
-    return frames
+    if not frames:
+        return None
+    return pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable")
 
 
 def training_curve(out: Path, png: Path) -> None:
@@ -167,12 +168,10 @@ def training_curve(out: Path, png: Path) -> None:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-    import pandas as pd
 
-    frames = _progress_frames(out)
-    if not frames:
+    df = merged_progress(out)
+    if df is None:
         raise CompletionError(f"{out}: no progress.csv to draw a training curve from")
-    df = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable")
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     steps = df["time/total_timesteps"]
     for ax, col, title in (
@@ -186,10 +185,10 @@ def training_curve(out: Path, png: Path) -> None:
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("environment steps")
     fig.tight_layout()
-    from assemblycomplete.geometry.atomic import atomic_write
+    from assemblycomplete.geometry.render import save_figure
 
     try:
-        atomic_write(png, lambda p: fig.savefig(p, format="png", dpi=110))
+        save_figure(fig, png, dpi=110)
     finally:
         plt.close(fig)
 
@@ -200,11 +199,9 @@ PUBLISHED = ("model.zip", "config.yaml", "progress.csv", "training_curve.png")
 def publish(out: Path, dest: Path) -> str:
     """Copy what the repository commits of a training run (the final model, its exact config, the
     training log and curve) from ``out`` to ``dest``, each file atomically."""
-    import pandas as pd
     from assemblycomplete.geometry.atomic import atomic_write
 
-    frames = _progress_frames(out)
-    merged = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable") if frames else None
+    merged = merged_progress(out)
     for name in PUBLISHED:
         if name == "progress.csv":
             if merged is not None:

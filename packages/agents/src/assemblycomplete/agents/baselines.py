@@ -43,7 +43,7 @@ class GreedyAgent:
         return None
 
     def act(self, obs: Any, mask: np.ndarray, env: Any) -> int:
-        actions, rewards = getattr(env, "unwrapped", env).candidate_rewards()
+        actions, rewards = env.candidate_rewards()
         mask = np.asarray(mask, dtype=bool)
         keep = mask[actions]
         if not keep.any():

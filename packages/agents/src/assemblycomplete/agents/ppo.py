@@ -100,8 +100,7 @@ class PPOAgent:
         self._cache = None
 
     def _state_key(self, env) -> tuple:
-        u = getattr(env, "unwrapped", env)
-        return (id(u), getattr(u, "placed", None), id(getattr(u, "task", None)), len(getattr(u, "assembly", ())))
+        return (id(env), getattr(env, "placed", None), id(getattr(env, "task", None)), len(getattr(env, "assembly", ())))
 
     def act(self, obs: Any, mask: np.ndarray, env: Any = None) -> int:
         valid = valid_indices(mask)

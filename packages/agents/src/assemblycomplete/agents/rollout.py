@@ -113,7 +113,7 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
             result.refusals += refused
             return
         t0 = time.perf_counter()
-        action = agent.act(obs, mask, env)
+        action = agent.act(obs, mask, inner)
         policy_s += time.perf_counter() - t0
         valid = int(mask.sum())
         obs, reward, terminated, truncated, info = env.step(action)

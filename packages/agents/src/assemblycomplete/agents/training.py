@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -79,9 +79,6 @@ class PPOConfig:
                 raise ValueError(f"ppo.{name} must be at least 1, got {getattr(cfg, name)!r}")
         return cfg
 
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
 
 class TimeBudget(BaseCallback):
     """Stops ``learn`` once ``minutes`` of wall time have passed since training started."""
@@ -90,7 +87,6 @@ class TimeBudget(BaseCallback):
         super().__init__()
         self.seconds = 60.0 * float(minutes)
         self.start = 0.0
-        self.stopped_at: int | None = None
 
     def _on_training_start(self) -> None:
         import time
@@ -102,7 +98,6 @@ class TimeBudget(BaseCallback):
 
         if time.monotonic() - self.start < self.seconds:
             return True
-        self.stopped_at = int(self.model.num_timesteps)
         return False
 
 
@@ -210,7 +205,6 @@ def train(env_fn, cfg: PPOConfig, out_dir: str | os.PathLike, *, resume: str | o
     out.mkdir(parents=True, exist_ok=True)
     if cfg.torch_threads:
         th.set_num_threads(int(cfg.torch_threads))
-    th.distributions.Distribution.set_default_validate_args(False)
     vec = make_vec_env(env_fn, cfg.n_envs, cfg.vec_env, cfg.seed)
     try:
         if resume is not None:

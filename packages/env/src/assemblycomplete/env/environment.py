@@ -225,8 +225,7 @@ class AssemblyCompleteEnv(gym.Env):
         reward = self.reward_fn(s_before, inter_before, s_after, inter_after, self.target_count)
         # --- the next state's masks (termination needs them)
         self._candidates(seconds)
-        covered = self.config.stop_when_covered and self._inter == self.target_count
-        terminated = bool(covered or not self._cand.ok.any())
+        terminated = bool(not self._cand.ok.any())  # (a covered target leaves no candidate)
         truncated = bool(not terminated and self.placed >= self.config.max_steps)
         seconds["step"] = time.perf_counter() - t_step
         info = self._info(refused=False, seconds=seconds, valid_before=valid_before)
@@ -401,6 +400,11 @@ class AssemblyCompleteEnv(gym.Env):
         then stability in ``exact`` mode; cached until the next placement."""
         if self._cand is not None:
             return self._cand
+        if self.config.stop_when_covered and self._inter == self.target_count:
+            # the target is covered: the episode is over (even in its first state); nothing to score
+            empty = np.zeros(0, dtype=np.int64)
+            self._cand = _Candidates(empty, np.zeros(0), empty.copy())
+            return self._cand
         t0 = time.perf_counter()
         (x0, y0, z0), (x1, y1, z1) = self._box
         sub = self._geo.valid[:, x0:x1, y0:y1, z0:z1]
@@ -420,8 +424,6 @@ class AssemblyCompleteEnv(gym.Env):
         t2 = time.perf_counter()
         if self._refused:
             cand.ok &= ~np.isin(actions, np.fromiter(self._refused, np.int64))
-        if self.config.stop_when_covered and self._inter == self.target_count:
-            cand.ok[:] = False  # the target is covered: the episode is over, even in its first state
         if self.config.stability == "exact":
             for i in np.flatnonzero(cand.ok):
                 cand.ok[i] = self._check_stable(int(actions[i]), keep=False)
