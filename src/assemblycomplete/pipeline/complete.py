@@ -32,7 +32,7 @@ from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.processes import available_cpus
 from omegaconf import DictConfig, OmegaConf
 
-from .workspace import load_model, move, place_input, truth_from_metadata
+from .workspace import load_input, load_model, move, place_input, truth_from_metadata
 
 
 class CompletionError(AssemblyError):
@@ -307,8 +307,8 @@ def run_completion(
     check_seed(cfg)
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     grid = env_cfg.grid_size
-    raw = load_model(input_file)
-    query, offset = place_input(raw, grid, file=input_file)
+    raw, declared = load_input(input_file)
+    query, offset = place_input(raw, grid, file=input_file, keep=declared)
     # ground truth: a given file, else the input's own metadata (library incomplete variants)
     truth = None
     if cc.get("truth"):

@@ -28,7 +28,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from .complete import CompletionError, check_seed, resolve_target
-from .workspace import load_model, place_input
+from .workspace import load_input, place_input
 
 
 def _library_path(name_or_path: str) -> str:
@@ -57,7 +57,8 @@ def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
     tasks = []
     for name in inputs:
         path = _library_path(str(name))
-        query, offset = place_input(load_model(path), grid, file=path)
+        model, declared = load_input(path)
+        query, offset = place_input(model, grid, file=path, keep=declared)
         _, target, _ = resolve_target(sub, query, offset, path)
         tasks.append(CompletionTask(query, target, name=Path(path).stem))
     return tasks

@@ -20,15 +20,13 @@ def _fmt(v) -> str:
     return "x".join(str(int(a)) for a in v)
 
 
-def place_input(model: Assembly, grid_size, *, file: str | None = None, keep: bool | None = None
+def place_input(model: Assembly, grid_size, *, file: str | None = None, keep: bool = False
                 ) -> tuple[Assembly, tuple[int, int, int]]:
     """``model`` on the workspace and the offset it was moved by (see the module's rule).
 
-    ``keep``: whether the model's file stated its grid (:func:`formats.declares_grid`, asked of
-    ``file`` when None); only then, and only on the workspace's grid, do coordinates stay."""
+    ``keep``: whether the model's file stated its grid (:func:`load_input` says); only then, and
+    only on the workspace's grid, do coordinates stay. ``file`` names the model in errors."""
     grid = tuple(int(v) for v in grid_size)
-    if keep is None:
-        keep = file is not None and formats.declares_grid(file)
     model.require_nonempty(file=file)
     lo, hi = model.bounding_box()
     ext = hi - lo
@@ -77,6 +75,12 @@ def truth_from_metadata(model: Assembly, *, file: str | None = None) -> Assembly
 
 def load_model(path: str) -> Assembly:
     """A model file (any supported format), non-empty."""
-    model = formats.load(path)
+    return load_input(path)[0]
+
+
+def load_input(path: str) -> tuple[Assembly, bool]:
+    """:func:`load_model`, and whether the file states its grid (the ``keep`` of
+    :func:`place_input`), from one read of the file."""
+    model, declared = formats.load_declared(path)
     model.require_nonempty(file=str(path))
-    return model
+    return model, declared

@@ -43,7 +43,7 @@ EXTENSIONS: dict[str, str] = {
 """The format an extension means when writing (``.json``: native unless told otherwise)."""
 
 __all__ = [
-    "declares_grid",
+    "load_declared",
     "FORMATS",
     "EXTENSIONS",
     "WRITE_EXTENSIONS",
@@ -140,10 +140,9 @@ def detect_format(path: str | os.PathLike) -> str:
     return _detect(Path(path))[0]
 
 
-def declares_grid(path: str | os.PathLike) -> bool:
-    """Whether the file states the grid its coordinates are on (native JSON always does; LDraw
+def _declares(fmt: str, text: str | None) -> bool:
+    """Whether a file states the grid its coordinates are on (native JSON always does; LDraw
     when it has the project's ``GRID`` line); other models are placed on a default grid."""
-    fmt, text, _ = _detect(Path(path))
     if fmt == "native":
         return True
     if fmt == "ldraw" and text is not None:
@@ -164,6 +163,12 @@ def load(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> 
     ``grid_size``: the grid to place the bricks on; by default the file's own (native, or
     LDraw we wrote), else the default 48^3 grown as far as the bricks need.
     """
+    return load_declared(path, grid_size=grid_size)[0]
+
+
+def load_declared(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> tuple[Assembly, bool]:
+    """:func:`load`, and whether the file states the grid its coordinates are on (native JSON
+    always does; LDraw when it has the project's ``GRID`` line), from one read."""
     p = Path(path)
     fmt, text, data = _detect(p)
     if fmt == "voxels":
@@ -173,8 +178,10 @@ def load(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> 
             file=str(p),
         )
     if data is not None:
-        return module(fmt).from_data(data, file=str(p), grid_size=grid_size)
-    return module(fmt).loads(text, file=str(p), grid_size=grid_size)
+        asm = module(fmt).from_data(data, file=str(p), grid_size=grid_size)
+    else:
+        asm = module(fmt).loads(text, file=str(p), grid_size=grid_size)
+    return asm, _declares(fmt, text)
 
 
 def load_occupancy(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> np.ndarray:
