@@ -154,7 +154,7 @@ def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
     assert proc.returncode == 130
     assert "interrupted by SIGINT" in proc.stderr.read().decode()
     assert sorted(p.name for p in out.iterdir()) == ["episode.mcap"]
-    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".partial")]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
     rec = read_episode(log)  # the log keeps every complete step, up to where the signal stopped it
     assert len(rec.steps) >= 2 and rec.result is None
     assert np.all(np.diff([s["index"] for s in rec.steps]) == 1)

@@ -21,13 +21,9 @@ import argparse
 import math
 import os
 import re
-import shutil
 import signal
 import sys
-import tempfile
 import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -36,11 +32,9 @@ from assemblycomplete.geometry.atomic import (
     atomic_write,
     atomic_write_text,
     remove_pending,
-    resolve_output,
-    track_pending,
+    staged_folder,
 )
 from assemblycomplete.geometry.atomic import check_output as _check_output
-from assemblycomplete.geometry.errors import FileAccessError
 from assemblycomplete.geometry.processes import stop_children
 from assemblycomplete.geometry.render import check_figure_path
 
@@ -119,38 +113,6 @@ def check_output(path: str | Path) -> Path:
 def check_figure(path: str | Path) -> Path:
     """:func:`check_output` for an image: also its extension must name a format matplotlib writes."""
     return check_figure_path(path)
-
-
-@contextmanager
-def staged_folder(out: str | Path) -> Iterator[Path]:
-    """A temporary folder beside ``out`` to write a command's files into; when the block
-    succeeds they are moved into ``out`` (created if missing, each file renamed into place),
-    on any failure or interrupt the temporary folder is removed and ``out`` is left as it was."""
-    out = resolve_output(out)
-    if out.exists() and not out.is_dir():
-        raise FileAccessError("exists and is not a folder", file=str(out))
-    anchor = out.parent
-    while not anchor.exists() and anchor != anchor.parent:
-        anchor = anchor.parent
-    if not anchor.is_dir():
-        raise FileAccessError(f"{str(anchor)!r} is not a directory", file=str(out))
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}.", dir=anchor))
-    except OSError as exc:
-        raise FileAccessError.from_os(exc, out, "write") from None
-    track_pending(tmp)
-    try:
-        yield tmp
-        try:
-            for src in sorted(p for p in tmp.rglob("*") if p.is_file()):
-                dst = out / src.relative_to(tmp)
-                dst.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(src, dst)
-        except OSError as exc:
-            raise FileAccessError.from_os(exc, out, "write") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        track_pending(tmp, False)
 
 
 # --------------------------------------------------------------------------- signals

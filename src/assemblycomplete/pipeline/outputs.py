@@ -20,15 +20,12 @@ from __future__ import annotations
 import csv
 import io
 import os
-import shutil
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from assemblycomplete.geometry import jsonio
-from assemblycomplete.geometry.atomic import track_pending
 from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 from assemblycomplete.geometry.formats import ldraw, native
 
@@ -135,13 +132,10 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     ``extra``: more files, ``name -> writer(path)``; ``listed``: files of ``out_dir`` written by
     someone else (the episode log) that the outputs list should name too. Returns
     ``name -> final path``."""
+    from assemblycomplete.geometry.atomic import staged_folder
+
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(20, "not a directory", str(out))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
-    track_pending(stage)  # a command stopped by a signal removes it before exiting
-    try:
+    with staged_folder(out) as stage:
         names = list(FILES) + list(extra or {})
         paths = {n: str(out / n) for n in [*names, *listed]}
         final = result.final
@@ -154,14 +148,4 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
         draw_before_after(result, stage / "before_after.png")
         for name, writer in (extra or {}).items():
             writer(stage / name)
-        from assemblycomplete.geometry.atomic import file_mode
-
-        mode = file_mode()
-        out.mkdir(parents=True, exist_ok=True)
-        for n in names:
-            os.chmod(stage / n, mode)
-            os.replace(stage / n, out / n)
-        return paths
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
-        track_pending(stage, False)
+    return paths

@@ -20,8 +20,10 @@ redirection; a link to a folder is refused like a folder.
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import FileAccessError
@@ -176,3 +178,39 @@ def atomic_write_text(path: str | os.PathLike, text: str, *, create_parents: boo
             os.fsync(fh.fileno())
 
     atomic_write(path, write, create_parents=create_parents)
+
+
+@contextmanager
+def staged_folder(out: str | Path) -> Iterator[Path]:
+    """A temporary folder beside ``out`` to write a command's files into; when the block
+    succeeds they are moved into ``out`` (created if missing, each file renamed into place),
+    on any failure or interrupt the temporary folder is removed and ``out`` is left as it was
+    (files already in ``out`` that the block did not write stay). Every file gets the usual
+    permissions (0666 less the umask)."""
+    out = resolve_output(out)
+    if out.exists() and not out.is_dir():
+        raise FileAccessError("exists and is not a folder", file=str(out))
+    anchor = out.parent
+    while not anchor.exists() and anchor != anchor.parent:
+        anchor = anchor.parent
+    if not anchor.is_dir():
+        raise FileAccessError(f"{str(anchor)!r} is not a directory", file=str(out))
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}.", dir=anchor))
+    except OSError as exc:
+        raise FileAccessError.from_os(exc, out, "write") from None
+    track_pending(tmp)  # a command stopped by a signal removes it before exiting
+    mode = file_mode()
+    try:
+        yield tmp
+        try:
+            for src in sorted(p for p in tmp.rglob("*") if p.is_file()):
+                dst = out / src.relative_to(tmp)
+                dst.parent.mkdir(parents=True, exist_ok=True)
+                os.chmod(src, mode)
+                os.replace(src, dst)
+        except OSError as exc:
+            raise FileAccessError.from_os(exc, out, "write") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+        track_pending(tmp, False)
