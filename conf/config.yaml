@@ -47,6 +47,9 @@ complete:
   progress: true          # a progress bar on stderr for long episodes
   time_limit: null        # seconds of wall clock for the case (match + set-up + episode); past it the run stops, timed_out
   match_cache: null       # a directory: the match of each input is computed once and shared (sweeps set it)
+  instructions: false     # also write building instructions (instructions.html, a picture per step) into `out`
+  renderer: auto          # the instructions' pictures: auto (LeoCAD where installed), leocad, builtin (matplotlib)
+  bricks_per_step: null   # added bricks per instruction step, in build order (null: a layer at a time)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

@@ -40,7 +40,8 @@ def test_incomplete_table_is_completed_stable_and_reimports(tmp_path, capsys):
     assert set(res["seconds"]) == {"match", "target", "episode", "stability", "total"}
     o = tmp_path / "o"
     names = {p.name for p in o.iterdir()}
-    assert names == {"completed.ldr", "completed.json", "parts.csv", "metrics.json", "before_after.png", "episode.mcap"}
+    assert names == {"completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json", "before_after.png",
+                     "episode.mcap"}
     ldr = formats.load(o / "completed.ldr")
     js = formats.load(o / "completed.json")
     assert [b.pose() for b in ldr] == [b.pose() for b in js]
@@ -49,8 +50,9 @@ def test_incomplete_table_is_completed_stable_and_reimports(tmp_path, capsys):
     metrics = json.loads((o / "metrics.json").read_text())
     assert metrics["metrics"]["truth_known"] and metrics["metrics"]["truth_iou"] > metrics["metrics"]["truth_initial_iou"]
     parts = (o / "parts.csv").read_text().splitlines()
-    assert parts[0] == "brick,ldraw_part,given,added,total"
-    assert sum(int(r.split(",")[3]) for r in parts[1:]) == res["bricks_added"]
+    assert parts[0] == "ldraw_part,description,brick,ldraw_colour,colour_name,bricklink_colour,given,added,total"
+    assert sum(int(r.split(",")[7]) for r in parts[1:]) == res["bricks_added"]
+    assert sum(int(r.split(",")[6]) for r in parts[1:]) == res["bricks_given"]
     from assemblycomplete.evaluation.episode_log import read_episode
 
     log = read_episode(o / "episode.mcap")

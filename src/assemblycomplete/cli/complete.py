@@ -1,9 +1,12 @@
-"""``assemblycomplete complete IN [--target FILE | --reference NAME] [--agent A] [--stability M] [--out DIR] [--json] [-- OVERRIDES...]``.
+"""``assemblycomplete complete IN [--target FILE | --reference NAME] [--agent A] [--stability M] [--out DIR] [--instructions] [--json] [-- OVERRIDES...]``.
 
 The main job: match IN against the object library (or take the given target model or library
 object), complete it brick by brick under the action masks, analyse the result's stability
 and write the completed model (LDraw with building steps, native JSON), ``parts.csv``,
-``metrics.json`` and ``before_after.png`` into DIR (default ``outputs/complete/<input name>/``).
+``wanted.xml`` (a BrickLink wanted list of the added parts), ``metrics.json`` and
+``before_after.png`` into DIR (default ``outputs/complete/<input name>/``); with
+``--instructions`` also the building instructions (``instructions.html``, a picture per step,
+IN as the starting picture; see ``assemblycomplete instructions``).
 Every flag is a Hydra override of ``conf/config.yaml`` (``--agent random`` is ``agent=random``,
 ``--stability exact`` is ``env.stability=exact``); anything after ``--`` is passed to Hydra as is,
 e.g. ``-- env.tol=2 env.reward=paper``.
@@ -15,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import CliError, print_json
+from .common import CliError, integer, print_json
 
 AGENTS = ("greedy", "random", "ppo")
 STABILITY = ("off", "lazy", "exact")
@@ -42,6 +45,12 @@ def register(subparsers) -> None:
                    help="stability rule: off, lazy (check the chosen brick) or exact (check every candidate); "
                         "default lazy")
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default outputs/complete/<IN name>)")
+    p.add_argument("--instructions", action="store_true",
+                   help="also write building instructions (instructions.html, a picture per step) into DIR")
+    p.add_argument("--renderer", choices=("auto", "leocad", "builtin"), default=None,
+                   help="the instructions' pictures: auto (LeoCAD where installed; default), leocad, builtin")
+    p.add_argument("--bricks-per-step", type=integer(1), default=None, metavar="N",
+                   help="added bricks per instruction step (default: a layer at a time)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -71,6 +80,12 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"env.stability={args.stability}")
     if args.out:
         ov.append(f"complete.out={_quote(args.out)}")
+    if args.instructions:
+        ov.append("complete.instructions=true")
+    if args.renderer:
+        ov.append(f"complete.renderer={args.renderer}")
+    if args.bricks_per_step is not None:
+        ov.append(f"complete.bricks_per_step={args.bricks_per_step}")
     if args.no_log:
         ov.append("complete.log=false")
     if args.no_progress:
@@ -96,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
+    if (args.renderer or args.bricks_per_step is not None) and not cfg.complete.instructions:
+        raise CliError("--renderer and --bricks-per-step shape the building instructions: add --instructions")
     result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
                                          overrides=overrides)
     summary = result.summary(outputs)

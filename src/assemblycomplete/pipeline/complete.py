@@ -363,7 +363,8 @@ def run_completion(
     else:
         final = env.assembly.copy()
     final.name = f"{query.name or task.name} completed"
-    final.metadata = {"completed_from": input_file, "reference": reference.name}
+    # bricks_given: the first bricks are the input (what `assemblycomplete instructions` starts from)
+    final.metadata = {"completed_from": input_file, "reference": reference.name, "bricks_given": len(query)}
     t0 = time.perf_counter()
     stability = analyze(final, rule=env_cfg.stability_rule)
     stability_s = time.perf_counter() - t0

@@ -5,10 +5,15 @@ Into ``DIR`` (default ``outputs/complete/<input name>/``):
 - ``completed.ldr`` — LDraw, the input's bricks as the first building step, then one
   ``0 STEP`` per added brick (LDraw viewers show the completion as instructions);
 - ``completed.json`` — the same model as native JSON;
-- ``parts.csv`` — per brick type: LDraw part number, how many were given, added, in total;
+- ``parts.csv`` — per part and colour: LDraw part number, description, colour (LDraw code and
+  name, BrickLink id), how many were given, added, in total;
+- ``wanted.xml`` — the added parts as a BrickLink wanted list (what to order to finish the input);
 - ``metrics.json`` — every figure of the run (similarity to the reference and, where known, to
   the ground truth; stability; timings; the configuration);
-- ``before_after.png`` — the input, the aligned reference and the result side by side.
+- ``before_after.png`` — the input, the aligned reference and the result side by side;
+- with ``instructions`` (``complete --instructions``): the building instructions of the result,
+  the input as the starting picture (``instructions.html``, ``steps/``, ``instructions.ldr``,
+  ``steps.csv``; see :mod:`assemblycomplete.evaluation.instructions`).
 
 Everything is written into a staging folder beside ``DIR`` first; only when every file is
 complete are they moved into ``DIR`` (one rename per file). An error, Ctrl-C or SIGTERM before
@@ -17,19 +22,19 @@ that leaves ``DIR`` as it was and removes the staging folder.
 
 from __future__ import annotations
 
-import csv
-import io
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.evaluation.instructions import Instructions, write_instructions
+from assemblycomplete.evaluation.instructions import parts_csv as _parts_csv
+from assemblycomplete.evaluation.instructions import wanted_xml as _wanted_xml
 from assemblycomplete.geometry import jsonio
-from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 from assemblycomplete.geometry.formats import ldraw, native
 
-FILES = ("completed.ldr", "completed.json", "parts.csv", "metrics.json", "before_after.png")
+FILES = ("completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json", "before_after.png")
 
 
 def default_out_dir(input_file: str) -> Path:
@@ -41,21 +46,12 @@ def json_text(obj: Any) -> str:
     return jsonio.dumps(obj, indent=2) + "\n"
 
 
-def parts_csv(result) -> str:
-    given = result.input.counts()
-    total = result.final.counts()
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["brick", "ldraw_part", "given", "added", "total"])
-    for bt in CATALOGUE:
-        n = total.get(bt.name, 0)
-        if n:
-            g = given.get(bt.name, 0)
-            w.writerow([bt.name, bt.ldraw_part, g, n - g, n])
-    for name, n in sorted(total.items()):  # load blocks an input may carry
-        if BY_NAME[name].is_load:
-            w.writerow([name, "", given.get(name, 0), n - given.get(name, 0), n])
-    return buf.getvalue()
+def instructions_of(result, bricks_per_step: int | None = None) -> Instructions:
+    """The building instructions of the result: the input as the given structure, the added
+    bricks in steps, each brick in the colour ``completed.ldr`` gives it."""
+    final = result.final
+    return Instructions.plan(final, ldraw.brick_colours(final), len(result.input), bricks_per_step=bricks_per_step,
+                             title=final.name or Path(result.input_file).stem)
 
 
 def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
@@ -126,24 +122,35 @@ def draw_before_after(result, path: Path) -> None:
 
 def write_outputs(result, out_dir: str | os.PathLike, *,
                   extra: dict[str, Callable[[Path], None]] | None = None,
-                  listed: Sequence[str] = ()) -> dict[str, str]:
+                  listed: Sequence[str] = (), instructions: Mapping[str, Any] | None = None,
+                  progress: Callable[[int, int], None] | None = None) -> dict[str, str]:
     """Write every output of ``result`` into ``out_dir`` (all or none; see the module docstring).
 
     ``extra``: more files, ``name -> writer(path)``; ``listed``: files of ``out_dir`` written by
-    someone else (the episode log) that the outputs list should name too. Returns
-    ``name -> final path``."""
+    someone else (the episode log) that the outputs list should name too; ``instructions``: also
+    the building instructions, ``{"renderer": "auto"|"leocad"|"builtin", "bricks_per_step": N or
+    None}`` (``progress(done, total)`` as their pictures are drawn). Returns ``name -> final path``
+    (the instructions' pictures are listed as one entry, ``steps/``)."""
     from assemblycomplete.geometry.atomic import staged_folder
 
     out = Path(out_dir)
     with staged_folder(out) as stage:
         names = list(FILES) + list(extra or {})
+        if instructions is not None:
+            names += ["instructions.html", "instructions.ldr", "steps.csv", "steps/"]
         paths = {n: str(out / n) for n in [*names, *listed]}
         final = result.final
+        opts = dict(instructions or {})
+        instr = instructions_of(result, opts.get("bricks_per_step"))
         (stage / "completed.ldr").write_text(
             ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
         )
         (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
-        (stage / "parts.csv").write_text(parts_csv(result), encoding="utf-8")
+        if instructions is not None:  # the pictures first: the longest part, and the one that may fail
+            write_instructions(instr, stage, renderer=str(opts.get("renderer") or "auto"), progress=progress)
+        rows = instr.rows()
+        (stage / "parts.csv").write_text(_parts_csv(rows), encoding="utf-8")
+        (stage / "wanted.xml").write_text(_wanted_xml(rows), encoding="utf-8")
         (stage / "metrics.json").write_text(json_text(metrics_document(result, paths)), encoding="utf-8")
         draw_before_after(result, stage / "before_after.png")
         for name, writer in (extra or {}).items():

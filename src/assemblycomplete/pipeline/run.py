@@ -17,7 +17,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.errors import SettingError
 from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
 
 from .complete import CompletionResult, run_completion
 from .outputs import write_outputs
@@ -78,6 +80,39 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
     }
 
 
+def instructions_options(cfg: DictConfig) -> dict[str, Any] | None:
+    """The building-instruction options of ``cfg.complete`` (None: no instructions), checked
+    before the run: a renderer that is not installed fails now, not after the episode."""
+    from assemblycomplete.evaluation.instructions import resolve_renderer
+
+    c = cfg.complete
+    if not bool(c.get("instructions", False)):
+        return None
+    per_step = c.get("bricks_per_step")
+    if per_step is not None and (isinstance(per_step, bool) or not isinstance(per_step, int) or per_step < 1):
+        raise SettingError(f"must be a positive integer or null, got {per_step!r}",
+                           file=f"complete.bricks_per_step={per_step!r}")
+    renderer = str(c.get("renderer") or "auto")
+    try:
+        renderer = resolve_renderer(renderer)
+    except ValueError as exc:
+        raise SettingError(str(exc), file=f"complete.renderer={renderer!r}") from None
+    return {"renderer": renderer, "bricks_per_step": per_step}
+
+
+def bar_progress(bar):
+    """A ``progress(done, total)`` callback that moves the tqdm ``bar`` (None for None)."""
+    if bar is None:
+        return None
+
+    def update(done: int, total: int) -> None:
+        bar.total = total
+        bar.n = done
+        bar.refresh()
+
+    return update
+
+
 def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool = False,
                        overrides: Sequence[str] = ()) -> tuple[CompletionResult, dict[str, str]]:
     """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``."""
@@ -86,8 +121,6 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
     writer = None
     state: dict[str, Any] = {}
     if progress:
-        from tqdm import tqdm
-
         bar = tqdm(desc="completing", unit="brick", leave=False, dynamic_ncols=True)
 
     def on_start(start: dict[str, Any]) -> None:
@@ -108,9 +141,14 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
 
+    instructions = instructions_options(cfg)
     try:
         result = run_completion(cfg, on_start=on_start, on_step=on_step)
-        outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [])
+        if bar is not None and instructions is not None:
+            bar.close()
+            bar = tqdm(desc="drawing steps", unit="picture", leave=False, dynamic_ncols=True)
+        outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [],
+                                instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
             writer.result(result_record(result))
     except BaseException:

@@ -13,7 +13,9 @@ the temporary files of writes in progress (:func:`~.atomic.remove_pending`) and 
   it ends, even by ``SIGKILL`` (``prctl(PR_SET_PDEATHSIG)``; start pools from the main
   thread or a long-lived one).
 * :func:`stop_children` kills every live child started through ``multiprocessing`` (process
-  pools included) and waits for them; workers hold no state worth a graceful shutdown.
+  pools included) and waits for them; workers hold no state worth a graceful shutdown. It also
+  kills the process groups registered with :func:`track_group` (external programs a command
+  runs in a session of their own, e.g. a renderer under ``xvfb-run``).
 * :func:`available_cpus`: how many CPUs this process may use (for default worker counts).
 """
 
@@ -24,6 +26,18 @@ import signal
 import sys
 
 PR_SET_PDEATHSIG = 1
+
+_GROUPS: set[int] = set()
+"""Process groups of external programs in progress (killed by :func:`stop_children`)."""
+
+
+def track_group(pgid: int, running: bool = True) -> None:
+    """Register (or, ``running=False``, forget) the process group of an external program
+    started with ``start_new_session=True``, so that :func:`stop_children` kills it too."""
+    if running:
+        _GROUPS.add(pgid)
+    else:
+        _GROUPS.discard(pgid)
 
 
 def prepare_worker() -> None:
@@ -48,6 +62,12 @@ def stop_children(timeout: float = 5.0) -> int:
     import os
     import time
 
+    for pgid in list(_GROUPS):
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except OSError:
+            pass
+    _GROUPS.clear()
     children = multiprocessing.active_children()
     for p in children:
         try:

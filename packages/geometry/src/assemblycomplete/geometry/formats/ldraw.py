@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -220,6 +220,7 @@ class _Placed:
     pos: np.ndarray
     rot: np.ndarray
     meta: dict | None
+    colour: str = "16"
 
 
 def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
@@ -249,14 +250,15 @@ def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
 
     out: list[_Placed] = []
 
-    def walk(sec: _Section, rot: np.ndarray, pos: np.ndarray, via: tuple[int, ...]) -> None:
+    def walk(sec: _Section, rot: np.ndarray, pos: np.ndarray, via: tuple[int, ...], colour: str) -> None:
         top = not via
         for ref in sec.refs:
             r = ref.rot if top else rot @ ref.rot
             p = ref.pos if top else rot @ ref.pos + pos
+            c = colour if ref.colour == "16" else ref.colour  # 16: the colour the sub-model is placed in
             sub = by_name.get(_part_name(ref.name))
             if sub is not None:
-                walk(sub, r, p, via + (ref.line,))
+                walk(sub, r, p, via + (ref.line,), c)
                 continue
             bt = BY_LDRAW.get(_part_number(ref.name))
             if bt is None:
@@ -271,9 +273,9 @@ def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
                 if bt.name != "2x2":
                     raise FormatError("a load block must be written as a 3003 (2x2)", file=file, line=ref.line)
                 bt = LOAD_BLOCK
-            out.append(_Placed(ref.line, via, bt, p, r, ref.meta))
+            out.append(_Placed(ref.line, via, bt, p, r, ref.meta, c))
 
-    walk(main, np.eye(3), np.zeros(3), ())
+    walk(main, np.eye(3), np.zeros(3), (), "16")
     return out
 
 
@@ -367,16 +369,49 @@ def _colour(b: Brick, palette: dict[str, int]) -> int:
     return palette.setdefault(b.part, _PALETTE[len(palette) % len(_PALETTE)])
 
 
+def brick_colours(assembly: Assembly) -> list[int]:
+    """The LDraw colour code :func:`dumps` gives each brick: one colour per part label (in order
+    of appearance, from a fixed palette), red (4) where unlabelled, dark bluish grey (72) for
+    load blocks."""
+    palette: dict[str, int] = {}
+    return [_colour(b, palette) for b in assembly]
+
+
+def _colour_code(text: str) -> int:
+    return int(text, 16) if text.lower().startswith("0x") else int(text)
+
+
+def loads_colours(text: str, *, file: str | None = None) -> list[int]:
+    """The LDraw colour code of each brick of ``text``, in the order :func:`loads` gives the
+    bricks (sub-models composed; a part in colour 16 takes the colour its sub-model is placed
+    in; a direct colour ``0x2RRGGBB`` is its number). 16 on a top-level line stays 16 (the
+    "main colour", which the file does not name)."""
+    sections = _parse_sections(text, file)
+    if not sections or not any(sec.refs for sec in sections):
+        raise AssemblyError("the model has no bricks", file=file)
+    return [_colour_code(p.colour) for p in _flatten(sections, file)]
+
+
 def _fmt(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else f"{v:g}"
 
 
-def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 1) -> str:
+def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 1,
+          steps: Sequence[int] | None = None, colours: Sequence[int] | None = None) -> str:
     """LDraw text of ``assembly``: one part line per brick, each followed by ``0 STEP``, except
     that the first ``first_step`` bricks share the first step (e.g. the given bricks of a
-    completed model, then one step per added brick)."""
+    completed model, then one step per added brick).
+
+    ``steps``: instead, the number of bricks in each building step, in build order (they must
+    add up to the bricks). ``colours``: the LDraw colour code of each brick (default
+    :func:`brick_colours`)."""
     if first_step < 1:
         raise ValueError(f"first_step must be at least 1, got {first_step}")
+    if steps is not None and (sum(steps) != len(assembly) or any(n < 1 for n in steps)):
+        raise ValueError(f"steps {list(steps)} do not split {len(assembly)} bricks into non-empty steps")
+    if colours is not None and len(colours) != len(assembly):
+        raise ValueError(f"{len(colours)} colours given for {len(assembly)} bricks")
+    ends = set(np.cumsum(steps).tolist()) if steps is not None else None
     title = " ".join((assembly.name or "AssemblyComplete model").split())  # one line, whatever the name
     filename = " ".join((filename or "model.ldr").split())
     lines = [
@@ -391,7 +426,7 @@ def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 
     except (TypeError, ValueError, RecursionError) as exc:
         raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
     lines.append("")
-    palette: dict[str, int] = {}
+    codes = list(colours) if colours is not None else brick_colours(assembly)
     for i, b in enumerate(assembly):
         bt = BY_NAME[b.type]
         part = "3003" if bt.is_load else bt.ldraw_part
@@ -412,8 +447,9 @@ def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 
         Y = -LDU_BRICK * (b.z + 1)
         Z = LDU_STUD * (b.y + sy / 2)
         rot = " ".join(map(str, _ROT[ori]))
-        lines.append(f"1 {_colour(b, palette)} {_fmt(X)} {_fmt(Y)} {_fmt(Z)} {rot} {part}.dat")
-        if i + 1 >= first_step or i + 1 == len(assembly):
+        code = f"0x{codes[i]:X}" if codes[i] >= 0x1000000 else str(codes[i])  # direct colours in hex
+        lines.append(f"1 {code} {_fmt(X)} {_fmt(Y)} {_fmt(Z)} {rot} {part}.dat")
+        if (i + 1 in ends) if ends is not None else (i + 1 >= first_step or i + 1 == len(assembly)):
             lines.append("0 STEP")
     return "\n".join(lines) + "\n"
 

@@ -1,0 +1,191 @@
+"""Building instructions of a model: plan the steps, draw them, list the parts, write the page.
+
+:class:`Instructions` holds a model in instruction order -- the given structure first, then the
+bricks of each step together -- with each brick's LDraw colour. :func:`write_instructions`
+writes into a folder (the caller's staging folder, so that nothing is left half written):
+
+- ``instructions.html`` -- the page (:mod:`.page`);
+- ``steps/step_00.png`` (the given structure, when there is one), ``steps/step_01.png``, ... --
+  one picture per step (:mod:`.leocad` or :mod:`.builtin`);
+- ``instructions.ldr`` -- the model with one ``0 STEP`` per instruction step (the given structure
+  as the first), the file LeoCAD draws the pictures from; open it in any LDraw editor to step
+  through the same instructions;
+- ``steps.csv`` -- the parts of each step (``step, ldraw_part, description, ldraw_colour,
+  colour_name, count``; step 0 is the given structure);
+- ``parts.csv`` and ``wanted.xml`` -- the total parts list and the BrickLink wanted list
+  (:mod:`.parts`).
+
+Which bricks are given: :func:`load_model` reads it from the model's metadata
+(``bricks_given``, which ``assemblycomplete complete`` records in the completed model) unless
+told; a model without it is built from nothing.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from assemblycomplete.geometry import Assembly, formats
+from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.formats import ldraw
+from assemblycomplete.geometry.limits import read_bytes
+
+from .builtin import render_builtin_steps
+from .colours import colour
+from .leocad import RenderError, find_leocad, render_ldraw_steps
+from .page import instructions_html
+from .parts import PartRow, Piece, part_rows, parts_csv, pieces_of, wanted_xml
+from .steps import plan_steps
+
+__all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "write_instructions"]
+
+RENDERERS = ("auto", "leocad", "builtin")
+GIVEN_KEY = "bricks_given"
+"""The model metadata key that says how many of its first bricks are the given structure."""
+FILES = ("instructions.html", "instructions.ldr", "steps.csv", "parts.csv", "wanted.xml")
+"""The files :func:`write_instructions` writes (besides the pictures in ``steps/``)."""
+
+
+@dataclass
+class Instructions:
+    model: Assembly
+    """The bricks in instruction order: the given ones, then step by step."""
+    colours: list[int]
+    """LDraw colour code per brick of ``model``."""
+    n_given: int
+    steps: list[int]
+    """Bricks per step."""
+    title: str = "model"
+    pieces: list[Piece] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.pieces = pieces_of(self.model, self.colours)
+
+    @classmethod
+    def plan(cls, assembly: Assembly, colours: Sequence[int], n_given: int, *, bricks_per_step: int | None = None,
+             title: str | None = None) -> "Instructions":
+        """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`)."""
+        groups = plan_steps(assembly, n_given, bricks_per_step)
+        order = list(range(n_given)) + [i for g in groups for i in g]
+        bricks = assembly.bricks
+        model = Assembly(assembly.grid_size, [bricks[i] for i in order], name=assembly.name,
+                         category=assembly.category, metadata=dict(assembly.metadata))
+        return cls(model, [int(colours[i]) for i in order], n_given, [len(g) for g in groups],
+                   title or assembly.name or "model")
+
+    def bounds(self) -> list[tuple[int, int]]:
+        """``(start, stop)`` brick indices of each step."""
+        out, start = [], self.n_given
+        for n in self.steps:
+            out.append((start, start + n))
+            start += n
+        return out
+
+    def rows(self, start: int = 0, stop: int | None = None, *, split: bool = True) -> list[PartRow]:
+        """Parts of bricks ``start:stop``: given vs added (``split``), or all as added."""
+        stop = len(self.model) if stop is None else stop
+        given = [split and i < self.n_given for i in range(start, stop)]
+        return part_rows(self.pieces[start:stop], given)
+
+    def ldraw(self) -> str:
+        sizes = ([self.n_given] if self.n_given else []) + self.steps
+        return ldraw.dumps(self.model, filename="instructions.ldr", steps=sizes, colours=self.colours)
+
+    def steps_csv(self) -> str:
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["step", "ldraw_part", "description", "ldraw_colour", "colour_name", "count"])
+        spans = ([(0, (0, self.n_given))] if self.n_given else []) + list(enumerate(self.bounds(), start=1))
+        for k, (a, b) in spans:
+            for r in self.rows(a, b, split=False):
+                w.writerow([k, r.piece.part, r.piece.description, r.piece.colour, colour(r.piece.colour).name, r.total])
+        return buf.getvalue()
+
+
+def load_model(path: str | os.PathLike, *, given: int | None = None) -> tuple[Assembly, list[int], int]:
+    """A model file (any format the project reads), its bricks' LDraw colours and how many of
+    its first bricks are given: ``given`` if not None, else the model's ``bricks_given``
+    metadata, else 0. Colours: an LDraw file's own; for other formats those the project's LDraw
+    writer would give (:func:`~assemblycomplete.geometry.formats.ldraw.brick_colours`)."""
+    p = Path(path)
+    assembly = formats.load(p)
+    if formats.detect_format(p) == "ldraw":
+        colours = ldraw.loads_colours(read_bytes(p).decode("utf-8-sig"), file=str(p))
+    else:
+        colours = ldraw.brick_colours(assembly)
+    if given is None:
+        meta = assembly.metadata.get(GIVEN_KEY, 0)
+        if isinstance(meta, bool) or not isinstance(meta, int) or not 0 <= meta <= len(assembly):
+            raise AssemblyError(f"metadata {GIVEN_KEY}={meta!r} is not a brick count from 0 to {len(assembly)}",
+                                file=str(p))
+        given = meta
+    elif not 0 <= given <= len(assembly):
+        raise AssemblyError(f"--given {given}: the model has {len(assembly)} bricks", file=str(p))
+    return assembly, colours, given
+
+
+def resolve_renderer(renderer: str) -> str:
+    """``leocad`` or ``builtin`` for ``renderer`` (``auto``: LeoCAD where it is installed);
+    ``leocad`` without LeoCAD is a :class:`RenderError` saying how to install it."""
+    if renderer not in RENDERERS:
+        raise ValueError(f"renderer must be one of {', '.join(RENDERERS)}, got {renderer!r}")
+    if renderer == "auto":
+        return "leocad" if find_leocad() is not None else "builtin"
+    if renderer == "leocad" and find_leocad() is None:
+        render_ldraw_steps("instructions.ldr", [])  # raises the error naming what to install
+    return renderer
+
+
+def _image_name(k: int, width: int) -> str:
+    return f"steps/step_{k:0{width}d}.png"
+
+
+def write_instructions(instr: Instructions, folder: str | os.PathLike, *, renderer: str = "auto",
+                       size: tuple[int, int] = (400, 400), progress: Callable[[int, int], None] | None = None
+                       ) -> dict[str, object]:
+    """Write the instructions into ``folder`` (existing; see the module docstring). ``progress(done,
+    total)`` is called as pictures are drawn. Returns ``{"renderer", "steps", "files"}``."""
+    used = resolve_renderer(renderer)
+    folder = Path(folder)
+    (folder / "steps").mkdir(exist_ok=True)
+    n_steps = len(instr.steps)
+    width = max(2, len(str(n_steps)))
+    start = _image_name(0, width) if instr.n_given else None
+    images = [_image_name(k, width) for k in range(1, n_steps + 1)]
+    total_images = len(images) + (1 if start else 0)
+    ldr = folder / "instructions.ldr"
+    ldr.write_text(instr.ldraw(), encoding="utf-8")
+    done = 0
+
+    def tick(n: int) -> None:
+        if progress is not None:
+            progress(done + n, total_images)
+
+    if used == "leocad":
+        if start:
+            render_ldraw_steps(ldr, [folder / start], first=1, size=size, fade=False, highlight=False, on_image=tick)
+            done = 1
+        render_ldraw_steps(ldr, [folder / im for im in images], first=1 + (1 if start else 0), size=size,
+                           on_image=tick)
+    else:
+        shown = ([(0, instr.n_given, False)] if start else []) + [(a, b - a, True) for a, b in instr.bounds()]
+        render_builtin_steps(instr.model, instr.colours, shown, [folder / im for im in ([start] if start else []) + images],
+                             size=size, on_image=tick)
+    total = instr.rows()
+    (folder / "parts.csv").write_text(parts_csv(total), encoding="utf-8")
+    (folder / "wanted.xml").write_text(wanted_xml(total), encoding="utf-8")
+    (folder / "steps.csv").write_text(instr.steps_csv(), encoding="utf-8")
+    page_start = (start, instr.rows(0, instr.n_given, split=False)) if start else None
+    page_steps = [(im, instr.rows(a, b, split=False)) for im, (a, b) in zip(images, instr.bounds())]
+    label = {"leocad": "LeoCAD", "builtin": "the built-in renderer (matplotlib)"}[used]
+    html = instructions_html(title=instr.title, renderer=label, total=total, start=page_start, steps=page_steps,
+                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"])
+    (folder / "instructions.html").write_text(html, encoding="utf-8")
+    return {"renderer": used, "steps": n_steps, "files": [*FILES, *([start] if start else []), *images]}
+
+
+__all__ += ["RenderError"]
