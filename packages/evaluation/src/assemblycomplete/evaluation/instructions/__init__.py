@@ -11,7 +11,7 @@
 """
 
 from .build import FILES, GIVEN_KEY, RENDERERS, Instructions, load_model, resolve_renderer, write_instructions
-from .leocad import RenderError, leocad_available, render_ldraw_steps
+from .leocad import RenderError, leocad_available, picture_has_content, render_ldraw_steps
 from .parts import PartRow, Piece, part_rows, parts_csv, pieces_of, unknown_colours, wanted_xml
 from .steps import plan_steps
 
@@ -25,6 +25,7 @@ __all__ = [
     "RenderError",
     "leocad_available",
     "load_model",
+    "picture_has_content",
     "part_rows",
     "parts_csv",
     "pieces_of",

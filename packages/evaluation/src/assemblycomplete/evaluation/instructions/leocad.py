@@ -28,7 +28,7 @@ from assemblycomplete.geometry.atomic import track_pending
 from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.processes import track_group
 
-__all__ = ["RenderError", "find_leocad", "leocad_available", "render_ldraw_steps"]
+__all__ = ["RenderError", "find_leocad", "leocad_available", "picture_has_content", "render_ldraw_steps"]
 
 INSTALL_HINT = "install LeoCAD and a virtual display (Debian/Ubuntu: apt-get install leocad xvfb xauth libgl1-mesa-dri)"
 
@@ -45,6 +45,24 @@ def find_leocad() -> tuple[str, str] | None:
 
 def leocad_available() -> bool:
     return find_leocad() is not None
+
+
+def picture_has_content(path: str | os.PathLike, *, threshold: float = 0.1, fraction: float = 0.002) -> bool:
+    """Whether the image at ``path`` shows something: more than ``fraction`` of its pixels differ
+    from the background (its corner pixel) by more than ``threshold`` in some channel (0-1). A
+    file that is not a readable image is False."""
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    try:
+        img = np.asarray(mpimg.imread(path), dtype=float)
+    except (OSError, ValueError, SyntaxError):
+        return False
+    if img.ndim != 3 or img.shape[0] == 0 or img.shape[1] == 0:
+        return False
+    rgb = img[..., :3] / (255.0 if img.max() > 1.5 else 1.0)
+    diff = np.abs(rgb - rgb[0, 0]).max(axis=2)
+    return bool((diff > threshold).mean() > fraction)
 
 
 def _collect(folder: Path, stem: str, first: int, last: int) -> dict[int, Path]:
@@ -136,6 +154,11 @@ def render_ldraw_steps(model: str | os.PathLike, targets: Sequence[str | os.Path
         missing = [s for s in range(first, last + 1) if s not in found or found[s].stat().st_size == 0]
         if missing:
             raise RenderError(f"LeoCAD wrote no image for step(s) {', '.join(map(str, missing[:10]))}{detail}",
+                              file=str(model))
+        blank = [s for s in range(first, last + 1) if not picture_has_content(found[s])]
+        if blank:  # e.g. no working OpenGL under the virtual display
+            raise RenderError(f"LeoCAD drew a blank or unreadable picture for step(s) "
+                              f"{', '.join(map(str, blank[:10]))} (is Mesa's OpenGL, libgl1-mesa-dri, installed?){detail}",
                               file=str(model))
         for step, target in zip(range(first, last + 1), targets):
             shutil.move(str(found[step]), os.fspath(target))

@@ -5,7 +5,8 @@ description, its LDraw colour and whether it was given (part of the structure th
 started from) or added. Any part fits this shape, not only the catalogue's bricks, so parts
 from outside the catalogue that a model carries as fixed, given parts are listed the same way.
 
-- ``parts.csv``: one row per (part, colour), in catalogue order then by part number and colour:
+- ``parts.csv``: one row per (part, colour) -- the catalogue's bricks in catalogue order, then other
+  parts by number, then load blocks, each by colour:
   ``ldraw_part, description, brick, ldraw_colour, colour_name, bricklink_colour, given, added,
   total`` (``brick``: the catalogue name, empty for other parts; ``bricklink_colour`` empty where
   the colour has no known BrickLink id).
@@ -59,7 +60,11 @@ class Piece:
         return self.brick is not None and BY_NAME[self.brick].is_load
 
     def sort_key(self) -> tuple:
-        rank = _ORDER.get(self.brick, len(_ORDER) + (1 if self.is_load else 0)) if self.brick else len(_ORDER)
+        """Catalogue bricks in catalogue order, then other parts by number, then load blocks."""
+        if self.is_load:
+            rank = len(_ORDER) + 1
+        else:
+            rank = _ORDER.get(self.brick, len(_ORDER)) if self.brick else len(_ORDER)
         return (rank, self.part, self.colour)
 
 
