@@ -157,3 +157,42 @@ def test_complete_instruction_options_are_checked_before_the_run(tmp_path, capsy
                         "--instructions", "--renderer", "leocad")
     assert code == 2 and "apt-get install leocad" in err
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists() and not (tmp_path / "c").exists()
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_sigterm_stops_leocad_and_leaves_nothing(tmp_path):
+    """SIGTERM while LeoCAD draws: the command exits 143, LeoCAD (here a stand-in that hangs) is
+    killed with its process group, and neither the output folder nor a temporary folder is left."""
+    import os
+    import signal
+    import stat
+    import subprocess
+    import sys
+    import time
+
+    bin_dir, tmp = tmp_path / "bin", tmp_path / "tmp"
+    bin_dir.mkdir()
+    tmp.mkdir()
+    marker = tmp_path / "leocad.pid"
+    for name, body in (("xvfb-run", 'shift 3\nexec "$@"\n'), ("leocad", f'echo $$ > {marker}\nexec sleep 60\n')):
+        p = bin_dir / name
+        p.write_text("#!/bin/sh\n" + body)
+        p.chmod(p.stat().st_mode | stat.S_IEXEC)
+    env = dict(os.environ, PATH=f"{bin_dir}{os.pathsep}{os.environ['PATH']}", TMPDIR=str(tmp))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "assemblycomplete.cli.main", "instructions",
+                             str(REPO / "examples" / "chair_no_backrest.ldr"), "--out", str(out), "--renderer", "leocad"],
+                            env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (marker.exists() and marker.read_text().strip()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    pid = int(marker.read_text())
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143 and "interrupted by SIGTERM" in err
+    deadline = time.monotonic() + 10
+    while Path(f"/proc/{pid}").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not Path(f"/proc/{pid}").exists() or "Z" in Path(f"/proc/{pid}/stat").read_text().split(") ")[1][:1]
+    assert not out.exists() and list(tmp.iterdir()) == []
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -96,72 +97,82 @@ def render_ldraw_steps(model: str | os.PathLike, targets: Sequence[str | os.Path
         raise RenderError(f"LeoCAD rendering needs leocad and xvfb-run on PATH: {INSTALL_HINT}", file=str(model))
     if not targets:
         return
-    leocad, xvfb = tools
     last = first + len(targets) - 1
     timeout = 60.0 + 2.0 * len(targets) if timeout is None else timeout
     with tempfile.TemporaryDirectory(prefix="assemblycomplete-leocad-") as tmp:
         tmpdir = Path(tmp)
         track_pending(tmpdir)  # a command stopped by a signal removes it
-        home = tmpdir / "home"
-        home.mkdir(mode=0o700)
-        out = tmpdir / "out"
-        out.mkdir()
-        env = dict(os.environ, HOME=str(home), XDG_CONFIG_HOME=str(home / ".config"),
-                   XDG_CACHE_HOME=str(home / ".cache"), XDG_DATA_HOME=str(home / ".local"),
-                   XDG_RUNTIME_DIR=str(home))
-        env.pop("DISPLAY", None)
-        env.pop("WAYLAND_DISPLAY", None)
-        cmd = [xvfb, "-a", "-s", "-screen 0 1280x1024x24", leocad, "-i", str(out / "step.png"),
-               "-w", str(int(size[0])), "-h", str(int(size[1])), "-f", str(first), "-t", str(last),
-               "--fade-steps" if fade else "--no-fade-steps", "--highlight" if highlight else "--no-highlight"]
-        if library is not None:
-            cmd += ["-l", str(library)]
-        cmd.append(str(Path(model).resolve()))
-        log = tmpdir / "leocad.log"
-        with open(log, "wb") as fh:
-            try:
-                proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT, env=env,
-                                        cwd=tmpdir, start_new_session=True)
-            except OSError as exc:
-                raise RenderError(f"cannot start LeoCAD: {exc}", file=str(model)) from None
-            track_group(proc.pid)  # a command stopped by a signal kills xvfb-run, its X server and LeoCAD
-            start = time.monotonic()
-            seen = 0
-            try:
-                while proc.poll() is None:
-                    if time.monotonic() - start > timeout:
-                        raise RenderError(f"LeoCAD did not finish within {timeout:g} s rendering steps {first}-{last}",
-                                          file=str(model))
-                    if on_image is not None:
-                        n = len(_collect(out, "step", first, last))
-                        if n != seen:
-                            seen = n
-                            on_image(n)
-                    time.sleep(0.1)
-            finally:
-                if proc.poll() is None:  # timed out or interrupted: stop xvfb-run, its server and LeoCAD
-                    try:
-                        os.killpg(proc.pid, 9)
-                    except OSError:
-                        pass
-                    proc.wait()
-                track_group(proc.pid, False)
-        found = _collect(out, "step", first, last)
-        tail = log.read_text(errors="replace").strip().splitlines()[-5:]
-        detail = ("; LeoCAD said: " + " | ".join(tail)) if tail else ""
-        if proc.returncode != 0:
-            raise RenderError(f"LeoCAD exited with status {proc.returncode}{detail}", file=str(model))
-        missing = [s for s in range(first, last + 1) if s not in found or found[s].stat().st_size == 0]
-        if missing:
-            raise RenderError(f"LeoCAD wrote no image for step(s) {', '.join(map(str, missing[:10]))}{detail}",
-                              file=str(model))
-        blank = [s for s in range(first, last + 1) if not picture_has_content(found[s])]
-        if blank:  # e.g. no working OpenGL under the virtual display
-            raise RenderError(f"LeoCAD drew a blank or unreadable picture for step(s) "
-                              f"{', '.join(map(str, blank[:10]))} (is Mesa's OpenGL, libgl1-mesa-dri, installed?){detail}",
-                              file=str(model))
-        for step, target in zip(range(first, last + 1), targets):
-            shutil.move(str(found[step]), os.fspath(target))
-        track_pending(tmpdir, False)
-        if on_image is not None and seen != len(targets):
-            on_image(len(targets))
+        try:
+            out = tmpdir / "out"
+            out.mkdir()
+            cmd = [tools[1], "-a", "-s", "-screen 0 1280x1024x24", tools[0], "-i", str(out / "step.png"),
+                   "-w", str(int(size[0])), "-h", str(int(size[1])), "-f", str(first), "-t", str(last),
+                   "--fade-steps" if fade else "--no-fade-steps", "--highlight" if highlight else "--no-highlight"]
+            if library is not None:
+                cmd += ["-l", str(library)]
+            cmd.append(str(Path(model).resolve()))
+
+            def count() -> int:
+                return len(_collect(out, "step", first, last))
+
+            code, said = _run(cmd, tmpdir, timeout, model, f"steps {first}-{last}", count, on_image)
+            found = _collect(out, "step", first, last)
+            detail = f"; LeoCAD said: {said}" if said else ""
+            if code != 0:
+                raise RenderError(f"LeoCAD exited with status {code}{detail}", file=str(model))
+            missing = [s for s in range(first, last + 1) if s not in found or found[s].stat().st_size == 0]
+            if missing:
+                raise RenderError(f"LeoCAD wrote no image for step(s) {', '.join(map(str, missing[:10]))}{detail}",
+                                  file=str(model))
+            blank = [s for s in range(first, last + 1) if not picture_has_content(found[s])]
+            if blank:  # e.g. no working OpenGL under the virtual display
+                raise RenderError(f"LeoCAD drew a blank or unreadable picture for step(s) "
+                                  f"{', '.join(map(str, blank[:10]))} (is Mesa's OpenGL, libgl1-mesa-dri, "
+                                  f"installed?){detail}", file=str(model))
+            for step, target in zip(range(first, last + 1), targets):
+                shutil.move(str(found[step]), os.fspath(target))
+        finally:
+            track_pending(tmpdir, False)
+    if on_image is not None:
+        on_image(len(targets))
+
+
+def _run(cmd: list[str], tmpdir: Path, timeout: float, model, what: str, count: Callable[[], int],
+         on_image: Callable[[int], None] | None) -> tuple[int, str]:
+    """Run ``cmd`` in a session of its own with a private home in ``tmpdir``, at most ``timeout``
+    seconds (then its whole process group is killed: xvfb-run, its X server, LeoCAD); returns the
+    exit status and the last lines it printed. ``count()``: pictures written so far."""
+    home = tmpdir / "home"
+    home.mkdir(mode=0o700)
+    env = dict(os.environ, HOME=str(home), XDG_CONFIG_HOME=str(home / ".config"), XDG_CACHE_HOME=str(home / ".cache"),
+               XDG_DATA_HOME=str(home / ".local"), XDG_RUNTIME_DIR=str(home))
+    env.pop("DISPLAY", None)
+    env.pop("WAYLAND_DISPLAY", None)
+    log = tmpdir / "leocad.log"
+    with open(log, "wb") as fh:
+        try:
+            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT, env=env,
+                                    cwd=tmpdir, start_new_session=True)
+        except OSError as exc:
+            raise RenderError(f"cannot start LeoCAD: {exc}", file=str(model)) from None
+        track_group(proc.pid)  # a command stopped by a signal kills the whole group
+        start, seen = time.monotonic(), 0
+        try:
+            while proc.poll() is None:
+                if time.monotonic() - start > timeout:
+                    raise RenderError(f"LeoCAD did not finish within {timeout:g} s rendering {what}", file=str(model))
+                if on_image is not None and (n := count()) != seen:
+                    seen = n
+                    on_image(n)
+                time.sleep(0.1)
+        finally:
+            if proc.poll() is None:  # timed out or interrupted
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except OSError:
+                    pass
+                proc.wait()
+            track_group(proc.pid, False)
+    lines = [ln for ln in log.read_text(errors="replace").splitlines()
+             if ln.strip() and not ln.startswith(("Saved '", "QStandardPaths:"))]
+    return proc.returncode, " | ".join(lines[-5:])
