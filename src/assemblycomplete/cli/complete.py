@@ -25,6 +25,8 @@ STABILITY = ("off", "lazy", "exact")
 
 
 def register(subparsers) -> None:
+    from assemblycomplete.evaluation.instructions import RENDERERS
+
     p = subparsers.add_parser(
         "complete",
         help="complete an incomplete structure (match, build under the masks, analyse, write the outputs)",
@@ -47,7 +49,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default outputs/complete/<IN name>)")
     p.add_argument("--instructions", action="store_true",
                    help="also write building instructions (instructions.html, a picture per step) into DIR")
-    p.add_argument("--renderer", choices=("auto", "leocad", "builtin"), default=None,
+    p.add_argument("--renderer", choices=RENDERERS, default=None,
                    help="the instructions' pictures: auto (LeoCAD where installed; default), leocad, builtin")
     p.add_argument("--bricks-per-step", type=integer(1), default=None, metavar="N",
                    help="added bricks per instruction step (default: a layer at a time)")

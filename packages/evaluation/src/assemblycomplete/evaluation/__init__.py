@@ -9,7 +9,9 @@ not load Rerun or pandas):
 - :mod:`.scene`: Foxglove ``SceneUpdate`` messages (one cube per brick);
 - :mod:`.recording`: :func:`~.recording.record_episode` (a Rerun ``.rrd`` from a log);
 - :mod:`.boxes`: brick and voxel boxes in studs or metres, colours by type and score;
-- :mod:`.tables`: results tables from a multirun's ``metrics.json`` files.
+- :mod:`.tables`: results tables from a multirun's ``metrics.json`` files;
+- :mod:`.instructions`: building instructions (step pictures by LeoCAD or matplotlib, an HTML
+  page) and parts lists (``parts.csv``, a BrickLink wanted list).
 
 Only :mod:`assemblycomplete.geometry` of the project is imported (import-linter checks it).
 """
