@@ -79,7 +79,7 @@ def test_instructions_page_for_a_completed_chair(completed, tmp_path, capsys):
     assert res["renderer"] == ("leocad" if leocad_available() else "builtin")
     html = (out / "instructions.html").read_text()
     assert html.startswith("<!DOCTYPE html>") and "Start: the given structure" in html
-    assert len(re.findall(r'<img src="steps/step_\d+\.png"', html)) == res["steps"] + 1
+    assert len(re.findall(r"<img src=\"steps/step_\d+\.png\" width=\"400\"", html)) == res["steps"] + 1
     assert "http" not in html and "<script" not in html
     assert (out / "parts.csv").read_text() == (completed / "parts.csv").read_text()
     # --given 0: the whole chair from the baseplate up, a layer a step; N per step

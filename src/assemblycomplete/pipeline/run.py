@@ -120,6 +120,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
     bar = None
     writer = None
     state: dict[str, Any] = {}
+    instructions = instructions_options(cfg)
     if progress:
         bar = tqdm(desc="completing", unit="brick", leave=False, dynamic_ncols=True)
 
@@ -141,7 +142,6 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
 
-    instructions = instructions_options(cfg)
     try:
         result = run_completion(cfg, on_start=on_start, on_step=on_step)
         if bar is not None and instructions is not None:

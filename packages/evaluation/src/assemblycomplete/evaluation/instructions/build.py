@@ -183,7 +183,7 @@ def write_instructions(instr: Instructions, folder: str | os.PathLike, *, render
     page_steps = [(im, instr.rows(a, b, split=False)) for im, (a, b) in zip(images, instr.bounds())]
     label = {"leocad": "LeoCAD", "builtin": "the built-in renderer (matplotlib)"}[used]
     html = instructions_html(title=instr.title, renderer=label, total=total, start=page_start, steps=page_steps,
-                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"])
+                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size)
     (folder / "instructions.html").write_text(html, encoding="utf-8")
     return {"renderer": used, "steps": n_steps, "files": [*FILES, *([start] if start else []), *images]}
 

@@ -45,9 +45,12 @@ def _table(rows: Sequence[PartRow], *, split: bool) -> str:
 
 
 def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], start: tuple[str, Sequence[PartRow]] | None,
-                      steps: Sequence[tuple[str, Sequence[PartRow]]], files: Sequence[str]) -> str:
+                      steps: Sequence[tuple[str, Sequence[PartRow]]], files: Sequence[str],
+                      size: tuple[int, int] = (400, 400)) -> str:
     """The page. ``start``: the starting picture and its parts (the given structure), or None;
-    ``steps``: (image, parts added) per step; ``files``: the other outputs to link."""
+    ``steps``: (image, parts added) per step; ``files``: the other outputs to link; ``size``:
+    the pictures' width and height in pixels."""
+    dims = f'width="{int(size[0])}" height="{int(size[1])}"'
     given = sum(r.given for r in total)
     added = sum(r.added for r in total)
     out = [
@@ -65,13 +68,13 @@ def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], st
     if start is not None:
         image, rows = start
         out += ['<h2 id="start">Start: the given structure</h2>', '<div class="step">',
-                f'<img src="{escape(image)}" alt="the given structure">',
+                f'<img src="{escape(image)}" {dims} alt="the given structure">',
                 f"<div><p>{sum(r.total for r in rows)} parts already built.</p>{_table(rows, split=False)}</div></div>"]
     if steps:
         out.append("<h2>Steps</h2>")
     for k, (image, rows) in enumerate(steps, start=1):
         n = sum(r.total for r in rows)
-        out += [f'<div class="step" id="step-{k}">', f'<img src="{escape(image)}" alt="step {k}">',
+        out += [f'<div class="step" id="step-{k}">', f'<img src="{escape(image)}" {dims} alt="step {k}">',
                 f"<div><h3>Step {k} of {len(steps)}</h3><p>add {n} part{'s' if n != 1 else ''}:</p>"
                 f"{_table(rows, split=False)}</div></div>"]
     if not steps:
