@@ -45,9 +45,29 @@ def test_index_matches_catalogue(everything):
 
 def test_coverage(complete):
     cats = Counter(o.category for o in complete)
-    assert set(cats) == set(CATEGORIES) and len(cats) >= 12
-    assert all(n >= 3 for n in cats.values()), cats
-    assert len(complete) >= 36
+    assert set(cats) == set(CATEGORIES) and len(cats) >= 20
+    assert all(n >= 6 for n in cats.values()), cats
+    assert len(complete) >= 120
+
+
+def test_no_two_objects_share_their_parameters(complete):
+    """Every complete object is its own parameter draw: no two have the same generator
+    parameters (a size sibling built from the same parameters would be the same object)."""
+    keys = Counter()
+    for o in complete:
+        gen = o.assembly.metadata["generator"]
+        keys[json.dumps([gen["category"], gen["params"]], sort_keys=True)] += 1
+    assert max(keys.values()) == 1, [k for k, n in keys.items() if n > 1]
+    sizes = sorted(int(np.prod(o.size)) for o in complete)
+    assert sizes[0] * 20 < sizes[-1]  # small to large
+
+
+def test_every_complete_object_has_an_incomplete_variant(everything):
+    originals = {o.original for o in everything if o.kind == "incomplete"}
+    assert {o.name for o in everything if o.kind == "complete"} <= originals
+    for o in everything:
+        if o.kind == "incomplete":
+            assert o.assembly.metadata["features"], o.name  # labelled, as the complete ones
 
 
 def test_every_complete_object_is_stable_connected_and_labelled(complete):

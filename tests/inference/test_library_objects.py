@@ -119,3 +119,30 @@ def test_bad_removals():
         make_incomplete(chair, ["seat:2"])
     with pytest.raises(ValueError, match="at least one"):
         make_incomplete(chair, [])
+
+
+def test_draws_are_deterministic_and_independent():
+    from assemblycomplete.inference.library.draws import Draw
+
+    a, b = Draw("chair_1"), Draw("chair_2")
+    assert a.unit("width") == Draw("chair_1").unit("width")
+    assert a.unit("width") != b.unit("width") and a.unit("width") != a.unit("depth")
+    # the values are pinned: they come from SHA-256 alone, so no library or Python version moves them
+    assert Draw("x").integer("n", 1, 6) == 1 + int(Draw("x").unit("n") * 6)
+    assert round(Draw("chair").unit("width"), 12) == round(
+        int.from_bytes(__import__("hashlib").sha256(b"chair/width").digest()[:8], "big") / 2.0**64, 12)
+    u = [Draw(f"k{i}").unit("v") for i in range(2000)]
+    assert 0.45 < sum(u) / len(u) < 0.55 and min(u) >= 0 and max(u) < 1
+    assert {Draw(f"k{i}").integer("v", 2, 4) for i in range(200)} == {2, 3, 4}
+
+
+@pytest.mark.parametrize("category", CATEGORIES)
+def test_every_category_draws_build(category):
+    """The first drawn objects of every category build (labelled, grounded) from their draws."""
+    from assemblycomplete.inference.library.catalog import drawn
+
+    d = drawn(category, 1, 0)
+    asm = generate(category, scale=d.scale, name=d.name, **d.params)
+    assert len(asm) > 5 and len(asm.parts()) >= 2
+    assert all(b.part is not None for b in asm.bricks)
+    assert asm.metadata["generator"]["params"] == dict(sorted(d.params.items()))

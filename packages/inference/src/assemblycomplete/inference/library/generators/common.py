@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 
 def sc(value: float, scale: float, lo: int = 1) -> int:
@@ -36,3 +37,18 @@ def slab(thickness: int, width: int, depth: int, leg: int) -> int:
     if min(width, depth) > 2 * leg + 2 or max(width, depth) > 2 * leg + 4:
         return max(2, thickness)
     return max(1, thickness)
+
+
+def check_style(name: str, value: str, options: tuple[str, ...]) -> None:
+    if value not in options:
+        raise ValueError(f"{name} must be one of {', '.join(options)}, got {value!r}")
+
+
+def ring(shape: Any, part: str, x: tuple[int, int], y: tuple[int, int], z: tuple[int, int], t: int = 1,
+         feature: str | None = None) -> None:
+    """A rectangular ring of walls ``t`` cells thick round ``x`` x ``y``."""
+    (x0, x1), (y0, y1) = x, y
+    shape.box(part, (x0, x1), (y0, y0 + t), z, feature=feature)
+    shape.box(part, (x0, x1), (y1 - t, y1), z, feature=feature)
+    shape.box(part, (x0, x0 + t), (y0, y1), z, feature=feature)
+    shape.box(part, (x1 - t, x1), (y0, y1), z, feature=feature)
