@@ -3,7 +3,7 @@
 defaults:
   - _self_                # first, so that the groups and experiment/ presets below override it
   - scaling: pca
-  - registration: ransac_icp
+  - registration: ransac_icp   # our chain (ours.yaml); registration=paper: the paper's literal chain
   - library: builtin
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
@@ -13,7 +13,7 @@ seed: 0
 
 # The paper's inference chain for one reference; built with hydra.utils.instantiate.
 aligner:
-  _target_: assemblycomplete.inference.matching.Aligner
+  _target_: assemblycomplete.inference.alignment.Aligner
   scaling: ${scaling}
   registration: ${registration}
   resample: true        # resample the scaled reference to one point per unit cell before FPFH
@@ -28,6 +28,8 @@ matcher:
   _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
   ranking: partial      # partial: S_com with each reference's closest partial build (beyond the paper); s_com: the paper's
+  shortlist: 8          # objects the coarse pass keeps for full registration; 0 = register every object (the full search)
+  n_jobs: 1
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:
@@ -39,7 +41,8 @@ hydra:
     dir: multirun/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
 
-# Leave-one-out matching accuracy (experiments/match_accuracy.py): queries shard::shards.
+# The matching benchmark (experiments/match_accuracy.py): the queries shard::shards of each variant.
 matching:
+  variants: [family_out, cuts, foreign]
   shard: 0
   shards: 1

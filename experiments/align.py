@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import sys
 import time
 from pathlib import Path
 
@@ -26,7 +27,8 @@ log = logging.getLogger(__name__)
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> float:
-    from assemblycomplete.inference.matching import run_alignment_trials
+    sys.path.insert(0, str(Path(__file__).resolve().parent))  # the protocol beside this file (also in joblib workers)
+    from table2_trials import run_alignment_trials
 
     t0 = time.perf_counter()
     aligner = instantiate(cfg.aligner)
@@ -50,6 +52,7 @@ def main(cfg: DictConfig) -> float:
     metrics = {
         "category": tr.category,
         "method": choices.get("method") or f"{choices.get('scaling')}+{choices.get('registration')}",
+        "chain": choices.get("registration"),
         "choices": choices,
         "seed": cfg.seed,
         "trials": len(trials),

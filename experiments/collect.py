@@ -48,14 +48,25 @@ def collect(sweep_dir: str | os.PathLike) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+# ---- Table 2, two chains side by side (port to evaluation/tables/alignment.py): a job's ``chain`` is its
+# registration preset, ``paper`` (the paper's literal chain) or ours (any other; jobs without one are ours)
+CHAINS = ("paper", "ours")
+CHAIN_TITLES = {"paper": "paper's chain", "ours": "our chain"}
+
+
+def _chain(value: Any) -> str:
+    return "paper" if value == "paper" else "ours"
+
+
 def table2(df: pd.DataFrame) -> pd.DataFrame:
-    """Objects x methods: our success rate and the paper's, in percent (long form)."""
+    """Objects x methods x chains: the success rate and the paper's, in percent (long form)."""
     rows = []
     for _, r in df.iterrows():
         rows.append(
             {
                 "object": r["category"],
                 "method": r["method"],
+                "chain": _chain(r.get("chain")),
                 "trials": int(r["trials"]),
                 "success_pct": round(100.0 * float(r["success_rate"]), 1),
                 "paper_pct": PAPER_TABLE2.get(r["category"], {}).get(r["method"]),
@@ -68,57 +79,96 @@ def table2(df: pd.DataFrame) -> pd.DataFrame:
     order_m = {m: i for i, m in enumerate(METHODS)}
     out["_o"] = out["object"].map(lambda o: order_o.get(o, len(order_o)))
     out["_m"] = out["method"].map(lambda m: order_m.get(m, len(order_m)))
-    return out.sort_values(["_o", "_m", "object", "method"]).drop(columns=["_o", "_m"]).reset_index(drop=True)
+    out["_c"] = out["chain"].map(CHAINS.index)
+    return out.sort_values(["_o", "_m", "_c", "object", "method"]).drop(columns=["_o", "_m", "_c"]).reset_index(drop=True)
 
 
 def table2_markdown(t: pd.DataFrame, *, command: str | None = None, sweep_dir: str | None = None) -> str:
     methods = [m for m in METHODS if m in set(t["method"])] + sorted(set(t["method"]) - set(METHODS))
     objects = [o for o in OBJECTS if o in set(t["object"])] + sorted(set(t["object"]) - set(OBJECTS))
+    chains = [c for c in CHAINS if c in set(t["chain"])]
     n = sorted(set(t["trials"]))
+    cells = {(r.object, r.method, r.chain): r for r in t.itertuples(index=False)}
+    order = " / ".join(CHAIN_TITLES[c] for c in chains)
+
+    def success(o: str, m: str) -> str:
+        got = [cells.get((o, m, c)) for c in chains]
+        if all(r is None for r in got):
+            return "-"
+        parts = ["-" if r is None else f"{r.success_pct:.0f} %" for r in got]
+        paper = next(r.paper_pct for r in got if r is not None)
+        return " / ".join(parts) + ("" if paper is None or pd.isna(paper) else f" / **{paper:.0f} %**")
+
+    def iou_time(o: str, m: str) -> str:
+        got = [cells.get((o, m, c)) for c in chains]
+        return " / ".join("-" if r is None else f"{r.mean_iou:.2f} ({r.seconds:.1f} s)" for r in got)
+
+    head = ["| Object | " + " | ".join(METHOD_TITLES.get(m, m) for m in methods) + " |", "|---|" + "---|" * len(methods)]
     lines = [
         "# Table 2: effect of the point-cloud steps on alignment",
         "",
-        f"Success rate over {', '.join(map(str, n))} trials per cell: ours / the paper's. A trial succeeds when the",
-        "IoU between the aligned reference and the ground-truth-posed reference is >= 0.6",
-        "(see docs/inference.md). Scaling is included in methods 2-4; the paper's cross is 0 %.",
+        f"Success rate over {', '.join(map(str, n))} trials per cell: {order} / **the paper's figure**.",
+        "A trial succeeds when the IoU between the aligned reference and the ground-truth-posed reference",
+        "is >= 0.6 (see docs/inference.md). Scaling is included in methods 2-4; the paper's cross is 0 %.",
+        "The paper's chain (`registration=paper`): one Open3D RANSAC pose, Open3D's 3-D point-to-point ICP",
+        "from it, no scale search. Ours (`registration=ransac_icp`): the RANSAC poses projected upright and",
+        "turned four ways, the inlier-share selection, the scale search.",
         "",
-        "| Object | " + " | ".join(METHOD_TITLES.get(m, m) for m in methods) + " |",
-        "|---|" + "---|" * len(methods),
+        *head,
     ]
     for o in objects:
-        cells = []
-        for m in methods:
-            r = t[(t["object"] == o) & (t["method"] == m)]
-            if r.empty:
-                cells.append("-")
-                continue
-            ours = f"{r['success_pct'].iloc[0]:.0f} %"
-            paper = r["paper_pct"].iloc[0]
-            cells.append(ours if paper is None or pd.isna(paper) else f"{ours} / {paper:.0f} %")
-        lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
-    lines += ["", "Mean IoU (aligned vs ground truth) and job wall time:", ""]
-    lines += ["| Object | " + " | ".join(METHOD_TITLES.get(m, m) for m in methods) + " |", "|---|" + "---|" * len(methods)]
+        lines.append(f"| {o.capitalize()} | " + " | ".join(success(o, m) for m in methods) + " |")
+    lines += ["", f"Mean IoU (aligned vs ground truth) and job wall time, {order}:", "", *head]
     for o in objects:
-        cells = []
-        for m in methods:
-            r = t[(t["object"] == o) & (t["method"] == m)]
-            cells.append("-" if r.empty else f"{r['mean_iou'].iloc[0]:.2f} ({r['seconds'].iloc[0]:.1f} s)")
-        lines.append(f"| {o.capitalize()} | " + " | ".join(cells) + " |")
+        lines.append(f"| {o.capitalize()} | " + " | ".join(iou_time(o, m) for m in methods) + " |")
     lines.append("")
     lines += _provenance(command, sweep_dir, " (per-trial details in each job's `metrics.json`)")
     return "\n".join(lines)
 
 
+PACKAGES = ("assemblycomplete-geometry", "assemblycomplete-inference", "open3d", "numpy", "scipy")
+"""The distributions whose versions a generated table records."""
+
+
+def _revision() -> str:
+    import subprocess
+
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=Path(__file__).resolve().parent,
+                             capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=Path(__file__).resolve().parent, capture_output=True, text=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return rev + (" (with uncommitted changes)" if dirty.strip() else "")
+
+
+def _versions(names=PACKAGES) -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = []
+    for n in names:
+        try:
+            out.append(f"{n} {version(n)}")
+        except PackageNotFoundError:
+            out.append(f"{n} (not installed)")
+    return ", ".join(out)
+
+
 def _provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str) -> list[str]:
-    """The closing lines of a generated table: the command that produced it and its sweep."""
+    """The closing lines of a generated table: the command that produced it, its sweep, the git
+    revision and the versions of the packages that shaped it."""
     lines: list[str] = []
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
         lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+    lines += [f"Git revision: `{_revision()}`; Python {sys.version.split()[0]}; {_versions()}.", ""]
     return lines
 
 
+# ---- the matching benchmark table (port to evaluation/tables/matching.py): the per-query rows of
+# experiments/matching_benchmark.py, one set per (ranking, shortlist) the jobs ran
 def collect_queries(sweep_dir: str | os.PathLike) -> pd.DataFrame:
     """The per-query rows of every matching job (``per_query`` in its metrics.json)."""
     rows = []
@@ -134,61 +184,95 @@ _CRITERIA = {
     "s_com": "the paper's S_com",
 }
 _LABEL = {"partial": "partial S_com", "s_com": "S_com"}
+VARIANT_TITLES = {"family_out": "family out (library variants, whole family left out)",
+                  "cuts": "label-free cuts of library objects (family left out)",
+                  "foreign": "foreign models, cut the label-free ways"}
+TARGETS = {"family_out": 85.0, "foreign": 75.0}
+"""Top-1 targets in percent."""
+
+
+def _pct(x: pd.Series) -> str:
+    return f"{100.0 * x.astype(bool).mean():.1f} % ({int(x.astype(bool).sum())})" if len(x) else "-"
 
 
 def matching_markdown(q: pd.DataFrame, *, command: str | None = None, sweep_dir: str | None = None) -> str:
-    """The leave-one-out table, one accuracy per ranking criterion the jobs ran (``ranked_by``;
-    rows without it ranked by the paper's S_com)."""
+    """The matching benchmark: top-1 / top-3 per variant and run (ranking, shortlist), the cut
+    kinds, the categories, the coarse pass, and every miss."""
     q = q.copy()
+    if "variant" not in q.columns:
+        q["variant"] = "family_out"
+    q["shortlist"] = q["shortlist"].fillna(0).astype(int) if "shortlist" in q.columns else 0
     q["ranked_by"] = q["ranked_by"].fillna("s_com") if "ranked_by" in q.columns else "s_com"
-    if "score" not in q.columns:
-        q["score"] = q["s_com"]
-    q["score"] = q["score"].fillna(q["s_com"])
-    crits = [c for c in _CRITERIA if (q["ranked_by"] == c).any()]
-    if not crits:
-        raise ValueError(f"no matching rows ranked by a known criterion ({', '.join(_CRITERIA)})")
-    # one row per (ranking, query): a query collected twice (a rerun shard) counts once, the last read
-    q = q.drop_duplicates(subset=["ranked_by", "query"], keep="last")
-    by = {c: q[q["ranked_by"] == c].set_index("query") for c in crits}
-    n = max(len(d) for d in by.values())
-    lines = ["# Library matching accuracy (leave-one-out)", "",
-             f"Top-1 category accuracy over {n} incomplete variants (target >= 90 %):", ""]
-    for c in crits:
-        ok = by[c]["correct"].astype(bool)
-        lines.append(f"- ranked by {_CRITERIA[c]}: **{100.0 * ok.mean():.1f} %** ({int(ok.sum())} of {len(ok)})")
-    lines += [
-        "",
-        "Each variant is matched against every complete library object except its own complete",
-        "original; a query counts as correct when the best reference has its category. The paper's",
-        "S_com compares the incomplete structure with the whole aligned reference; the partial S_com",
-        "with the reference's closest partial build (whole features left out by greedy backward",
-        "elimination; the scale search maximises the same score). See docs/inference.md, \"Ranking\".",
-        "",
-    ]
-    lines += ["| Category | Queries | " + " | ".join(f"Correct ({_LABEL[c]})" for c in crits) + " |",
-              "|---|---|" + "---|" * len(crits)]
-    for cat in sorted(q["category"].unique()):
+    if "top3" not in q.columns:
+        q["top3"] = q["correct"]
+    q["run"] = [f"{_LABEL.get(r, r)}, " + (f"shortlist {k}" if k else "full search")
+                for r, k in zip(q["ranked_by"], q["shortlist"])]
+    q = q.drop_duplicates(subset=["run", "variant", "query"], keep="last")
+    order = sorted(set(q["run"]), key=lambda r: (not r.startswith("partial"), "full" in r, r))
+    variants = [v for v in VARIANT_TITLES if v in set(q["variant"])] + sorted(set(q["variant"]) - set(VARIANT_TITLES))
+    lines = ["# Library matching: is the unfinished model's category named?", "",
+             "Top-1: the best-ranked library object has the query's category; top-3: one of the three",
+             "best-ranked objects has it. Queries and protocol: `experiments/matching_benchmark.py`,",
+             "docs/inference.md (\"Matching benchmark\").", ""]
+    lines += ["| Variant | Queries | " + " | ".join(f"{r}: top-1 | top-3" for r in order) + " |",
+              "|---|---|" + "---|---|" * len(order)]
+    for v in variants:
         cells = []
-        for c in crits:
-            g = by[c][by[c]["category"] == cat]["correct"].astype(bool)
-            cells.append(f"{int(g.sum())} ({100.0 * g.mean():.0f} %)" if len(g) else "-")
-        count = max(int((by[c]["category"] == cat).sum()) for c in crits)
-        lines.append(f"| {cat} | {count} | {' | '.join(cells)} |")
-    lines += ["", "Every query (best reference, its score, and the rank of the query's own category):", "",
-              "| Query | Left out | " + " | ".join(f"Best by {_LABEL[c]} | Score | Rank" for c in crits) + " |",
-              "|---|---|" + "---|---|---|" * len(crits)]
-    for name in sorted(set().union(*(set(d.index) for d in by.values()))):
-        cells, original = [], "-"
-        for c in crits:
-            if name not in by[c].index:
-                cells.append("- | - | -")
-                continue
-            r = by[c].loc[name]
-            original = r["original"]
-            mark = "" if bool(r["correct"]) else " **(wrong)**"
-            rank = "-" if pd.isna(r["rank_of_category"]) else int(r["rank_of_category"])
-            cells.append(f"{r['best']} ({r['best_category']}){mark} | {r['score']:.3f} | {rank}")
-        lines.append(f"| {name} | {original} | {' | '.join(cells)} |")
+        for r in order:
+            g = q[(q["run"] == r) & (q["variant"] == v)]
+            cells.append(f"**{_pct(g['correct'])}** | {_pct(g['top3'])}")
+        count = max(int(((q["run"] == r) & (q["variant"] == v)).sum()) for r in order)
+        lines.append(f"| {VARIANT_TITLES.get(v, v)} | {count} | " + " | ".join(cells) + " |")
+    lines += [""]
+    for v, target in TARGETS.items():
+        for r in order:
+            g = q[(q["run"] == r) & (q["variant"] == v)]
+            if len(g) and r.startswith("partial"):
+                got = 100.0 * g["correct"].astype(bool).mean()
+                verdict = "met" if got >= target else f"missed by {target - got:.1f} points"
+                lines.append(f"- {v}, {r}: top-1 {got:.1f} % against the target {target:.0f} %: {verdict}.")
+    lines += ["", "By cut kind (label-free cuts and foreign models), top-1:", "",
+              "| Cut | " + " | ".join(f"{v}: " + " / ".join(_LABEL.get(x, x) for x in ("partial", "s_com")) for v in
+                                    [v for v in ("cuts", "foreign") if v in variants]) + " |",
+              "|---|" + "---|" * len([v for v in ("cuts", "foreign") if v in variants])]
+    q["cut"] = q["how"].fillna("").str.split().str[0] if "how" in q.columns else ""
+    for kind in ("top", "side", "oblique", "chunk"):
+        cells = []
+        for v in (v for v in ("cuts", "foreign") if v in variants):
+            parts = []
+            for r in order[:2]:
+                g = q[(q["run"] == r) & (q["variant"] == v) & (q["cut"] == kind)]
+                parts.append(_pct(g["correct"]))
+            cells.append(" / ".join(parts))
+        lines.append(f"| {kind} | " + " | ".join(cells) + " |")
+    first = order[0]
+    lines += ["", f"By category, top-1 ({first}):", "",
+              "| Category | " + " | ".join(variants) + " |", "|---|" + "---|" * len(variants)]
+    for cat in sorted(set(q["category"])):
+        cells = []
+        for v in variants:
+            g = q[(q["run"] == first) & (q["variant"] == v) & (q["category"] == cat)]
+            cells.append(f"{int(g['correct'].astype(bool).sum())} / {len(g)}" if len(g) else "-")
+        lines.append(f"| {cat} | " + " | ".join(cells) + " |")
+    lines += ["", "The coarse pass and the time per query (median over the queries of each run):", "",
+              "| Run | Registered in full | Library | Category in the shortlist | Seconds per query |",
+              "|---|---|---|---|---|"]
+    for r in order:
+        g = q[q["run"] == r]
+        inlist = "-"
+        if "coarse_rank_of_category" in g.columns and (g["shortlist"] > 0).any():
+            k = int(g["shortlist"].iloc[0])
+            inlist = _pct(g["coarse_rank_of_category"].fillna(10**6) <= k)
+        lines.append(f"| {r} | {g['registered'].median():.0f} | {g['candidates'].median():.0f} | {inlist} | "
+                     f"{g['seconds'].median():.2f} |")
+    lines += ["", f"Every miss ({first}): query, what was taken away, the best reference, its score, and the rank of the",
+              "query's category among the fully registered objects (- : not among them):", "",
+              "| Variant | Query | Taken away | Best | Score | Rank |", "|---|---|---|---|---|---|"]
+    miss = q[(q["run"] == first) & ~q["correct"].astype(bool)]
+    for _, r in miss.sort_values(["variant", "query"]).iterrows():
+        rank = "-" if pd.isna(r.get("rank_of_category")) else int(r["rank_of_category"])
+        lines.append(f"| {r['variant']} | {r['query']} | {r.get('how', '')} | {r['best']} ({r['best_category']}) | "
+                     f"{r['score']:.3f} | {rank} |")
     lines.append("")
     lines += _provenance(command, sweep_dir, "")
     return "\n".join(lines)

@@ -1,19 +1,21 @@
-"""Hydra entry point: leave-one-out library matching accuracy (beyond the paper).
+"""Hydra entry point: the matching benchmark (beyond the paper).
 
     .venv/bin/python experiments/match_accuracy.py experiment=matching
 
-Each job matches every ``matching.shards``-th incomplete variant of the library (offset
-``matching.shard``) against the complete objects, its own complete original left out,
-ranked by ``matcher.ranking`` (``partial`` or the paper's ``s_com``), and writes
-``metrics.json`` (one row per query) into its Hydra output directory. The
-``experiment=matching`` preset sweeps both rankings x the shards through joblib and its
-collector callback writes ``results/tables/matching.md``.
+Each job matches every ``matching.shards``-th query (offset ``matching.shard``) of the benchmark
+variants ``matching.variants`` (``experiments/matching_benchmark.py``: ``family_out``,
+``cuts``, ``foreign``) against the library's complete objects, ranked by ``matcher.ranking``
+(``partial`` or the paper's ``s_com``) after the coarse pass keeps ``matcher.shortlist``
+objects (0: every object is registered), and writes ``metrics.json`` (one row per query)
+into its Hydra output directory. The ``experiment=matching`` preset sweeps both rankings x the
+shards through joblib and its collector callback writes ``results/tables/matching.md``.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import sys
 import time
 from pathlib import Path
 
@@ -28,12 +30,16 @@ log = logging.getLogger(__name__)
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> float:
-    from assemblycomplete.inference.matching import leave_one_out
+    sys.path.insert(0, str(Path(__file__).resolve().parent))  # the benchmark beside this file (also in joblib workers)
+    import matching_benchmark as mb
 
     t0 = time.perf_counter()
     matcher = instantiate(cfg.matcher)
     library = list(instantiate(cfg.library))
-    rows = leave_one_out(matcher, library, shard=cfg.matching.shard, shards=cfg.matching.shards)
+    rows = []
+    for variant in cfg.matching.variants:
+        qs = mb.queries(variant, library, seed=cfg.seed)
+        rows += mb.run(matcher, library, qs, shard=cfg.matching.shard, shards=cfg.matching.shards)
     acc = sum(r["correct"] for r in rows) / len(rows) if rows else 0.0
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
@@ -41,7 +47,9 @@ def main(cfg: DictConfig) -> float:
         "table": "matching",
         "shard": cfg.matching.shard,
         "shards": cfg.matching.shards,
+        "variants": list(cfg.matching.variants),
         "ranking": matcher.ranking,
+        "shortlist": matcher.shortlist,
         "queries": len(rows),
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
@@ -50,8 +58,8 @@ def main(cfg: DictConfig) -> float:
     }
     out = Path(hc.runtime.output_dir)
     atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-    log.info("shard %d/%d, ranked by %s: top-1 category accuracy %.1f%% over %d queries", cfg.matching.shard,
-             cfg.matching.shards, matcher.ranking, 100 * acc, len(rows))
+    log.info("shard %d/%d, ranked by %s, shortlist %s: top-1 category accuracy %.1f%% over %d queries",
+             cfg.matching.shard, cfg.matching.shards, matcher.ranking, matcher.shortlist or "all", 100 * acc, len(rows))
     return acc
 
 

@@ -1,8 +1,9 @@
 # @package _global_
-# Leave-one-out library matching accuracy over every incomplete variant of the library:
+# The matching benchmark (family out, label-free cuts, foreign models), one command:
 #   .venv/bin/python experiments/match_accuracy.py experiment=matching
-# Both rankings (matcher.ranking: partial = ours, s_com = the paper's), each in two shards of
-# the queries, run through joblib; the collector callback writes results/tables/matching.md.
+# Both rankings (matcher.ranking: partial = ours, s_com = the paper's) with the default shortlist,
+# each in two shards of the queries, run through joblib; the collector callback writes
+# results/tables/matching.md. experiment=matching_full registers every object instead.
 defaults:
   - override /library: with_incomplete
   - override /hydra/launcher: joblib

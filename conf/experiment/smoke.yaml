@@ -19,5 +19,6 @@ hydra:
     dir: multirun/smoke/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
+      registration: ransac_icp
       method: ransac_icp
       trial.category: chair,plane

@@ -1,7 +1,7 @@
 # @package _global_
-# Paper Table 2 (ablation of the point-cloud steps), one command:
+# Paper Table 2 (ablation of the point-cloud steps), the paper's literal chain beside ours, one command:
 #   .venv/bin/python experiments/align.py experiment=table2
-# 4 methods x 4 objects = 16 jobs of 20 trials each, two at a time through joblib; the
+# 2 chains x 4 methods x 4 objects = 32 jobs of 20 trials each, two at a time through joblib; the
 # collector callback writes results/tables/table2.{md,csv} when the sweep ends.
 defaults:
   - override /hydra/launcher: joblib
@@ -23,6 +23,7 @@ hydra:
     dir: multirun/table2/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
+      registration: paper,ransac_icp
       method: no_scale,ransac,icp,ransac_icp
       trial.category: chair,house,bench,plane
   launcher:

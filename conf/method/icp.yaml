@@ -1,5 +1,7 @@
 # @package _global_
-# Table 2 column 3: PCA scaling + ICP only.
+# Table 2 column 3: PCA scaling + ICP only (of the chain chosen by registration=).
 defaults:
   - override /scaling: pca
-  - override /registration: icp
+registration:
+  config:
+    method: icp

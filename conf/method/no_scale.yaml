@@ -1,5 +1,7 @@
 # @package _global_
-# Table 2 column 1: RANSAC + ICP without PCA scaling.
+# Table 2 column 1: RANSAC + ICP without PCA scaling (of the chain chosen by registration=).
 defaults:
   - override /scaling: none
-  - override /registration: ransac_icp
+registration:
+  config:
+    method: ransac_icp

@@ -1,5 +1,7 @@
 # @package _global_
-# Table 2 column 2: PCA scaling + RANSAC only.
+# Table 2 column 2: PCA scaling + RANSAC only (of the chain chosen by registration=).
 defaults:
   - override /scaling: pca
-  - override /registration: ransac
+registration:
+  config:
+    method: ransac

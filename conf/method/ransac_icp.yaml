@@ -1,5 +1,7 @@
 # @package _global_
-# Table 2 column 4: PCA scaling + RANSAC + ICP (the paper's method).
+# Table 2 column 4: PCA scaling + RANSAC + ICP (the paper's method; of the chain chosen by registration=).
 defaults:
   - override /scaling: pca
-  - override /registration: ransac_icp
+registration:
+  config:
+    method: ransac_icp

@@ -1,5 +1,6 @@
 # ICP only, started from the centroid alignment (icp_init).
 defaults:
-  - ransac_icp
+  - ours
   - _self_
-method: icp
+config:
+  method: icp

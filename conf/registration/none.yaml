@@ -1,5 +1,6 @@
 # No registration: the (scaled) reference stays where it is.
 defaults:
-  - ransac_icp
+  - ours
   - _self_
-method: none
+config:
+  method: none

@@ -1,5 +1,6 @@
 # RANSAC only (coarse pose, no ICP refinement).
 defaults:
-  - ransac_icp
+  - ours
   - _self_
-method: ransac
+config:
+  method: ransac

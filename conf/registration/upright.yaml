@@ -1,5 +1,6 @@
 # Beyond the paper: RANSAC + ICP with the rotation restricted to a yaw about z.
 defaults:
-  - ransac_icp
+  - ours
   - _self_
-upright: true
+config:
+  upright: true

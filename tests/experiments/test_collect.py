@@ -16,57 +16,53 @@ def _job(root, n, **m):
 
 
 def test_table2_from_a_multirun_dir(tmp_path):
-    for i, (cat, meth, rate) in enumerate([("plane", "icp", 0.1), ("chair", "ransac_icp", 1.0), ("chair", "icp", 0.05)]):
+    jobs = [("plane", "icp", "ransac_icp", 0.1), ("chair", "ransac_icp", "ransac_icp", 1.0), ("chair", "icp", None, 0.05),
+            ("chair", "ransac_icp", "paper", 0.4)]
+    for i, (cat, meth, chain, rate) in enumerate(jobs):
+        extra = {} if chain is None else {"chain": chain}
         _job(tmp_path, i, category=cat, method=meth, trials=20, success_rate=rate, mean_iou=0.5, seconds=3.0,
-             per_trial=[{"iou": 0.5}])
+             per_trial=[{"iou": 0.5}], **extra)
     out = tmp_path / "tables" / "t2"
     t = collect.write_table(tmp_path, out, command="python experiments/align.py experiment=table2")
-    assert list(t["object"]) == ["chair", "chair", "plane"]
-    assert list(t["method"]) == ["icp", "ransac_icp", "icp"]
+    assert list(t["object"]) == ["chair", "chair", "chair", "plane"]
+    assert list(t["method"]) == ["icp", "ransac_icp", "ransac_icp", "icp"]
+    assert list(t["chain"]) == ["ours", "paper", "ours", "ours"]  # a job without a chain is ours
     md = out.with_suffix(".md").read_text()
-    assert "| Chair | 5 % / 0 % | 100 % / 100 % |" in md
-    assert "| Plane | 10 % / 0 % | - |" in md
-    assert "experiment=table2" in md
+    assert "paper's chain / our chain / **the paper's figure**" in md
+    assert "| Chair | - / 5 % / **0 %** | 40 % / 100 % / **100 %** |" in md
+    assert "| Plane | - / 10 % / **0 %** | - |" in md
+    assert "experiment=table2" in md and "Git revision:" in md and "open3d" in md
     csv = out.with_suffix(".csv").read_text().splitlines()
-    assert csv[0] == "object,method,trials,success_pct,paper_pct,mean_iou,seconds" and len(csv) == 4
+    assert csv[0] == "object,method,chain,trials,success_pct,paper_pct,mean_iou,seconds" and len(csv) == 5
+
+
+def _row(query, variant, cat, ranked_by, best_cat, *, shortlist=8, top3=None, how="top 30%", coarse=1):
+    return {"query": query, "variant": variant, "category": cat, "source": query.split("/")[0], "how": how,
+            "excluded": 1, "voxels": 100, "ranked_by": ranked_by, "shortlist": shortlist, "best": f"{best_cat}_9",
+            "best_category": best_cat, "score": 0.8, "s_com": 0.7, "correct": best_cat == cat,
+            "top3": (best_cat == cat) if top3 is None else top3, "rank_of_category": 1 if best_cat == cat else 2,
+            "coarse_rank_of_category": coarse, "registered": 8, "candidates": 180, "seconds": 2.5}
 
 
 def test_matching_table(tmp_path):
-    rows = [
-        {"query": "chair_a_incomplete", "category": "chair", "original": "chair_a", "best": "chair_b",
-         "best_category": "chair", "s_com": 0.8, "correct": True, "rank_of_category": 1},
-        {"query": "bed_a_incomplete", "category": "bed", "original": "bed_a", "best": "sofa_a",
-         "best_category": "sofa", "s_com": 0.7, "correct": False, "rank_of_category": 2},
-    ]
-    _job(tmp_path, 0, per_query=rows[:1])
-    _job(tmp_path, 1, per_query=rows[1:])
+    _job(tmp_path, 0, per_query=[_row("chair_1_incomplete", "family_out", "chair", "partial", "chair"),
+                                 _row("bed_1_incomplete", "family_out", "bed", "partial", "sofa", top3=True),
+                                 _row("lamp.ldr/top", "foreign", "lamp", "partial", "lamp")])
+    _job(tmp_path, 1, per_query=[_row("chair_1_incomplete", "family_out", "chair", "s_com", "stool"),
+                                 _row("bed_1_incomplete", "family_out", "bed", "s_com", "bed"),
+                                 _row("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
     collect.write_table(tmp_path, tmp_path / "m", name="matching", command="cmd")
     md = (tmp_path / "m.md").read_text()
-    assert "**50.0 %**" in md and "| bed | 1 | 0 (0 %) |" in md and "**(wrong)**" in md
-
-
-def test_matching_table_both_rankings(tmp_path):
-    def row(query, cat, ranked_by, best, best_cat, score, rank):
-        return {"query": query, "category": cat, "original": query.replace("_incomplete", ""), "ranked_by": ranked_by,
-                "best": best, "best_category": best_cat, "s_com": 0.5, "score": score, "correct": best_cat == cat,
-                "rank_of_category": rank}
-
-    _job(tmp_path, 0, per_query=[row("plane_incomplete", "plane", "partial", "plane_b", "plane", 0.9, 1),
-                                 row("stool_incomplete", "stool", "partial", "stool_b", "stool", 0.6, 1)])
-    _job(tmp_path, 1, per_query=[row("plane_incomplete", "plane", "s_com", "boat_a", "boat", 0.8, 3),
-                                 row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
-    collect.write_table(tmp_path, tmp_path / "m", name="matching", command="cmd")
-    md = (tmp_path / "m.md").read_text()
-    assert "ranked by partial S_com (default, beyond the paper): **100.0 %** (2 of 2)" in md
-    assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in md
-    assert "| plane | 1 | 1 (100 %) | 0 (0 %) |" in md
-    assert "| plane_incomplete | plane | plane_b (plane) | 0.900 | 1 | boat_a (boat) **(wrong)** | 0.800 | 3 |" in md
-    # a shard collected twice counts once; rows with no known ranking are an error
-    _job(tmp_path, 2, per_query=[row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
+    assert "partial S_com, shortlist 8: top-1 | top-3" in md
+    assert "| family out (library variants, whole family left out) | 2 | **50.0 % (1)** | 100.0 % (2) |" in md
+    assert "family_out, partial S_com, shortlist 8: top-1 50.0 % against the target 85 %: missed by 35.0 points." in md
+    assert "foreign, partial S_com, shortlist 8: top-1 100.0 % against the target 75 %: met." in md
+    assert "| family_out | bed_1_incomplete | top 30% | sofa_9 (sofa) | 0.800 | 2 |" in md
+    assert "| S_com, shortlist 8 | 8 | 180 | 66.7 % (2) | 2.50 |" in md
+    # a shard collected twice counts once
+    _job(tmp_path, 2, per_query=[_row("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
     collect.write_table(tmp_path, tmp_path / "m2", name="matching", command="cmd")
-    assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in (tmp_path / "m2.md").read_text()
-    with pytest.raises(ValueError, match="known criterion"):
-        collect.matching_markdown(collect.pd.DataFrame([row("x_incomplete", "x", "vote", "y", "y", 0.1, 1)]))
+    assert "| foreign models, cut the label-free ways | 1 |" in (tmp_path / "m2.md").read_text()
 
 
 def test_empty_dir_and_cli(tmp_path, capsys):

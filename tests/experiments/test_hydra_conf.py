@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from assemblycomplete.inference.matching import Aligner, Matcher
-from assemblycomplete.inference.registration import Registration
+from assemblycomplete.inference.alignment import Aligner
+from assemblycomplete.inference.matching import Matcher
+from assemblycomplete.inference.registration import PRESETS, Registration, RegistrationConfig
 from assemblycomplete.inference.scaling import PCAScaler
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
@@ -27,7 +28,7 @@ def _compose(overrides, hydra=False):
 
 
 def test_experiments_exist():
-    assert {"table2", "matching", "smoke"} <= set(EXPERIMENTS)
+    assert {"table2", "matching", "matching_full", "smoke"} <= set(EXPERIMENTS)
 
 
 @pytest.mark.parametrize("name", EXPERIMENTS)
@@ -47,6 +48,7 @@ def test_table2_sweeps_methods_and_objects():
     cfg = _compose(["experiment=table2"], hydra=True)
     params = cfg.hydra.sweeper.params
     assert params["method"].split(",") == ["no_scale", "ransac", "icp", "ransac_icp"]
+    assert params["registration"].split(",") == ["paper", "ransac_icp"]  # the paper's chain beside ours
     assert params["trial.category"].split(",") == ["chair", "house", "bench", "plane"]
     assert cfg.trial.count == 20 and cfg.trial.iou_threshold == 0.6
     assert [list(r) for r in cfg.trial.factor_ranges] == [[0.55, 0.8], [1.25, 1.8]]
@@ -59,6 +61,19 @@ def test_table2_sweeps_methods_and_objects():
 def test_method_presets(method, scaling, registration):
     a = instantiate(_compose([f"method={method}"]).aligner)
     assert a.scaling.enabled is scaling and a.registration.method == registration
+    assert isinstance(a.registration.config, RegistrationConfig)
+    # the same method on the paper's chain: the method set, everything else the paper's
+    p = instantiate(_compose([f"method={method}", "registration=paper"]).aligner)
+    assert p.registration.config == PRESETS["paper"].replace(method=registration)
+
+
+def test_matching_presets():
+    cfg = _compose(["experiment=matching"], hydra=True)
+    assert list(cfg.matching.variants) == ["family_out", "cuts", "foreign"]
+    assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["partial", "s_com"]
+    assert instantiate(cfg.matcher).shortlist == 8
+    full = _compose(["experiment=matching_full"], hydra=True)
+    assert instantiate(full.matcher).shortlist == 0
 
 
 def test_groups_swap_independently():
@@ -101,7 +116,7 @@ def test_tiny_multirun_through_joblib_and_collector(tmp_path):
     assert cats == {"chair", "plane"}
     md = (sweep / "table2.md").read_text()
     assert "| Chair |" in md and "| Plane |" in md and "experiment=smoke" in md
-    assert (sweep / "table2.csv").read_text().startswith("object,method,trials,success_pct,paper_pct")
+    assert (sweep / "table2.csv").read_text().startswith("object,method,chain,trials,success_pct,paper_pct")
 
 
 def test_submitit_local_launcher(tmp_path):

@@ -153,11 +153,37 @@ def test_find_and_errors(tmp_path):
         build_library(tmp_path, names=["nope"])
 
 
+def test_shape_file_matches_the_objects(complete):
+    from assemblycomplete.inference.library.build import read_shapes
+    from assemblycomplete.inference.prefilter import reference_cells
+
+    shapes = read_shapes()
+    assert set(shapes) == {o.name for o in complete}
+    for o in complete[:: max(1, len(complete) // 12)]:
+        cells, labels = o.shape_cells()
+        want_cells, want_labels = reference_cells(o.assembly)
+        assert np.array_equal(cells, want_cells) and np.array_equal(labels, want_labels), o.name
+    assert find("chair_missing_1").shape_cells() is None  # incomplete variants are not in it
+
+
+def test_a_stale_shape_entry_is_not_used(tmp_path):
+    import shutil
+
+    from assemblycomplete.inference.library.build import SHAPES
+
+    for name in ("index.json", SHAPES, "chair_tiny.json"):
+        shutil.copy(DATA_DIR / name, tmp_path / name)
+    obj = find("chair_tiny", directory=tmp_path)
+    assert obj.shape_cells() is not None
+    (tmp_path / "chair_tiny.json").write_text((tmp_path / "chair_tiny.json").read_text() + " ")
+    assert obj.shape_cells() is None
+
+
 @pytest.mark.slow
 def test_full_rebuild_is_byte_identical(tmp_path):
     build_library(tmp_path)
-    committed = sorted(p.name for p in DATA_DIR.glob("*.json"))
-    assert sorted(p.name for p in Path(tmp_path).glob("*.json")) == committed
+    committed = sorted(p.name for p in DATA_DIR.glob("*.json")) + ["shapes.npz"]
+    assert sorted(p.name for p in Path(tmp_path).glob("*.json")) + ["shapes.npz"] == committed
     for name in committed:
         assert (tmp_path / name).read_bytes() == (DATA_DIR / name).read_bytes(), name
 

@@ -3,21 +3,13 @@ import json
 import numpy as np
 import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
+from assemblycomplete.geometry.similarity import iou
+from assemblycomplete.inference.alignment import Aligner
 from assemblycomplete.inference.library import generate, incomplete_pair
-from assemblycomplete.inference.matching import (
-    Aligner,
-    Matcher,
-    bbox_centre,
-    ground_truth_pose,
-    iou,
-    leave_one_out,
-    random_pose,
-    trial_factor,
-)
+from assemblycomplete.inference.matching import Matcher
 from assemblycomplete.inference.pointcloud import InferenceError
 from assemblycomplete.inference.registration import Registration
 from assemblycomplete.inference.scaling import PCAScaler
-from assemblycomplete.inference.target import uniform_scale
 
 
 @pytest.fixture(scope="module")
@@ -45,8 +37,9 @@ def test_matcher_names_a_chair(library, chair_query):
     assert res.transform.shape == (4, 4)
     assert set(res.seconds) >= {"scaling", "fpfh", "ransac", "icp", "target", "similarity", "total"}
     out = res.to_json()
-    assert set(out) == {"best", "ranking", "transform", "seconds"}
-    assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept"}
+    assert set(out) == {"best", "ranking", "transform", "registered", "library", "seconds"}
+    assert out["registered"] == out["library"] == len(library)  # a shortlist of 8 holds all 4
+    assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept", "dropped", "score"}
     json.dumps(out)
     # the paper's ranking: plain S_com, no partial scores (its own alignments: the scale search
     # maximises the plain S_com there)
@@ -67,6 +60,21 @@ def test_parallel_match_gives_the_same_result(library, chair_query):
     assert np.array_equal(one.transform, two.transform) and np.array_equal(one.target, two.target)
 
 
+def test_threads_give_the_same_result(library, chair_query):
+    inc, _ = chair_query
+    for chain in ("ours", "paper"):
+        from assemblycomplete.inference.registration import PRESETS
+
+        aligner = Aligner(registration=PRESETS[chain])
+        one = Matcher(aligner, library).match(inc)
+        two = Matcher(aligner, library, threads=2).match(inc)
+        assert [(a.name, a.s_com, a.s_com_partial, a.kept) for a in one.ranking] == \
+            [(a.name, a.s_com, a.s_com_partial, a.kept) for a in two.ranking], chain
+        assert np.array_equal(one.transform, two.transform)
+    with pytest.raises(ValueError, match="threads"):
+        Matcher(threads=0)
+
+
 def test_unknown_ranking_and_bad_jobs():
     with pytest.raises(ValueError, match="ranking must be one of"):
         Matcher(ranking="iou")
@@ -83,15 +91,23 @@ def test_cli_rankings_are_the_matchers():
     from assemblycomplete.inference.registration import METHODS
 
     assert set(cli_match.REGISTRATIONS) == set(METHODS)
+    from assemblycomplete.inference.matching import SHORTLIST
+    from assemblycomplete.inference.registration import PRESETS
+
+    assert set(cli_match.CHAINS) == set(PRESETS) and cli_match.CHAINS[0] == "ours"
+    assert cli_match.SHORTLIST == SHORTLIST
 
 
 def test_alignment_recovers_size_and_pose(chair_query):
     inc, truth = chair_query
     ref = generate("chair").occupancy
-    rng = np.random.default_rng(5)
     from assemblycomplete.inference.pointcloud import voxel_centres
+    from assemblycomplete.inference.registration import about, yaw_matrix
 
-    pose, _, _ = random_pose(voxel_centres(ref).mean(0), rng, 6.0)
+    rng = np.random.default_rng(5)  # the draws of the Table 2 protocol's random start pose
+    theta = rng.uniform(0.0, 2.0 * np.pi)
+    pose = about(voxel_centres(ref).mean(0), yaw_matrix(theta))
+    pose[:3, 3] += (rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(0.0, 1.5))
     a = Aligner().align(ref, inc.occupancy, initial=pose, seed=1)
     assert a.scale == pytest.approx(1.4, rel=0.08)
     assert iou(a.target, truth.occupancy) > 0.5
@@ -100,14 +116,6 @@ def test_alignment_recovers_size_and_pose(chair_query):
     # without scaling the reference keeps its own size
     b = Aligner(PCAScaler(enabled=False)).align(ref, inc.occupancy, initial=pose, seed=1, similarity=False)
     assert b.scale == pytest.approx(1.0, abs=0.16)
-
-
-def test_ground_truth_pose_is_close_to_nominal(chair_query):
-    _, truth = chair_query
-    ref = generate("chair").occupancy
-    t = ground_truth_pose(ref, truth.occupancy, 1.4, Aligner())
-    assert uniform_scale(t) == pytest.approx(1.4, rel=0.1)
-    assert np.allclose(t[2, :3] / uniform_scale(t), [0, 0, 1], atol=1e-9)  # upright
 
 
 def test_degenerate_inputs(library):
@@ -129,36 +137,6 @@ def test_degenerate_inputs(library):
     assert np.isfinite(res.transform).all()
 
 
-def test_leave_one_out_excludes_the_original(library):
-    inc = incomplete_pair(library[0], ["backrest:0.5"], scale=1.0)[0]
-    assert inc.metadata["original"] == library[0].name
-    other_chair = generate("chair", width=10, depth=9, name="chair_wide")
-    lib = [other_chair] + library
-    rows = leave_one_out(Matcher(Aligner(registration=Registration(ransac_restarts=2, scale_search=5))), lib, [inc])
-    assert len(rows) == 1 and rows[0]["candidates"] == len(lib) - 1
-    assert rows[0]["best"] != library[0].name
-    assert rows[0]["correct"] and rows[0]["best"] == "chair_wide"
-    assert rows[0]["ranked_by"] == "partial" and rows[0]["score"] == rows[0]["s_com_partial"]
-    assert rows[0]["s_com_partial"] >= rows[0]["s_com"] - 1e-12
-    with pytest.raises(InferenceError, match="no incomplete variants"):
-        leave_one_out(Matcher(), lib)
-
-
-def test_trial_helpers():
-    rng = np.random.default_rng(0)
-    f = np.array([trial_factor(rng, [[0.55, 0.8], [1.25, 1.8]]) for _ in range(2000)])
-    assert (((f >= 0.55) & (f <= 0.8)) | ((f >= 1.25) & (f <= 1.8))).all()
-    assert 0.25 < np.mean(f < 1) < 0.45  # weighted by the interval lengths 0.25 : 0.55
-    with pytest.raises(ValueError):
-        trial_factor(rng, [])
-    g = np.zeros((8, 8, 8), bool)
-    g[1:3, 2:6, 0:4] = True
-    assert np.allclose(bbox_centre(g), [2, 4, 2])
-    t, theta, off = random_pose(np.array([2.0, 4.0, 2.0]), rng, 5.0)
-    assert np.allclose(t[:3, :3] @ [2, 4, 2] + t[:3, 3], np.array([2, 4, 2]) + off)
-    assert abs(off[0]) <= 5 and 0 <= off[2] <= 1.25 and 0 <= theta < 2 * np.pi
-
-
 def test_scale_search_keeps_the_query_covered(chair_query):
     inc, truth = chair_query
     ref = generate("chair").occupancy
@@ -169,3 +147,29 @@ def test_scale_search_keeps_the_query_covered(chair_query):
     assert a.registration.transform[2, :3] @ [0, 0, 1] > 0 and np.allclose(a.registration.transform[2, :2], 0)
     off = Aligner(coverage_floor=0.0).align(ref, q, seed=2, similarity=False)
     assert off.scale == pytest.approx(1.4, rel=0.15)
+
+
+def test_shortlist_registers_only_the_coarse_best(library, chair_query):
+    inc, _ = chair_query
+    lib = library + [generate("stool"), generate("bed"), generate("boat")]
+    res = Matcher(Aligner(), shortlist=2).match(inc, lib)
+    assert res.registered == 2 and res.library_size == len(lib)
+    assert [c.registered for c in res.candidates].count(True) == 2
+    coarse = [c.coarse for c in res.candidates]
+    assert coarse == sorted(coarse, reverse=True)
+    assert {a.name for a in res.ranking} == {c.name for c in res.candidates if c.registered}
+    assert res.best.category == "chair"
+    out = res.to_json()
+    assert out["registered"] == 2 and out["library"] == len(lib) and len(out["coarse"]) == len(lib)
+    full = Matcher(Aligner(), shortlist=0).match(inc, lib)
+    assert full.registered == len(lib) and not full.candidates
+    assert full.best.name == res.best.name
+    with pytest.raises(ValueError, match="shortlist"):
+        Matcher(shortlist=-1)
+
+
+def test_matching_reexports_the_aligner():
+    from assemblycomplete.inference import alignment, matching
+
+    assert matching.Aligner is alignment.Aligner and matching.Alignment is alignment.Alignment
+

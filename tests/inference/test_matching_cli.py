@@ -28,12 +28,12 @@ def test_match_json(files, capsys):
     png = root / "overlay.png"
     assert main(["match", str(query), "--json", "--library", str(lib), "--png", str(png), "--jobs", "2"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"best", "ranking", "transform", "seconds"}
-    assert out["best"]["category"] == "chair"
-    keys = {"name", "category", "s_com", "s_com_partial", "kept"}
+    assert set(out) == {"best", "ranking", "transform", "registered", "library", "seconds"}
+    assert out["best"]["category"] == "chair" and out["registered"] == out["library"] == 3
+    keys = {"name", "category", "s_com", "s_com_partial", "kept", "dropped", "score"}
     assert set(out["best"]) == keys
     assert len(out["ranking"]) == 3 and all(set(r) == keys for r in out["ranking"])
-    assert [r["s_com_partial"] for r in out["ranking"]] == sorted((r["s_com_partial"] for r in out["ranking"]), reverse=True)
+    assert [r["score"] for r in out["ranking"]] == sorted((r["score"] for r in out["ranking"]), reverse=True)
     assert "partial" in out["seconds"]
     assert len(out["transform"]) == 4 and all(len(r) == 4 for r in out["transform"])
     assert out["seconds"]["total"] > 0 and "ransac" in out["seconds"]
@@ -46,6 +46,7 @@ def test_match_text_and_errors(files, capsys):
                  "--ranking", "s_com"]) == 0
     text = capsys.readouterr().out
     assert "best match" in text and "ranking (by S_com):" in text and "kept" not in text
+    assert "3 of 3 library objects registered in full" in text
     assert main(["match", str(query), "--library", str(lib), "--jobs", "0"]) == 2
     assert "--jobs must be at least 1" in capsys.readouterr().err
     assert main(["match", str(tiny), "--library", str(lib)]) == 2
@@ -69,3 +70,28 @@ def test_malformed_feature_labels_in_a_library_file_name_that_file(files, tmp_pa
     assert main(["match", str(query), "--library", str(lib), "--jobs", "1"]) == 2
     err = capsys.readouterr().err
     assert "table_bad.json" in err and "names brick 10000" in err
+
+
+def test_match_shortlist_and_chains(files, capsys):
+    root, lib, query, _ = files
+    assert main(["match", str(query), "--json", "--library", str(lib), "--shortlist", "2"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["registered"] == 2 and out["library"] == 3 and len(out["coarse"]) == 3
+    assert sum(c["registered"] for c in out["coarse"]) == 2 and out["best"]["category"] == "chair"
+    assert "prefilter" in out["seconds"]
+    # the paper's chain ranks by the plain S_com unless told otherwise
+    assert main(["match", str(query), "--json", "--library", str(lib), "--chain", "paper", "--shortlist", "0"]) == 0
+    paper = json.loads(capsys.readouterr().out)
+    assert set(paper["best"]) == {"name", "category", "s_com"} and paper["registered"] == 3
+    assert "scale_search" not in paper["seconds"] or paper["seconds"]["scale_search"] == 0.0
+    assert main(["match", str(query), "--library", str(lib), "--shortlist", "-1"]) == 2
+    assert "--shortlist" in capsys.readouterr().err
+
+
+def test_match_builtin_library_names_a_chair(capsys):
+    from pathlib import Path
+
+    demo = Path(__file__).resolve().parents[2] / "examples" / "chair_no_backrest.ldr"
+    assert main(["match", str(demo), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["best"]["category"] == "chair" and out["registered"] == 8 and out["library"] >= 120

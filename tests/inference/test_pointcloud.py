@@ -2,7 +2,6 @@ import numpy as np
 import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.inference.pointcloud import (
-    InferenceError,
     as_grid,
     points_to_grid,
     sample_voxels,
@@ -41,9 +40,16 @@ def test_transform_points_and_as_grid_errors():
     t = np.eye(4)
     t[:3, 3] = (1, 2, 3)
     assert np.allclose(transform_points(np.zeros((2, 3)), t), [[1, 2, 3], [1, 2, 3]])
-    with pytest.raises(InferenceError, match="3-D"):
-        as_grid(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="3-D grid"):
+        as_grid(np.zeros((3, 4)))
     assert as_grid(np.ones((2, 2, 2), dtype=np.uint8)).dtype == bool
+    # one as_grid for the whole project: the geometry's, which also takes an Assembly
+    from assemblycomplete.geometry import similarity
+    from assemblycomplete.geometry.assembly import Assembly, Brick
+
+    assert as_grid is similarity.as_grid
+    a = Assembly(bricks=[Brick("2x2", 1, 1, 0)])
+    assert as_grid(a) is a.occupancy
 
 
 def test_cell_groups_equal_numpy_unique_rows():

@@ -206,3 +206,38 @@ def test_score_selection_uses_the_scorer_and_features_are_cached(clouds):
     assert _error(r(source, target).transform, truth, source) < 1e-3
     with pytest.raises(ValueError, match="scale_selection"):
         Registration(scale_selection="vote")
+
+
+def test_typed_config_and_the_two_chains(clouds):
+    from assemblycomplete.inference.registration import PRESETS, RegistrationConfig
+
+    cfg = RegistrationConfig(icp_thresholds=[1.0, 4.0], selection_thresholds=[2, 1])
+    assert cfg.icp_thresholds == (4.0, 1.0) and cfg.selection_thresholds == (2.0, 1.0)
+    r = Registration(cfg)
+    assert r.config is cfg and r.icp_thresholds == (4.0, 1.0)  # settings read through
+    assert Registration("icp", scale_search=0).config == RegistrationConfig(method="icp", scale_search=0)
+    assert Registration(cfg, method="ransac").config == cfg.replace(method="ransac")
+    with pytest.raises(TypeError, match="RegistrationConfig"):
+        Registration({"method": "icp"})
+    paper = PRESETS["paper"]
+    assert (paper.ransac_restarts, paper.yaw_flips, paper.project_upright, paper.scale_search) == (1, 1, False, 0)
+    assert paper.icp_init == "identity" and not paper.upright and PRESETS["ours"] == RegistrationConfig()
+    # the paper's chain: one RANSAC pose refined by Open3D's 3-D ICP still recovers a clean pose
+    source, target, truth = clouds
+    res = Registration(paper)(source, target)
+    assert _error(res.transform, truth, source) < 1e-2 and "scale_search" not in res.seconds
+
+
+def test_yaml_presets_build_the_same_configs():
+    from pathlib import Path
+
+    from assemblycomplete.inference.registration import PRESETS
+    from hydra.utils import instantiate
+    from omegaconf import OmegaConf
+
+    conf = Path(__file__).resolve().parents[2] / "conf" / "registration"
+    ours = OmegaConf.load(conf / "ours.yaml")
+    ours.config.seed = 0
+    for name, preset in PRESETS.items():
+        node = ours if name == "ours" else OmegaConf.merge(ours, {k: v for k, v in OmegaConf.load(conf / f"{name}.yaml").items() if k != "defaults"})
+        assert instantiate(node).config == preset, name

@@ -1,13 +1,15 @@
-"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR] [--ranking R] [--jobs N]``.
+"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR] [--ranking R] [--shortlist K] [--chain C]``.
 
-Aligns every library object onto the incomplete structure in FILE (PCA scaling, FPFH +
-RANSAC, ICP), ranks them by the partial ``S_com`` (each reference's closest partial build;
-``--ranking s_com``: the paper's plain ``S_com``) and reports the best reference, its 4x4
-transform and the time spent per stage. ``--json`` prints
-``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4, "seconds": {...}}``
-(with the partial ranking every entry also has ``s_com_partial`` and ``kept``).
-``--png`` writes (atomically) the incomplete structure overlaid with the aligned reference,
-beside the ranking.
+Ranks the library objects for the incomplete structure in FILE: a coarse pass over the whole
+library keeps the ``--shortlist`` most likely objects (default 8; 0: all), each is aligned in
+full (PCA scaling, FPFH + RANSAC, ICP: ``--chain ours`` or the paper's literal ``paper``) and
+ranked by the partial ``S_com`` (each reference's closest partial build; ``--ranking s_com``:
+the paper's plain ``S_com``). Reports the best reference, its 4x4 transform and the time spent
+per stage. ``--json`` prints
+``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4,
+"registered": N, "library": M, "seconds": {...}, "coarse": [...]}`` (with the partial ranking
+every entry also has ``s_com_partial`` and ``kept``). ``--png`` writes (atomically) the
+incomplete structure overlaid with the aligned reference, beside the ranking.
 """
 
 from __future__ import annotations
@@ -26,6 +28,10 @@ from .common import CliError, atomic_write, print_json
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
 RANKINGS = ("partial", "s_com")
 """``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
+CHAINS = ("ours", "paper")
+"""``registration.PRESETS``, default first (a test checks)."""
+SHORTLIST = 8
+"""``matching.SHORTLIST`` (a test checks)."""
 
 
 def register(subparsers) -> None:
@@ -48,17 +54,26 @@ def register(subparsers) -> None:
         help="match against the model files in DIR (default: the built-in object library)",
     )
     p.add_argument("--registration", choices=REGISTRATIONS, default="ransac_icp", help="registration stages")
+    p.add_argument(
+        "--chain", choices=CHAINS, default=CHAINS[0],
+        help="registration chain: ours (default) or the paper's literal one (which also ranks by S_com unless --ranking)",
+    )
+    p.add_argument(
+        "--shortlist", type=int, default=SHORTLIST, metavar="K",
+        help=f"objects the coarse pass keeps for full registration (default {SHORTLIST}; 0: register every object)",
+    )
     p.add_argument("--no-scaling", action="store_true", help="skip PCA scaling of the references")
     p.add_argument("--upright", action="store_true", help="restrict the rotation to a yaw about z")
     p.add_argument("--exclude", metavar="NAME", action="append", default=[], help="leave this library object out")
     p.add_argument("--seed", type=int, default=0, help="RANSAC seed (default 0)")
     p.add_argument(
-        "--ranking", choices=RANKINGS, default=RANKINGS[0],
+        "--ranking", choices=RANKINGS, default=None,
         help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
     )
     p.add_argument(
         "--jobs", type=int, default=None, metavar="N",
-        help="worker processes aligning library objects in parallel (default: the CPU count, at most 8)",
+        help="library objects aligned side by side: threads for a shortlist, worker processes for a full search "
+             "(default: the CPU count, at most 8)",
     )
     p.add_argument("--top", type=int, default=10, help="ranking rows to print without --json (default 10)")
     p.set_defaults(func=run)
@@ -160,8 +175,9 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from assemblycomplete.inference.matching import Aligner, Matcher
-    from assemblycomplete.inference.registration import Registration
+    from assemblycomplete.inference.alignment import Aligner
+    from assemblycomplete.inference.matching import Matcher
+    from assemblycomplete.inference.registration import PRESETS, Registration
     from assemblycomplete.inference.scaling import PCAScaler
 
     src = Path(args.file)
@@ -170,15 +186,20 @@ def run(args: argparse.Namespace) -> int:
     query = formats.load(src)
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
-    aligner = Aligner(
-        PCAScaler(enabled=not args.no_scaling),
-        Registration(args.registration, upright=args.upright, seed=args.seed),
-    )
+    if args.shortlist < 0:
+        raise CliError(f"--shortlist must be 0 (every object) or a positive number, got {args.shortlist}")
+    config = PRESETS[args.chain].replace(method=args.registration, upright=args.upright, seed=args.seed)
+    aligner = Aligner(PCAScaler(enabled=not args.no_scaling), Registration(config))
+    ranking = args.ranking or ("s_com" if args.chain == "paper" else RANKINGS[0])
+    full = args.shortlist == 0 or args.shortlist >= len(library)
     jobs = args.jobs if args.jobs is not None else min(8, _cpus())
     if jobs < 1:
         raise CliError(f"--jobs must be at least 1, got {jobs}")
+    # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
+    matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
+                      threads=1 if full else jobs)
     try:
-        result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
+        result = matcher.match(query, library, exclude=args.exclude)
     except AssemblyError as exc:
         raise exc.located(file=str(src)) from None
     if args.png:
@@ -189,6 +210,7 @@ def run(args: argparse.Namespace) -> int:
     best = result.best
     partial = f", partial S_com {best.s_com_partial:.4f}" if best.s_com_partial is not None else ""
     print(f"{src}: best match {best.name} ({best.category}), S_com {best.s_com:.4f}{partial}, scale {best.scale:.3f}")
+    print(f"{result.registered} of {result.library_size} library objects registered in full")
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))

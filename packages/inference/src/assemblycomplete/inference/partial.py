@@ -90,24 +90,30 @@ def feature_groups(assembly) -> dict[str, list[int]]:
     return {}
 
 
+def feature_labels(assembly) -> tuple[list[str], np.ndarray]:
+    """``(names, labels)``: the feature names of :func:`feature_groups` and an int16 grid on the
+    assembly's own grid holding ``i + 1`` in the cells of feature ``i`` (0: empty). One feature
+    ``"(whole)"`` for a bool grid or an assembly without usable labels."""
+    if not hasattr(assembly, "occupancy"):
+        return ["(whole)"], as_grid(assembly).astype(np.int16)
+    occ = as_grid(assembly.occupancy)
+    groups = feature_groups(assembly)
+    if not groups:
+        return ["(whole)"], occ.astype(np.int16)
+    labels = np.zeros(occ.shape, dtype=np.int16)
+    bricks = assembly.bricks
+    for i, idx in enumerate(groups.values()):
+        for j in idx:
+            labels[bricks[j].slices] = i + 1
+    return list(groups), labels
+
+
 def feature_grids(assembly) -> dict[str, np.ndarray]:
     """Feature name -> bool occupancy in the assembly's own grid (:func:`feature_groups`;
     one feature ``"(whole)"`` for a bool grid or an assembly without usable labels, where
     the partial score is the plain ``S_com``). The grids are disjoint."""
-    if not hasattr(assembly, "occupancy"):
-        return {"(whole)": as_grid(assembly).copy()}
-    occ = as_grid(assembly.occupancy)
-    groups = feature_groups(assembly)
-    if not groups:
-        return {"(whole)": occ.copy()}
-    out: dict[str, np.ndarray] = {}
-    for name, idx in groups.items():
-        g = np.zeros(occ.shape, dtype=bool)
-        for i in idx:
-            cells = assembly[i].cells()
-            g[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-        out[name] = g
-    return out
+    names, labels = feature_labels(assembly)
+    return {n: labels == i + 1 for i, n in enumerate(names)}
 
 
 class PartialScorer:
@@ -118,8 +124,9 @@ class PartialScorer:
     """
 
     def __init__(self, query: np.ndarray, features: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5) -> None:
+                 beta: float = 0.5, drop_cost: float = 0.0) -> None:
         q = as_grid(query)
+        self.drop_cost = float(drop_cost)
         names = [k for k, g in features.items() if np.asarray(g).any()]
         if len(names) > MAX_FEATURES:
             raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(names)}")
@@ -150,6 +157,7 @@ class PartialScorer:
         for i, g in enumerate(grids):
             mask |= g[sl][uc[:, 0], uc[:, 1], uc[:, 2]].astype(np.int64) << i
         self._mask = mask
+        self._counts = np.array([int(g.sum()) for g in grids], dtype=np.int64)
         self._d_query = ndimage.distance_transform_edt(~qc)[uc[:, 0], uc[:, 1], uc[:, 2]]
         _, self._cc_q = ndimage.label(qc, structure=_SIX)
         qcells = np.argwhere(qc)
@@ -175,12 +183,24 @@ class PartialScorer:
         rho = n / float(np.prod(ext))
         return s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
 
+    def dropped(self, subset: int) -> float:
+        """The share of the features' voxels that ``subset`` leaves out."""
+        if self._empty:
+            return 0.0
+        bits = [i for i in range(len(self.names)) if not (int(subset) >> i) & 1]
+        return float(self._counts[bits].sum()) / float(max(1, self._counts.sum()))
+
+    def objective(self, subset: int) -> float:
+        """What the search maximises: ``S_com`` of the subset less ``drop_cost`` times the share left out."""
+        value = self.score(subset)
+        return value - self.drop_cost * self.dropped(subset) if self.drop_cost else value
+
     def best_subset(self) -> tuple[float, int]:
-        """Greedy backward elimination from every feature: ``(score, subset)``."""
+        """Greedy backward elimination from every feature, by :meth:`objective`: ``(objective, subset)``."""
         cur = self.full
-        best = self.score(cur)
+        best = self.objective(cur)
         while bin(cur).count("1") > 1:
-            trials = [(self.score(cur & ~(1 << i)), i) for i in range(len(self.names)) if (cur >> i) & 1]
+            trials = [(self.objective(cur & ~(1 << i)), i) for i in range(len(self.names)) if (cur >> i) & 1]
             # highest score; ties: the lowest feature index (deterministic)
             value, i = max(trials, key=lambda t: (t[0], -t[1]))
             if value <= best + 1e-12:
@@ -213,8 +233,20 @@ class ReferenceFeatures:
 
     @classmethod
     def of(cls, reference) -> ReferenceFeatures:
-        """From an Assembly's features (:func:`feature_grids`) or a bool grid (one feature)."""
-        return cls(feature_grids(reference))
+        """From an Assembly's features (:func:`feature_labels`) or a bool grid (one feature)."""
+        names, labels = feature_labels(reference)
+        out = cls.__new__(cls)
+        present = [i for i in range(len(names)) if (labels == i + 1).any()] if len(names) > 1 else \
+            ([0] if labels.any() else [])
+        if not present:
+            raise ValueError("a reference needs at least one non-empty feature")
+        remap = np.zeros(len(names) + 1, dtype=np.int16)
+        remap[[i + 1 for i in present]] = np.arange(1, len(present) + 1, dtype=np.int16)
+        labels = remap[labels]
+        out.names = tuple(names[i] for i in present)
+        out.union = labels > 0
+        out._cell_labels = labels[out.union]
+        return out
 
     def place(self, transform: np.ndarray, grid_size, *, ground: int | None) -> tuple[dict[str, np.ndarray], TargetGrid]:
         """``(feature grids, target grid of the whole reference)`` on ``grid_size``: the second is
@@ -236,14 +268,19 @@ class PartialScore:
     """The features of that partial build."""
     features: int
     """How many features took part (those left with a voxel on the workspace after placement)."""
+    dropped: float = 0.0
+    """The share of the reference's (placed) voxels the partial build leaves out."""
+    score: float | None = None
+    """What the search maximised: ``s_com - drop_cost * dropped`` (``s_com`` without a drop cost)."""
 
 
 def score_placed(query: np.ndarray, grids: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5) -> PartialScore:
+                 beta: float = 0.5, drop_cost: float = 0.0) -> PartialScore:
     """:class:`PartialScore` of features already placed on the query's workspace."""
-    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta)
+    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta, drop_cost=drop_cost)
     value, subset = scorer.best_subset()
-    return PartialScore(value, scorer.subset_names(subset), len(scorer.names))
+    s = scorer.score(subset) if drop_cost else value
+    return PartialScore(s, scorer.subset_names(subset), len(scorer.names), scorer.dropped(subset), value)
 
 
 def partial_s_com(query, reference, transform: np.ndarray, *, alpha: float = 0.5, beta: float = 0.5) -> PartialScore:

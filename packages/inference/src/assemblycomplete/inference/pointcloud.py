@@ -15,24 +15,15 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.assembly import Assembly
 from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.similarity import as_grid
+
+__all__ = ["InferenceError", "as_grid", "cell_groups", "points_to_grid", "sample_voxels", "to_o3d",
+           "transform_points", "voxel_centres"]
 
 
 class InferenceError(AssemblyError):
     """An input the inference step cannot work with (too few voxels, empty library, ...)."""
-
-
-def as_grid(obj: Any) -> np.ndarray:
-    """The boolean occupancy grid of an :class:`Assembly`, or a copy-free view of a bool array."""
-    if isinstance(obj, Assembly):
-        return obj.occupancy
-    grid = np.asarray(obj)
-    if grid.ndim != 3:
-        raise InferenceError(f"expected an Assembly or a 3-D occupancy grid, got an array of shape {grid.shape}")
-    if grid.dtype != bool:
-        grid = grid != 0
-    return grid
 
 
 def voxel_centres(obj: Any) -> np.ndarray:

@@ -10,6 +10,7 @@ byte.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Callable, Iterable
@@ -29,6 +30,10 @@ DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "library"
 
 INDEX = "index.json"
 INDEX_VERSION = 1
+SHAPES = "shapes.npz"
+"""Every complete object's occupied cells and their feature indices in one file (written by
+:func:`build_library` beside the index): what the matcher's coarse pass reads without parsing
+every object's file (:func:`read_shapes`)."""
 
 
 def _stability(asm: Assembly) -> dict:
@@ -128,7 +133,78 @@ def build_library(
     if wanted is None:
         text = json.dumps({"version": INDEX_VERSION, "objects": rows}, indent=2) + "\n"
         atomic_write_text(out / INDEX, text)
+        write_shapes(out / SHAPES, [(r["name"], out / r["file"], built[r["name"]]) for r in rows if r["kind"] == "complete"])
     return rows
+
+
+# --------------------------------------------------------------------------- the shape file
+def write_shapes(path: str | os.PathLike, objects: Iterable[tuple[str, Path, Assembly]]) -> None:
+    """Write :data:`SHAPES`: for each ``(name, file, assembly)`` its occupied cells (uint8), the
+    feature index of each cell (:func:`~..partial.feature_labels`) and the SHA-256 of its file (so a
+    stale entry is noticed). Byte for byte reproducible (fixed zip timestamps)."""
+    import io
+    import zipfile
+
+    import numpy as np
+
+    from ..partial import feature_labels
+
+    names, digests, counts, cells_all, labels_all = [], [], [], [], []
+    for name, file, asm in objects:
+        feats, label = feature_labels(asm)
+        cells = np.argwhere(label > 0)
+        names.append([name, feats])
+        digests.append(hashlib.sha256(Path(file).read_bytes()).hexdigest())
+        counts.append(len(cells))
+        cells_all.append(cells.astype(np.uint8))
+        labels_all.append((label[tuple(cells.T)] - 1).astype(np.uint8))
+    header = json.dumps({"version": 1, "objects": names, "sha256": digests}).encode()
+    arrays = {
+        "header": np.frombuffer(header, dtype=np.uint8),
+        "counts": np.array(counts, dtype=np.int64),
+        "cells": np.concatenate(cells_all) if cells_all else np.zeros((0, 3), np.uint8),
+        "labels": np.concatenate(labels_all) if labels_all else np.zeros(0, np.uint8),
+    }
+
+    def write(tmp: Path) -> None:
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            for key, arr in arrays.items():
+                buf = io.BytesIO()
+                np.lib.format.write_array(buf, np.ascontiguousarray(arr), allow_pickle=False)
+                info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                info.compress_type = zipfile.ZIP_DEFLATED
+                z.writestr(info, buf.getvalue())
+
+    from assemblycomplete.geometry.atomic import atomic_write
+
+    atomic_write(Path(path), write)
+
+
+_SHAPES: dict = {}
+
+
+def read_shapes(directory: str | os.PathLike | None = None) -> dict[str, tuple]:
+    """``name -> (cells, labels, feature names, sha256 of the file)`` from the library's
+    :data:`SHAPES` (memoised per file and modification time; ``{}`` without one)."""
+    import numpy as np
+
+    path = (Path(directory) if directory is not None else DATA_DIR) / SHAPES
+    try:
+        stamp = path.stat().st_mtime_ns
+    except OSError:
+        return {}
+    key = (str(path), stamp)
+    if key not in _SHAPES:
+        with np.load(path, allow_pickle=False) as z:
+            header = json.loads(z["header"].tobytes().decode())
+            counts, cells, labels = z["counts"], z["cells"], z["labels"]
+        ends = np.cumsum(counts)
+        out = {}
+        for (name, feats), digest, a, b in zip(header["objects"], header["sha256"], ends - counts, ends):
+            out[name] = (cells[a:b].astype(np.int64), labels[a:b].astype(np.int64), feats, digest)
+        _SHAPES.clear()
+        _SHAPES[key] = out
+    return _SHAPES[key]
 
 
 @dataclass
@@ -159,6 +235,23 @@ class LibraryObject:
         if self.truth_path is None:
             return self.assembly
         return formats.load(self.truth_path)
+
+    def shape_cells(self):
+        """``(cells, labels)`` of a complete object from the library's shape file (its occupied cells
+        and their feature indices, what the matcher's coarse pass needs), or ``None`` when the file
+        has no entry for it or the entry is stale (the object's file changed since)."""
+        if self.kind != "complete":
+            return None
+        entry = read_shapes(self.path.parent).get(self.name)
+        if entry is None:
+            return None
+        cells, labels, _, digest = entry
+        try:
+            if hashlib.sha256(self.path.read_bytes()).hexdigest() != digest:
+                return None
+        except OSError:
+            return None
+        return cells, labels
 
     def as_dict(self) -> dict:
         d = {

@@ -16,7 +16,9 @@ committed files bit for bit. The paper's named objects (``docs/library.md``):
 ``bench_no_backrest``      the paper's bench missing its backrest (h3)
 ``plane_no_wings_tail``    the paper's plane missing its wings and tail (h4)
 ``table_missing_leg_top``  the paper's table missing a leg and part of its top (h5)
-``chair_big_half``         the big chair with about half its bricks removed
+``chair_tiny_no_backrest``  the tiny chair missing its backrest (Table 3)
+``temple_paper_no_roof``   the temple missing its roof (Table 3)
+``chair_big_half``         the big chair with about half its bricks removed (Table 3)
 ``chair_missing_1`` ..     one chair with 1, 2, 3 and 4 features removed (Fig. 5)
 =========================  =====================================================
 
@@ -70,7 +72,7 @@ def drawn(category: str, k: int, attempt: int = 0) -> Complete:
     return Complete(name, category, scale, params, note=f"drawn ({key})")
 
 
-ATTEMPTS: dict[str, int] = {"table_1": 1, "boat_4": 1}
+ATTEMPTS: dict[str, int] = {"table_1": 1, "boat_4": 1, "lamp_7": 2}
 """Drawn objects whose first draw collapsed or left a brick without a stud path to the
 baseplate: the attempt that stands (found once with ``library build``'s stability check)."""
 
@@ -79,7 +81,7 @@ def _draws(category: str, n: int) -> list[Complete]:
     return [drawn(category, k, ATTEMPTS.get(f"{category}_{k}", 0)) for k in range(1, n + 1)]
 
 
-PER_CATEGORY = 6
+PER_CATEGORY = 9
 """Complete objects per category (the paper's named objects and the category's base object
 included; the chair has one more)."""
 
@@ -100,7 +102,7 @@ COMPLETE: tuple[Complete, ...] = (
         dict(width=22, depth=20, leg_height=14, seat_thickness=5, back_height=11, leg=5, back_thickness=4),
         paper_bricks=587, note="paper Table 3: big chair (587), about 22x20x30",
     ),
-    *_draws("chair", 3),
+    *_draws("chair", PER_CATEGORY - 3),
     Complete("house", "house", note="the category's base object"),
     *_draws("house", PER_CATEGORY - 1),
     Complete("bench", "bench", note="the category's base object"),
@@ -190,7 +192,7 @@ def _variant(entry: Complete) -> Incomplete:
                       rotation_k=r.integer("rotation_k", 0, 3), note="drawn incomplete variant")
 
 
-_PAPER_VARIANTS = {"chair_paper", "bench_paper", "chair_big", "plane_paper", "temple_paper"}
+_PAPER_VARIANTS = {"chair_paper", "bench_paper", "chair_big", "plane_paper", "temple_paper", "chair_tiny"}
 """Complete objects whose incomplete variants are the paper's (no drawn one beside them)."""
 
 _BASES = {cat: (f"{cat}_paper" if cat in ("plane", "temple") else cat) for cat in _ONE_FEATURE}
@@ -206,7 +208,11 @@ INCOMPLETE: tuple[Incomplete, ...] = (
                note="paper Fig. h4: plane missing its wings and tail (the paper's input is longer than its reference)"),
     Incomplete("table_missing_leg_top", "table", ("leg_back_right", "tabletop:0.4"),
                note="paper Fig. h5: table missing a leg and part of its top"),
-    Incomplete("chair_big_half", "chair_big", ("backrest", "posts", "seat:0.5", "leg_front_left:0.5", "leg_front_right:0.5"),
+    Incomplete("chair_tiny_no_backrest", "chair_tiny", ("backrest",),
+               note="paper Table 3: the tiny chair (17) missing its backrest"),
+    Incomplete("temple_paper_no_roof", "temple_paper", ("roof",),
+               note="paper Table 3: the temple (54) missing its roof"),
+    Incomplete("chair_big_half", "chair_big", ("backrest", "post_left", "leg_front_left", "leg_front_right", "leg_back_left:0.7"),
                note="the big chair with about half its bricks removed (completion benchmark, Table 3's big chair)"),
     Incomplete("chair_missing_1", "chair", ("backrest",), note="paper Fig. 5a: 1 feature removed"),
     Incomplete("chair_missing_2", "chair", ("backrest", "leg_front_left"), note="paper Fig. 5b: 2 features removed"),

@@ -1,0 +1,24 @@
+# @package _global_
+# The matching benchmark with every library object registered in full (no coarse pass), for the
+# comparison with the shortlist (partial S_com ranking; hours on a 2-core machine):
+#   .venv/bin/python experiments/match_accuracy.py experiment=matching_full
+# The table goes into the sweep directory (matching.md there).
+defaults:
+  - matching
+  - _self_
+
+matcher:
+  shortlist: 0
+
+table:
+  out: null
+  command: .venv/bin/python experiments/match_accuracy.py experiment=matching_full
+
+hydra:
+  sweep:
+    dir: multirun/matching_full/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      matcher.ranking: partial
+      matching.shards: "2"
+      matching.shard: 0,1
