@@ -23,13 +23,23 @@ aligner:
   dense_below: 0        # > 0: incomplete structures under this many voxels are registered at 2x2x2 points per voxel
   dense_per_axis: 2
   coverage_floor: 0.9   # scale search: rescalings whose target grid covers < 90 % of the query's voxels lose (S_com - 1)
+  standing: true        # partial S_com: only partial builds whose every piece reaches the query's lowest layer
 
 matcher:
   _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
   ranking: partial      # partial: S_com with each reference's closest partial build (beyond the paper); s_com: the paper's
   shortlist: 8          # objects the coarse pass keeps for full registration; 0 = register every object (the full search)
+  from_coarse: true     # start each full registration from the object's coarse pose (false: the paper's PCA start)
   n_jobs: 1
+  prefilter:            # the coarse pass over the whole library (inference/prefilter.py)
+    _target_: assemblycomplete.inference.prefilter.Prefilter
+    cap: 3.0            # voxels: both sides' distances are capped here
+    keep_distance: 1.5  # a reference feature counts as built when its points lie this close to the query on average
+    scales: [1.0, 1.15, 1.3]  # factors on the smallest scale whose box holds the query's
+    aspect: 1.6         # footprint and height may also be fitted on their own, their ratio within this of the reference's
+    max_scale: 3.0      # scales above this are not tried
+    max_points: 250     # sample points per reference (blocks of cells for large ones)
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

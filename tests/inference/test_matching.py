@@ -39,7 +39,7 @@ def test_matcher_names_a_chair(library, chair_query):
     out = res.to_json()
     assert set(out) == {"best", "ranking", "transform", "registered", "library", "seconds"}
     assert out["registered"] == out["library"] == len(library)  # a shortlist of 8 holds all 4
-    assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept", "dropped", "score"}
+    assert set(out["best"]) == {"name", "category", "s_com", "s_com_partial", "kept"}
     json.dumps(out)
     # the paper's ranking: plain S_com, no partial scores (its own alignments: the scale search
     # maximises the plain S_com there)

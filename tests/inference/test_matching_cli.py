@@ -30,10 +30,10 @@ def test_match_json(files, capsys):
     out = json.loads(capsys.readouterr().out)
     assert set(out) == {"best", "ranking", "transform", "registered", "library", "seconds"}
     assert out["best"]["category"] == "chair" and out["registered"] == out["library"] == 3
-    keys = {"name", "category", "s_com", "s_com_partial", "kept", "dropped", "score"}
+    keys = {"name", "category", "s_com", "s_com_partial", "kept"}
     assert set(out["best"]) == keys
     assert len(out["ranking"]) == 3 and all(set(r) == keys for r in out["ranking"])
-    assert [r["score"] for r in out["ranking"]] == sorted((r["score"] for r in out["ranking"]), reverse=True)
+    assert [r["s_com_partial"] for r in out["ranking"]] == sorted((r["s_com_partial"] for r in out["ranking"]), reverse=True)
     assert "partial" in out["seconds"]
     assert len(out["transform"]) == 4 and all(len(r) == 4 for r in out["transform"])
     assert out["seconds"]["total"] > 0 and "ransac" in out["seconds"]

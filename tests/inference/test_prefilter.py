@@ -63,4 +63,16 @@ def test_degenerate_inputs(chair):
     huge = np.zeros((48, 48, 48), bool)
     huge[:, :, 0] = True
     tiny = generate("chair", scale=0.5, width=4, depth=4)
-    assert Prefilter(max_scale=1.0).best_pose(ReferenceShape.of(tiny), QueryField(huge)).score == 0.0
+    assert Prefilter(max_scale=1.0, aspect=1.0).best_pose(ReferenceShape.of(tiny), QueryField(huge)).score == 0.0
+
+
+def test_footprint_and_height_fitted_on_their_own(chair):
+    # a chair whose legs are taller than the reference's: uniform scales cannot fit both the footprint
+    # and the height, the aspect poses can
+    tall = generate("chair", leg_height=10)
+    q = QueryField(make_incomplete(tall, ["backrest:0.5"]).occupancy)
+    stiff = Prefilter(aspect=1.0).best_pose(ReferenceShape.of(chair), q)
+    loose = Prefilter(aspect=1.6).best_pose(ReferenceShape.of(chair), q)
+    assert loose.score > stiff.score
+    r = loose.transform[:3, :3]
+    assert abs(np.linalg.norm(r[:, 2]) / np.linalg.norm(r[:, 0]) - 1.0) > 0.05  # the height scaled apart

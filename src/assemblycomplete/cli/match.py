@@ -197,7 +197,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"--jobs must be at least 1, got {jobs}")
     # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
     matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
-                      threads=1 if full else jobs)
+                      threads=1 if full else jobs, from_coarse=args.chain != "paper")
     try:
         result = matcher.match(query, library, exclude=args.exclude)
     except AssemblyError as exc:

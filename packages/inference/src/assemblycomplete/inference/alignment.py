@@ -61,16 +61,10 @@ class Alignment:
     """``S_com`` with the reference's closest partial build (:mod:`.partial`), when computed."""
     kept: list[str] | None = None
     """The features of that partial build."""
-    dropped: float | None = None
-    """The share of the reference's voxels that partial build leaves out."""
-    partial_score: float | None = None
-    """What the partial ranking sorts by: ``s_com_partial - drop_cost * dropped`` (the Aligner's ``drop_cost``)."""
 
     def score(self, ranking: str) -> float:
         """The value ``ranking`` sorts by (``"s_com"`` or ``"partial"``)."""
         if ranking == "partial":
-            if self.partial_score is not None:
-                return self.partial_score
             return self.s_com if self.s_com_partial is None else self.s_com_partial
         return self.s_com
 
@@ -79,8 +73,6 @@ class Alignment:
         if self.s_com_partial is not None:
             out["s_com_partial"] = self.s_com_partial
             out["kept"] = list(self.kept or [])
-            out["dropped"] = self.dropped
-            out["score"] = self.score("partial")
         return out
 
 
@@ -99,12 +91,12 @@ class Aligner:
         dense_below: int = 0,
         dense_per_axis: int = 2,
         coverage_floor: float = 0.9,
-        drop_cost: float = 0.0,
+        standing: bool = True,
     ) -> None:
         self.coverage_floor = float(coverage_floor)
-        self.drop_cost = float(drop_cost)
-        """Partial S_com: the price of leaving a reference's voxels out (times their share), in the
-        partial build search and the ranking (0: the partial S_com as it is)."""
+        self.standing = bool(standing)
+        """Partial S_com: only partial builds that stand (every piece reaching the query's lowest
+        layer, :meth:`~.partial.PartialScorer.stands`) are searched."""
         self.dense_below = int(dense_below)
         self.dense_per_axis = max(1, int(dense_per_axis))
         self.scaling = scaling if scaling is not None else PCAScaler()
@@ -130,11 +122,13 @@ class Aligner:
         name: str | None = None,
         category: str | None = None,
         partial: bool = False,
+        prescaled: bool = False,
     ) -> Alignment:
         """Align ``reference`` (Assembly or bool grid) onto ``query`` (Assembly or bool grid).
 
         ``initial``: a 4x4 pose applied to the reference first (the Table 2 trials start the
-        reference from a random yaw and offset). ``partial``: the scale search maximises the
+        reference from a random yaw and offset; the matcher starts it from the coarse pass's pose).
+        ``prescaled``: ``initial`` already sizes the reference, so the PCA scaling is skipped. ``partial``: the scale search maximises the
         partial ``S_com`` (:mod:`.partial`) instead of the plain one, and the result carries it
         (``s_com_partial``, ``kept``): the alignment serves the criterion the library is ranked by.
         """
@@ -151,7 +145,7 @@ class Aligner:
 
         t0 = time.perf_counter()
         ref_pts = transform_points(voxel_centres(ref_grid), t_init)
-        scaled = self.scaling(ref_pts, q_pts)
+        scaled = PCAScaler(enabled=False)(ref_pts, q_pts) if prescaled else self.scaling(ref_pts, q_pts)
         t_pre = scaled.transform @ t_init
         # small structures: register denser clouds (dense_per_axis^3 points per voxel)
         d = self.dense_per_axis if len(q_pts) < self.dense_below else 1
@@ -175,7 +169,7 @@ class Aligner:
             else:
                 grids, placed = feats.place(t @ t_pre, q_grid.shape, ground=ground)
                 g = placed.grid
-                sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, drop_cost=self.drop_cost).score
+                sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, standing=self.standing).s_com
             if self.coverage_floor > 0:
                 cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
                 if cov < self.coverage_floor:
@@ -202,7 +196,7 @@ class Aligner:
         out = Alignment(name, category, s, uniform_scale(tg.transform), tg.transform, tg.grid, reg, tg.clipped, seconds)
         if feats is not None and similarity:
             t0 = time.perf_counter()
-            p = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, drop_cost=self.drop_cost)
-            out.s_com_partial, out.kept, out.dropped, out.partial_score = p.s_com, p.kept, p.dropped, p.score
+            p = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, standing=self.standing)
+            out.s_com_partial, out.kept = p.s_com, p.kept
             seconds["partial"] = time.perf_counter() - t0
         return out

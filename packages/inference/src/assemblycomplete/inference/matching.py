@@ -122,11 +122,13 @@ def _assembly(obj: Any) -> Any:
 
 
 def _align_one(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None,
-               entry: tuple[str | None, str | None, Any]) -> Alignment:
-    """One library object aligned (and scored partially when ``ranking`` is ``"partial"``)."""
-    name, category, obj = entry
+               entry: tuple) -> Alignment:
+    """One library object aligned (and scored partially when ``ranking`` is ``"partial"``), from
+    its coarse pose when the entry carries one (``(name, category, object, start)``)."""
+    name, category, obj = entry[:3]
+    start = entry[3] if len(entry) > 3 else None
     return aligner.align(_assembly(obj), q_grid, seed=seed, name=name, category=category,
-                         partial=ranking == "partial")
+                         partial=ranking == "partial", initial=start, prescaled=start is not None)
 
 
 _WORKER: dict[str, Any] = {}
@@ -154,7 +156,7 @@ class Matcher:
 
     def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None, *,
                  ranking: str = "partial", n_jobs: int = 1, shortlist: int | None = SHORTLIST,
-                 prefilter: Prefilter | None = None, threads: int = 1) -> None:
+                 prefilter: Prefilter | None = None, threads: int = 1, from_coarse: bool = True) -> None:
         if ranking not in RANKINGS:
             raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
         self.aligner = aligner if aligner is not None else Aligner()
@@ -169,6 +171,10 @@ class Matcher:
             raise ValueError(f"shortlist must be a positive number of objects (or 0/None for all), got {shortlist}")
         self.shortlist = int(shortlist) if shortlist else 0
         self.prefilter = prefilter if prefilter is not None else Prefilter()
+        self.from_coarse = bool(from_coarse)
+        """Start each full registration from the object's coarse pose (its quarter turn, placement
+        and scales: footprint and height may differ by the prefilter's ``aspect``) instead of the PCA
+        scaling; beyond the paper (``False``: the paper's start, every object scaled by eq. 1)."""
         if int(threads) < 1:
             raise ValueError(f"threads must be at least 1, got {threads}")
         self.threads = int(threads)
@@ -178,7 +184,7 @@ class Matcher:
     def __repr__(self) -> str:
         n = "unset" if self.library is None else len(self.library)
         return (f"Matcher({self.aligner!r}, library={n}, ranking={self.ranking!r}, "
-                f"shortlist={self.shortlist or 'all'})")
+                f"shortlist={self.shortlist or 'all'}, from_coarse={self.from_coarse})")
 
     def coarse(self, query, library: Iterable[Any], *, exclude: Iterable[str] = ()) -> list[tuple[CoarsePose, tuple]]:
         """The coarse pass alone: ``(pose, entry)`` for every library object, best first (ties by name)."""
@@ -215,11 +221,14 @@ class Matcher:
         q_grid = as_grid(query)
         candidates: list[Candidate] = []
         t_pre = 0.0
-        if self.shortlist and self.shortlist < len(entries):
+        prune = bool(self.shortlist) and self.shortlist < len(entries)
+        if prune or self.from_coarse:
             scored = self._coarse(q_grid, entries)
-            keep = {id(e) for _, e in scored[: self.shortlist]}
-            candidates = [Candidate(e[0], e[1], p.score, id(e) in keep) for p, e in scored]
-            entries = [e for _, e in scored[: self.shortlist]]
+            chosen = scored[: self.shortlist] if prune else scored
+            if prune:
+                keep = {id(e) for _, e in chosen}
+                candidates = [Candidate(e[0], e[1], p.score, id(e) in keep) for p, e in scored]
+            entries = [(*e, p.transform) if self.from_coarse else e for p, e in chosen]
             t_pre = time.perf_counter() - t0
         results = self._register(q_grid, entries, seed)
         results.sort(key=lambda a: (-a.score(self.ranking), str(a.name)))

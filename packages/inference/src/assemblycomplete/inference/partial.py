@@ -124,9 +124,10 @@ class PartialScorer:
     """
 
     def __init__(self, query: np.ndarray, features: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5, drop_cost: float = 0.0) -> None:
+                 beta: float = 0.5, standing: bool = False) -> None:
         q = as_grid(query)
-        self.drop_cost = float(drop_cost)
+        self.standing = bool(standing)
+        self._memo: dict[int, tuple[float, bool]] = {}
         names = [k for k, g in features.items() if np.asarray(g).any()]
         if len(names) > MAX_FEATURES:
             raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(names)}")
@@ -157,50 +158,57 @@ class PartialScorer:
         for i, g in enumerate(grids):
             mask |= g[sl][uc[:, 0], uc[:, 1], uc[:, 2]].astype(np.int64) << i
         self._mask = mask
-        self._counts = np.array([int(g.sum()) for g in grids], dtype=np.int64)
         self._d_query = ndimage.distance_transform_edt(~qc)[uc[:, 0], uc[:, 1], uc[:, 2]]
         _, self._cc_q = ndimage.label(qc, structure=_SIX)
         qcells = np.argwhere(qc)
+        self._ground = int(qcells[:, 2].min())  # the query's lowest layer in the crop
         ext = qcells.max(axis=0) - qcells.min(axis=0) + 1
         self._rho_q = self._nq / float(np.prod(ext))
 
     def score(self, subset: int) -> float:
         """``S_com(query, union of the features in subset)`` (0 for an empty union)."""
-        if self._empty:
-            return 0.0
-        sel = (self._mask & int(subset)) != 0
-        n = int(sel.sum())
-        if n == 0:
-            return 0.0
-        bits = [i for i in range(len(self.names)) if (int(subset) >> i) & 1]
-        d_qu = float(self._d_feat[bits].min(axis=0).sum()) / self._nq
-        d_uq = float(self._d_query[sel].sum()) / n
-        cells = self._cells[sel]
-        grid = np.zeros(self._shape, dtype=bool)
-        grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-        _, cc = ndimage.label(grid, structure=_SIX)
-        ext = cells.max(axis=0) - cells.min(axis=0) + 1
-        rho = n / float(np.prod(ext))
-        return s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
+        return self._evaluate(subset)[0]
 
-    def dropped(self, subset: int) -> float:
-        """The share of the features' voxels that ``subset`` leaves out."""
-        if self._empty:
-            return 0.0
-        bits = [i for i in range(len(self.names)) if not (int(subset) >> i) & 1]
-        return float(self._counts[bits].sum()) / float(max(1, self._counts.sum()))
+    def stands(self, subset: int) -> bool:
+        """Whether every 6-connected piece of the subset's union reaches the query's lowest layer
+        (a partial build a builder could have left: nothing of it hangs in the air)."""
+        return self._evaluate(subset)[1]
 
-    def objective(self, subset: int) -> float:
-        """What the search maximises: ``S_com`` of the subset less ``drop_cost`` times the share left out."""
-        value = self.score(subset)
-        return value - self.drop_cost * self.dropped(subset) if self.drop_cost else value
+    def _evaluate(self, subset: int) -> tuple[float, bool]:
+        subset = int(subset)
+        hit = self._memo.get(subset)
+        if hit is not None:
+            return hit
+        out = (0.0, False)
+        if not self._empty:
+            sel = (self._mask & subset) != 0
+            n = int(sel.sum())
+            if n:
+                bits = [i for i in range(len(self.names)) if (subset >> i) & 1]
+                d_qu = float(self._d_feat[bits].min(axis=0).sum()) / self._nq
+                d_uq = float(self._d_query[sel].sum()) / n
+                cells = self._cells[sel]
+                grid = np.zeros(self._shape, dtype=bool)
+                grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+                labels, cc = ndimage.label(grid, structure=_SIX)
+                ext = cells.max(axis=0) - cells.min(axis=0) + 1
+                rho = n / float(np.prod(ext))
+                value = s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
+                low = labels[:, :, self._ground] if self._ground < self._shape[2] else np.zeros(0, int)
+                out = (value, len(np.unique(low[low > 0])) == cc)
+        self._memo[subset] = out
+        return out
 
     def best_subset(self) -> tuple[float, int]:
-        """Greedy backward elimination from every feature, by :meth:`objective`: ``(objective, subset)``."""
+        """Greedy backward elimination from every feature: ``(score, subset)``; with ``standing`` only
+        through subsets that stand (:meth:`stands`)."""
         cur = self.full
-        best = self.objective(cur)
+        best = self.score(cur)
         while bin(cur).count("1") > 1:
-            trials = [(self.objective(cur & ~(1 << i)), i) for i in range(len(self.names)) if (cur >> i) & 1]
+            trials = [(self.score(cur & ~(1 << i)), i) for i in range(len(self.names))
+                      if (cur >> i) & 1 and (not self.standing or self.stands(cur & ~(1 << i)))]
+            if not trials:
+                break
             # highest score; ties: the lowest feature index (deterministic)
             value, i = max(trials, key=lambda t: (t[0], -t[1]))
             if value <= best + 1e-12:
@@ -268,19 +276,15 @@ class PartialScore:
     """The features of that partial build."""
     features: int
     """How many features took part (those left with a voxel on the workspace after placement)."""
-    dropped: float = 0.0
-    """The share of the reference's (placed) voxels the partial build leaves out."""
-    score: float | None = None
-    """What the search maximised: ``s_com - drop_cost * dropped`` (``s_com`` without a drop cost)."""
 
 
 def score_placed(query: np.ndarray, grids: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5, drop_cost: float = 0.0) -> PartialScore:
-    """:class:`PartialScore` of features already placed on the query's workspace."""
-    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta, drop_cost=drop_cost)
+                 beta: float = 0.5, standing: bool = False) -> PartialScore:
+    """:class:`PartialScore` of features already placed on the query's workspace (``standing``: only
+    partial builds that stand, :meth:`PartialScorer.stands`)."""
+    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta, standing=standing)
     value, subset = scorer.best_subset()
-    s = scorer.score(subset) if drop_cost else value
-    return PartialScore(s, scorer.subset_names(subset), len(scorer.names), scorer.dropped(subset), value)
+    return PartialScore(value, scorer.subset_names(subset), len(scorer.names))
 
 
 def partial_s_com(query, reference, transform: np.ndarray, *, alpha: float = 0.5, beta: float = 0.5) -> PartialScore:

@@ -183,14 +183,18 @@ class Prefilter:
     reference at most.
     """
 
-    def __init__(self, *, cap: float = 3.0, keep_distance: float = 1.0, scales: Sequence[float] = (1.0, 1.15, 1.3),
-                 pca: bool = True, max_points: int = 250, max_scale: float = 3.0) -> None:
+    def __init__(self, *, cap: float = 3.0, keep_distance: float = 1.5, scales: Sequence[float] = (1.0, 1.15, 1.3),
+                 pca: bool = True, max_points: int = 250, max_scale: float = 3.0, refine: int = 0,
+                 refine_poses: int = 4, aspect: float = 1.6) -> None:
         self.cap = float(cap)
         self.keep_distance = float(keep_distance)
         self.scales = tuple(float(s) for s in scales)
         self.pca = bool(pca)
         self.max_points = int(max_points)
         self.max_scale = float(max_scale)
+        self.refine = int(refine)
+        self.aspect = float(aspect)
+        self.refine_poses = int(refine_poses)
         self._shapes: dict = {}
 
     def __repr__(self) -> str:
@@ -214,8 +218,8 @@ class Prefilter:
 
     # ------------------------------------------------------------------ poses
     def _poses(self, ref: ReferenceShape, q: QueryField) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(turn, scale, translation)`` of every pose tried: the pose maps a reference point ``p``
-        to ``scale * turn(p) + translation``."""
+        """``(turn, scale, translation)`` of every pose tried, ``scale`` one factor per axis ``(P, 3)``:
+        the pose maps a reference point ``p`` to ``scale * turn(p) + translation``."""
         centre = (ref.lo + ref.hi) / 2.0
         e_q = (q.hi - q.lo).astype(np.float64)
         e_r = (ref.hi - ref.lo).astype(np.float64)
@@ -228,10 +232,21 @@ class Prefilter:
         turns, scales, trans = [], [], []
         for k in range(4):
             ext = e_r[[1, 0, 2]] if k % 2 else e_r
-            s_fit = float(np.max(e_q / ext))
-            cand = [s_fit * m for m in self.scales if s_fit * m <= self.max_scale]
-            if s_pca is not None and 0.95 * s_fit <= s_pca <= self.max_scale and all(abs(s_pca / c - 1) > 0.03 for c in cand):
-                cand.append(s_pca)
+            ratio = e_q / ext
+            s_fit = float(np.max(ratio))
+            cand = [np.full(3, s_fit * m) for m in self.scales if s_fit * m <= self.max_scale]
+            if s_pca is not None and 0.95 * s_fit <= s_pca <= self.max_scale and \
+                    all(abs(s_pca / c[0] - 1) > 0.03 for c in cand):
+                cand.append(np.full(3, s_pca))
+            if self.aspect > 1.0:
+                # objects of one category differ in proportions: the footprint and the height fitted
+                # on their own, their ratio within ``aspect`` of the reference's
+                sxy, sz = float(max(ratio[0], ratio[1])), float(ratio[2])
+                for a, b in ((sxy, min(max(sz, sxy / self.aspect), sxy * self.aspect)),
+                             (min(max(sxy, sz / self.aspect), sz * self.aspect), sz)):
+                    c3 = np.array([a, a, b])
+                    if c3.max() <= self.max_scale and all(np.abs(c3 / c - 1).max() > 0.03 for c in cand):
+                        cand.append(c3)
             rc = np.r_[_TURNS[k] @ centre[:2], centre[2]]
             for sc in cand:
                 half = sc * ext / 2.0
@@ -243,18 +258,39 @@ class Prefilter:
                     for cy in sorted(ys):
                         turns.append(k)
                         scales.append(sc)
-                        trans.append((cx - sc * rc[0], cy - sc * rc[1], cz - sc * rc[2]))
-        return np.array(turns), np.array(scales), np.array(trans)
+                        trans.append(np.array([cx, cy, cz]) - sc * rc)
+        return np.array(turns), np.array(scales).reshape(-1, 3), np.array(trans).reshape(-1, 3)
 
     # ------------------------------------------------------------------ scoring
     def best_pose(self, ref: ReferenceShape, q: QueryField) -> CoarsePose:
-        """The highest-scoring pose of ``ref`` on the query."""
+        """The highest-scoring pose of ``ref`` on the query (the box-built poses, then ``refine``
+        whole-cell shifts of the best few in x and y)."""
         turns, scales, trans = self._poses(ref, q)
         if len(turns) == 0:  # the query is more than max_scale times this reference's size
             return CoarsePose(0.0, np.eye(4), 0, 1.0)
+        score = self._score(ref, q, turns, scales, trans)
+        if self.refine:
+            top = np.argsort(-score, kind="stable")[: self.refine_poses]
+            d = np.arange(-self.refine, self.refine + 1, dtype=np.float64)
+            dx, dy = np.meshgrid(d, d, indexing="ij")
+            shift = np.stack([dx.ravel(), dy.ravel(), np.zeros(dx.size)], axis=1)
+            t2 = (trans[top][:, None, :] + shift[None]).reshape(-1, 3)
+            k2, s2 = np.repeat(turns[top], len(shift)), np.repeat(scales[top], len(shift), axis=0)
+            sc2 = self._score(ref, q, k2, s2, t2)
+            turns, scales, trans = np.r_[turns, k2], np.r_[scales, s2], np.r_[trans, t2]
+            score = np.r_[score, sc2]
+        b = int(np.argmax(score))
+        t = np.eye(4)
+        t[:3, :3] = np.diag(scales[b]) @ _TURNS3[turns[b]]
+        t[:3, 3] = trans[b]
+        return CoarsePose(float(score[b]), t, int(turns[b]), float(np.cbrt(scales[b].prod())))
+
+    def _score(self, ref: ReferenceShape, q: QueryField, turns: np.ndarray, scales: np.ndarray,
+               trans: np.ndarray) -> np.ndarray:
+        """The coarse score of every pose (see the module docstring)."""
         cap = self.cap
         # reference side: each pose's points looked up in the query's padded distance field
-        moved = scales[:, None, None] * ref.turned[turns] + trans[:, None, :]
+        moved = scales[:, None, :] * ref.turned[turns] + trans[:, None, :]
         dr = np.minimum(_lookup(q.distance, np.floor(moved).astype(np.int64) + q.pad), cap)  # (P, n)
         sums = np.add.reduceat(dr, ref.starts, axis=1)  # (P, F)
         mean_f = sums / ref.counts
@@ -263,12 +299,12 @@ class Prefilter:
         kept[none, np.argmin(mean_f[none], axis=1)] = True
         side_r = (sums * kept).sum(axis=1) / (ref.counts * kept).sum(axis=1)
         # query side: the query's points in the reference's frame (the inverse pose) and its field
-        t_back = np.einsum("pji,pj->pi", _TURNS3[turns], trans)  # turn^-1 (translation)
-        rel = (q.turned[(4 - turns) % 4] - t_back[:, None, :]) / scales[:, None, None] - ref.origin
+        unscaled = (q.sample[None, :, :] - trans[:, None, :]) / scales[:, None, :]
+        rel = np.einsum("pij,pnj->pni", _TURNS3[(4 - turns) % 4], unscaled) - ref.origin
         shape = np.array(ref.distance.shape)
         outside = np.sqrt((np.maximum(0.0, np.maximum(-rel, rel - shape)) ** 2).sum(axis=2))
         ci = np.floor(rel).astype(np.int64)
-        dq = (_lookup(ref.distance, ci) + outside) * scales[:, None]
+        dq = (_lookup(ref.distance, ci) + outside) * np.cbrt(scales.prod(axis=1))[:, None]
         near = _lookup(ref.nearest, ci).astype(np.int64)
         built = np.take_along_axis(kept, near, axis=1)
         dq = np.where(built, np.minimum(dq, cap), cap)
@@ -278,12 +314,7 @@ class Prefilter:
         volume = np.prod(big - small, axis=1)
         rho = np.minimum(1.0, (kept * ref.voxels).sum(axis=1) / volume)
         s_dens = 1.0 - np.abs(rho - q.density) / np.maximum(rho, q.density)
-        score = 0.5 * np.exp(-0.5 * (dq.mean(axis=1) + side_r)) + 0.5 * s_dens
-        b = int(np.argmax(score))
-        t = np.eye(4)
-        t[:3, :3] = _TURNS3[turns[b]] * scales[b]
-        t[:3, 3] = trans[b]
-        return CoarsePose(float(score[b]), t, int(turns[b]), float(scales[b]))
+        return 0.5 * np.exp(-0.5 * (dq.mean(axis=1) + side_r)) + 0.5 * s_dens
 
     def rank(self, query, references: Sequence[ReferenceShape]) -> list[CoarsePose]:
         """The best coarse pose of every reference (in the given order)."""

@@ -8,7 +8,8 @@ No holes: after a uniform scale ``s`` the lattice spacing is ``h = s / k`` and e
 of the transformed solid lies within ``sqrt(3) / 2 * h`` of a sample. With
 ``k = ceil(sqrt(3) * s)`` that radius is at most 0.5, so every workspace voxel whose
 inscribed ball lies inside the transformed reference receives a sample: a scaled-up
-reference is as solid as the original.
+reference is as solid as the original (``s`` is the largest factor the transform stretches
+any direction by, so this holds for the coarse pass's poses with their own height scale too).
 
 Ground: the grid is moved by a whole number of layers so that its lowest layer is the
 lowest layer of the incomplete structure (``ground``), i.e. both stand on the same
@@ -48,6 +49,12 @@ def uniform_scale(transform: np.ndarray) -> float:
     return float(abs(np.linalg.det(np.asarray(transform, dtype=np.float64)[:3, :3])) ** (1.0 / 3.0))
 
 
+def largest_scale(transform: np.ndarray) -> float:
+    """The largest factor by which the 3x3 block of ``transform`` stretches a direction (its largest
+    singular value; the uniform scale for a similarity transform)."""
+    return float(np.linalg.svd(np.asarray(transform, dtype=np.float64)[:3, :3], compute_uv=False).max())
+
+
 def samples_per_axis(scale: float) -> int:
     """``ceil(sqrt(3) * scale)``, at least 1: the hole-free sampling density for ``scale``."""
     return max(1, math.ceil(math.sqrt(3.0) * scale - 1e-9))
@@ -64,9 +71,9 @@ def placed_samples(reference, transform: np.ndarray, *, ground: int | None = 0,
     transform = np.asarray(transform, dtype=np.float64)
     if transform.shape != (4, 4) or not np.isfinite(transform).all():
         raise InferenceError(f"target transform must be a finite 4x4 matrix, got shape {transform.shape}")
-    k = samples_per_axis(uniform_scale(transform)) if per_axis is None else int(per_axis)
+    k = samples_per_axis(largest_scale(transform)) if per_axis is None else int(per_axis)
     if k > 64:
-        raise InferenceError(f"the transform scales the reference by {uniform_scale(transform):.3g}: too large")
+        raise InferenceError(f"the transform scales the reference by {largest_scale(transform):.3g}: too large")
     pts = transform_points(sample_voxels(ref, k), transform)
     transform = transform.copy()
     if ground is not None:

@@ -72,7 +72,10 @@ def drawn(category: str, k: int, attempt: int = 0) -> Complete:
     return Complete(name, category, scale, params, note=f"drawn ({key})")
 
 
-ATTEMPTS: dict[str, int] = {"table_1": 1, "boat_4": 1, "lamp_7": 2}
+ATTEMPTS: dict[str, int] = {
+    "chair_9": 1, "table_1": 1, "plane_9": 1, "bookshelf_2": 1, "bookshelf_9": 1, "bookshelf_11": 1, "tower_9": 1,
+    "boat_4": 1, "lamp_7": 2, "lamp_10": 1, "tree_9": 1,
+}
 """Drawn objects whose first draw collapsed or left a brick without a stud path to the
 baseplate: the attempt that stands (found once with ``library build``'s stability check)."""
 
@@ -81,7 +84,7 @@ def _draws(category: str, n: int) -> list[Complete]:
     return [drawn(category, k, ATTEMPTS.get(f"{category}_{k}", 0)) for k in range(1, n + 1)]
 
 
-PER_CATEGORY = 9
+PER_CATEGORY = 12
 """Complete objects per category (the paper's named objects and the category's base object
 included; the chair has one more)."""
 

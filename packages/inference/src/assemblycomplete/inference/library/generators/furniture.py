@@ -190,11 +190,11 @@ def stool(
 
 def draw_stool(r: Draw) -> tuple[float, dict]:
     legs = r.choice("legs", ("corner", "corner", "panel", "pedestal"))
-    w = r.integer("width", 4, 8)
+    w = r.integer("width", 3, 8)
     return r.log_uniform("scale", 0.7, 1.5), dict(
         width=w,
-        depth=r.integer("depth", max(4, w - 1), w + 1),
-        height=r.integer("height", 5, 10),
+        depth=r.integer("depth", max(3, w - 1), w + 1),
+        height=r.integer("height", 4, 12),  # foot stools to bar stools
         leg=r.integer("leg", 1, 2),
         seat_thickness=r.integer("seat_thickness", 1, 2),
         rung_height=r.integer("rung_height", 1, 3),
@@ -259,9 +259,9 @@ def bench(
 def draw_bench(r: Draw) -> tuple[float, dict]:
     backrest = r.chance("backrest", 0.6)
     return r.log_uniform("scale", 0.7, 1.4), dict(
-        length=r.integer("length", 14, 30),
+        length=r.integer("length", 10, 30),
         depth=r.integer("depth", 3, 8),
-        leg_height=r.integer("leg_height", 2, 5),
+        leg_height=r.integer("leg_height", 2, 6),
         seat_thickness=r.integer("seat_thickness", 1, 2),
         back_height=r.integer("back_height", 3, 8),
         leg=r.integer("leg", 1, 2),
@@ -312,11 +312,11 @@ def table(
 
 def draw_table(r: Draw) -> tuple[float, dict]:
     legs = r.choice("legs", ("corner", "corner", "corner", "panel", "pedestal"))
-    w = r.integer("width", 6, 16)
+    w = r.integer("width", 6, 18)
     return r.log_uniform("scale", 0.7, 1.5), dict(
         width=w,
-        depth=r.integer("depth", max(4, w // 2), w),
-        height=r.integer("height", 5, 11),
+        depth=r.integer("depth", max(4, w // 3), w),
+        height=r.integer("height", 3, 12),  # coffee, dining and bar tables
         top_thickness=r.integer("top_thickness", 1, 2),
         leg=r.integer("leg", 1, 2),
         legs=legs,
@@ -371,10 +371,10 @@ def bed(
 
 
 def draw_bed(r: Draw) -> tuple[float, dict]:
-    w = r.integer("width", 5, 12)
+    w = r.integer("width", 5, 14)
     return r.log_uniform("scale", 0.7, 1.4), dict(
         width=w,
-        length=r.integer("length", max(9, w + 4), 18),
+        length=r.integer("length", max(9, w + 4), 20),
         leg_height=r.integer("leg_height", 1, 3),
         mattress=r.integer("mattress", 1, 2),
         headboard=r.integer("headboard", 3, 7),
@@ -420,8 +420,8 @@ def sofa(
 
 def draw_sofa(r: Draw) -> tuple[float, dict]:
     return r.log_uniform("scale", 0.7, 1.4), dict(
-        width=r.integer("width", 9, 20),
-        depth=r.integer("depth", 5, 9),
+        width=r.integer("width", 8, 22),
+        depth=r.integer("depth", 5, 10),
         leg_height=r.integer("leg_height", 0, 2),
         base=r.integer("base", 1, 3),
         arm_height=r.integer("arm_height", 2, 4),
@@ -467,10 +467,10 @@ def bookshelf(
 
 
 def draw_bookshelf(r: Draw) -> tuple[float, dict]:
-    h = r.integer("height", 7, 20)
+    h = r.integer("height", 5, 20)
     return r.log_uniform("scale", 0.7, 1.4), dict(
-        width=r.integer("width", 5, 14),
-        depth=r.integer("depth", 2, 4),
+        width=r.integer("width", 4, 16),
+        depth=r.integer("depth", 2, 5),
         height=h,
         shelves=r.integer("shelves", 2, max(2, min(6, (h + 2) // 3))),
         back=r.chance("back", 0.7),
