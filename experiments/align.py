@@ -48,12 +48,14 @@ def main(cfg: DictConfig) -> float:
     )
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
+    from collect import _revision  # the code revision this job ran (the table's footer lists it)
     success = sum(t["success"] for t in trials) / len(trials)
     metrics = {
         "category": tr.category,
         "method": choices.get("method") or f"{choices.get('scaling')}+{choices.get('registration')}",
         "chain": choices.get("registration"),
         "choices": choices,
+        "revision": _revision(),
         "seed": cfg.seed,
         "trials": len(trials),
         "success_rate": success,

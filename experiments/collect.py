@@ -163,8 +163,20 @@ def _provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
         lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
-    lines += [f"Git revision: `{_revision()}`; Python {sys.version.split()[0]}; {_versions()}.", ""]
+    jobs = sorted(_job_revisions(sweep_dir)) if sweep_dir else []
+    ran = f" (the jobs ran {', '.join(f'`{r}`' for r in jobs)})" if jobs and jobs != [_revision()] else ""
+    lines += [f"Git revision: `{_revision()}`{ran}; Python {sys.version.split()[0]}; {_versions()}.", ""]
     return lines
+
+
+def _job_revisions(sweep_dir: str | os.PathLike) -> set[str]:
+    """The revisions the jobs of a sweep recorded in their metrics.json (``revision``)."""
+    out = set()
+    for path in Path(sweep_dir).glob("*/metrics.json"):
+        rev = json.loads(path.read_text(encoding="utf-8")).get("revision")
+        if rev:
+            out.add(str(rev))
+    return out
 
 
 # ---- the matching benchmark table (port to evaluation/tables/matching.py): the per-query rows of

@@ -43,6 +43,7 @@ def main(cfg: DictConfig) -> float:
     acc = sum(r["correct"] for r in rows) / len(rows) if rows else 0.0
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
+    from collect import _revision  # the code revision this job ran (the table's footer lists it)
     metrics = {
         "table": "matching",
         "shard": cfg.matching.shard,
@@ -54,6 +55,7 @@ def main(cfg: DictConfig) -> float:
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
         "choices": choices,
+        "revision": _revision(),
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)

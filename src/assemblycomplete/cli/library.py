@@ -136,7 +136,7 @@ def _draw_sheet(objs, out: Path) -> None:
         asms.append(o.assembly)
         mark = "" if o.stable else " (unstable)"
         titles.append(f"{o.name}\n{o.bricks} bricks{mark}")
-    render_sheet(asms, out, titles=titles, ncols=8, suptitle="AssemblyComplete object library (colour = part)")
+    render_sheet(asms, out, titles=titles, ncols=12, dpi=72, suptitle="AssemblyComplete object library (colour = part)")
 
 
 def _sheet(args: argparse.Namespace) -> int:

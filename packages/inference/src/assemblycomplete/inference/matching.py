@@ -113,6 +113,20 @@ def _entries(library: Iterable[Any]) -> list[tuple[str | None, str | None, Any]]
     return out
 
 
+def _shape_key(entry: tuple) -> tuple | None:
+    """What a library entry's coarse shape is memoised on: a library object's file (name, path and
+    modification time: the same across ``load_library`` calls, new after a rebuild), else the
+    object itself."""
+    name, _, obj = entry[:3]
+    path = getattr(obj, "path", None)
+    if path is not None:
+        try:
+            return (name, str(path), path.stat().st_mtime_ns)
+        except OSError:
+            return None
+    return (name, id(obj)) if name is not None else None
+
+
 def _assembly(obj: Any) -> Any:
     """The Assembly (or grid) of a library entry: a LibraryObject's ``assembly``, else the entry itself."""
     asm = getattr(obj, "assembly", obj)
@@ -196,8 +210,7 @@ class Matcher:
         field_ = QueryField(q_grid)
         scored = []
         for e in entries:
-            key = (e[0], id(e[2])) if e[0] is not None else None
-            scored.append((self.prefilter.best_pose(self.prefilter.shape(e[2], key), field_), e))
+            scored.append((self.prefilter.best_pose(self.prefilter.shape(e[2], _shape_key(e)), field_), e))
         scored.sort(key=lambda pe: (-pe[0].score, str(pe[1][0])))
         return scored
 

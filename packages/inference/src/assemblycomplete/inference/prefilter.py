@@ -11,7 +11,9 @@ tries, for every library object, a few poses built from the bounding boxes alone
 * the four quarter turns;
 * the smallest scale at which the turned reference's bounding box holds the query's (an
   unfinished structure keeps at least one full extent: a top cut keeps the width and depth, a
-  side cut the height), that scale times ``scales``, and the PCA factor of the paper's eq. 1;
+  side cut the height), that scale times ``scales``, the PCA factor of the paper's eq. 1, and
+  two poses whose footprint and height are scaled on their own, their ratio within ``aspect``
+  of the reference's (objects of one category differ in proportions);
 * the reference standing on the query's ground, its bounding box aligned with the query's at
   the low end, the high end or the centre along x and along y (3 x 3 placements);
 
@@ -21,9 +23,11 @@ computed once per object): a reference feature is kept when its points lie withi
 ``keep_distance`` of the query on average, the kept features' points are charged their distance
 to the query, and every query point its distance to the reference (the cap if its nearest
 reference feature was dropped). ``score = exp(-0.5 * (query side + reference side))``, both sides
-capped at ``cap`` voxels, like the Chamfer term of ``S_com`` against the closest partial build.
-About 100 poses per object cost well under a millisecond each; see docs/inference.md for the
-accuracy and what it costs on a larger library.
+capped at ``cap`` voxels, like the Chamfer term of ``S_com`` against the closest partial build,
+averaged with ``S_dens`` of the query and the built features (their voxels over their box).
+About 100 poses per object cost about a millisecond in all; see docs/inference.md for the
+accuracy and what it costs on a larger library. The best pose also starts the object's full
+registration (:class:`~.matching.Matcher`, ``from_coarse``).
 """
 
 from __future__ import annotations
@@ -179,8 +183,11 @@ class Prefilter:
 
     ``cap``: the distance (voxels) each side's terms are capped at; ``keep_distance``: the mean
     distance to the query under which a reference feature counts as built; ``scales``: factors
-    tried on top of the smallest scale that holds the query; ``max_points``: sample points per
-    reference at most.
+    tried on top of the smallest scale that holds the query; ``aspect``: how far the height's
+    scale may differ from the footprint's (1: uniform scales only); ``max_scale``: larger scales
+    are not tried; ``max_points``: sample points per reference at most; ``refine``: whole-cell
+    shifts (up to this many cells in x and y) tried around the ``refine_poses`` best poses (0: none,
+    the default: no gain measured).
     """
 
     def __init__(self, *, cap: float = 3.0, keep_distance: float = 1.5, scales: Sequence[float] = (1.0, 1.15, 1.3),
@@ -194,6 +201,8 @@ class Prefilter:
         self.max_scale = float(max_scale)
         self.refine = int(refine)
         self.aspect = float(aspect)
+        self.cache_size = 20_000
+        """Reference shapes memoised at most (the oldest go first)."""
         self.refine_poses = int(refine_poses)
         self._shapes: dict = {}
 
@@ -213,6 +222,8 @@ class Prefilter:
             shape = ReferenceShape.of(asm, max_points=self.max_points)
         if key is not None:
             # the reference is kept beside its shape: a key holding its id() stays unique
+            if len(self._shapes) >= self.cache_size:
+                self._shapes.pop(next(iter(self._shapes)))
             self._shapes[key] = (reference, shape)
         return shape
 
