@@ -7,9 +7,13 @@ defaults:
   - library: builtin
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
+  - env: default          # the completion environment's rules and reward
+  - agent: greedy         # greedy | random | ppo
+  - ppo: default          # MaskablePPO hyper-parameters (training)
   - experiment: null
 
 seed: 0
+case: null                # a library object to complete, by name (experiments/complete.py makes its file complete.input)
 
 # The paper's inference chain for one reference; built with hydra.utils.instantiate.
 aligner:
@@ -40,6 +44,31 @@ matcher:
     aspect: 1.6         # footprint and height may also be fitted on their own, their ratio within this of the reference's
     max_scale: 3.0      # scales above this are not tried
     max_points: 250     # sample points per reference (blocks of cells for large ones)
+
+# The main job (assemblycomplete complete / experiments/complete.py): what to complete and where
+# the outputs go. The target is the best library match unless `target` or `reference` says otherwise.
+complete:
+  input: null             # the incomplete structure: native .json, LDraw .ldr/.mpd, StableLego .json, BrickGPT .txt
+  target: null            # a target model in the input file's frame (instead of matching)
+  reference: null         # a library object to align onto the input (instead of matching the whole library)
+  truth: null             # the complete original, where known (default: from a library variant's metadata)
+  exclude: []             # library objects left out of the match
+  jobs: null              # matcher worker processes (null: the CPU count, at most 8)
+  out: null               # output folder (null: outputs/complete/<input name>)
+  log: true               # write the MCAP episode log beside the outputs
+  progress: true          # a progress bar on stderr for long episodes
+  time_limit: null        # seconds of wall clock for the case (match + set-up + episode); past it the run stops, timed_out
+  match_cache: null       # a directory: the match of each input is computed once and shared (sweeps set it)
+
+# Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
+train:
+  inputs: [chair_paper_no_backrest]   # library names or model files; targets are their library matches
+  eval_inputs: []                     # evaluation episodes on these too (default: the training inputs)
+  eval_every: 5000                    # a logged deterministic episode per eval input every this many steps
+  out: outputs/train/ppo              # checkpoints, SB3 logs (CSV, TensorBoard), evaluation logs
+  publish: null                       # copy model.zip, config.yaml, progress.csv, training_curve.png here
+  resume: false                       # continue from the latest checkpoint in `out` (the step count goes on)
+  progress: true                      # a progress bar on stderr
 
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:

@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 import hydra
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
+from assemblycomplete.geometry.provenance import provenance
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
@@ -28,9 +29,10 @@ log = logging.getLogger(__name__)
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 def main(cfg: DictConfig) -> float:
     sys.path.insert(0, str(Path(__file__).resolve().parent))  # the protocol beside this file (also in joblib workers)
-    from table2_trials import run_alignment_trials
+    from table2_protocol import run_alignment_trials
 
     t0 = time.perf_counter()
+    prov = provenance()  # at the start: the code and environment this job runs with
     aligner = instantiate(cfg.aligner)
     tr = cfg.trial
     trials = run_alignment_trials(
@@ -48,19 +50,20 @@ def main(cfg: DictConfig) -> float:
     )
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
-    from collect import _revision  # the code revision this job ran (the table's footer lists it)
     success = sum(t["success"] for t in trials) / len(trials)
     metrics = {
         "category": tr.category,
         "method": choices.get("method") or f"{choices.get('scaling')}+{choices.get('registration')}",
         "chain": choices.get("registration"),
         "choices": choices,
-        "revision": _revision(),
         "seed": cfg.seed,
         "trials": len(trials),
         "success_rate": success,
         "mean_iou": sum(t["iou"] for t in trials) / len(trials),
         "seconds": time.perf_counter() - t0,
+        "overrides": list(hc.overrides.task),
+        "provenance": prov,
+        "git_revision": prov["revision"],
         "per_trial": trials,
     }
     out = Path(hc.runtime.output_dir)

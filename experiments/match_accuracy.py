@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 
 import hydra
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
+from assemblycomplete.geometry.provenance import provenance
 from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
@@ -34,6 +35,7 @@ def main(cfg: DictConfig) -> float:
     import matching_benchmark as mb
 
     t0 = time.perf_counter()
+    prov = provenance()  # at the start: the code and environment this job runs with
     matcher = instantiate(cfg.matcher)
     library = list(instantiate(cfg.library))
     rows = []
@@ -43,7 +45,6 @@ def main(cfg: DictConfig) -> float:
     acc = sum(r["correct"] for r in rows) / len(rows) if rows else 0.0
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
-    from collect import _revision  # the code revision this job ran (the table's footer lists it)
     metrics = {
         "table": "matching",
         "shard": cfg.matching.shard,
@@ -55,7 +56,9 @@ def main(cfg: DictConfig) -> float:
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
         "choices": choices,
-        "revision": _revision(),
+        "overrides": list(hc.overrides.task),
+        "provenance": prov,
+        "git_revision": prov["revision"],
         "per_query": rows,
     }
     out = Path(hc.runtime.output_dir)

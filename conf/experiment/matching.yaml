@@ -2,8 +2,10 @@
 # The matching benchmark (family out, label-free cuts, foreign models), one command:
 #   .venv/bin/python experiments/match_accuracy.py experiment=matching
 # Both rankings (matcher.ranking: partial = ours, s_com = the paper's) with the default shortlist,
-# each in two shards of the queries, run through joblib; the collector callback writes
-# results/tables/matching.md. experiment=matching_full registers every object instead.
+# each in eight shards of the queries (every 8th query; a shard's two rankings run one after the
+# other, so the shards done so far are a sample of every set), run through joblib; the collector
+# callback writes results/tables/matching.{md,csv}. experiment=matching_full registers every
+# object instead.
 defaults:
   - override /library: with_incomplete
   - override /hydra/launcher: joblib
@@ -22,9 +24,9 @@ hydra:
     dir: multirun/matching/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
+      matching.shards: "8"
+      matching.shard: 0,1,2,3,4,5,6,7
       matcher.ranking: partial,s_com
-      matching.shards: "2"
-      matching.shard: 0,1
   launcher:
     n_jobs: 2
     backend: loky

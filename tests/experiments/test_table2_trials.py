@@ -1,48 +1,88 @@
-"""The Table 2 protocol (experiments/table2_trials.py): trial draws and the ground-truth pose."""
+"""A fresh run reproduces committed Table 2 trials exactly.
 
+``results/tables/table2_trials.csv`` holds every trial of the committed Table 2 as its job
+computed it, with the job's Hydra overrides. This test re-runs the first trials of a few jobs
+with the user's command (``experiments/align.py <the job's overrides> trial.count=K``) and
+requires the same numbers to the last bit: a table is only a result if a fresh install
+reproduces it. The jobs are picked from whatever per-trial figures are committed (the
+RANSAC-only chair first: the column that once moved between machines), so a regenerated
+table is tested without editing this file.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
 import sys
+from collections import defaultdict
 from pathlib import Path
 
-import numpy as np
 import pytest
-from assemblycomplete.inference.alignment import Aligner
-from assemblycomplete.inference.library import generate, incomplete_pair
-from assemblycomplete.inference.registration import PRESETS
-from assemblycomplete.inference.target import uniform_scale
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "experiments"))
-
-from table2_trials import bbox_centre, ground_truth_pose, random_pose, run_alignment_trials, trial_factor  # noqa: E402
-
-
-def test_ground_truth_pose_is_close_to_nominal():
-    truth = incomplete_pair(generate("chair"), ["backrest:0.5"], scale=1.4)[1]
-    ref = generate("chair").occupancy
-    for chain in PRESETS.values():  # the oracle is the same for both chains
-        t = ground_truth_pose(ref, truth.occupancy, 1.4, Aligner(registration=chain))
-        assert uniform_scale(t) == pytest.approx(1.4, rel=0.1)
-        assert np.allclose(t[2, :3] / uniform_scale(t), [0, 0, 1], atol=1e-9)  # upright
+REPO = Path(__file__).resolve().parents[2]
+TRIALS = REPO / "results" / "tables" / "table2_trials.csv"
+JOBS = 3
+"""How many jobs to re-run (each a subprocess of a few seconds)."""
+PER_JOB = 2
+"""Trials re-run per job (trials 0 .. PER_JOB-1: each trial is seeded on its own)."""
+EXACT = ("factor", "yaw_deg", "scale", "scale_error", "iou", "iou_truth")
 
 
-def test_trial_helpers():
-    rng = np.random.default_rng(0)
-    f = np.array([trial_factor(rng, [[0.55, 0.8], [1.25, 1.8]]) for _ in range(2000)])
-    assert (((f >= 0.55) & (f <= 0.8)) | ((f >= 1.25) & (f <= 1.8))).all()
-    assert 0.25 < np.mean(f < 1) < 0.45  # weighted by the interval lengths 0.25 : 0.55
-    with pytest.raises(ValueError):
-        trial_factor(rng, [])
-    g = np.zeros((8, 8, 8), bool)
-    g[1:3, 2:6, 0:4] = True
-    assert np.allclose(bbox_centre(g), [2, 4, 2])
-    t, theta, off = random_pose(np.array([2.0, 4.0, 2.0]), rng, 5.0)
-    assert np.allclose(t[:3, :3] @ [2, 4, 2] + t[:3, 3], np.array([2, 4, 2]) + off)
-    assert abs(off[0]) <= 5 and 0 <= off[2] <= 1.25 and 0 <= theta < 2 * np.pi
+def _committed() -> dict[str, list[dict]]:
+    if not TRIALS.is_file():
+        pytest.fail(f"{TRIALS} is missing: regenerate Table 2 (experiments/align.py experiment=table2)")
+    by_job: dict[str, list[dict]] = defaultdict(list)
+    with open(TRIALS, newline="", encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            by_job[row["overrides"]].append(row)
+    return by_job
 
 
-def test_one_trial_of_each_chain():
-    for name, chain in PRESETS.items():
-        rows = run_alignment_trials(Aligner(registration=chain), "chair", count=1, factor_ranges=[[0.6, 0.65]])
-        assert len(rows) == 1 and 0.0 <= rows[0]["iou"] <= 1.0, name
-        assert rows[0]["success"] == (rows[0]["iou"] >= 0.6)
-    with pytest.raises(ValueError, match="count"):
-        run_alignment_trials(Aligner(), "chair", count=0)
+def _pick(by_job: dict[str, list[dict]]) -> list[str]:
+    """The RANSAC-only chair (if present), then jobs spread over the sorted rest."""
+    keys = sorted(by_job)
+    first = [k for k in keys if by_job[k][0]["object"] == "chair" and by_job[k][0]["method"] == "ransac"]
+    rest = [k for k in keys if k not in first]
+    step = max(1, len(rest) // max(1, JOBS - len(first)))
+    return (first + rest[::step])[:JOBS]
+
+
+def _blas_core() -> str:
+    code = "import assemblycomplete.geometry.blas as b; print(b.blas_core())"
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+
+
+@pytest.fixture(scope="module")
+def committed():
+    by_job = _committed()
+    cores = {r["blas_core"] for rows in by_job.values() for r in rows}
+    here = _blas_core()
+    if cores != {here}:
+        pytest.skip(f"the committed trials were computed with OpenBLAS kernels {sorted(cores)}, this machine uses "
+                    f"{here!r} (see docs/reproduce.md, 'Same numbers on every machine')")
+    return by_job
+
+
+@pytest.mark.parametrize("index", range(JOBS))
+def test_committed_table2_trials_are_reproduced_exactly(committed, tmp_path, index):
+    jobs = _pick(committed)
+    if index >= len(jobs):
+        pytest.skip("fewer committed jobs")
+    key = jobs[index]
+    rows = sorted(committed[key], key=lambda r: int(r["trial"]))[:PER_JOB]
+    overrides = [o for o in key.split() if not o.startswith(("hydra.", "trial.count="))]
+    cmd = [sys.executable, str(REPO / "experiments" / "align.py"), *overrides, f"trial.count={len(rows)}",
+           "hydra.mode=RUN", f"hydra.run.dir={tmp_path}"]
+    env = {**os.environ, "HYDRA_FULL_ERROR": "1"}
+    done = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, env=env, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    got = json.loads((tmp_path / "metrics.json").read_text())["per_trial"]
+    assert len(got) == len(rows)
+    for want, have in zip(rows, got):
+        assert int(want["trial"]) == have["trial"]
+        where = f"{key}, trial {want['trial']}"
+        assert (want["success"] == "True") == have["success"], where
+        for k in EXACT:
+            assert float(want[k]) == have[k], f"{where}: {k} {have[k]!r} != committed {want[k]}"

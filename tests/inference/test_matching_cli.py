@@ -48,7 +48,8 @@ def test_match_text_and_errors(files, capsys):
     assert "best match" in text and "ranking (by S_com):" in text and "kept" not in text
     assert "3 of 3 library objects registered in full" in text
     assert main(["match", str(query), "--library", str(lib), "--jobs", "0"]) == 2
-    assert "--jobs must be at least 1" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--jobs" in err and "at least 1" in err
     assert main(["match", str(tiny), "--library", str(lib)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and "tiny.json" in err and "at least" in err

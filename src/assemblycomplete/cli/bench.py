@@ -9,15 +9,28 @@ from __future__ import annotations
 import argparse
 import importlib
 
-from .common import print_json
+from .common import integer, print_json
 
 BENCHMARKS = {
-    "similarity": ("assemblycomplete.geometry.bench_similarity", "S_com of two ~800-brick structures on 48^3"),
+    "similarity": ("assemblycomplete.geometry.bench_similarity:run", "S_com of two ~800-brick structures on 48^3"),
     "stability": (
-        "assemblycomplete.geometry.stability.bench",
-        "one-shot LP at ~860 bricks; incremental re-checks while building ~600 bricks",
+        "assemblycomplete.geometry.stability.bench:run",
+        "clutch chair / table / shelf (both rules) and compression blocks: one-shot and incremental, beside the reference",
+    ),
+    "masks": (
+        "assemblycomplete.pipeline.bench:run_masks",
+        "action masks 1-5 over the 48^3 action space and the exact similarity mask, ~560-brick chair",
+    ),
+    "policy": (
+        "assemblycomplete.pipeline.bench:run_policy",
+        "PPO policy on the paper's chair at 48^3: rollout forward, minibatch, memory, episode time",
+    ),
+    "complete": (
+        "assemblycomplete.pipeline.bench:run_complete",
+        "greedy completions end to end (tiny chair, temple, big chair; stability off and lazy)",
     ),
 }
+"""name -> ("module:function", help); the function takes ``seed`` (and ``repeats``) and returns the figures."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,17 +40,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     for name, (_, help_text) in BENCHMARKS.items():
         p = bench_sub.add_parser(name, help=help_text)
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
-        p.add_argument("--repeats", type=int, default=None, help="timed repeats (median is reported)")
-        p.add_argument("--seed", type=int, default=0, help="seed of the generated structures")
+        p.add_argument("--repeats", type=integer(lo=1, hi=1000), default=None, help="timed repeats (median is reported)")
+        p.add_argument("--seed", type=integer(lo=0, hi=2**32 - 1), default=0, help="seed of the generated structures")
         p.set_defaults(func=_run, bench_name=name)
 
 
 def _run(args: argparse.Namespace) -> int:
-    module = importlib.import_module(BENCHMARKS[args.bench_name][0])
+    module_name, func = BENCHMARKS[args.bench_name][0].split(":")
     kwargs = {"seed": args.seed}
     if args.repeats is not None:
         kwargs["repeats"] = args.repeats
-    figures = module.run(**kwargs)
+    figures = getattr(importlib.import_module(module_name), func)(**kwargs)
     if args.json:
         print_json(figures)
     else:

@@ -1,0 +1,135 @@
+"""The matching benchmark: is the category of an unfinished model named?
+
+Each job of the multirun (``experiments/match_accuracy.py``) matches a shard of the benchmark's
+queries (``experiments/matching_benchmark.py``: ``family_out``, ``cuts``, ``foreign``) with one
+ranking and records one row per query in ``per_query``: ``query``, ``variant``, ``category``,
+``how`` (what was taken away), ``ranked_by`` (``partial`` or ``s_com``), ``shortlist`` (0: full
+search), ``best``, ``best_category``, ``score``, ``s_com``, ``correct`` (top-1), ``top3``,
+``rank_of_category``, ``coarse_rank_of_category``, ``registered``, ``candidates`` and
+``seconds``. The table gives top-1 and top-3 per variant and run (ranking, shortlist), the
+targets, the cut kinds, the categories, the coarse pass and every miss.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from .builder import Table, collect_rows
+
+__all__ = ["CRITERIA", "MATCHING", "TARGETS", "VARIANT_TITLES", "matching_frame", "matching_markdown"]
+
+
+def matching_frame(sweep_dir: Path) -> pd.DataFrame:
+    """The per-query rows of every matching job, by query (stable: job order within a query)."""
+    return collect_rows(sweep_dir, "per_query").sort_values("query", kind="stable").reset_index(drop=True)
+
+
+CRITERIA = {
+    "partial": "partial S_com (default, beyond the paper)",
+    "s_com": "the paper's S_com",
+}
+_LABEL = {"partial": "partial S_com", "s_com": "S_com"}
+VARIANT_TITLES = {"family_out": "family out (library variants, whole family left out)",
+                  "cuts": "label-free cuts of library objects (family left out)",
+                  "foreign": "foreign models, cut the label-free ways"}
+TARGETS = {"family_out": 85.0, "foreign": 75.0}
+"""Top-1 targets in percent."""
+
+
+def _pct(x: pd.Series) -> str:
+    return f"{100.0 * x.astype(bool).mean():.1f} % ({int(x.astype(bool).sum())})" if len(x) else "-"
+
+
+def matching_markdown(q: pd.DataFrame) -> list[str]:
+    """The matching benchmark: top-1 / top-3 per variant and run (ranking, shortlist), the cut
+    kinds, the categories, the coarse pass, and every miss."""
+    q = q.copy()
+    if "variant" not in q.columns:
+        q["variant"] = "family_out"
+    q["shortlist"] = q["shortlist"].fillna(0).astype(int) if "shortlist" in q.columns else 0
+    q["ranked_by"] = q["ranked_by"].fillna("s_com") if "ranked_by" in q.columns else "s_com"
+    if "top3" not in q.columns:
+        q["top3"] = q["correct"]
+    q["run"] = [f"{_LABEL.get(r, r)}, " + (f"shortlist {k}" if k else "full search")
+                for r, k in zip(q["ranked_by"], q["shortlist"])]
+    q = q.drop_duplicates(subset=["run", "variant", "query"], keep="last")
+    order = sorted(set(q["run"]), key=lambda r: (not r.startswith("partial"), "full" in r, r))
+    variants = [v for v in VARIANT_TITLES if v in set(q["variant"])] + sorted(set(q["variant"]) - set(VARIANT_TITLES))
+    lines = ["# Library matching: is the unfinished model's category named?", "",
+             "Top-1: the best-ranked library object has the query's category; top-3: one of the three",
+             "best-ranked objects has it. Queries and protocol: `experiments/matching_benchmark.py`,",
+             "docs/inference.md (\"Matching benchmark\").", ""]
+    lines += ["| Variant | Queries | " + " | ".join(f"{r}: top-1 | top-3" for r in order) + " |",
+              "|---|---|" + "---|---|" * len(order)]
+    for v in variants:
+        cells = []
+        for r in order:
+            g = q[(q["run"] == r) & (q["variant"] == v)]
+            cells.append(f"**{_pct(g['correct'])}** | {_pct(g['top3'])}")
+        count = max(int(((q["run"] == r) & (q["variant"] == v)).sum()) for r in order)
+        lines.append(f"| {VARIANT_TITLES.get(v, v)} | {count} | " + " | ".join(cells) + " |")
+    lines += [""]
+    for v, target in TARGETS.items():
+        for r in order:
+            g = q[(q["run"] == r) & (q["variant"] == v)]
+            if len(g) and r.startswith("partial"):
+                got = 100.0 * g["correct"].astype(bool).mean()
+                verdict = "met" if got >= target else f"missed by {target - got:.1f} points"
+                lines.append(f"- {v}, {r}: top-1 {got:.1f} % against the target {target:.0f} %: {verdict}.")
+    lines += ["", "By cut kind (label-free cuts and foreign models), top-1:", "",
+              "| Cut | " + " | ".join(f"{v}: " + " / ".join(_LABEL.get(x, x) for x in ("partial", "s_com")) for v in
+                                    [v for v in ("cuts", "foreign") if v in variants]) + " |",
+              "|---|" + "---|" * len([v for v in ("cuts", "foreign") if v in variants])]
+    q["cut"] = q["how"].fillna("").str.split().str[0] if "how" in q.columns else ""
+    for kind in ("top", "side", "oblique", "chunk"):
+        cells = []
+        for v in (v for v in ("cuts", "foreign") if v in variants):
+            parts = []
+            for r in order[:2]:
+                g = q[(q["run"] == r) & (q["variant"] == v) & (q["cut"] == kind)]
+                parts.append(_pct(g["correct"]))
+            cells.append(" / ".join(parts))
+        lines.append(f"| {kind} | " + " | ".join(cells) + " |")
+    first = order[0]
+    lines += ["", f"By category, top-1 ({first}):", "",
+              "| Category | " + " | ".join(variants) + " |", "|---|" + "---|" * len(variants)]
+    for cat in sorted(set(q["category"])):
+        cells = []
+        for v in variants:
+            g = q[(q["run"] == first) & (q["variant"] == v) & (q["category"] == cat)]
+            cells.append(f"{int(g['correct'].astype(bool).sum())} / {len(g)}" if len(g) else "-")
+        lines.append(f"| {cat} | " + " | ".join(cells) + " |")
+    lines += ["", "The coarse pass and the time per query (median over the queries of each run):", "",
+              "| Run | Registered in full | Library | Category in the shortlist | Seconds per query |",
+              "|---|---|---|---|---|"]
+    for r in order:
+        g = q[q["run"] == r]
+        inlist = "-"
+        if "coarse_rank_of_category" in g.columns and (g["shortlist"] > 0).any():
+            k = int(g["shortlist"].iloc[0])
+            inlist = _pct(g["coarse_rank_of_category"].fillna(10**6) <= k)
+        lines.append(f"| {r} | {g['registered'].median():.0f} | {g['candidates'].median():.0f} | {inlist} | "
+                     f"{g['seconds'].median():.2f} |")
+    lines += ["", f"Every miss ({first}): query, what was taken away, the best reference, its score, and the rank of the",
+              "query's category among the fully registered objects (- : not among them):", "",
+              "| Variant | Query | Taken away | Best | Score | Rank |", "|---|---|---|---|---|---|"]
+    miss = q[(q["run"] == first) & ~q["correct"].astype(bool)]
+    for _, r in miss.sort_values(["variant", "query"]).iterrows():
+        rank = "-" if pd.isna(r.get("rank_of_category")) else int(r["rank_of_category"])
+        lines.append(f"| {r['variant']} | {r['query']} | {r.get('how', '')} | {r['best']} ({r['best_category']}) | "
+                     f"{r['score']:.3f} | {rank} |")
+    lines.append("")
+    return lines
+
+
+MATCHING = Table(
+    name="matching",
+    frame=matching_frame,
+    markdown=matching_markdown,
+    packages=("assemblycomplete-geometry", "assemblycomplete-inference", "open3d", "numpy", "scipy"),
+    csv_drop=("seconds",),
+    description="the matching benchmark: top-1 / top-3 category accuracy per query set and ranking",
+)
+"""The matching benchmark table, from a multirun of ``experiments/match_accuracy.py``."""
