@@ -24,7 +24,6 @@ import torch.nn.functional as F
 from assemblycomplete.env.actions import N_BRICKS, N_CHANNELS
 from torch import nn
 
-
 RECEPTIVE_RADIUS = 5
 """How far (in cells, along an axis) an input cell can reach an output logit: the full-resolution
 3x3x3 layer (1), the stride-2 and the half-resolution 3x3x3 layers (4 at full resolution), and the
