@@ -68,7 +68,8 @@ PLUGINS = {"hydra-joblib-launcher", "hydra-submitit-launcher", "tensorboard"} | 
 
 
 def test_root_declares_what_cli_and_experiments_import():
-    used = _distributions(_imports(REPO / "src") | _imports(REPO / "experiments"))
+    siblings = {p.stem for p in (REPO / "experiments").glob("*.py")}  # the entry points import their neighbours
+    used = _distributions(_imports(REPO / "src") | (_imports(REPO / "experiments") - siblings))
     used = {"hydra-core" if d == "hydra" else d for d in used}
     declared = _declared(None)
     assert used - declared == set(), "the CLI or experiments import undeclared distributions"

@@ -51,7 +51,7 @@ def test_table2_matches_the_committed_table(tmp_path):
     times = {}
     grid = committed.split("job wall time, ")[1].split("\n", 1)[1]
     methods = ["no_scale", "ransac", "icp", "ransac_icp"]
-    for line in grid.split("\n\n")[1].splitlines():
+    for line in grid.split("\n\n")[0].splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) == 5 and cells[0] not in ("Object", "---"):
             for m, cell in zip(methods, cells[1:]):
@@ -105,7 +105,8 @@ def test_matching_matches_the_committed_table(tmp_path):
     md = (tmp_path / "m.md").read_text()
     assert _body(md) == _body(committed)
     assert "Provenance: revision `r`" in md and "experiment=matching" in md
-    assert (tmp_path / "m.csv").read_text() == (TABLES_DIR / "matching.csv").read_text()
+    ours = pd.read_csv(tmp_path / "m.csv", keep_default_na=False, na_values=[""])
+    pd.testing.assert_frame_equal(ours, frame, check_exact=False, rtol=1e-9)  # floats through JSON: 10 digits
 
 
 def test_table2_small_sweep(tmp_path):

@@ -172,8 +172,11 @@ def test_a_stale_shape_entry_is_not_used(tmp_path):
 
     from assemblycomplete.inference.library.build import SHAPES
 
-    for name in ("index.json", SHAPES, "chair_tiny.json"):
+    for name in (SHAPES, "chair_tiny.json"):
         shutil.copy(DATA_DIR / name, tmp_path / name)
+    index = json.loads((DATA_DIR / "index.json").read_text(encoding="utf-8"))
+    index["objects"] = [row for row in index["objects"] if row["name"] == "chair_tiny"]  # every file it names exists
+    (tmp_path / "index.json").write_text(json.dumps(index), encoding="utf-8")
     obj = find("chair_tiny", directory=tmp_path)
     assert obj.shape_cells() is not None
     (tmp_path / "chair_tiny.json").write_text((tmp_path / "chair_tiny.json").read_text() + " ")
