@@ -9,7 +9,7 @@
 # ablation_masks    beyond the paper           results/tables/ablation_masks.{md,csv}
 # table3            paper Table 3              results/tables/table3.{md,csv}
 # agents            beyond the paper           results/tables/agents.{md,csv} (needs the committed PPO checkpoint)
-# matching          leave-one-out matching accuracy (not in the default set: about 10 min)
+# matching          the matching benchmark (not in the default set: 39 min for 12 of its 16 jobs)
 # Each multirun's jobs print their own lines; this script prints one line per table with its
 # elapsed time. See docs/reproduce.md for what each takes on a 2-core machine.
 set -euo pipefail
