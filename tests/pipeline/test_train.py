@@ -19,12 +19,15 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
     assert main(["train", "--out", str(out), "--timesteps", "128", "--no-publish", "--json", "--", *TINY]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["timesteps"] == 128 and summary["tasks"] == ["chair_tiny_no_backrest"]
-    for name in ("model.zip", "config.yaml", "progress.csv", "training_curve.png", "tasks.npz"):
+    for name in ("model.zip", "config.yaml", "progress.csv", "training_curve.png"):
         assert (out / name).is_file(), name
+    assert any((out / "match_cache").iterdir()), "the training tasks' matches are cached"
     assert (out / "checkpoints" / "ppo_128_steps.zip").is_file()
     evals = sorted((out / "eval").glob("step_*/*.mcap"))
     assert evals and read_episode(evals[-1]).complete
-    assert "eval/mean_final_s_com" in pd.read_csv(out / "progress.csv").columns
+    progress = pd.read_csv(out / "progress.csv")
+    evals = progress[progress["eval/mean_final_s_com"].notna()]
+    assert len(evals) and evals["time/total_timesteps"].notna().all()  # each evaluation at its step
     # resume: the step count goes on from the latest checkpoint
     assert main(["train", "--out", str(out), "--timesteps", "192", "--resume", "--no-publish", "--json", "--", *TINY]) == 0
     resumed = json.loads(capsys.readouterr().out)
@@ -34,3 +37,13 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
 def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path, capsys):
     code = main(["train", "--out", str(tmp_path / "empty"), "--resume", "--no-publish", "--", *TINY])
     assert code == 2 and "no checkpoint to resume from" in capsys.readouterr().err
+
+
+def test_bad_training_options_are_clear_errors_before_any_work(tmp_path, capsys):
+    for extra, expect in ((["ppo.n_envs=0"], "ppo.n_envs must be at least 1"), (["seed=1.5"], "seed must be an integer"),
+                          (["ppo.vec_env=threads"], "ppo.vec_env")):
+        out = tmp_path / "bad"
+        code = main(["train", "--out", str(out), "--no-publish", "--", *TINY, *extra])
+        err = capsys.readouterr().err
+        assert code == 2 and err.startswith("error: ") and expect in err and "Traceback" not in err, err
+        assert not out.exists()

@@ -15,12 +15,12 @@ incomplete structure overlaid with the aligned reference, beside the ranking.
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
+from assemblycomplete.geometry.processes import available_cpus
 from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
 
 from .common import CliError, check_figure, integer, print_json
@@ -96,14 +96,6 @@ class _FileRef:
             feature_groups(self.assembly)
         except AssemblyError as exc:
             raise exc.located(file=str(path)) from None
-
-
-def _cpus() -> int:
-    """CPUs this process may run on (affinity and cgroup sets honoured where the OS says)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def load_library_arg(library: str | None) -> list:
@@ -212,7 +204,7 @@ def run(args: argparse.Namespace) -> int:
     aligner = Aligner(PCAScaler(enabled=not args.no_scaling), Registration(config))
     ranking = args.ranking or ("s_com" if args.chain == "paper" else RANKINGS[0])
     full = args.shortlist == 0 or args.shortlist >= len(library)
-    jobs = args.jobs if args.jobs is not None else min(8, _cpus())
+    jobs = args.jobs if args.jobs is not None else min(8, available_cpus())
     # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
     matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
                       threads=1 if full else jobs, from_coarse=args.chain != "paper")

@@ -56,7 +56,7 @@ def masks_state():
 
 def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, Any]:
     from assemblycomplete.env.actions import CHANNEL_FOOTPRINTS, N_ORI
-    from assemblycomplete.env.masks import GeometricMasks, allowed_region, geometric_mask
+    from assemblycomplete.env.masks import GeometricMasks, allowed_region, candidate_cells, geometric_mask
     from assemblycomplete.env.reference import reference_geometric_mask, reference_s_com_after
     from assemblycomplete.geometry import Brick
     from assemblycomplete.geometry.bricks import CATALOGUE
@@ -66,7 +66,7 @@ def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, An
     allowed = allowed_region(target, 1)
     inv = np.full(8, 1000)
     base = GeometricMasks(state.occupancy, allowed, inv)
-    # one placement: the first valid 2x4 of the backrest layer range (deterministic)
+    # one placement: a valid action drawn with the seed (deterministic)
     valid = np.argwhere(base.valid)
     rng = np.random.default_rng(seed)
     ch, x, y, z = (int(v) for v in valid[rng.integers(len(valid))])
@@ -96,13 +96,7 @@ def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, An
     shape = (16, *placed.grid_size)
 
     def groups_of(mask_flat):
-        c, gx, gy, gz = np.unravel_index(np.flatnonzero(mask_flat), shape)
-        out = []
-        for channel in np.unique(c):
-            sel = c == channel
-            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[channel])
-            out.append(brick_cells((fx, fy), np.stack([gx[sel], gy[sel], gz[sel]], axis=1)))
-        return out, np.flatnonzero(mask_flat)
+        return candidate_cells(*np.unravel_index(np.flatnonzero(mask_flat), shape)), np.flatnonzero(mask_flat)
 
     groups_before, _ = groups_of(base.valid.ravel())
     groups_after, actions = groups_of(result)
@@ -260,7 +254,9 @@ def run_policy(repeats: int = 7, seed: int = 0, rss: bool = True, episodes: bool
     env = AssemblyCompleteEnv(task, config=env_cfg)
     obs, _ = env.reset()
     space = env.action_space
-    policy = VoxelMaskablePolicy(env.observation_space, space, lambda _: 3e-4)
+    trained = PPOConfig()  # the network and crop the training preset trains (and the checkpoint holds)
+    policy = VoxelMaskablePolicy(env.observation_space, space, lambda _: 3e-4, pad=trained.pad,
+                                 net_kwargs={"width": trained.width, "context": trained.context})
     policy.set_training_mode(False)
     n = space.n
 
@@ -347,7 +343,8 @@ def run_policy(repeats: int = 7, seed: int = 0, rss: bool = True, episodes: bool
         "grid": list(env_cfg.grid_size),
         "actions": n,
         "valid_actions": int(mask.sum()),
-        "crop": [int(v) for v in (hi - lo)],
+        "crop": [int(v) for v in (hi - lo)],  # the allowed box; the network runs on it padded by "pad"
+        "pad": int(policy.pad),
         "rollout_forward_median_ms": _ms(fwd),
         "rollout_forward_plain_median_ms": _ms(plain),
         "rollout_forward_ratio": _ms(plain) / _ms(fwd),
@@ -403,12 +400,4 @@ def _untrained_or_committed(env, policy):
     from .hydra_config import REPO
 
     ck = REPO / "results" / "checkpoints" / "ppo_chair" / "model.zip"
-    if ck.is_file():
-        return PPOAgent(ck)
-    agent = PPOAgent.__new__(PPOAgent)
-    agent.policy, agent.deterministic, agent.seed, agent._cache, agent.name = policy, True, 0, None, "ppo"
-    import torch as th
-
-    agent._generator = th.Generator()
-    policy.set_training_mode(False)
-    return agent
+    return PPOAgent(ck) if ck.is_file() else PPOAgent.from_policy(policy)

@@ -20,7 +20,6 @@ sweep share one match per input.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,9 +29,10 @@ from typing import Any
 import numpy as np
 from assemblycomplete.geometry import Assembly
 from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.geometry.processes import available_cpus
 from omegaconf import DictConfig, OmegaConf
 
-from .workspace import load_model, move, place_input, truth_from_metadata
+from .workspace import load_input, load_model, move, place_input, truth_from_metadata
 
 
 class CompletionError(AssemblyError):
@@ -103,17 +103,26 @@ class CompletionResult:
         }
 
 
-def _cpus() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
-def _instantiate(node, **kwargs):
+def _instantiate(node, what: str, **kwargs):
+    """``hydra.utils.instantiate``; a config value the target refuses (a ``ValueError`` or
+    ``TypeError``, e.g. ``seed=abc``) is a :class:`CompletionError` naming ``what``."""
+    from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
-    return instantiate(node, **kwargs)
+    try:
+        return instantiate(node, **kwargs)
+    except InstantiationException as exc:
+        cause = exc.__cause__ or exc
+        if isinstance(cause, (ValueError, TypeError)):
+            raise CompletionError(f"{what}: {cause}") from None
+        raise
+
+
+def check_seed(cfg: DictConfig) -> None:
+    """``seed`` must be an integer (or null); checked before anything runs."""
+    seed = cfg.get("seed")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise CompletionError(f"seed must be an integer, got {seed!r}")
 
 
 def make_agent(cfg: DictConfig):
@@ -126,15 +135,13 @@ def make_agent(cfg: DictConfig):
     if cfg.agent.get("checkpoint"):
         kwargs["checkpoint"] = str(repo_path(cfg.agent.checkpoint))
     try:
-        return _instantiate(cfg.agent, **kwargs)
+        return _instantiate(cfg.agent, "agent", **kwargs)
     except InstantiationException as exc:
         cause = exc.__cause__ or exc
         if isinstance(cause, FileNotFoundError):
             raise CompletionError(
                 f"{cause.filename}: no such checkpoint (train one with `assemblycomplete train`, or set agent.checkpoint)"
             ) from None
-        if isinstance(cause, ValueError):
-            raise CompletionError(f"agent: {cause}") from None
         raise
 
 
@@ -163,9 +170,9 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             )
         ref = Reference(model.name or Path(path).stem, model.category, "file", None)
         return ref, target, 0.0
-    matcher = _instantiate(cfg.matcher)
+    matcher = _instantiate(cfg.matcher, "matcher")
     jobs = cc.get("jobs")
-    matcher.n_jobs = int(jobs) if jobs is not None else min(8, _cpus())
+    matcher.n_jobs = int(jobs) if jobs is not None else min(8, available_cpus())
     if cc.get("reference"):
         from assemblycomplete.inference.library import find
 
@@ -185,7 +192,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
             return ref, np.asarray(alignment.target, dtype=bool), seconds
     else:
-        library = list(_instantiate(cfg.library))
+        library = list(_instantiate(cfg.library, "library"))
         exclude = [str(v) for v in (cc.get("exclude") or [])]
         skip = set(exclude)
         objects = [o for o in library if getattr(o, "name", None) not in skip]
@@ -297,9 +304,11 @@ def run_completion(
         env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
     except (TypeError, ValueError) as exc:
         raise CompletionError(f"config: {exc}") from None
+    check_seed(cfg)
+    agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     grid = env_cfg.grid_size
-    raw = load_model(input_file)
-    query, offset = place_input(raw, grid, file=input_file)
+    raw, declared = load_input(input_file)
+    query, offset = place_input(raw, grid, file=input_file, keep=declared)
     # ground truth: a given file, else the input's own metadata (library incomplete variants)
     truth = None
     if cc.get("truth"):
@@ -328,7 +337,6 @@ def run_completion(
             env = AssemblyCompleteEnv(task, config=env_cfg)
     except TimeLimitExceeded:
         pass
-    agent = make_agent(cfg)
     target_s = time.perf_counter() - t0
     if on_start is not None and env is not None:
         t0 = time.perf_counter()

@@ -3,8 +3,9 @@
 :func:`run_training` (called by ``assemblycomplete train`` and ``experiments/train.py``):
 
 1. the training tasks: each input of ``train.inputs`` on the workspace with its target — the
-   best library match (as the main job would find it; matched once and cached in the output
-   folder as ``tasks.npz``, so a resumed run trains on exactly the same targets);
+   best library match (as the main job would find it; matched once and kept in the output
+   folder's ``match_cache``, keyed on the input, the matcher and the library's bytes, so a
+   resumed run trains on the same targets and a rebuilt library matches again);
 2. :func:`assemblycomplete.agents.training.train` on ``ppo.n_envs`` parallel environments of
    those tasks (``env`` config; the experiment sets the stability rule off during training:
    one LP per step would dominate the hour, and an agent that tries an unstable brick at test
@@ -26,8 +27,8 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from .complete import CompletionError, resolve_target
-from .workspace import load_model, place_input
+from .complete import CompletionError, check_seed, resolve_target
+from .workspace import load_input, place_input
 
 
 def _library_path(name_or_path: str) -> str:
@@ -43,31 +44,23 @@ def _library_path(name_or_path: str) -> str:
 
 
 def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
-    """The :class:`~assemblycomplete.env.CompletionTask` of every input (matched targets)."""
+    """The :class:`~assemblycomplete.env.CompletionTask` of every input (matched targets).
+    ``cache``: a match-cache directory (:mod:`.match_cache`: keyed on the input, the matcher's
+    config and the library's bytes, so a changed library or matcher matches again)."""
     from assemblycomplete.env import CompletionTask, EnvConfig
 
     grid = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True)).grid_size
-    cached = {}
-    if cache is not None and cache.is_file():
-        with np.load(cache, allow_pickle=False) as data:
-            cached = {k: data[k] for k in data.files}
-    tasks, fresh = [], {}
+    over: dict[str, Any] = {"target": None, "reference": None}
+    if cache is not None:
+        over["match_cache"] = str(cache)
+    sub = OmegaConf.merge(cfg, {"complete": over})
+    tasks = []
     for name in inputs:
         path = _library_path(str(name))
-        query, offset = place_input(load_model(path), grid, file=path)
-        key = Path(path).stem
-        if key in cached and cached[key].shape == tuple(grid):
-            target = cached[key].astype(bool)
-        else:
-            sub = OmegaConf.merge(cfg, {"complete": {"target": None, "reference": None}})
-            _, target, _ = resolve_target(sub, query, offset, path)
-            fresh[key] = target
-        tasks.append(CompletionTask(query, target, name=key))
-    if cache is not None and fresh:
-        from assemblycomplete.geometry.atomic import atomic_write
-
-        everything = {**cached, **fresh}
-        atomic_write(cache, lambda p: np.savez_compressed(open(p, "wb"), **everything))
+        model, declared = load_input(path)
+        query, offset = place_input(model, grid, file=path, keep=declared)
+        _, target, _ = resolve_target(sub, query, offset, path)
+        tasks.append(CompletionTask(query, target, name=Path(path).stem))
     return tasks
 
 
@@ -88,32 +81,13 @@ class _EnvFactory:
 
 def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
     from assemblycomplete.agents import run_episode
-    from assemblycomplete.agents.distribution import ValidSets
+    from assemblycomplete.agents.ppo import PPOAgent
     from assemblycomplete.env import AssemblyCompleteEnv
     from assemblycomplete.evaluation.episode_log import EpisodeWriter
+    from assemblycomplete.geometry.provenance import git_revision
     from stable_baselines3.common.callbacks import BaseCallback
 
     from .run import _brick
-
-    class _PolicyAgent:
-        """The policy being trained, argmax over the valid actions."""
-
-        name = "ppo"
-
-        def __init__(self, policy) -> None:
-            self.policy = policy
-
-        def reset(self, seed=None) -> None:
-            return None
-
-        def act(self, obs, mask, env):
-            import torch as th
-            from assemblycomplete.agents.ppo import _to_tensor
-
-            with th.no_grad():
-                logits, _, lo, hi = self.policy.run_network(_to_tensor(obs, self.policy.device))
-                dist = self.policy.distribution(logits, lo, hi, ValidSets.from_masks(mask), obs["grid"].shape[-3:])
-                return int(dist.mode()[0])
 
     class EvalEpisodes(BaseCallback):
         def __init__(self) -> None:
@@ -131,8 +105,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
             self.evaluate()
 
         def evaluate(self) -> None:
-            self.model.policy.set_training_mode(False)
-            agent = _PolicyAgent(self.model.policy)
+            agent = PPOAgent.from_policy(self.model.policy)  # (puts the policy in evaluation mode)
             step_dir = out / "eval" / f"step_{self.model.num_timesteps}"
             step_dir.mkdir(parents=True, exist_ok=True)
             finals = []
@@ -141,7 +114,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                 record = {
                     "schema": "assemblycomplete.episode/1",
                     "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    "git_revision": None,
+                    "git_revision": git_revision(),
                     "hydra_overrides": [],
                     "config": OmegaConf.to_container(cfg, resolve=True),
                     "agent": "ppo",
@@ -166,10 +139,28 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                 self.logger.record(f"eval/{task.name}_final_s_com", env.s_com)
                 self.logger.record(f"eval/{task.name}_return", res.total_reward)
             self.logger.record("eval/mean_final_s_com", float(np.mean(finals)))
+            self.logger.record("time/total_timesteps", self.model.num_timesteps)  # (the row's x in the curve)
             self.logger.dump(self.model.num_timesteps)
-            self.model.policy.set_training_mode(False)
 
     return EvalEpisodes()
+
+
+def merged_progress(out: Path):
+    """Every progress CSV under ``out`` (a resumed run writes its own) as one DataFrame in step
+    order, or None. Rows an older run logged without a step count (its evaluations) take the
+    step of the row before them, the rollout they followed."""
+    import pandas as pd
+
+    frames = []
+    for p in sorted(out.glob("**/progress.csv")):
+        if p.stat().st_size:
+            df = pd.read_csv(p)
+            if "time/total_timesteps" in df:
+                df["time/total_timesteps"] = df["time/total_timesteps"].ffill()
+            frames.append(df)
+    if not frames:
+        return None
+    return pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps", kind="stable")
 
 
 def training_curve(out: Path, png: Path) -> None:
@@ -178,12 +169,10 @@ def training_curve(out: Path, png: Path) -> None:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-    import pandas as pd
 
-    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
-    if not frames:
+    df = merged_progress(out)
+    if df is None:
         raise CompletionError(f"{out}: no progress.csv to draw a training curve from")
-    df = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps")
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
     steps = df["time/total_timesteps"]
     for ax, col, title in (
@@ -197,10 +186,10 @@ def training_curve(out: Path, png: Path) -> None:
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("environment steps")
     fig.tight_layout()
-    from assemblycomplete.geometry.atomic import atomic_write
+    from assemblycomplete.geometry.render import save_figure
 
     try:
-        atomic_write(png, lambda p: fig.savefig(p, format="png", dpi=110))
+        save_figure(fig, png, dpi=110)
     finally:
         plt.close(fig)
 
@@ -211,11 +200,9 @@ PUBLISHED = ("model.zip", "config.yaml", "progress.csv", "training_curve.png")
 def publish(out: Path, dest: Path) -> str:
     """Copy what the repository commits of a training run (the final model, its exact config, the
     training log and curve) from ``out`` to ``dest``, each file atomically."""
-    import pandas as pd
     from assemblycomplete.geometry.atomic import atomic_write
 
-    frames = [pd.read_csv(p) for p in sorted(out.glob("**/progress.csv")) if p.stat().st_size]
-    merged = pd.concat(frames, ignore_index=True).sort_values("time/total_timesteps") if frames else None
+    merged = merged_progress(out)
     for name in PUBLISHED:
         if name == "progress.csv":
             if merged is not None:
@@ -234,15 +221,20 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
 
     t0 = time.perf_counter()
     out = Path(out_dir or cfg.train.out)
-    ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
-    env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
+    try:
+        ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
+        env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
+    except (TypeError, ValueError) as exc:  # before any matching: a bad option fails at once
+        raise CompletionError(f"config: {exc}") from None
+    check_seed(cfg)
+    resume = bool(resume or cfg.train.get("resume", False))
     checkpoint = None
     if resume:
         checkpoint = latest_checkpoint(out / "checkpoints")
         if checkpoint is None:
             raise CompletionError(f"{out / 'checkpoints'}: no checkpoint to resume from")
-    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "tasks.npz")
-    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "tasks.npz") if cfg.train.eval_inputs else tasks
+    tasks = build_tasks(cfg, list(cfg.train.inputs), cache=out / "match_cache")
+    eval_tasks = build_tasks(cfg, list(cfg.train.eval_inputs), cache=out / "match_cache") if cfg.train.eval_inputs else tasks
     out.mkdir(parents=True, exist_ok=True)
     log_dir = out if checkpoint is None else out / f"resumed_{checkpoint.stem.split('_')[1]}"
     OmegaConf.save(cfg, out / ("config.yaml" if checkpoint is None else f"config_resumed_{checkpoint.stem}.yaml"))

@@ -63,32 +63,44 @@ def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
 class PPOAgent:
     """The trained policy as an agent (see the module docstring)."""
 
-    def __init__(self, checkpoint: str | os.PathLike, *, deterministic: bool = True, device: str = "auto",
-                 seed: int | None = 0, torch_threads: int | None = 1) -> None:
+    def __init__(self, checkpoint: str | os.PathLike | None, *, deterministic: bool = True, device: str = "auto",
+                 seed: int | None = 0, torch_threads: int | None = 1, policy: Any = None) -> None:
         if torch_threads:
             th.set_num_threads(int(torch_threads))
-        self.checkpoint = str(checkpoint)
-        self.model = load_model(checkpoint, device=device)
-        self.policy = self.model.policy
+        self.checkpoint = None if checkpoint is None else str(checkpoint)
+        if policy is None:
+            if checkpoint is None:
+                raise ValueError("PPOAgent needs a checkpoint or a policy")
+            self.model = load_model(checkpoint, device=device)
+            policy = self.model.policy
+        else:
+            self.model = None
+        self.policy = policy
         self.policy.set_training_mode(False)
         self.deterministic = bool(deterministic)
         self.name = "ppo" if self.deterministic else "ppo_sampled"
         """``ppo`` (argmax over the valid actions) or ``ppo_sampled``."""
         self.seed = seed
         self._generator = th.Generator(device=self.policy.device)  # sampling runs where the logits are
-        self.reset(seed)
+        if seed is not None:
+            self._generator.manual_seed(int(seed))
         self._cache: tuple[Any, Any] | None = None
 
+    @classmethod
+    def from_policy(cls, policy: Any, *, deterministic: bool = True, seed: int | None = 0) -> PPOAgent:
+        """An agent acting with a policy in memory (the one being trained, an untrained one);
+        leaves torch's thread count alone."""
+        return cls(None, deterministic=deterministic, seed=seed, torch_threads=None, policy=policy)
+
     def reset(self, seed: int | None = None) -> None:
+        """A seed restarts the sampling stream from it; ``None`` keeps it going."""
         if seed is not None:
             self.seed = seed
-        if self.seed is not None:
-            self._generator.manual_seed(int(self.seed))
+            self._generator.manual_seed(int(seed))
         self._cache = None
 
     def _state_key(self, env) -> tuple:
-        u = getattr(env, "unwrapped", env)
-        return (id(u), getattr(u, "placed", None), id(getattr(u, "task", None)), len(getattr(u, "assembly", ())))
+        return (id(env), getattr(env, "placed", None), id(getattr(env, "task", None)), len(getattr(env, "assembly", ())))
 
     def act(self, obs: Any, mask: np.ndarray, env: Any = None) -> int:
         valid = valid_indices(mask)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -45,11 +45,13 @@ class PPOConfig:
     max_grad_norm: float = 0.5
     width: int = 8
     """Full-resolution feature channels of the network (8: a PPO minibatch of 64 on the chair
-    takes about 0.5 s on one CPU thread, against 1.2 s with 16)."""
+    takes 0.30 s on one CPU thread, ``assemblycomplete bench policy``)."""
     context: int = 16
     """Half-resolution feature channels."""
-    pad: int = 5
-    """Cells of context around the allowed region's box (5, the network's receptive radius: the crop's logits are then exactly the whole grid's)."""
+    pad: int = 2
+    """Cells of context around the allowed region's box. 5 (the network's receptive radius)
+    makes the crop's logits exactly the whole grid's, on twice the cells on the chair; one
+    training task needs no more than 2 (every state of a batch shares one box)."""
     seed: int = 0
     device: str = "auto"
     """``auto``: CUDA when present, else the CPU."""
@@ -77,9 +79,6 @@ class PPOConfig:
                 raise ValueError(f"ppo.{name} must be at least 1, got {getattr(cfg, name)!r}")
         return cfg
 
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
 
 class TimeBudget(BaseCallback):
     """Stops ``learn`` once ``minutes`` of wall time have passed since training started."""
@@ -88,7 +87,6 @@ class TimeBudget(BaseCallback):
         super().__init__()
         self.seconds = 60.0 * float(minutes)
         self.start = 0.0
-        self.stopped_at: int | None = None
 
     def _on_training_start(self) -> None:
         import time
@@ -100,7 +98,6 @@ class TimeBudget(BaseCallback):
 
         if time.monotonic() - self.start < self.seconds:
             return True
-        self.stopped_at = int(self.model.num_timesteps)
         return False
 
 
@@ -208,7 +205,6 @@ def train(env_fn, cfg: PPOConfig, out_dir: str | os.PathLike, *, resume: str | o
     out.mkdir(parents=True, exist_ok=True)
     if cfg.torch_threads:
         th.set_num_threads(int(cfg.torch_threads))
-    th.distributions.Distribution.set_default_validate_args(False)
     vec = make_vec_env(env_fn, cfg.n_envs, cfg.vec_env, cfg.seed)
     try:
         if resume is not None:

@@ -44,7 +44,7 @@ from gymnasium import spaces
 
 from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, N_ORI, ActionSpace
 from .config import EnvConfig, inventory_counts
-from .masks import RULES, GeometricMasks, allowed_region, similarity_mask
+from .masks import RULES, GeometricMasks, allowed_region, candidate_cells, similarity_mask
 from .reward import Reward
 from .task import CompletionTask, default_task
 from .timing import StageSeconds
@@ -149,7 +149,6 @@ class AssemblyCompleteEnv(gym.Env):
         )
         self.action_space = ValidActionSpace(self.layout.n, self)
         self.reward_fn = Reward(self.config.reward, self.config.c, self.config.d)
-        self._stability_cls = None
         self._start(self.tasks[0])
 
     # ------------------------------------------------------------------ gymnasium API
@@ -165,12 +164,15 @@ class AssemblyCompleteEnv(gym.Env):
             task = self.tasks[int(self.np_random.integers(len(self.tasks)))]
         else:
             task = self.tasks[0]
-        if task is not self.task or self.placed or self.refusals:
+        if task is not self.task or self._touched:
             self._start(task)  # (an untouched first state of the same task is reused)
         return self._observation(), self._info(refused=False, seconds={})
 
     def step(self, action):
         t_step = time.perf_counter()
+        # any step (even one cut short by an exception or a time limit) makes the next reset
+        # rebuild the state rather than reuse it
+        self._touched = True
         a = self._as_action(action)
         cand = self._candidates()
         pos = int(np.searchsorted(cand.actions, a))
@@ -223,8 +225,7 @@ class AssemblyCompleteEnv(gym.Env):
         reward = self.reward_fn(s_before, inter_before, s_after, inter_after, self.target_count)
         # --- the next state's masks (termination needs them)
         self._candidates(seconds)
-        covered = self.config.stop_when_covered and self._inter == self.target_count
-        terminated = bool(covered or not self._cand.ok.any())
+        terminated = bool(not self._cand.ok.any())  # (a covered target leaves no candidate)
         truncated = bool(not terminated and self.placed >= self.config.max_steps)
         seconds["step"] = time.perf_counter() - t_step
         info = self._info(refused=False, seconds=seconds, valid_before=valid_before)
@@ -241,6 +242,7 @@ class AssemblyCompleteEnv(gym.Env):
 
     def close(self) -> None:
         self._stab = None
+        self._touched = True  # a closed env's next reset starts afresh
 
     # ------------------------------------------------------------------ beyond gymnasium
     def observation(self) -> dict[str, np.ndarray]:
@@ -337,6 +339,7 @@ class AssemblyCompleteEnv(gym.Env):
         self._inter = int(self._sim.intersection)
         self.placed = 0
         self.refusals = 0
+        self._touched = False
         self._refused: set[int] = set()
         self._verdicts: dict[int, bool] = {}
         self._pushed: int | None = None
@@ -361,6 +364,10 @@ class AssemblyCompleteEnv(gym.Env):
 
     def _stability_state(self) -> None:
         self.stability_max_score = float(self._stab.result().max_score)
+        if not self.input_stable:
+            # the unstable-input rule ratchets: a brick that a placement saved stays saved (no
+            # later brick may make it collapse again)
+            self._collapsed0 = np.flatnonzero(self._stab.collapsing())
 
     def _check_stable(self, action: int, *, keep: bool) -> bool:
         """Would the structure stand with ``action`` placed? (Cached per state.) With ``keep``
@@ -393,6 +400,11 @@ class AssemblyCompleteEnv(gym.Env):
         then stability in ``exact`` mode; cached until the next placement."""
         if self._cand is not None:
             return self._cand
+        if self.config.stop_when_covered and self._inter == self.target_count:
+            # the target is covered: the episode is over (even in its first state); nothing to score
+            empty = np.zeros(0, dtype=np.int64)
+            self._cand = _Candidates(empty, np.zeros(0), empty.copy())
+            return self._cand
         t0 = time.perf_counter()
         (x0, y0, z0), (x1, y1, z1) = self._box
         sub = self._geo.valid[:, x0:x1, y0:y1, z0:z1]
@@ -400,11 +412,7 @@ class AssemblyCompleteEnv(gym.Env):
         x, y, z = x + x0, y + y0, z + z0
         actions = np.ravel_multi_index((c, x, y, z), self.layout.mask_shape).astype(np.int64)
         t1 = time.perf_counter()
-        groups, starts = [], np.flatnonzero(np.diff(np.concatenate([[-1], c])))
-        bounds = list(starts) + [len(c)]
-        for s, e in zip(bounds[:-1], bounds[1:]):
-            fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[c[s]])
-            groups.append(brick_cells((fx, fy), np.stack([x[s:e], y[s:e], z[s:e]], axis=1)))
+        groups = candidate_cells(c, x, y, z)
         if groups:
             parts = self._sim.score_candidates(groups, return_parts=True)
             s_new, inter_new = parts["s_com"], parts["intersection"].astype(np.int64)
