@@ -32,7 +32,7 @@ aligner:
 matcher:
   _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
-  ranking: partial      # partial: S_com with each reference's closest partial build (beyond the paper); s_com: the paper's
+  ranking: blend        # blend: sqrt(S_com x partial S_com) (beyond the paper); partial: S_com with each reference's closest partial build; s_com: the paper's
   shortlist: 8          # objects the coarse pass keeps for full registration; 0 = register every object (the full search)
   from_coarse: true     # start each full registration from the object's coarse pose (false: the paper's PCA start)
   n_jobs: 1

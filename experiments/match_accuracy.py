@@ -5,7 +5,8 @@
 Each job matches every ``matching.shards``-th query (offset ``matching.shard``) of the benchmark
 variants ``matching.variants`` (``experiments/matching_benchmark.py``: ``family_out``,
 ``cuts``, ``foreign``) against the library's complete objects, ranked by ``matcher.ranking``
-(``partial`` or the paper's ``s_com``) after the coarse pass keeps ``matcher.shortlist``
+(``blend``, ``partial`` or the paper's ``s_com``; a ``blend`` job also reports its
+matches ranked by ``partial``, which shares its alignments) after the coarse pass keeps ``matcher.shortlist``
 objects (0: every object is registered), and writes ``metrics.json`` (one row per query)
 into its Hydra output directory. The ``experiment=matching`` preset sweeps both rankings x the
 shards through joblib and its collector callback writes ``results/tables/matching.md``.
@@ -42,7 +43,8 @@ def main(cfg: DictConfig) -> float:
     for variant in cfg.matching.variants:
         qs = mb.queries(variant, library, seed=cfg.seed)
         rows += mb.run(matcher, library, qs, shard=cfg.matching.shard, shards=cfg.matching.shards)
-    acc = sum(r["correct"] for r in rows) / len(rows) if rows else 0.0
+    own = [r for r in rows if r["ranked_by"] == matcher.ranking]  # rows also come under the ranking sharing its alignments
+    acc = sum(r["correct"] for r in own) / len(own) if own else 0.0
     hc = HydraConfig.get()
     choices = {k: v for k, v in hc.runtime.choices.items() if not k.startswith("hydra")}
     metrics = {
@@ -52,7 +54,8 @@ def main(cfg: DictConfig) -> float:
         "variants": list(cfg.matching.variants),
         "ranking": matcher.ranking,
         "shortlist": matcher.shortlist,
-        "queries": len(rows),
+        "rankings": list(mb.rankings_of(matcher)),
+        "queries": len(own),
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,
         "choices": choices,
@@ -64,7 +67,7 @@ def main(cfg: DictConfig) -> float:
     out = Path(hc.runtime.output_dir)
     atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     log.info("shard %d/%d, ranked by %s, shortlist %s: top-1 category accuracy %.1f%% over %d queries",
-             cfg.matching.shard, cfg.matching.shards, matcher.ranking, matcher.shortlist or "all", 100 * acc, len(rows))
+             cfg.matching.shard, cfg.matching.shards, matcher.ranking, matcher.shortlist or "all", 100 * acc, len(own))
     return acc
 
 

@@ -153,38 +153,58 @@ def queries(variant: str, library: Sequence[Any], *, seed: int = 0, foreign_dir:
     raise ValueError(f"unknown benchmark variant {variant!r} (known: {', '.join(VARIANTS)})")
 
 
+def rankings_of(matcher) -> tuple[str, ...]:
+    """The rankings one match of ``matcher`` is reported under: its own, and the other ranking that
+    shares its alignments (``blend`` and ``partial`` both align for the partial score)."""
+    from assemblycomplete.inference.matching import PARTIAL_RANKINGS
+
+    if matcher.ranking in PARTIAL_RANKINGS:
+        return (matcher.ranking, *(r for r in PARTIAL_RANKINGS if r != matcher.ranking))
+    return (matcher.ranking,)
+
+
 def run(matcher, library: Sequence[Any], qs: Sequence[Query], *, shard: int = 0, shards: int = 1) -> list[dict[str, Any]]:
-    """Match queries ``shard::shards`` against the complete objects of ``library``; one row each."""
+    """Match queries ``shard::shards`` against the complete objects of ``library``; one row per query
+    and ranking (:func:`rankings_of`)."""
     complete = [o for o in library if getattr(o, "kind", "complete") == "complete"]
     rows = []
     for i, q in enumerate(qs):
         if i % shards != shard:
             continue
         t0 = time.perf_counter()
-        res = matcher.match(q.assembly, complete, exclude=q.exclude)
+        matched = matcher.match(q.assembly, complete, exclude=q.exclude)
         seconds = time.perf_counter() - t0
-        cats = [a.category for a in res.ranking]
-        coarse = [c.category for c in res.candidates]
-        rows.append({
-            "query": q.name,
-            "variant": q.variant,
-            "category": q.category,
-            "source": q.source,
-            "how": q.how,
-            "excluded": len(q.exclude),
-            "voxels": int(q.assembly.occupancy.sum()),
-            "ranked_by": res.ranked_by,
-            "shortlist": matcher.shortlist,
-            "best": res.best.name,
-            "best_category": res.best.category,
-            "score": res.best.score(res.ranked_by),
-            "s_com": res.best.s_com,
-            "correct": res.best.category == q.category,
-            "top3": q.category in cats[:3],
-            "rank_of_category": cats.index(q.category) + 1 if q.category in cats else None,
-            "coarse_rank_of_category": coarse.index(q.category) + 1 if q.category in coarse else None,
-            "registered": res.registered,
-            "candidates": res.library_size,
-            "seconds": seconds,
-        })
+        for ranking in rankings_of(matcher):
+            rows.append(_row(q, matched.reranked(ranking), matcher.shortlist, seconds))
     return rows
+
+
+def _row(q: Query, res, shortlist: int, seconds: float) -> dict[str, Any]:
+    """One query's row under one ranking."""
+    cats = [a.category for a in res.ranking]
+    coarse = [c.category for c in res.candidates]
+    return {
+        "query": q.name,
+        "variant": q.variant,
+        "category": q.category,
+        "source": q.source,
+        "how": q.how,
+        "excluded": len(q.exclude),
+        "voxels": int(q.assembly.occupancy.sum()),
+        "ranked_by": res.ranked_by,
+        "shortlist": shortlist,
+        "best": res.best.name,
+        "best_category": res.best.category,
+        "score": res.best.score(res.ranked_by),
+        "s_com": res.best.s_com,
+        "correct": res.best.category == q.category,
+        "top3": q.category in cats[:3],
+        "rank_of_category": cats.index(q.category) + 1 if q.category in cats else None,
+        "coarse_rank_of_category": coarse.index(q.category) + 1 if q.category in coarse else None,
+        "registered": res.registered,
+        "candidates": res.library_size,
+        "seconds": seconds,
+        # every score behind the ranking (for analyses of other rankings; not in the table's csv)
+        "registered_scores": [[a.name, a.category, a.s_com, a.s_com_partial, len(a.kept or [])] for a in res.ranking],
+        "coarse_scores": [[c.name, c.category, c.coarse] for c in res.candidates],
+    }

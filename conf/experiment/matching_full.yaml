@@ -1,6 +1,6 @@
 # @package _global_
 # The matching benchmark with every library object registered in full (no coarse pass), for the
-# comparison with the shortlist (partial S_com ranking; hours on a 2-core machine):
+# comparison with the shortlist (blend and partial rankings; hours on a 2-core machine):
 #   .venv/bin/python experiments/match_accuracy.py experiment=matching_full
 # The table goes into the sweep directory (matching.md there).
 defaults:
@@ -19,6 +19,6 @@ hydra:
     dir: multirun/matching_full/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      matcher.ranking: partial
+      matcher.ranking: blend
       matching.shards: "2"
       matching.shard: 0,1

@@ -74,7 +74,9 @@ def test_run_reports_top1_and_top3(library):
     small = [o for o in library if o.name in {"chair", "chair_1", "table", "stool", "bed", "chair_missing_1"}]
     qs = [q for q in mb.family_out_queries(library) if q.name == "chair_missing_1"]
     rows = mb.run(Matcher(shortlist=3), small, qs)
-    assert len(rows) == 1
+    assert [r["ranked_by"] for r in rows] == ["blend", "partial"]  # one match, reported under both rankings
+    assert sorted(rows[0]["registered_scores"]) == sorted(rows[1]["registered_scores"])  # the same alignments
+    assert mb.rankings_of(Matcher(ranking="s_com")) == ("s_com",)
     r = rows[0]
     assert r["query"] == "chair_missing_1" and r["excluded"] == 1 and r["registered"] == 3
     assert r["candidates"] == 4  # the five complete objects less the family of chair

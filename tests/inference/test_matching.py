@@ -26,9 +26,15 @@ def chair_query():
 def test_matcher_names_a_chair(library, chair_query):
     inc, _ = chair_query
     res = Matcher(Aligner()).match(inc, library)
-    assert res.best.category == "chair" and res.ranked_by == "partial"
-    scores = [a.s_com_partial for a in res.ranking]
-    assert scores == sorted(scores, reverse=True)
+    assert res.best.category == "chair" and res.ranked_by == "blend"
+    blend = [a.score("blend") for a in res.ranking]
+    assert blend == sorted(blend, reverse=True)
+    assert all(a.score("blend") == pytest.approx((a.s_com * a.s_com_partial) ** 0.5, abs=1e-12) for a in res.ranking)
+    # the same alignments ranked by the partial score alone
+    part = res.reranked("partial")
+    scores = [a.s_com_partial for a in part.ranking]
+    assert scores == sorted(scores, reverse=True) and part.ranked_by == "partial"
+    assert sorted(map(id, part.ranking)) == sorted(map(id, res.ranking))
     # the partial score is a maximum over partial builds that include the whole reference
     assert all(a.s_com_partial >= a.s_com - 1e-12 for a in res.ranking)
     # the chair lacks the top half of its backrest: its closest partial build keeps every other feature
@@ -49,6 +55,11 @@ def test_matcher_names_a_chair(library, chair_query):
     assert paper.best.category == "chair" and paper.ranked_by == "s_com"
     assert all(a.s_com_partial is None and a.kept is None for a in paper.ranking)
     assert "partial" not in paper.seconds
+    assert paper.reranked("s_com").ranking == paper.ranking
+    with pytest.raises(ValueError, match="no partial scores"):
+        paper.reranked("blend")
+    with pytest.raises(ValueError, match="ranking must be one of"):
+        res.reranked("iou")
 
 
 def test_parallel_match_gives_the_same_result(library, chair_query):
@@ -87,7 +98,7 @@ def test_cli_rankings_are_the_matchers():
 
     from assemblycomplete.cli import match as cli_match
 
-    assert set(cli_match.RANKINGS) == set(RANKINGS) and cli_match.RANKINGS[0] == "partial"
+    assert set(cli_match.RANKINGS) == set(RANKINGS) and cli_match.RANKINGS[0] == "blend"
     from assemblycomplete.inference.registration import METHODS
 
     assert set(cli_match.REGISTRATIONS) == set(METHODS)

@@ -3,12 +3,13 @@
 Ranks the library objects for the incomplete structure in FILE: a coarse pass over the whole
 library keeps the ``--shortlist`` most likely objects (default 8; 0: all), each is aligned in
 full (PCA scaling, FPFH + RANSAC, ICP: ``--chain ours`` or the paper's literal ``paper``) and
-ranked by the partial ``S_com`` (each reference's closest partial build; ``--ranking s_com``:
-the paper's plain ``S_com``). Reports the best reference, its 4x4 transform and the time spent
+ranked by the blend of the plain and the partial ``S_com`` (their geometric mean; the partial one
+compares with each reference's closest partial build; ``--ranking partial``: the partial one alone,
+``--ranking s_com``: the paper's plain ``S_com``). Reports the best reference, its 4x4 transform and the time spent
 per stage. ``--json`` prints
 ``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4,
-"registered": N, "library": M, "seconds": {...}, "coarse": [...]}`` (with the partial ranking
-every entry also has ``s_com_partial`` and ``kept``). ``--png`` writes (atomically) the
+"registered": N, "library": M, "seconds": {...}, "coarse": [...]}`` (ranked by ``blend`` or
+``partial``, every entry also has ``s_com_partial`` and ``kept``). ``--png`` writes (atomically) the
 incomplete structure overlaid with the aligned reference, beside the ranking.
 """
 
@@ -28,8 +29,10 @@ from .common import CliError, check_figure, integer, print_json
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
 MAX_SEED = 2**30 - 1
 """Largest ``--seed``: RANSAC restart ``r`` of seed ``s`` seeds Open3D with ``2 s + r``, a C ``int``."""
-RANKINGS = ("partial", "s_com")
+RANKINGS = ("blend", "partial", "s_com")
 """``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
+LABELS = {"blend": "sqrt(S_com x partial S_com)", "partial": "partial S_com", "s_com": "S_com"}
+"""What each ranking sorts by, as the output names it."""
 CHAINS = ("ours", "paper")
 """``registration.PRESETS``, default first (a test checks)."""
 SHORTLIST = 8
@@ -42,8 +45,9 @@ def register(subparsers) -> None:
         help="infer what an incomplete structure was meant to be: rank library objects by (partial) S_com",
         description=(
             "Register every object of the library onto the incomplete structure in FILE "
-            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by the partial S_com "
-            "(S_com with each reference's closest partial build) or, with --ranking s_com, the paper's S_com."
+            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by the geometric mean of S_com and the "
+            "partial S_com (S_com with each reference's closest partial build); --ranking partial: the partial S_com "
+            "alone, --ranking s_com: the paper's S_com."
         ),
     )
     p.add_argument("file", metavar="FILE", help="the incomplete structure (native .json, LDraw, StableLego, BrickGPT)")
@@ -71,7 +75,8 @@ def register(subparsers) -> None:
                    help=f"RANSAC seed, 0 to {MAX_SEED} (default 0)")
     p.add_argument(
         "--ranking", choices=RANKINGS, default=None,
-        help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
+        help="blend: the geometric mean of S_com and the partial S_com (default); partial: the partial S_com "
+             "(closest partial build of each reference); s_com: the paper's S_com",
     )
     p.add_argument(
         "--jobs", type=integer(lo=1), default=None, metavar="N",
@@ -177,7 +182,7 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
     colors = ["tab:orange" if a is best else "tab:gray" for a in top][::-1]
     bx.barh(labels, vals, color=colors)
     bx.set_xlim(0, 1)
-    bx.set_xlabel("partial S_com" if result.ranked_by == "partial" else "S_com")
+    bx.set_xlabel(LABELS[result.ranked_by])
     bx.set_title("ranking", fontsize=9)
     bx.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
@@ -224,7 +229,7 @@ def run(args: argparse.Namespace) -> int:
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))
-    print(f"ranking (by {'partial S_com' if result.ranked_by == 'partial' else 'S_com'}):")
+    print(f"ranking (by {LABELS[result.ranked_by]}):")
     for i, a in enumerate(result.ranking[: max(0, args.top)], 1):
         extra = f"  (S_com {a.s_com:.4f}; kept {', '.join(a.kept or [])})" if a.s_com_partial is not None else ""
         print(f"  {i:3d}. {a.score(result.ranked_by):.4f}  {a.name} ({a.category}){extra}")

@@ -63,9 +63,13 @@ class Alignment:
     """The features of that partial build."""
 
     def score(self, ranking: str) -> float:
-        """The value ``ranking`` sorts by (``"s_com"`` or ``"partial"``)."""
+        """The value ``ranking`` sorts by: ``"s_com"``, ``"partial"`` or ``"blend"`` (the geometric
+        mean of the two; both are the plain ``S_com`` when no partial score was computed)."""
+        partial = self.s_com if self.s_com_partial is None else self.s_com_partial
         if ranking == "partial":
-            return self.s_com if self.s_com_partial is None else self.s_com_partial
+            return partial
+        if ranking == "blend":
+            return float(np.sqrt(max(self.s_com, 0.0) * max(partial, 0.0)))
         return self.s_com
 
     def summary(self) -> dict[str, Any]:

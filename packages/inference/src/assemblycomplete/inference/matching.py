@@ -1,10 +1,11 @@
 """Match an incomplete structure against a library: the reference it was meant to be.
 
 :class:`Matcher` aligns library objects onto the query (:class:`~.alignment.Aligner`: PCA scaling,
-registration, target grid) and ranks them, highest first and ties broken by name, by the
-partial ``S_com`` of :mod:`.partial` (``ranking="partial"``, the default, beyond the paper: the
-query against the reference's closest partial build) or by the paper's ``S_com``
-(``ranking="s_com"``); the plain ``S_com`` is kept on every entry. Beyond the paper, a coarse
+registration, target grid) and ranks them, highest first and ties broken by name, by
+``ranking``: ``"blend"`` (the default, beyond the paper), the geometric mean of the paper's
+``S_com`` and the partial ``S_com`` of :mod:`.partial` (the query against the reference's
+closest partial build); ``"partial"``, the partial ``S_com`` alone; or ``"s_com"``, the paper's.
+The plain ``S_com`` is kept on every entry. Beyond the paper, a coarse
 pass over the whole library first (:mod:`.prefilter`, a fraction of a millisecond per object)
 keeps the ``shortlist`` most likely objects, and only those are registered in full
 (``shortlist=None``: every object). :class:`MatchResult` holds the ranking, the best reference,
@@ -24,11 +25,17 @@ from .alignment import STAGES, Aligner, Alignment
 from .pointcloud import InferenceError, as_grid
 from .prefilter import CoarsePose, Prefilter, QueryField
 
-__all__ = ["RANKINGS", "SHORTLIST", "Aligner", "Alignment", "MatchResult", "Matcher"]
+__all__ = ["PARTIAL_RANKINGS", "RANKINGS", "SHORTLIST", "Aligner", "Alignment", "MatchResult", "Matcher"]
 
-RANKINGS = ("s_com", "partial")
-"""What :class:`Matcher` ranks by: the paper's ``S_com`` with the whole aligned reference, or the
-partial ``S_com`` with its closest partial build (:mod:`.partial`, beyond the paper)."""
+RANKINGS = ("s_com", "partial", "blend")
+"""What :class:`Matcher` ranks by: the paper's ``S_com`` with the whole aligned reference, the
+partial ``S_com`` with its closest partial build (:mod:`.partial`, beyond the paper), or their
+geometric mean (``blend``, the default: the partial build must fit, and the whole reference must
+not be far from the query either; docs/inference.md, "Ranking")."""
+
+PARTIAL_RANKINGS = ("partial", "blend")
+"""The rankings that need the partial ``S_com`` (their alignments are the same: the scale search
+maximises the partial score)."""
 
 SHORTLIST = 8
 """Library objects the coarse pass keeps for full registration by default."""
@@ -71,6 +78,17 @@ class MatchResult:
     @property
     def target(self) -> np.ndarray:
         return self.best.target
+
+    def reranked(self, ranking: str) -> MatchResult:
+        """The same alignments ranked by another criterion: ``"s_com"`` always, ``"partial"`` or
+        ``"blend"`` when the match computed partial scores (ranked by one of
+        :data:`PARTIAL_RANKINGS`); otherwise a ``ValueError``."""
+        if ranking not in RANKINGS:
+            raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
+        if ranking in PARTIAL_RANKINGS and self.ranked_by not in PARTIAL_RANKINGS:
+            raise ValueError(f"a match ranked by {self.ranked_by!r} has no partial scores to rank by {ranking!r}")
+        order = sorted(self.ranking, key=lambda a: (-a.score(ranking), str(a.name)))
+        return MatchResult(order, dict(self.seconds), ranking, list(self.candidates))
 
     @property
     def registered(self) -> int:
@@ -137,12 +155,12 @@ def _assembly(obj: Any) -> Any:
 
 def _align_one(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None,
                entry: tuple) -> Alignment:
-    """One library object aligned (and scored partially when ``ranking`` is ``"partial"``), from
+    """One library object aligned (and scored partially when ``ranking`` needs it), from
     its coarse pose when the entry carries one (``(name, category, object, start)``)."""
     name, category, obj = entry[:3]
     start = entry[3] if len(entry) > 3 else None
     return aligner.align(_assembly(obj), q_grid, seed=seed, name=name, category=category,
-                         partial=ranking == "partial", initial=start, prescaled=start is not None)
+                         partial=ranking in PARTIAL_RANKINGS, initial=start, prescaled=start is not None)
 
 
 _WORKER: dict[str, Any] = {}
@@ -163,16 +181,17 @@ def _worker_align(entry: tuple[str | None, str | None, Any]) -> Alignment:
 class Matcher:
     """Rank library objects by ``S_com`` after aligning each onto the incomplete structure.
 
-    ``ranking``: ``"partial"`` (default) sorts by the partial ``S_com`` (:mod:`.partial`; every
-    entry keeps its plain ``S_com`` too), ``"s_com"`` by the paper's plain ``S_com`` (the
-    partial score is then not computed). ``shortlist``: how many objects the coarse pass
+    ``ranking``: ``"blend"`` (default) sorts by the geometric mean of the plain and the partial
+    ``S_com``, ``"partial"`` by the partial ``S_com`` (:mod:`.partial`; every entry keeps its plain
+    ``S_com`` too), ``"s_com"`` by the paper's plain ``S_com`` (the partial score is then not
+    computed). ``shortlist``: how many objects the coarse pass
     (``prefilter``, :class:`~.prefilter.Prefilter`) keeps for full registration; ``None`` or 0
     registers every object (the full search). ``n_jobs``: worker processes for the full
     registrations (the result does not depend on it).
     """
 
     def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None, *,
-                 ranking: str = "partial", n_jobs: int = 1, shortlist: int | None = SHORTLIST,
+                 ranking: str = "blend", n_jobs: int = 1, shortlist: int | None = SHORTLIST,
                  prefilter: Prefilter | None = None, threads: int = 1, from_coarse: bool = True) -> None:
         if ranking not in RANKINGS:
             raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")

@@ -2,8 +2,8 @@
 
 Each job of the multirun (``experiments/match_accuracy.py``) matches a shard of the benchmark's
 queries (``experiments/matching_benchmark.py``: ``family_out``, ``cuts``, ``foreign``) with one
-ranking and records one row per query in ``per_query``: ``query``, ``variant``, ``category``,
-``how`` (what was taken away), ``ranked_by`` (``partial`` or ``s_com``), ``shortlist`` (0: full
+ranking (a ``blend`` job also under ``partial``) and records one row per query and ranking in ``per_query``: ``query``, ``variant``, ``category``,
+``how`` (what was taken away), ``ranked_by`` (``blend``, ``partial`` or ``s_com``), ``shortlist`` (0: full
 search), ``best``, ``best_category``, ``score``, ``s_com``, ``correct`` (top-1), ``top3``,
 ``rank_of_category``, ``coarse_rank_of_category``, ``registered``, ``candidates`` and
 ``seconds``. The table gives top-1 and top-3 per variant and run (ranking, shortlist), the
@@ -27,10 +27,18 @@ def matching_frame(sweep_dir: Path) -> pd.DataFrame:
 
 
 CRITERIA = {
-    "partial": "partial S_com (default, beyond the paper)",
+    "blend": "sqrt(S_com x partial S_com) (default, beyond the paper)",
+    "partial": "partial S_com (beyond the paper)",
     "s_com": "the paper's S_com",
 }
-_LABEL = {"partial": "partial S_com", "s_com": "S_com"}
+_LABEL = {"blend": "blend", "partial": "partial S_com", "s_com": "S_com"}
+_ORDER = ("blend", "partial S_com", "S_com")
+"""Runs in this order (by their label's start), then any other."""
+
+
+def _run_order(run: str) -> tuple:
+    first = next((i for i, label in enumerate(_ORDER) if run.startswith(label + ",")), len(_ORDER))
+    return (first, "full" in run, run)
 VARIANT_TITLES = {"family_out": "family out (library variants, whole family left out)",
                   "cuts": "label-free cuts of library objects (family left out)",
                   "foreign": "foreign models, cut the label-free ways"}
@@ -55,7 +63,7 @@ def matching_markdown(q: pd.DataFrame) -> list[str]:
     q["run"] = [f"{_LABEL.get(r, r)}, " + (f"shortlist {k}" if k else "full search")
                 for r, k in zip(q["ranked_by"], q["shortlist"])]
     q = q.drop_duplicates(subset=["run", "variant", "query"], keep="last")
-    order = sorted(set(q["run"]), key=lambda r: (not r.startswith("partial"), "full" in r, r))
+    order = sorted(set(q["run"]), key=_run_order)
     variants = [v for v in VARIANT_TITLES if v in set(q["variant"])] + sorted(set(q["variant"]) - set(VARIANT_TITLES))
     lines = ["# Library matching: is the unfinished model's category named?", "",
              "Top-1: the best-ranked library object has the query's category; top-3: one of the three",
@@ -74,12 +82,12 @@ def matching_markdown(q: pd.DataFrame) -> list[str]:
     for v, target in TARGETS.items():
         for r in order:
             g = q[(q["run"] == r) & (q["variant"] == v)]
-            if len(g) and r.startswith("partial"):
+            if len(g) and not r.startswith("S_com,"):
                 got = 100.0 * g["correct"].astype(bool).mean()
                 verdict = "met" if got >= target else f"missed by {target - got:.1f} points"
                 lines.append(f"- {v}, {r}: top-1 {got:.1f} % against the target {target:.0f} %: {verdict}.")
     lines += ["", "By cut kind (label-free cuts and foreign models), top-1:", "",
-              "| Cut | " + " | ".join(f"{v}: " + " / ".join(_LABEL.get(x, x) for x in ("partial", "s_com")) for v in
+              "| Cut | " + " | ".join(f"{v}: " + " / ".join(r.split(",")[0] for r in order) for v in
                                     [v for v in ("cuts", "foreign") if v in variants]) + " |",
               "|---|" + "---|" * len([v for v in ("cuts", "foreign") if v in variants])]
     q["cut"] = q["how"].fillna("").str.split().str[0] if "how" in q.columns else ""
@@ -87,7 +95,7 @@ def matching_markdown(q: pd.DataFrame) -> list[str]:
         cells = []
         for v in (v for v in ("cuts", "foreign") if v in variants):
             parts = []
-            for r in order[:2]:
+            for r in order:
                 g = q[(q["run"] == r) & (q["variant"] == v) & (q["cut"] == kind)]
                 parts.append(_pct(g["correct"]))
             cells.append(" / ".join(parts))
@@ -129,7 +137,7 @@ MATCHING = Table(
     frame=matching_frame,
     markdown=matching_markdown,
     packages=("assemblycomplete-geometry", "assemblycomplete-inference", "open3d", "numpy", "scipy"),
-    csv_drop=("seconds",),
+    csv_drop=("seconds", "registered_scores", "coarse_scores"),
     description="the matching benchmark: top-1 / top-3 category accuracy per query set and ranking",
 )
 """The matching benchmark table, from a multirun of ``experiments/match_accuracy.py``."""
