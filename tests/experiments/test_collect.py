@@ -29,7 +29,7 @@ def test_command_line(tmp_path, capsys):
     out = tmp_path / "tables" / "t2"
     assert collect.main([str(tmp_path / "sweep"), "--out", str(out), "--command", "python x.py"]) == 0
     md = out.with_suffix(".md").read_text()
-    assert "| Chair | - | 100 % / 100 % |" in md and "python x.py" in md and "Provenance: revision" in md
+    assert "| Chair | - | 100 % / **100 %** |" in md and "python x.py" in md and "Provenance: revision" in md
     assert out.with_suffix(".csv").read_text().startswith("object,method,")
     assert f"wrote {out}.csv and {out}.md" in capsys.readouterr().out
 
@@ -42,7 +42,7 @@ def test_callback_writes_at_the_end_of_the_multirun(tmp_path, capsys):
     cb.on_multirun_start(cfg)
     cb.on_multirun_end(cfg)
     assert (sweep / "table2.md").read_text().startswith("# Table 2")
-    assert "| Plane | 10 % / 0 % | - |" in capsys.readouterr().out
+    assert "| Plane | 10 % / **0 %** | - |" in capsys.readouterr().out
 
 
 def test_errors(tmp_path, capsys):

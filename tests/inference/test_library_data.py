@@ -46,9 +46,29 @@ def test_index_matches_catalogue(everything):
 
 def test_coverage(complete):
     cats = Counter(o.category for o in complete)
-    assert set(cats) == set(CATEGORIES) and len(cats) >= 12
-    assert all(n >= 3 for n in cats.values()), cats
-    assert len(complete) >= 36
+    assert set(cats) == set(CATEGORIES) and len(cats) >= 20
+    assert all(n >= 6 for n in cats.values()), cats
+    assert len(complete) >= 120
+
+
+def test_no_two_objects_share_their_parameters(complete):
+    """Every complete object is its own parameter draw: no two have the same generator
+    parameters (a size sibling built from the same parameters would be the same object)."""
+    keys = Counter()
+    for o in complete:
+        gen = o.assembly.metadata["generator"]
+        keys[json.dumps([gen["category"], gen["params"]], sort_keys=True)] += 1
+    assert max(keys.values()) == 1, [k for k, n in keys.items() if n > 1]
+    sizes = sorted(int(np.prod(o.size)) for o in complete)
+    assert sizes[0] * 20 < sizes[-1]  # small to large
+
+
+def test_every_complete_object_has_an_incomplete_variant(everything):
+    originals = {o.original for o in everything if o.kind == "incomplete"}
+    assert {o.name for o in everything if o.kind == "complete"} <= originals
+    for o in everything:
+        if o.kind == "incomplete":
+            assert o.assembly.metadata["features"], o.name  # labelled, as the complete ones
 
 
 def test_every_complete_object_is_stable_connected_and_labelled(complete):
@@ -134,11 +154,40 @@ def test_find_and_errors(tmp_path):
         build_library(tmp_path, names=["nope"])
 
 
+def test_shape_file_matches_the_objects(complete):
+    from assemblycomplete.inference.library.build import read_shapes
+    from assemblycomplete.inference.prefilter import reference_cells
+
+    shapes = read_shapes()
+    assert set(shapes) == {o.name for o in complete}
+    for o in complete[:: max(1, len(complete) // 12)]:
+        cells, labels = o.shape_cells()
+        want_cells, want_labels = reference_cells(o.assembly)
+        assert np.array_equal(cells, want_cells) and np.array_equal(labels, want_labels), o.name
+    assert find("chair_missing_1").shape_cells() is None  # incomplete variants are not in it
+
+
+def test_a_stale_shape_entry_is_not_used(tmp_path):
+    import shutil
+
+    from assemblycomplete.inference.library.build import SHAPES
+
+    for name in (SHAPES, "chair_tiny.json"):
+        shutil.copy(DATA_DIR / name, tmp_path / name)
+    index = json.loads((DATA_DIR / "index.json").read_text(encoding="utf-8"))
+    index["objects"] = [row for row in index["objects"] if row["name"] == "chair_tiny"]  # every file it names exists
+    (tmp_path / "index.json").write_text(json.dumps(index), encoding="utf-8")
+    obj = find("chair_tiny", directory=tmp_path)
+    assert obj.shape_cells() is not None
+    (tmp_path / "chair_tiny.json").write_text((tmp_path / "chair_tiny.json").read_text() + " ")
+    assert obj.shape_cells() is None
+
+
 @pytest.mark.slow
 def test_full_rebuild_is_byte_identical(tmp_path):
     build_library(tmp_path)
-    committed = sorted(p.name for p in DATA_DIR.glob("*.json"))
-    assert sorted(p.name for p in Path(tmp_path).glob("*.json")) == committed
+    committed = sorted(p.name for p in DATA_DIR.glob("*.json")) + ["shapes.npz"]
+    assert sorted(p.name for p in Path(tmp_path).glob("*.json")) + ["shapes.npz"] == committed
     for name in committed:
         assert (tmp_path / name).read_bytes() == (DATA_DIR / name).read_bytes(), name
 

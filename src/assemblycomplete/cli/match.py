@@ -1,13 +1,16 @@
-"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR] [--ranking R] [--jobs N]``.
+"""``assemblycomplete match FILE [--json] [--png OUT.png] [--library DIR] [--ranking R] [--shortlist K] [--chain C]``.
 
-Aligns every library object onto the incomplete structure in FILE (PCA scaling, FPFH +
-RANSAC, ICP), ranks them by the partial ``S_com`` (each reference's closest partial build;
-``--ranking s_com``: the paper's plain ``S_com``) and reports the best reference, its 4x4
-transform and the time spent per stage. ``--json`` prints
-``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4, "seconds": {...}}``
-(with the partial ranking every entry also has ``s_com_partial`` and ``kept``).
-``--png`` writes (atomically) the incomplete structure overlaid with the aligned reference,
-beside the ranking.
+Ranks the library objects for the incomplete structure in FILE: a coarse pass over the whole
+library keeps the ``--shortlist`` most likely objects (default 8; 0: all), each is aligned in
+full (PCA scaling, FPFH + RANSAC, ICP: ``--chain ours`` or the paper's literal ``paper``) and
+ranked by the blend of the plain and the partial ``S_com`` (their geometric mean; the partial one
+compares with each reference's closest partial build; ``--ranking partial``: the partial one alone,
+``--ranking s_com``: the paper's plain ``S_com``). Reports the best reference, its 4x4 transform and the time spent
+per stage. ``--json`` prints
+``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4,
+"registered": N, "library": M, "seconds": {...}, "coarse": [...]}`` (ranked by ``blend`` or
+``partial``, every entry also has ``s_com_partial`` and ``kept``). ``--png`` writes (atomically) the
+incomplete structure overlaid with the aligned reference, beside the ranking.
 """
 
 from __future__ import annotations
@@ -26,8 +29,14 @@ from .common import CliError, check_figure, integer, print_json
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
 MAX_SEED = 2**30 - 1
 """Largest ``--seed``: RANSAC restart ``r`` of seed ``s`` seeds Open3D with ``2 s + r``, a C ``int``."""
-RANKINGS = ("partial", "s_com")
+RANKINGS = ("blend", "partial", "s_com")
 """``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
+LABELS = {"blend": "sqrt(S_com x partial S_com)", "partial": "partial S_com", "s_com": "S_com"}
+"""What each ranking sorts by, as the output names it."""
+CHAINS = ("ours", "paper")
+"""``registration.PRESETS``, default first (a test checks)."""
+SHORTLIST = 8
+"""``matching.SHORTLIST`` (a test checks)."""
 
 
 def register(subparsers) -> None:
@@ -36,8 +45,9 @@ def register(subparsers) -> None:
         help="infer what an incomplete structure was meant to be: rank library objects by (partial) S_com",
         description=(
             "Register every object of the library onto the incomplete structure in FILE "
-            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by the partial S_com "
-            "(S_com with each reference's closest partial build) or, with --ranking s_com, the paper's S_com."
+            "(PCA scaling, FPFH + RANSAC, multi-threshold ICP) and rank them by the geometric mean of S_com and the "
+            "partial S_com (S_com with each reference's closest partial build); --ranking partial: the partial S_com "
+            "alone, --ranking s_com: the paper's S_com."
         ),
     )
     p.add_argument("file", metavar="FILE", help="the incomplete structure (native .json, LDraw, StableLego, BrickGPT)")
@@ -50,18 +60,28 @@ def register(subparsers) -> None:
         help="match against the model files in DIR (default: the built-in object library)",
     )
     p.add_argument("--registration", choices=REGISTRATIONS, default="ransac_icp", help="registration stages")
+    p.add_argument(
+        "--chain", choices=CHAINS, default=CHAINS[0],
+        help="registration chain: ours (default) or the paper's literal one (which also ranks by S_com unless --ranking)",
+    )
+    p.add_argument(
+        "--shortlist", type=integer(lo=0), default=SHORTLIST, metavar="K",
+        help=f"objects the coarse pass keeps for full registration (default {SHORTLIST}; 0: register every object)",
+    )
     p.add_argument("--no-scaling", action="store_true", help="skip PCA scaling of the references")
     p.add_argument("--upright", action="store_true", help="restrict the rotation to a yaw about z")
     p.add_argument("--exclude", metavar="NAME", action="append", default=[], help="leave this library object out")
     p.add_argument("--seed", type=integer(lo=0, hi=MAX_SEED), default=0,
                    help=f"RANSAC seed, 0 to {MAX_SEED} (default 0)")
     p.add_argument(
-        "--ranking", choices=RANKINGS, default=RANKINGS[0],
-        help="rank by the partial S_com (closest partial build of each reference; default) or the paper's S_com",
+        "--ranking", choices=RANKINGS, default=None,
+        help="blend: the geometric mean of S_com and the partial S_com (default); partial: the partial S_com "
+             "(closest partial build of each reference); s_com: the paper's S_com",
     )
     p.add_argument(
         "--jobs", type=integer(lo=1), default=None, metavar="N",
-        help="worker processes aligning library objects in parallel (default: the CPU count, at most 8)",
+        help="library objects aligned side by side: threads for a shortlist, worker processes for a full search "
+             "(default: the CPU count, at most 8)",
     )
     p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
     p.set_defaults(func=run)
@@ -162,7 +182,7 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
     colors = ["tab:orange" if a is best else "tab:gray" for a in top][::-1]
     bx.barh(labels, vals, color=colors)
     bx.set_xlim(0, 1)
-    bx.set_xlabel("partial S_com" if result.ranked_by == "partial" else "S_com")
+    bx.set_xlabel(LABELS[result.ranked_by])
     bx.set_title("ranking", fontsize=9)
     bx.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
@@ -173,8 +193,9 @@ def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from assemblycomplete.inference.matching import Aligner, Matcher
-    from assemblycomplete.inference.registration import Registration
+    from assemblycomplete.inference.alignment import Aligner
+    from assemblycomplete.inference.matching import Matcher
+    from assemblycomplete.inference.registration import PRESETS, Registration
     from assemblycomplete.inference.scaling import PCAScaler
 
     src = Path(args.file)
@@ -184,13 +205,16 @@ def run(args: argparse.Namespace) -> int:
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
     check_exclude(library, args.exclude)
-    aligner = Aligner(
-        PCAScaler(enabled=not args.no_scaling),
-        Registration(args.registration, upright=args.upright, seed=args.seed),
-    )
+    config = PRESETS[args.chain].replace(method=args.registration, upright=args.upright, seed=args.seed)
+    aligner = Aligner(PCAScaler(enabled=not args.no_scaling), Registration(config))
+    ranking = args.ranking or ("s_com" if args.chain == "paper" else RANKINGS[0])
+    full = args.shortlist == 0 or args.shortlist >= len(library)
     jobs = args.jobs if args.jobs is not None else min(8, available_cpus())
+    # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
+    matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
+                      threads=1 if full else jobs, from_coarse=args.chain != "paper")
     try:
-        result = Matcher(aligner, ranking=args.ranking, n_jobs=jobs).match(query, library, exclude=args.exclude)
+        result = matcher.match(query, library, exclude=args.exclude)
     except AssemblyError as exc:
         raise exc.located(file=str(src)) from None
     if args.png:
@@ -201,10 +225,11 @@ def run(args: argparse.Namespace) -> int:
     best = result.best
     partial = f", partial S_com {best.s_com_partial:.4f}" if best.s_com_partial is not None else ""
     print(f"{src}: best match {best.name} ({best.category}), S_com {best.s_com:.4f}{partial}, scale {best.scale:.3f}")
+    print(f"{result.registered} of {result.library_size} library objects registered in full")
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))
-    print(f"ranking (by {'partial S_com' if result.ranked_by == 'partial' else 'S_com'}):")
+    print(f"ranking (by {LABELS[result.ranked_by]}):")
     for i, a in enumerate(result.ranking[: max(0, args.top)], 1):
         extra = f"  (S_com {a.s_com:.4f}; kept {', '.join(a.kept or [])})" if a.s_com_partial is not None else ""
         print(f"  {i:3d}. {a.score(result.ranked_by):.4f}  {a.name} ({a.category}){extra}")
