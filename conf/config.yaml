@@ -58,8 +58,16 @@ train:
   resume: false                       # continue from the latest checkpoint in `out` (the step count goes on)
   progress: true                      # a progress bar on stderr
 
+# The run store every run is recorded in (docs/tracking.md): null = $ASSEMBLYCOMPLETE_RUNS, else runs/
+# in the working directory. On a cluster, an absolute path on the shared file system.
+tracking:
+  store: null
+
 # Where a job writes metrics.json: its own Hydra output directory.
 hydra:
+  callbacks:
+    runs:                 # at the end of a multirun (after the tables): exit 1 if a job failed, naming it
+      _target_: assemblycomplete.pipeline.tracking.SweepStatus
   job:
     chdir: false
   run:

@@ -22,10 +22,13 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from assemblycomplete.pipeline.tracking import hydra_job
+
 log = logging.getLogger(__name__)
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra_job("align")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
     from assemblycomplete.inference.matching import run_alignment_trials
 

@@ -27,6 +27,8 @@ from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, open_dict
 
+from assemblycomplete.pipeline.tracking import hydra_job
+
 log = logging.getLogger(__name__)
 
 
@@ -95,6 +97,7 @@ def job_row(result, cfg: DictConfig, case: str, log_file: str | None, removed: l
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra_job("complete")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
     from assemblycomplete.geometry.provenance import git_revision
 

@@ -14,10 +14,13 @@ import logging
 import hydra
 from omegaconf import DictConfig
 
+from assemblycomplete.pipeline.tracking import hydra_job
+
 log = logging.getLogger(__name__)
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra_job("train")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
     from assemblycomplete.pipeline.train import run_training
 

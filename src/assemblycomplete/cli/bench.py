@@ -46,11 +46,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from assemblycomplete.pipeline.tracking import tracked
+
     module_name, func = BENCHMARKS[args.bench_name][0].split(":")
     kwargs = {"seed": args.seed}
     if args.repeats is not None:
         kwargs["repeats"] = args.repeats
-    figures = getattr(importlib.import_module(module_name), func)(**kwargs)
+    with tracked("bench", experiment=f"bench/{args.bench_name}",  # a run of the run store (docs/tracking.md)
+                 cfg={"benchmark": args.bench_name, **kwargs}) as run:
+        figures = getattr(importlib.import_module(module_name), func)(**kwargs)
+        run.log(metrics=figures)
     if args.json:
         print_json(figures)
     else:

@@ -86,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline import default_out_dir
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
     from assemblycomplete.pipeline.run import complete_and_write
+    from assemblycomplete.pipeline.tracking import tracked
 
     src = Path(args.file)
     if not src.exists():
@@ -96,9 +97,11 @@ def run(args: argparse.Namespace) -> int:
     except ConfigError as exc:
         raise CliError(str(exc)) from None
     out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
-    result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
-                                         overrides=overrides)
-    summary = result.summary(outputs)
+    with tracked("complete", cfg=cfg, overrides=overrides) as run:  # a run of the run store (docs/tracking.md)
+        result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
+                                             overrides=overrides)
+        summary = result.summary(outputs)
+        run.log(metrics={**summary, **result.metrics}, artifacts=outputs)
     if args.json:
         print_json(summary)
         return 0

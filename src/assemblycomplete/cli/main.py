@@ -22,7 +22,7 @@ from assemblycomplete.geometry.limits import current_limits
 
 from .common import CliError, install_signal_watcher
 
-SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo")
+SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo", "runs")
 
 
 def build_parser() -> argparse.ArgumentParser:

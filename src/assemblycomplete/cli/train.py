@@ -29,6 +29,7 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
+    from assemblycomplete.pipeline.tracking import tracked
     from assemblycomplete.pipeline.train import run_training
 
     from .complete import _quote
@@ -44,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
         cfg = compose(ov + list(args.overrides))
     except ConfigError as exc:
         raise CliError(str(exc)) from None
-    summary = run_training(cfg, resume=args.resume, progress=bool(cfg.train.progress) and sys.stderr.isatty())
+    with tracked("train", cfg=cfg, overrides=ov + list(args.overrides)):  # a run of the run store (docs/tracking.md)
+        summary = run_training(cfg, resume=args.resume, progress=bool(cfg.train.progress) and sys.stderr.isatty())
     if args.json:
         print_json(summary)
     else:

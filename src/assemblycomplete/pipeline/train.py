@@ -248,7 +248,7 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
         from .hydra_config import repo_path
 
         published = publish(out, repo_path(cfg.train.publish))
-    return {
+    summary = {
         "published": published,
         "out": str(out),
         "model": str(out / "model.zip"),
@@ -257,3 +257,23 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
         "tasks": [t.name for t in tasks],
         "seconds": time.perf_counter() - t0,
     }
+    _record(summary, out)
+    return summary
+
+
+def _record(summary: dict[str, Any], out: Path) -> None:
+    """The run's figures and artifacts, into the run in progress (the run store's record)."""
+    from .tracking import current_run
+
+    run = current_run()
+    if run is None:
+        return
+    figures = {k: summary[k] for k in ("timesteps", "seconds", "resumed_from")}
+    progress = merged_progress(out)
+    if progress is not None and "eval/mean_final_s_com" in progress:
+        evals = progress["eval/mean_final_s_com"].dropna()
+        if len(evals):
+            figures["eval_mean_final_s_com"] = float(evals.iloc[-1])
+    run.log(metrics=figures, artifacts={
+        "model": summary["model"], "config": out / "config.yaml", "checkpoints": out / "checkpoints",
+        "training_curve": out / "training_curve.png", "logs": out, "published": summary["published"]})

@@ -34,6 +34,7 @@ __all__ = [
     "collect_rows",
     "grid_markdown",
     "job_files",
+    "load_jobs",
     "ours_and_paper",
     "provenance",
     "render_table",
@@ -61,12 +62,24 @@ def _load(path: Path) -> dict[str, Any]:
     return data
 
 
+def load_jobs(source: str | os.PathLike) -> list[tuple[str, dict[str, Any]]]:
+    """``(job name, metrics)`` of every job of ``source``, in job order: a multirun directory
+    (its ``<job>/metrics.json`` files) or a :class:`~assemblycomplete.evaluation.runs.RunSelection`
+    of the run store (each run's ``metrics.json`` artifact)."""
+    from assemblycomplete.evaluation.runs.selection import RunSelection
+
+    if isinstance(source, RunSelection):
+        return [(name, data) for name, _, data in source.jobs()]
+    return [(path.parent.name, _load(path)) for path in job_files(source)]
+
+
 def collect_jobs(sweep_dir: str | os.PathLike) -> pd.DataFrame:
-    """One row per job: the scalar entries of its ``metrics.json`` plus ``job`` (its folder)."""
+    """One row per job: the scalar entries of its ``metrics.json`` plus ``job`` (its folder).
+    ``sweep_dir``: a multirun directory or a run-store selection (:func:`load_jobs`)."""
     rows: list[dict[str, Any]] = []
-    for path in job_files(sweep_dir):
-        row = {k: v for k, v in _load(path).items() if not isinstance(v, (dict, list))}
-        row["job"] = path.parent.name
+    for name, data in load_jobs(sweep_dir):
+        row = {k: v for k, v in data.items() if not isinstance(v, (dict, list))}
+        row["job"] = name
         rows.append(row)
     if not rows:
         raise FileNotFoundError(f"{sweep_dir}: no */{METRICS} in this multirun directory")
@@ -76,10 +89,11 @@ def collect_jobs(sweep_dir: str | os.PathLike) -> pd.DataFrame:
 def collect_rows(sweep_dir: str | os.PathLike, key: str) -> pd.DataFrame:
     """The rows of the list ``key`` of every job's ``metrics.json`` (e.g. ``per_query``), in job order."""
     rows: list[dict[str, Any]] = []
-    for path in job_files(sweep_dir):
-        items = _load(path).get(key, [])
+    for name, data in load_jobs(sweep_dir):
+        items = data.get(key, [])
         if not isinstance(items, list):
-            raise ValueError(f"{path}: {key!r} must be a list of rows, got {type(items).__name__}")
+            raise ValueError(f"{Path(sweep_dir) / name / METRICS}: {key!r} must be a list of rows, "
+                             f"got {type(items).__name__}")
         rows.extend(items)
     if not rows:
         raise FileNotFoundError(f"{sweep_dir}: no {key!r} rows in */{METRICS}")
@@ -140,13 +154,25 @@ def rows_markdown(frame: pd.DataFrame, columns: Sequence[Column]) -> list[str]:
 
 # --- provenance ----------------------------------------------------------------------------
 def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
-    """The ``git_revision`` the jobs recorded in their metrics, where they did (first seen first)."""
+    """The ``git_revision`` the jobs recorded in their metrics, where they did (first seen
+    first); for a run-store selection, the revisions of its run records."""
+    from assemblycomplete.evaluation.runs.selection import RunSelection
+
+    if isinstance(sweep_dir, RunSelection):
+        return sweep_dir.revisions
     seen: dict[str, None] = {}
-    for path in job_files(sweep_dir):
-        rev = _load(path).get("git_revision")
+    for _, data in load_jobs(sweep_dir):
+        rev = data.get("git_revision")
         if isinstance(rev, str) and rev:
             seen[rev] = None
     return list(seen)
+
+
+def runs_lines(selection) -> list[str]:
+    """The footer lines naming the runs a table was built from (a run-store selection)."""
+    ids = ", ".join(f"`{i}`" for i in selection.ids)
+    return [f"Runs ({len(selection.ids)}; from the run store: {selection.what}; "
+            f"`assemblycomplete runs show ID` shows each): {ids}.", ""]
 
 
 def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str = "", *,
@@ -206,17 +232,21 @@ class TableOutput:
 
 
 def render_table(table: Table, frame: pd.DataFrame, *, command: str | None = None,
-                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None) -> str:
-    """The markdown text of ``table`` for ``frame``, with its footer."""
+                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None, runs=None) -> str:
+    """The markdown text of ``table`` for ``frame``, with its footer (``runs``: the run-store
+    selection it was built from, named in the footer)."""
     lines = list(table.markdown(frame))
     lines += provenance(command, sweep_dir, table.detail, revision=revision, packages=table.packages)
+    if runs is not None:
+        lines += runs_lines(runs)
     return "\n".join(lines)
 
 
 def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLike, *, command: str | None = None,
                 revision: str | None = None, figures_dir: str | os.PathLike | None = None) -> TableOutput:
-    """Build ``table`` from the multirun ``sweep_dir`` and write ``out.md`` (and ``out.csv``)
-    atomically (``out`` without extension; a trailing ``.md`` or ``.csv`` is dropped). ``revision`` defaults to the one the jobs recorded (``git_revision`` in their
+    """Build ``table`` from ``sweep_dir`` (a multirun directory, or a run-store selection:
+    :func:`assemblycomplete.evaluation.runs.select_runs`, whose run ids the footer lists) and
+    write ``out.md`` (and ``out.csv``) atomically (``out`` without extension; a trailing ``.md`` or ``.csv`` is dropped). ``revision`` defaults to the one the jobs recorded (``git_revision`` in their
     metrics) or else the working tree's (:func:`git_revision`). With ``figures_dir``, the
     table's :attr:`Table.figures` are drawn into it too (their paths follow the table's)."""
     out = Path(out)
@@ -226,7 +256,10 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     if revision is None:
         revs = _job_revisions(sweep_dir)
         revision = ", ".join(revs) if revs else None  # None: this checkout's
-    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision)
+    from assemblycomplete.evaluation.runs.selection import RunSelection
+
+    runs = sweep_dir if isinstance(sweep_dir, RunSelection) else None
+    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, runs=runs)
     paths: list[Path] = []
     if table.csv:
         csv_path = out.with_name(out.name + ".csv")
