@@ -7,7 +7,7 @@ A :class:`Run` is started by an entry point (``assemblycomplete complete``, ``tr
 document (:data:`SCHEMA`); its fields:
 
 ==============  ===========================================================================
-``id``          ``YYYYMMDD-HHMMSS-xxxxxx`` (UTC start time, 6 random hex digits): sorts by start
+``id``          ``YYYYMMDD-HHMMSS-xxxxxx`` (UTC start time to the second, 6 random hex digits)
 ``kind``        the entry point: ``complete``, ``train``, ``bench``, ``align``, ``match_accuracy``
 ``experiment``  the Hydra ``experiment=`` preset (``table1``, ``complete``...), the benchmark's
                 name for ``bench`` (``bench/similarity``), or null
@@ -57,7 +57,8 @@ def now_iso() -> str:
 
 
 def new_run_id() -> str:
-    """A fresh run id: the UTC time (sorts runs by start) and 6 random hex digits."""
+    """A fresh run id: the UTC time to the second and 6 random hex digits (listings sort by
+    ``started``, which has microseconds)."""
     return _dt.datetime.now(_dt.UTC).strftime("%Y%m%d-%H%M%S-") + secrets.token_hex(3)
 
 

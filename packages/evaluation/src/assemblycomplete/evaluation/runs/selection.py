@@ -89,7 +89,7 @@ def latest_sweep(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The records of the sweep (folder and id) of the latest-started of ``records``."""
     if not records:
         return []
-    last = max(records, key=lambda r: (str((r.get("sweep") or {}).get("id") or ""), r["id"]))
+    last = max(records, key=lambda r: (str((r.get("sweep") or {}).get("id") or ""), str(r.get("started")), r["id"]))
     key = sweep_key(last)
     return [r for r in records if sweep_key(r) == key]
 

@@ -262,7 +262,7 @@ class RunStore:
     # --- queries ------------------------------------------------------------------------
     def records(self, *, experiment: str | None = None, sweep_dir: str | os.PathLike | None = None,
                 revision: str | None = None, status: str | None = None, sync: bool = True) -> list[dict[str, Any]]:
-        """The records (oldest first) matching the given columns; without an index, read from
+        """The records (in start order) matching the given columns; without an index, read from
         the folders."""
         if self.index_path is None:
             out = []
@@ -271,6 +271,7 @@ class RunStore:
                     out.append(self.read(run_id))
                 except (ValueError, RunNotFound) as exc:
                     _warn(str(exc))
+            out.sort(key=lambda r: (str(r.get("started")), r["id"]))
             return [settle(r) for r in out if _match_columns(r, experiment, sweep_dir, revision, status)]
         if not self.root.is_dir() and not self.index_path.exists():
             return []
@@ -284,7 +285,7 @@ class RunStore:
         if sweep_dir is not None:
             where.append("sweep_dir = ?")
             args.append(os.path.abspath(os.fspath(sweep_dir)))
-        sql = "SELECT record FROM runs" + (" WHERE " + " AND ".join(where) if where else "") + " ORDER BY id"
+        sql = "SELECT record FROM runs" + (" WHERE " + " AND ".join(where) if where else "") + " ORDER BY started, id"
         with self._connect() as conn:
             return [settle(json.loads(r[0])) for r in conn.execute(sql, args)]
 
