@@ -11,7 +11,8 @@ and no temporary file left behind.
 Commands whose real work takes seconds run on small inputs: ``match`` against a two-object
 library with one job, ``library`` on a two-object copy, ``bench`` with its benchmark replaced
 by a stub that returns figures (the command's own argument and output handling is what is
-fuzzed), ``demo`` only with example folders that lack the examples. Commands this file does
+fuzzed), ``demo`` only with example folders that lack the examples, ``runs`` on a small store
+of its own (``runs export --mlflow`` only with ``--csv`` too, a usage error). Commands this file does
 not know yet are fuzzed at the parsing level only.
 """
 
@@ -32,7 +33,7 @@ from hypothesis import strategies as st
 
 from assemblycomplete.cli.main import build_parser, main
 
-RUN = {"convert", "similarity", "stability", "library", "match", "bench", "demo"}
+RUN = {"convert", "similarity", "stability", "library", "match", "bench", "demo", "runs"}
 """Subcommands run for real (with the guards below); any other is only parsed."""
 
 VALUES = ["--", "-", "x", "a b", "nope", "partial", "icp", "native", "voxels", "\x00", "..", "/"]
@@ -76,7 +77,12 @@ def world(tmp_path_factory) -> dict[str, Path]:
     (root / "folder").mkdir()
     out = root / "out"
     out.mkdir()
-    return {"root": root, "good": good, "lib": lib, "small": small, "out": out}
+    from assemblycomplete.evaluation.runs import Run, RunStore
+
+    store = RunStore(root / "store")  # a small run store for `runs`: one finished, one failed run
+    Run(store, kind="align", experiment="smoke", config={"seed": 0}, overrides=["seed=0"]).start().finish({"x": 1})
+    Run(store, kind="align", experiment="smoke", config={"seed": 1}, overrides=["seed=1"]).start().fail(ValueError("v"))
+    return {"root": root, "good": good, "lib": lib, "small": small, "out": out, "store": store.root}
 
 
 def _paths(w: dict[str, Path]) -> dict[str, list[str]]:
@@ -164,6 +170,10 @@ def _guard(argv: list[str], w: dict[str, Path]) -> list[str]:
             return [*argv, "--dir", str(w["small"])]
     if cmd == "demo":
         return [*argv, "--examples", str(w["root"] / "folder")]
+    if cmd == "runs" and argv[1:2] == ["export"] and "--mlflow" in argv:
+        return [*argv, "--csv", str(w["out"] / "runs.csv")]  # (both: a usage error; MLflow is never started)
+    if cmd == "runs" and len(argv) > 1:
+        return [*argv, "--store", str(w["store"])]
     return argv
 
 

@@ -130,6 +130,14 @@ def test_tiny_completion_multirun_end_to_end(tmp_path):
     md = (sweep / "table1.md").read_text()
     assert "| chair_tiny_no_backrest | greedy | chair_tiny |" in md and "experiment=complete_smoke" in md
     assert "Provenance: revision" in md and "assemblycomplete-agents" in md
+    # built from the run store: the footer names the two jobs' runs (docs/tracking.md)
+    from assemblycomplete.evaluation.runs import RunStore
+
+    runs = RunStore().records(sweep_dir=sweep)
+    assert len(runs) == 2 and {r["status"] for r in runs} == {"finished"}
+    assert all(f"`{r['id']}`" in md for r in runs) and "Runs (2; from the run store" in md
+    assert {r["metrics"]["agent"] for r in runs} == {"greedy", "random"}
+    assert all(Path(r["artifacts"]["episode.mcap"]).is_file() for r in runs)
     header = (sweep / "table1.csv").read_text().splitlines()[0]
     assert header.startswith("object,case,agent,stability_mode,reference,initial_s_com_pct,paper_initial_pct")
     png = sweep / "figures" / "fig4_completions.png"

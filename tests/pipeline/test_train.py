@@ -32,6 +32,13 @@ def test_train_writes_model_logs_curve_and_resumes(tmp_path, capsys):
     assert main(["train", "--out", str(out), "--timesteps", "192", "--resume", "--no-publish", "--json", "--", *TINY]) == 0
     resumed = json.loads(capsys.readouterr().out)
     assert resumed["timesteps"] == 192 and resumed["resumed_from"].endswith("ppo_128_steps.zip")
+    # both runs are in the run store (the tests' own), with their figures and artifacts
+    from assemblycomplete.evaluation.runs import RunStore
+
+    runs = [r for r in RunStore().records(experiment="train_ppo") if r["artifacts"].get("model") == str(out / "model.zip")]
+    assert [r["metrics"]["timesteps"] for r in runs] == [128, 192] and {r["status"] for r in runs} == {"finished"}
+    assert runs[1]["metrics"]["resumed_from"].endswith("ppo_128_steps.zip") and "eval_mean_final_s_com" in runs[0]["metrics"]
+    assert runs[0]["artifacts"]["checkpoints"] == str(out / "checkpoints") and runs[0]["kind"] == "train"
 
 
 def test_resume_without_a_checkpoint_is_a_clear_error(tmp_path, capsys):
