@@ -97,10 +97,11 @@ def test_launcher_configs(launcher, target):
     assert cfg.hydra.launcher._target_.endswith(target)
     if launcher == "slurm":
         assert cfg.hydra.launcher.cpus_per_task == 2 and cfg.hydra.launcher.timeout_min == 30
+        assert "export ASSEMBLYCOMPLETE_RUNS_INDEX=off" in cfg.hydra.launcher.setup  # no SQLite on the nodes
 
 
-def _run(args, cwd, timeout=240):
-    env = dict(os.environ, MPLBACKEND="Agg")
+def _run(args, cwd, timeout=240, **env_vars):
+    env = dict(os.environ, MPLBACKEND="Agg", **env_vars)
     proc = subprocess.run(
         [sys.executable, str(REPO / "experiments" / "align.py"), *args],
         cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout,
@@ -128,10 +129,18 @@ def test_tiny_multirun_through_joblib_and_collector(tmp_path):
 
 def test_submitit_local_launcher(tmp_path):
     sweep = tmp_path / "sub"
+    shared = tmp_path / "shared_runs"  # as on a cluster: the store named in the config, jobs write only their records
     _run(["-m", "hydra/launcher=local", "trial.count=1", "trial.factor_ranges=[[0.55,0.6]]",
-          "trial.category=chair", "method=icp", f"hydra.sweep.dir={sweep}"], cwd=REPO)
+          "trial.category=chair", "method=icp", f"hydra.sweep.dir={sweep}", f"tracking.store={shared}"], cwd=REPO,
+         ASSEMBLYCOMPLETE_RUNS_INDEX="off")
     m = json.loads((sweep / "0" / "metrics.json").read_text())
     assert m["category"] == "chair" and m["method"] == "icp"
+    from assemblycomplete.evaluation.runs import RunStore
+
+    assert not (shared / "index.sqlite").exists()  # no job touched the index
+    (run,) = RunStore(shared).records()  # the first listing builds it from the record files
+    assert run["status"] == "finished" and run["sweep"]["dir"] == str(sweep) and run["sweep"]["id"]
+    assert run["metrics"]["category"] == "chair" and (shared / "index.sqlite").exists()
 
 
 def test_same_seed_same_metrics(tmp_path):

@@ -13,3 +13,4 @@ account: null
 array_parallelism: 64
 setup:
   - export OMP_NUM_THREADS=2
+  - export ASSEMBLYCOMPLETE_RUNS_INDEX=off   # jobs write only their run records (no SQLite over NFS: docs/tracking.md)

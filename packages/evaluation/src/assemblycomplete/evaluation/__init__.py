@@ -9,7 +9,8 @@ not load Rerun or pandas):
 - :mod:`.scene`: Foxglove ``SceneUpdate`` messages (one cube per brick);
 - :mod:`.recording`: :func:`~.recording.record_episode` (a Rerun ``.rrd`` from a log);
 - :mod:`.boxes`: brick and voxel boxes in studs or metres, colours by type and score;
-- :mod:`.tables`: results tables from a multirun's ``metrics.json`` files.
+- :mod:`.runs`: the run store (a record of every run; listing, comparing, exporting);
+- :mod:`.tables`: results tables from the runs of a sweep (the run store or a multirun folder).
 
 Only :mod:`assemblycomplete.geometry` of the project is imported (import-linter checks it).
 """

@@ -5,7 +5,7 @@
 - :mod:`.store`: :class:`RunStore`, one folder per run (``run.json``, the truth) and an SQLite
   index beside them (a cache: synced on every read, rebuilt by :meth:`RunStore.reindex`);
 - :mod:`.query`: ``--where`` filters, :func:`compare`, flat rows for CSV export;
-- :mod:`.select`: the runs a results table is built from (:func:`select_runs`);
+- :mod:`.selection`: the runs a results table is built from (:func:`select_runs`);
 - :mod:`.mirror`: mirroring runs into MLflow, where ``mlflow`` is installed.
 
 The store sits in the evaluation package (which imports only geometry) so that both the entry
