@@ -183,7 +183,7 @@ def test_export_mlflow_needs_mlflow(recorded, capsys, tmp_path):
         rc, _, err = _cli(["runs", "export", "--mlflow"], recorded["store"], capsys)
         assert rc == 2 and "mlflow is not installed" in err
         return
-    uri = f"file://{tmp_path / 'mlruns'}"
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
     rc, out, _ = _cli(["runs", "export", "--mlflow", "--tracking-uri", uri], recorded["store"], capsys)
     assert rc == 0 and "mirrored 5 runs" in out
     rc, out, _ = _cli(["runs", "export", "--mlflow", "--tracking-uri", uri], recorded["store"], capsys)

@@ -246,7 +246,13 @@ def run_export(args: argparse.Namespace) -> int:
     except ImportError as exc:
         raise CliError(f"--mlflow: {exc}") from None
     records = _selected(args, store)
-    done = export_mlflow(records, tracking_uri=args.tracking_uri)
+    try:
+        done = export_mlflow(records, tracking_uri=args.tracking_uri)
+    except Exception as exc:  # MLflow's own errors (a bad URI, a server that refuses): one line, exit 2
+        if not type(exc).__module__.startswith("mlflow") and not isinstance(exc, OSError):
+            raise
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise CliError(f"--mlflow{' ' + args.tracking_uri if args.tracking_uri else ''}: {first}") from None
     print(f"mirrored {done['exported']} runs into MLflow ({done['skipped']} already there)")
     return 0
 
