@@ -242,3 +242,16 @@ def test_tracked_runs_end_interrupted_or_failed(tmp_path):
         raise ValueError("bad figure")
     assert store.get(run.id)["status"] == "failed" and store.get(run.id)["error"]["message"] == "bad figure"
     assert isinstance(run, Run)
+
+
+def test_a_replayed_recording_joins_the_artifacts_of_its_run(recorded, capsys, tmp_path, monkeypatch):
+    import shutil
+
+    store = tmp_path / "store"
+    shutil.copytree(recorded["store"], store)
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS", str(store))
+    rrd = tmp_path / "episode.rrd"
+    assert main(["replay", str(recorded["out"] / "episode.mcap"), "--rrd", str(rrd)]) == 0
+    (complete,) = [r for r in RunStore(store).records() if r["kind"] == "complete"]
+    assert f"added {rrd} to the artifacts of run {complete['id']}" in capsys.readouterr().out
+    assert complete["artifacts"]["episode.rrd"] == str(rrd) and rrd.is_file()

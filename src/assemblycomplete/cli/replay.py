@@ -53,6 +53,10 @@ def run(args: argparse.Namespace) -> int:
     stab = ", final stability scores" if summary.stability_scores else ""
     print(f"wrote {out}: {summary.input_bricks} input bricks, {summary.steps} steps (one added brick each), "
           f"{summary.reference_cells} reference cells{stab}")
+    from assemblycomplete.pipeline.tracking import attach_artifacts
+
+    for run_id in attach_artifacts(path, {"episode.rrd": out}):  # the run that logged the episode (docs/tracking.md)
+        print(f"added {out} to the artifacts of run {run_id}")
     if not args.spawn:
         print(f"open it with: rerun {out}")
     return 0

@@ -24,6 +24,7 @@ import functools
 import logging
 import os
 import signal
+import sqlite3
 import sys
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -153,6 +154,23 @@ def tracked(kind: str, *, cfg: DictConfig | Mapping[str, Any] | None = None, ove
         _CURRENT.reset(token)
         if recorded:
             _ACTIVE.remove(run)
+
+
+def attach_artifacts(existing: str | os.PathLike, artifacts: Mapping[str, str | os.PathLike],
+                     store: RunStore | None = None) -> list[str]:
+    """Add ``artifacts`` to the runs that list ``existing`` among theirs (e.g. the ``.rrd``
+    replayed from a run's episode log); returns their ids. A store that cannot be read or
+    written is a warning, not an error: the artifact was written either way."""
+    store = store or store_for()
+    target = os.path.abspath(os.fspath(existing))
+    try:
+        ids = [r["id"] for r in store.records() if target in (r.get("artifacts") or {}).values()]
+        if ids:
+            store.add_artifacts(ids, {k: os.fspath(v) for k, v in artifacts.items()})
+    except (OSError, ValueError, sqlite3.Error) as exc:
+        print(f"warning: run store: {store.root}: {exc}; the runs' artifacts were not updated", file=sys.stderr)
+        return []
+    return ids
 
 
 def _experiment_of(overrides: Sequence[str]) -> str | None:
