@@ -32,9 +32,12 @@ def sweep_source(sweep_dir: str, store: RunStore | None = None) -> RunSelection 
     """The finished runs of ``sweep_dir`` in the run store, or the folder itself where the store
     has none of its runs (a sweep made before the store, or recorded elsewhere)."""
     store = store or RunStore()
-    try:  # at the end of a multirun: its own jobs (SweepStatus sets the id when it starts)
-        return select_runs(store, sweep_dir=sweep_dir, sweep_id=os.environ.get("ASSEMBLYCOMPLETE_SWEEP_ID"))
+    sweep_id = os.environ.get("ASSEMBLYCOMPLETE_SWEEP_ID")  # at the end of a multirun: its own jobs (SweepStatus)
+    try:
+        return select_runs(store, sweep_dir=sweep_dir, sweep_id=sweep_id)
     except FileNotFoundError:
+        if store.records(sweep_dir=sweep_dir):  # the store knows the sweep, but none of its jobs finished
+            raise
         print(f"warning: the run store {store.root} has no finished runs of {sweep_dir}: the table is built from "
               "its folders and names no runs", file=sys.stderr)
         return sweep_dir

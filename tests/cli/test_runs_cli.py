@@ -232,12 +232,6 @@ def test_tracked_runs_end_interrupted_or_failed(tmp_path):
         assert current_run() is run
         raise KeyboardInterrupt
     assert current_run() is None and store.get(run.id)["status"] == "interrupted"
-    if signal.getsignal(signal.SIGTERM) == signal.SIG_DFL:  # SIGTERM becomes an exception inside the run
-        with pytest.raises(KeyboardInterrupt), tracked("bench", store=store) as run:
-            os.kill(os.getpid(), signal.SIGTERM)
-            time.sleep(5)
-        assert store.get(run.id)["error"]["message"] == "interrupted by SIGTERM"
-        assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
     with pytest.raises(ValueError), tracked("bench", store=store) as run:
         raise ValueError("bad figure")
     assert store.get(run.id)["status"] == "failed" and store.get(run.id)["error"]["message"] == "bad figure"
@@ -255,3 +249,21 @@ def test_a_replayed_recording_joins_the_artifacts_of_its_run(recorded, capsys, t
     (complete,) = [r for r in RunStore(store).records() if r["kind"] == "complete"]
     assert f"added {rrd} to the artifacts of run {complete['id']}" in capsys.readouterr().out
     assert complete["artifacts"]["episode.rrd"] == str(rrd) and rrd.is_file()
+
+
+def test_sigterm_marks_an_experiment_job_interrupted(tmp_path):
+    store = tmp_path / "store"
+    proc = subprocess.Popen([sys.executable, str(REPO / "experiments" / "align.py"), "trial.count=500",
+                             "trial.category=chair", "method=ransac_icp", f"hydra.run.dir={tmp_path / 'job'}"],
+                            cwd=REPO, env=_env(store), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        run = _wait_running(RunStore(store))
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == -signal.SIGTERM, err[-2000:]  # it still ends as SIGTERM ends a process
+    r = RunStore(store).get(run["id"])
+    assert r["status"] == "interrupted" and r["error"]["type"] == "RunInterrupted" and r["kind"] == "align"
+    assert r["error"]["message"] == "interrupted by SIGTERM" and r["ended"]

@@ -206,3 +206,15 @@ def test_select_runs_for_a_table(tmp_path):
         select_runs(store, experiment="nope")
     with pytest.raises(FileNotFoundError):
         select_runs(store, experiment="smoke", revision="0000000")
+
+
+def test_a_corrupt_index_is_read_around_and_rebuilt(tmp_path, capsys):
+    store = RunStore(tmp_path / "runs")
+    runs = [_run(store) for _ in range(2)]
+    store.index_path.write_bytes(b"this is not an SQLite database" * 100)
+    for p in tmp_path.glob("runs/index.sqlite-*"):
+        p.unlink()
+    assert [r["id"] for r in store.records()] == [r.id for r in runs]  # from the folders
+    assert "reading the run folders instead" in capsys.readouterr().err
+    assert store.reindex() == 2 and store.integrity() == "ok" and len(store.records()) == 2
+    assert capsys.readouterr().err == ""

@@ -52,3 +52,38 @@ def test_errors(tmp_path, capsys):
         collect.CollectCallback(name="nope")
     with pytest.raises(SystemExit):
         collect.main([str(tmp_path), "--table", "nope"])
+
+
+def test_callback_builds_from_the_run_store_and_names_the_runs(tmp_path, capsys, monkeypatch):
+    from assemblycomplete.evaluation.runs import Run, RunStore
+
+    sweep = tmp_path / "sweep"
+    _table2_jobs(sweep)
+    store = RunStore(tmp_path / "runs")
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS", str(store.root))
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_SWEEP_ID", "sweep-a")
+    ids = []
+    for i in range(2):  # job 1 is the only one the store knows as finished: the table has its row only
+        run = Run(store, kind="align", experiment="smoke",
+                  sweep={"dir": str(sweep), "id": "sweep-a", "job": i, "output_dir": str(sweep / str(i))}).start()
+        if i == 0:
+            run.fail(ValueError("boom"))
+        else:
+            run.finish(artifacts={"metrics": sweep / str(i) / "metrics.json"})
+        ids.append(run.id)
+    cb = collect.CollectCallback(name="table2", out=None, command="cmd")
+    cfg = SimpleNamespace(hydra=SimpleNamespace(sweep=SimpleNamespace(dir=str(sweep))))
+    cb.on_multirun_start(cfg)
+    cb.on_multirun_end(cfg)
+    md = (sweep / "table2.md").read_text()
+    assert "| Chair |" in md and "| Plane |" not in md
+    assert f"Runs (1; from the run store: experiment `smoke`" in md and ids[1] in md and ids[0] not in md
+    assert store.get(ids[1])["artifacts"]["table:table2.md"] == str(sweep / "table2.md")
+    capsys.readouterr()
+    # a sweep the store knows, none of whose jobs finished, is an error (not a table of its folders)
+    store.delete([ids[1]])
+    with pytest.raises(FileNotFoundError, match="no finished runs"):
+        collect.sweep_source(str(sweep), store)
+    # a sweep the store does not know at all (made before it) is read from its folders, with a warning
+    assert collect.sweep_source(str(tmp_path / "old"), store) == str(tmp_path / "old")
+    assert "names no runs" in capsys.readouterr().err

@@ -94,7 +94,8 @@ def interrupt_active(reason: str) -> None:
 @contextmanager
 def _sigterm_raises() -> Iterator[None]:
     """In the main thread, while SIGTERM would kill the process outright (its default action),
-    make it raise :class:`RunInterrupted` instead, so the run is recorded ``interrupted``."""
+    make it raise :class:`RunInterrupted` instead, so the run is recorded ``interrupted``
+    (:func:`tracked` then ends the process by SIGTERM after all, exit status 143)."""
     if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:
         yield
         return
@@ -146,6 +147,10 @@ def tracked(kind: str, *, cfg: DictConfig | Mapping[str, Any] | None = None, ove
     except BaseException as exc:
         if recorded:
             _end(run, exc)
+        if isinstance(exc, RunInterrupted) and threading.current_thread() is threading.main_thread():
+            # recorded (and every with/finally inside unwound): now end as SIGTERM would have, exit 143
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
         raise
     else:
         if recorded:

@@ -262,19 +262,30 @@ class RunStore:
     # --- queries ------------------------------------------------------------------------
     def records(self, *, experiment: str | None = None, sweep_dir: str | os.PathLike | None = None,
                 revision: str | None = None, status: str | None = None, sync: bool = True) -> list[dict[str, Any]]:
-        """The records (in start order) matching the given columns; without an index, read from
-        the folders."""
+        """The records (in start order) matching the given columns; without an index (or with
+        one SQLite cannot read: a warning), read from the folders."""
         if self.index_path is None:
-            out = []
-            for run_id in self.folders():
-                try:
-                    out.append(self.read(run_id))
-                except (ValueError, RunNotFound) as exc:
-                    _warn(str(exc))
-            out.sort(key=lambda r: (str(r.get("started")), r["id"]))
-            return [settle(r) for r in out if _match_columns(r, experiment, sweep_dir, revision, status)]
+            return self._scan(experiment, sweep_dir, revision, status)
         if not self.root.is_dir() and not self.index_path.exists():
             return []
+        try:
+            return self._query(experiment, sweep_dir, revision, status, sync)
+        except sqlite3.Error as exc:
+            _warn(f"{self.index_path}: {exc}; reading the run folders instead (`assemblycomplete runs reindex` "
+                  "rebuilds the index)")
+            return self._scan(experiment, sweep_dir, revision, status)
+
+    def _scan(self, experiment, sweep_dir, revision, status) -> list[dict[str, Any]]:
+        out = []
+        for run_id in self.folders():
+            try:
+                out.append(self.read(run_id))
+            except (ValueError, RunNotFound) as exc:
+                _warn(str(exc))
+        out.sort(key=lambda r: (str(r.get("started")), r["id"]))
+        return [settle(r) for r in out if _match_columns(r, experiment, sweep_dir, revision, status)]
+
+    def _query(self, experiment, sweep_dir, revision, status, sync: bool) -> list[dict[str, Any]]:
         if sync:
             self.sync()
         where, args = [], []
@@ -315,10 +326,13 @@ class RunStore:
         for run_id in run_ids:
             shutil.rmtree(self.root / run_id, ignore_errors=True)
         if self.index_path is not None and run_ids:
-            with self._connect() as conn:
-                conn.execute("BEGIN IMMEDIATE")
-                conn.executemany("DELETE FROM runs WHERE id = ?", [(i,) for i in run_ids])
-                conn.execute("COMMIT")
+            try:
+                with self._connect() as conn:
+                    conn.execute("BEGIN IMMEDIATE")
+                    conn.executemany("DELETE FROM runs WHERE id = ?", [(i,) for i in run_ids])
+                    conn.execute("COMMIT")
+            except sqlite3.Error as exc:  # the next sync drops the rows whose folders are gone
+                _warn(f"{self.index_path}: {exc}")
         return len(run_ids)
 
     def add_artifacts(self, run_ids: Iterable[str], artifacts: dict[str, str]) -> None:

@@ -204,7 +204,9 @@ class Table:
     name: str
     """Registry name (``experiments/collect.py --table NAME``, the callback's ``name``)."""
     frame: Callable[[Path], pd.DataFrame]
-    """Multirun directory -> the table's rows (what the ``.csv`` holds)."""
+    """The jobs -> the table's rows (what the ``.csv`` holds). It is handed a multirun directory
+    or a run-store selection (``os.fspath`` of which is its sweep directory) and reads the jobs
+    through :func:`collect_jobs` / :func:`collect_rows` / :func:`load_jobs`, which take either."""
     markdown: Callable[[pd.DataFrame], list[str]]
     """Rows -> the markdown lines above the provenance footer."""
     packages: tuple[str, ...] = ()
@@ -252,13 +254,13 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     out = Path(out)
     if out.suffix in (".md", ".csv"):
         out = out.with_suffix("")
-    frame = table.frame(Path(sweep_dir))
-    if revision is None:
-        revs = _job_revisions(sweep_dir)
-        revision = ", ".join(revs) if revs else None  # None: this checkout's
     from assemblycomplete.evaluation.runs.selection import RunSelection
 
     runs = sweep_dir if isinstance(sweep_dir, RunSelection) else None
+    frame = table.frame(runs if runs is not None else Path(sweep_dir))  # (a selection reads only its runs' files)
+    if revision is None:
+        revs = _job_revisions(sweep_dir)
+        revision = ", ".join(revs) if revs else None  # None: this checkout's
     text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, runs=runs)
     paths: list[Path] = []
     if table.csv:
