@@ -77,7 +77,7 @@ def test_callback_builds_from_the_run_store_and_names_the_runs(tmp_path, capsys,
     cb.on_multirun_end(cfg)
     md = (sweep / "table2.md").read_text()
     assert "| Chair |" in md and "| Plane |" not in md
-    assert f"Runs (1; from the run store: experiment `smoke`" in md and ids[1] in md and ids[0] not in md
+    assert "Runs (1; from the run store: experiment `smoke`" in md and ids[1] in md and ids[0] not in md
     assert store.get(ids[1])["artifacts"]["table:table2.md"] == str(sweep / "table2.md")
     capsys.readouterr()
     # a sweep the store knows, none of whose jobs finished, is an error (not a table of its folders)
