@@ -209,7 +209,8 @@ def run_compare(args: argparse.Namespace) -> int:
     head = ["", f"A {a['id']}", f"B {b['id']}"]
     out = [f"A = {a['id']} ({a.get('experiment')}, {a.get('status')}), B = {b['id']} ({b.get('experiment')}, "
            f"{b.get('status')})"]
-    for title, key in (("run", "run"), ("overrides that differ", "overrides"), ("config that differs", "config")):
+    for title, key in (("run fields that differ", "run"), ("overrides that differ", "overrides"),
+                       ("config that differs", "config")):
         rows = diff[key]
         out.append("")
         if not rows:
