@@ -267,3 +267,21 @@ def test_sigterm_marks_an_experiment_job_interrupted(tmp_path):
     r = RunStore(store).get(run["id"])
     assert r["status"] == "interrupted" and r["error"]["type"] == "RunInterrupted" and r["kind"] == "align"
     assert r["error"]["message"] == "interrupted by SIGTERM" and r["ended"]
+
+
+def test_a_benchmark_is_a_run_with_its_figures(tmp_path, capsys, monkeypatch):
+    import types
+
+    from assemblycomplete.cli import bench
+
+    def figures(seed=0, repeats=3):
+        return {"fast_seconds": 0.01, "reference_seconds": 0.5, "ratio": 50.0, "same_answer": True, "seed": seed}
+
+    monkeypatch.setattr(bench, "importlib", types.SimpleNamespace(
+        import_module=lambda name: types.SimpleNamespace(run=figures, run_masks=figures)))
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS", str(tmp_path / "store"))
+    assert main(["bench", "similarity", "--seed", "3", "--json"]) == 0
+    capsys.readouterr()
+    (r,) = RunStore(tmp_path / "store").records()
+    assert r["kind"] == "bench" and r["experiment"] == "bench/similarity" and r["status"] == "finished"
+    assert r["config"] == {"benchmark": "similarity", "seed": 3} and r["metrics"]["ratio"] == 50.0
