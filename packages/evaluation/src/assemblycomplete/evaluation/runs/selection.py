@@ -134,5 +134,6 @@ def select_runs(store: RunStore, *, experiment: str | None = None, revision: str
         what.append(f"experiment `{records[0]['experiment']}`")
     rev = records[-1].get("revision")
     what.append(f"revision `{rev}{'+dirty' if records[-1].get('dirty') else ''}`")
-    what.append(f"sweep `{root}`")
+    shown = os.path.relpath(root) if root.is_relative_to(os.getcwd()) else str(root)  # (tables are committed)
+    what.append(f"sweep `{shown}`")
     return RunSelection(tuple(records), root, store, ", ".join(what))
