@@ -27,10 +27,13 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
+from assemblycomplete.pipeline.tracking import hydra_job
+
 log = logging.getLogger(__name__)
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra_job("match_accuracy")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
     sys.path.insert(0, str(Path(__file__).resolve().parent))  # the benchmark beside this file (also in joblib workers)
     import matching_benchmark as mb

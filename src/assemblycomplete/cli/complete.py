@@ -103,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline import default_out_dir
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
     from assemblycomplete.pipeline.run import complete_and_write
+    from assemblycomplete.pipeline.tracking import tracked
 
     src = Path(args.file)
     if not src.exists():
@@ -115,9 +116,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
     if (args.renderer or args.bricks_per_step is not None) and not cfg.complete.instructions:
         raise CliError("--renderer and --bricks-per-step shape the building instructions: add --instructions")
-    result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
-                                         overrides=overrides)
-    summary = result.summary(outputs)
+    with tracked("complete", cfg=cfg, overrides=overrides) as run:  # a run of the run store (docs/tracking.md)
+        result, outputs = complete_and_write(cfg, out, progress=bool(cfg.complete.progress) and sys.stderr.isatty(),
+                                             overrides=overrides)
+        summary = result.summary(outputs)
+        run.log(metrics={**summary, **result.metrics}, artifacts=outputs)
     if args.json:
         print_json(summary)
         return 0
