@@ -92,7 +92,7 @@ def test_method_presets(method, scaling, registration):
 def test_matching_presets():
     cfg = _compose(["experiment=matching"], hydra=True)
     assert list(cfg.matching.variants) == ["family_out", "cuts", "foreign"]
-    assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["partial", "s_com"]
+    assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["blend", "s_com"]
     assert instantiate(cfg.matcher).shortlist == 8
     full = _compose(["experiment=matching_full"], hydra=True)
     assert instantiate(full.matcher).shortlist == 0

@@ -91,21 +91,31 @@ def interrupt_active(reason: str) -> None:
             pass
 
 
+class _Signal:
+    """Whether SIGTERM arrived during a :func:`_sigterm_raises` block."""
+
+    fired = False
+
+
 @contextmanager
-def _sigterm_raises() -> Iterator[None]:
+def _sigterm_raises() -> Iterator[_Signal]:
     """In the main thread, while SIGTERM would kill the process outright (its default action),
     make it raise :class:`RunInterrupted` instead, so the run is recorded ``interrupted``
-    (:func:`tracked` then ends the process by SIGTERM after all, exit status 143)."""
+    (:func:`tracked` then ends the process by SIGTERM after all, exit status 143). The yielded
+    object says whether it arrived: the exception may reach :func:`tracked` as another one (an
+    extension module interrupted while it initialises reports an ``ImportError``)."""
+    state = _Signal()
     if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGTERM) != signal.SIG_DFL:
-        yield
+        yield state
         return
 
     def handler(signum, frame):
+        state.fired = True
         raise RunInterrupted("interrupted by SIGTERM")
 
     signal.signal(signal.SIGTERM, handler)
     try:
-        yield
+        yield state
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
@@ -141,10 +151,16 @@ def tracked(kind: str, *, cfg: DictConfig | Mapping[str, Any] | None = None, ove
     token = _CURRENT.set(run)
     if recorded:
         _ACTIVE.append(run)
+    sig = _Signal()
     try:
-        with _sigterm_raises():
+        with _sigterm_raises() as sig:
             yield run
     except BaseException as exc:
+        if sig.fired and not isinstance(exc, RunInterrupted):
+            # SIGTERM surfaced as another exception (raised inside an import, say): still an interruption
+            interrupted = RunInterrupted("interrupted by SIGTERM")
+            interrupted.__cause__ = exc
+            exc = interrupted
         if recorded:
             _end(run, exc)
         if isinstance(exc, RunInterrupted) and threading.current_thread() is threading.main_thread():
