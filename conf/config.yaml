@@ -47,6 +47,7 @@ complete:
   progress: true          # a progress bar on stderr for long episodes
   time_limit: null        # seconds of wall clock for the case (match + set-up + episode); past it the run stops, timed_out
   match_cache: null       # a directory: the match of each input is computed once and shared (sweeps set it)
+  ldraw_library: null     # LDraw parts library for parts beyond the 8 bricks (fixed parts; null: $LDRAWDIR, else /usr/share/ldraw)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

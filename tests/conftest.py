@@ -27,3 +27,27 @@ def stablelego_dir() -> Path:
     if not STABLELEGO.is_dir():
         pytest.fail(f"StableLego test data not found at {STABLELEGO}")
     return STABLELEGO
+
+
+LDRAW_LIBRARY = Path("/usr/share/ldraw")
+"""The LDraw parts library of Debian's ldraw-parts package (tests that need it skip without it)."""
+LDRAW_DATA = REPO / "tests" / "data" / "ldraw"
+"""A few LDraw part files (CC BY 2.0, attribution in that folder) and models made of them."""
+
+
+@pytest.fixture(autouse=True)
+def no_default_ldraw_library(monkeypatch):
+    """Every test runs without a parts library unless it passes one explicitly (the machine's
+    /usr/share/ldraw and LDRAWDIR are not looked at), so results do not depend on the machine."""
+    from assemblycomplete.geometry.parts import library
+
+    monkeypatch.setattr(library, "DEFAULT_LOCATIONS", ())
+    monkeypatch.delenv("LDRAWDIR", raising=False)
+
+
+@pytest.fixture
+def ldraw_library() -> Path:
+    """The installed LDraw parts library (skips when it is not installed)."""
+    if not (LDRAW_LIBRARY / "parts").is_dir():
+        pytest.skip(f"no LDraw parts library at {LDRAW_LIBRARY} (Debian: apt-get install ldraw-parts)")
+    return LDRAW_LIBRARY

@@ -200,7 +200,7 @@ def _native(**over) -> dict:
 @pytest.mark.parametrize(
     "data, pattern",
     [
-        (_native(version=2), r"unsupported version 2"),
+        (_native(version=3), r"unsupported version 3"),
         (_native(version="1"), r'"version" must be an integer'),
         ({k: v for k, v in _native().items() if k != "version"}, r'missing field "version"'),
         ({k: v for k, v in _native().items() if k != "grid"}, r'missing field "grid"'),

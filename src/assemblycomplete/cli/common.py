@@ -104,6 +104,24 @@ def real(lo: float | None = None, hi: float | None = None):
 
 
 # --------------------------------------------------------------------------- outputs
+def _library_dir(text: str) -> str:
+    from assemblycomplete.geometry.parts.library import INSTALL_HINT, is_library
+
+    if not is_library(Path(text).expanduser()):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an LDraw parts library (no parts/ folder in it); "
+                                         + INSTALL_HINT)
+    return text
+
+
+def add_ldraw_library(p) -> None:
+    """The ``--ldraw-library DIR`` option of every command that reads a model."""
+    p.add_argument(
+        "--ldraw-library", metavar="DIR", default=None, type=_library_dir,
+        help="LDraw parts library that parts beyond the 8 catalogue bricks (plates, slopes, wheels, ...) are "
+             "resolved in, as fixed parts (default: $LDRAWDIR, else /usr/share/ldraw)",
+    )
+
+
 def check_output(path: str | Path) -> Path:
     """Check before any work that ``path`` can be written (its folder must exist); the file
     that will be replaced (a symbolic link's target) is returned."""

@@ -15,7 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import CliError, print_json
+from .common import CliError, add_ldraw_library, print_json
 
 AGENTS = ("greedy", "random", "ppo")
 STABILITY = ("off", "lazy", "exact")
@@ -46,6 +46,7 @@ def register(subparsers) -> None:
     p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--jobs", type=int, default=None, metavar="N", help="matcher worker processes")
+    add_ldraw_library(p)
     p.add_argument("overrides", nargs="*", metavar="OVERRIDE",
                    help="Hydra overrides after --, e.g. -- env.tol=2 env.reward=paper")
     p.set_defaults(func=run)
@@ -71,6 +72,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"env.stability={args.stability}")
     if args.out:
         ov.append(f"complete.out={_quote(args.out)}")
+    if args.ldraw_library:
+        ov.append(f"complete.ldraw_library={_quote(args.ldraw_library)}")
     if args.no_log:
         ov.append("complete.log=false")
     if args.no_progress:

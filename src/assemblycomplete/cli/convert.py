@@ -1,4 +1,4 @@
-"""``assemblycomplete convert IN OUT [--format native|ldraw|stablelego|brickgpt] [--json]``.
+"""``assemblycomplete convert IN OUT [--format native|ldraw|stablelego|brickgpt] [--json] [--drop-fixed] [--ldraw-library DIR]``.
 
 The input format comes from the extension and the content, the output format from the
 extension unless ``--format`` names it (an extension of another format is refused). OUT is
@@ -9,11 +9,12 @@ output format cannot hold, an unwritable path) no file is left at OUT.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from assemblycomplete.geometry import formats
 
-from .common import CliError, check_output, print_json
+from .common import CliError, add_ldraw_library, check_output, print_json
 
 
 def register(subparsers) -> None:
@@ -30,6 +31,10 @@ def register(subparsers) -> None:
     p.add_argument("output", metavar="OUT", help="file to write")
     p.add_argument("--format", choices=formats.FORMATS, default=None, help="output format (default: from OUT)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.add_argument("--drop-fixed", action="store_true",
+                   help="leave out the fixed parts (LDraw parts beyond the catalogue) when the output format has no "
+                        "place for them (StableLego, BrickGPT), with a warning; without it that is an error")
+    add_ldraw_library(p)
     p.set_defaults(func=run)
 
 
@@ -39,10 +44,20 @@ def run(args: argparse.Namespace) -> int:
     target = check_output(dst)
     if src.exists() and src.resolve() == target.resolve():
         raise CliError(f"{dst}: the output would overwrite the input")
-    assembly = formats.load(src)  # refuses voxel files: a shape, not bricks
+    assembly = formats.load(src, ldraw_library=args.ldraw_library)  # refuses voxel files: a shape, not bricks
+    fixed = len(assembly.fixed)
+    if fixed and args.drop_fixed and fmt in ("stablelego", "brickgpt"):
+        print(f"warning: {src}: {fixed} fixed part(s) left out: {fmt} has no place for them", file=sys.stderr)
+        assembly = assembly.without_fixed()
+        assembly.require_nonempty(file=str(src))
+        fixed = 0
     formats.save(assembly, dst, format=fmt)
     if args.json:
-        print_json({"input": str(src), "output": str(dst), "format": fmt, "bricks": len(assembly)})
+        summary = {"input": str(src), "output": str(dst), "format": fmt, "bricks": len(assembly)}
+        if fixed:
+            summary["fixed_parts"] = fixed
+        print_json(summary)
     else:
-        print(f"{src} -> {dst} ({fmt}, {len(assembly)} bricks)")
+        extra = f", {fixed} fixed parts" if fixed else ""
+        print(f"{src} -> {dst} ({fmt}, {len(assembly)} bricks{extra})")
     return 0

@@ -21,7 +21,7 @@ from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
 from assemblycomplete.geometry.processes import available_cpus
 from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
 
-from .common import CliError, check_figure, integer, print_json
+from .common import CliError, add_ldraw_library, check_figure, integer, print_json
 
 REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
 MAX_SEED = 2**30 - 1
@@ -64,6 +64,7 @@ def register(subparsers) -> None:
         help="worker processes aligning library objects in parallel (default: the CPU count, at most 8)",
     )
     p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
+    add_ldraw_library(p)
     p.set_defaults(func=run)
 
 
@@ -180,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
     src = Path(args.file)
     if args.png:
         check_figure(args.png)
-    query = formats.load(src)
+    query = formats.load(src, ldraw_library=args.ldraw_library)
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
     check_exclude(library, args.exclude)

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from assemblycomplete.geometry.similarity import REPORT_KEYS, pad_to_common, similarity_report
 
-from .common import CliError, print_json, real
+from .common import CliError, add_ldraw_library, print_json, real
 
 LABELS = {
     "d_cd": "D_CD (Chamfer, voxels)",
@@ -51,13 +51,14 @@ def register(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--alpha", type=real(lo=0.0), default=0.5, help="weight of exp(-D_CD) in S_com (default 0.5)")
     p.add_argument("--beta", type=real(lo=0.0), default=0.5, help="weight of S_feat in S_com (default 0.5)")
+    add_ldraw_library(p)
     p.set_defaults(func=run)
 
 
-def _load(path: str) -> np.ndarray:
+def _load(path: str, ldraw_library: str | None = None) -> np.ndarray:
     from assemblycomplete.geometry.formats import load_occupancy
 
-    return load_occupancy(path)
+    return load_occupancy(path, ldraw_library=ldraw_library)
 
 
 def _check_weight(name: str, value: float) -> None:
@@ -65,11 +66,13 @@ def _check_weight(name: str, value: float) -> None:
         raise CliError(f"--{name} must be a finite number >= 0, got {value}")
 
 
-def compare(path_a: str, path_b: str, alpha: float = 0.5, beta: float = 0.5) -> dict:
-    """The similarity report of two model files (grids padded to a common shape)."""
+def compare(path_a: str, path_b: str, alpha: float = 0.5, beta: float = 0.5, *,
+            ldraw_library: str | None = None) -> dict:
+    """The similarity report of two model files (grids padded to a common shape; fixed parts'
+    cells included)."""
     _check_weight("alpha", alpha)
     _check_weight("beta", beta)
-    a, b = pad_to_common(_load(path_a), _load(path_b))
+    a, b = pad_to_common(_load(path_a, ldraw_library), _load(path_b, ldraw_library))
     return similarity_report(a, b, alpha=alpha, beta=beta)
 
 
@@ -91,7 +94,7 @@ def format_table(report: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    report = compare(args.a, args.b, alpha=args.alpha, beta=args.beta)
+    report = compare(args.a, args.b, alpha=args.alpha, beta=args.beta, ldraw_library=args.ldraw_library)
     if args.json:
         print_json(_json_safe(report))
     else:

@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .common import CliError, check_figure, print_json
+from .common import CliError, add_ldraw_library, check_figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -40,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="StableLego rule: max score = smallest largest score over all optimal solutions (a few more solves)",
     )
+    add_ldraw_library(p)
     p.set_defaults(func=run)
 
 
@@ -55,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.file)
     if args.png:
         check_figure(args.png)
-    asm = load(path)
+    asm = load(path, ldraw_library=args.ldraw_library)
     asm.require_nonempty(file=str(path))
     if args.canonical and args.rule != "stablelego":
         raise CliError("--canonical applies to the StableLego rule (the lower-bound scores are always canonical)")

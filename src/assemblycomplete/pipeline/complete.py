@@ -161,7 +161,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
     t0 = time.perf_counter()
     if cc.get("target"):
         path = str(cc.target)
-        model = move(load_model(path), offset, grid, file=path, what="target")
+        model = move(load_model(path, ldraw_library=_library(cc)), offset, grid, file=path, what="target")
         target = model.occupancy.copy()
         if not (target & query.occupancy).any():
             raise CompletionError(
@@ -264,6 +264,12 @@ def _metrics(task_target: np.ndarray, initial: np.ndarray, final: np.ndarray, tr
     return out
 
 
+def _library(cc) -> str | None:
+    """``complete.ldraw_library``: the LDraw parts library for parts beyond the catalogue."""
+    value = cc.get("ldraw_library")
+    return None if value is None else str(value)
+
+
 def _time_limit(cc) -> float | None:
     """``complete.time_limit`` in seconds (None: no limit)."""
     value = cc.get("time_limit")
@@ -307,12 +313,13 @@ def run_completion(
     check_seed(cfg)
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     grid = env_cfg.grid_size
-    raw, declared = load_input(input_file)
+    raw, declared = load_input(input_file, ldraw_library=_library(cc))
     query, offset = place_input(raw, grid, file=input_file, keep=declared)
     # ground truth: a given file, else the input's own metadata (library incomplete variants)
     truth = None
     if cc.get("truth"):
-        truth = move(load_model(str(cc.truth)), offset, grid, file=str(cc.truth), what="ground truth")
+        truth = move(load_model(str(cc.truth), ldraw_library=_library(cc)), offset, grid, file=str(cc.truth),
+                     what="ground truth")
     else:
         recorded = truth_from_metadata(raw, file=input_file)
         if recorded is not None:
@@ -378,6 +385,8 @@ def run_completion(
         stability_mode=env_cfg.stability,
         bricks_given=len(query),
         bricks_added=len(final) - len(query),
+        fixed_parts=len(query.fixed),
+        fixed_cells=int(query.fixed_occupancy.sum()),
         steps=len(episode.steps),
         refusals=episode.refusals,
         terminated=episode.terminated,

@@ -73,14 +73,16 @@ def truth_from_metadata(model: Assembly, *, file: str | None = None) -> Assembly
         raise AssemblyError(f"the ground truth recorded in the metadata is not a valid model ({exc})", file=file) from None
 
 
-def load_model(path: str) -> Assembly:
-    """A model file (any supported format), non-empty."""
-    return load_input(path)[0]
+def load_model(path: str, *, ldraw_library: str | None = None) -> Assembly:
+    """A model file (any supported format), non-empty. ``ldraw_library``: the LDraw parts
+    library for parts beyond the catalogue (fixed parts; default: ``LDRAWDIR``, else
+    ``/usr/share/ldraw``)."""
+    return load_input(path, ldraw_library=ldraw_library)[0]
 
 
-def load_input(path: str) -> tuple[Assembly, bool]:
+def load_input(path: str, *, ldraw_library: str | None = None) -> tuple[Assembly, bool]:
     """:func:`load_model`, and whether the file states its grid (the ``keep`` of
     :func:`place_input`), from one read of the file."""
-    model, declared = formats.load_declared(path)
+    model, declared = formats.load_declared(path, ldraw_library=ldraw_library)
     model.require_nonempty(file=str(path))
     return model, declared

@@ -359,8 +359,11 @@ class AssemblyCompleteEnv(gym.Env):
 
     def _new_stability(self, assembly: Assembly):
         from assemblycomplete.geometry.stability import IncrementalStability
+        from assemblycomplete.geometry.stability.solve import fixed_loads
 
-        return IncrementalStability(assembly.grid_size, assembly.bricks, rule=self.config.stability_rule)
+        # fixed parts (foreign LDraw parts of the input) weigh on the bricks they rest on
+        return IncrementalStability(assembly.grid_size, assembly.bricks, rule=self.config.stability_rule,
+                                    loads=fixed_loads(assembly))
 
     def _stability_state(self) -> None:
         self.stability_max_score = float(self._stab.result().max_score)

@@ -5,6 +5,12 @@ updated brick by brick: ``occupancy`` (bool, True where a cell is filled) and ``
 (int32, the build-order index of the brick filling each cell, -1 where empty). Every
 placement is validated; errors name the brick (index and, if given, the key the input
 file used for it).
+
+An assembly may also hold **fixed parts** (:class:`~.fixed.FixedPart`: LDraw parts of an
+input model that are not catalogue bricks). They are not bricks: ``len``, iteration,
+``bricks``, ``counts`` and ``index`` see bricks only. Their cells are in ``occupancy`` (so
+anything that looks at the occupied cells sees them) and in ``fixed_occupancy``; no brick may
+overlap them. Fixed parts may share cells with each other (two plates stacked in one layer).
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ import numpy as np
 
 from .bricks import BY_NAME, BrickType
 from .errors import AssemblyError
+from .fixed import FixedPart, support_cells
 from .limits import max_bricks, max_grid
 
 DEFAULT_GRID: tuple[int, int, int] = (48, 48, 48)
@@ -104,16 +111,21 @@ class Assembly:
         name: str | None = None,
         category: str | None = None,
         metadata: dict | None = None,
+        fixed: Iterable[FixedPart] = (),
     ) -> None:
         self.grid_size: tuple[int, int, int] = check_grid_size(grid_size)
         self.name = name
         self.category = category
         self.metadata: dict = dict(metadata or {})
         self._bricks: list[Brick] = []
+        self._fixed: list[FixedPart] = []
+        self._fixed_grid: np.ndarray | None = None
         self.occupancy = np.zeros(self.grid_size, dtype=bool)
         self.index = np.full(self.grid_size, -1, dtype=np.int32)
         for b in bricks:
             self.add(b)
+        for f in fixed:
+            self.add_fixed(f)
 
     # --- container protocol -------------------------------------------------
     @property
@@ -132,13 +144,70 @@ class Assembly:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Assembly):
             return NotImplemented
-        return self.grid_size == other.grid_size and [b.pose() for b in self] == [
-            b.pose() for b in other
-        ]
+        return (
+            self.grid_size == other.grid_size
+            and [b.pose() for b in self] == [b.pose() for b in other]
+            and [f.pose() for f in self._fixed] == [f.pose() for f in other._fixed]
+        )
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""
-        return f"<Assembly{label} {len(self)} bricks on {self.grid_size}>"
+        fixed = f" and {len(self._fixed)} fixed parts" if self._fixed else ""
+        return f"<Assembly{label} {len(self)} bricks{fixed} on {self.grid_size}>"
+
+    # --- fixed parts ----------------------------------------------------------
+    @property
+    def fixed(self) -> tuple[FixedPart, ...]:
+        """The fixed parts, in the order they were added."""
+        return tuple(self._fixed)
+
+    @property
+    def fixed_occupancy(self) -> np.ndarray:
+        """Bool grid of the cells held by fixed parts (all False without any)."""
+        if self._fixed_grid is None:
+            return np.zeros(self.grid_size, dtype=bool)
+        return self._fixed_grid.copy()
+
+    def add_fixed(self, part: FixedPart) -> int:
+        """Add a fixed part (AssemblyError if a cell is outside the grid or holds a brick);
+        returns its index among the fixed parts."""
+        j = len(self._fixed)
+        cells = part.cells_array()
+        gx, gy, gz = self.grid_size
+        if len(cells):
+            bad = ~((cells >= 0).all(axis=1) & (cells[:, 0] < gx) & (cells[:, 1] < gy) & (cells[:, 2] < gz))
+            if bad.any():
+                raise AssemblyError(
+                    f"{part.describe()}: cell {tuple(int(v) for v in cells[np.argmax(bad)])} lies outside the "
+                    f"{gx}x{gy}x{gz} grid"
+                )
+            held = self.index[cells[:, 0], cells[:, 1], cells[:, 2]]
+            if (held >= 0).any():
+                i = int(held[held >= 0][0])
+                raise AssemblyError(f"{part.describe()} overlaps brick {i}", brick=i, key=self._bricks[i].key)
+        if not all(isinstance(v, float) for v in part.position) or len(part.rotation) != 9:
+            raise AssemblyError(f"{part.describe()}: position must be three floats and rotation nine numbers")
+        if self._fixed_grid is None:
+            self._fixed_grid = np.zeros(self.grid_size, dtype=bool)
+        if len(cells):
+            self._fixed_grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+            self.occupancy[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+        self._fixed.append(part)
+        return j
+
+    def settle_fixed(self, which: Iterable[int] | None = None) -> None:
+        """Find where the weight of fixed parts ``which`` (default: all) goes on this model (the
+        rule in :mod:`.fixed`) and store it in the parts (``rests_on``)."""
+        if not self._fixed:
+            return
+        grid = self._fixed_grid
+        for j in range(len(self._fixed)) if which is None else which:
+            f = self._fixed[j]
+            self._fixed[j] = replace(f, rests_on=support_cells(f.cells_array(), self.index, grid))
+
+    def without_fixed(self) -> "Assembly":
+        """A copy with the bricks only."""
+        return Assembly(self.grid_size, self._bricks, name=self.name, category=self.category, metadata=self.metadata)
 
     # --- editing --------------------------------------------------------------
     def _checked(self, brick: Brick, i: int) -> Brick:
@@ -167,6 +236,15 @@ class Assembly:
             raise AssemblyError(
                 f"{brick.type} at ({brick.x}, {brick.y}, {brick.z}) ori {brick.ori} "
                 f"lies outside the {gx}x{gy}x{gz} grid",
+                brick=i,
+                key=brick.key,
+            )
+        if self._fixed_grid is not None and self._fixed_grid[brick.slices].any():
+            sl = brick.slices
+            cells = {(int(x), int(y), sl[2]) for x, y in np.argwhere(self._fixed_grid[sl]) + (brick.x, brick.y)}
+            j = next(j for j, f in enumerate(self._fixed) if cells.intersection(f.cells))
+            raise AssemblyError(
+                f"{brick.type} at ({brick.x}, {brick.y}, {brick.z}) overlaps fixed part {j} ({self._fixed[j].part})",
                 brick=i,
                 key=brick.key,
             )
@@ -227,13 +305,16 @@ class Assembly:
         new.category = self.category
         new.metadata = dict(self.metadata)
         new._bricks = list(self._bricks)
+        new._fixed = list(self._fixed)
+        new._fixed_grid = None if self._fixed_grid is None else self._fixed_grid.copy()
         new.occupancy = self.occupancy.copy()
         new.index = self.index.copy()
         return new
 
     # --- queries --------------------------------------------------------------
     def require_nonempty(self, *, file: str | None = None) -> None:
-        if not self._bricks:
+        """An error unless the model has a brick or a fixed part that fills a cell."""
+        if not self._bricks and not (self._fixed_grid is not None and self._fixed_grid.any()):
             raise AssemblyError("the model has no bricks", file=file)
 
     def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
@@ -268,4 +349,5 @@ class Assembly:
             name=self.name,
             category=self.category,
             metadata=self.metadata,
+            fixed=[f.translated(dx, dy, dz) for f in self._fixed],
         )

@@ -150,23 +150,30 @@ def _declares(fmt: str, text: str | None) -> bool:
     return False
 
 
-def loads(text: str, fmt: str, *, file: str | None = None, grid_size: Iterable[int] | None = None) -> Assembly:
+def loads(text: str, fmt: str, *, file: str | None = None, grid_size: Iterable[int] | None = None,
+          ldraw_library: str | os.PathLike | None = None) -> Assembly:
     """Parse ``text`` in format ``fmt``."""
     if fmt in READ_ONLY:
         raise FormatError(f"{fmt} files are shapes, not assemblies", file=file)
+    if fmt == "ldraw":
+        return ldraw.loads(text, file=file, grid_size=grid_size, ldraw_library=ldraw_library)
     return module(fmt).loads(text, file=file, grid_size=grid_size)
 
 
-def load(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> Assembly:
+def load(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None,
+         ldraw_library: str | os.PathLike | None = None) -> Assembly:
     """Read an assembly from ``path`` (format from extension and content).
 
     ``grid_size``: the grid to place the bricks on; by default the file's own (native, or
     LDraw we wrote), else the default 48^3 grown as far as the bricks need.
+    ``ldraw_library``: the LDraw parts library that parts beyond the catalogue are resolved
+    in (default: ``LDRAWDIR``, else ``/usr/share/ldraw``; ``docs/formats.md``, "Foreign parts").
     """
-    return load_declared(path, grid_size=grid_size)[0]
+    return load_declared(path, grid_size=grid_size, ldraw_library=ldraw_library)[0]
 
 
-def load_declared(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> tuple[Assembly, bool]:
+def load_declared(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None,
+                  ldraw_library: str | os.PathLike | None = None) -> tuple[Assembly, bool]:
     """:func:`load`, and whether the file states the grid its coordinates are on (native JSON
     always does; LDraw when it has the project's ``GRID`` line), from one read."""
     p = Path(path)
@@ -180,16 +187,17 @@ def load_declared(path: str | os.PathLike, *, grid_size: Iterable[int] | None = 
     if data is not None:
         asm = module(fmt).from_data(data, file=str(p), grid_size=grid_size)
     else:
-        asm = module(fmt).loads(text, file=str(p), grid_size=grid_size)
+        asm = loads(text, fmt, file=str(p), grid_size=grid_size, ldraw_library=ldraw_library)
     return asm, _declares(fmt, text)
 
 
-def load_occupancy(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None) -> np.ndarray:
-    """The boolean occupancy grid of any model file, or of a voxel ``.npy``."""
+def load_occupancy(path: str | os.PathLike, *, grid_size: Iterable[int] | None = None,
+                   ldraw_library: str | os.PathLike | None = None) -> np.ndarray:
+    """The boolean occupancy grid of any model file (fixed parts included), or of a voxel ``.npy``."""
     p = Path(path)
     if _is_voxels(p):
         return module("voxels").load_voxels(p)
-    return load(p, grid_size=grid_size).occupancy
+    return load(p, grid_size=grid_size, ldraw_library=ldraw_library).occupancy
 
 
 def dumps(assembly: Assembly, fmt: str) -> str:
@@ -243,7 +251,7 @@ def save(assembly: Assembly, path: str | os.PathLike, *, format: str | None = No
     """
     p = Path(path)
     fmt = format_for_path(p, format)
-    if len(assembly) == 0:
+    if len(assembly) == 0 and not assembly.fixed:
         raise AssemblyError("the model has no bricks: nothing to write", file=str(p))
     mod = module(fmt)
     try:

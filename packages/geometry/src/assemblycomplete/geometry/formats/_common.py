@@ -11,17 +11,19 @@ from ..errors import AssemblyError, FormatError, SettingError
 
 
 def fit_grid(
-    bricks: Sequence[Brick], grid_size: Iterable[int] | None, *, file: str | None = None
+    bricks: Sequence[Brick], grid_size: Iterable[int] | None, *, file: str | None = None,
+    reach: Iterable[int] = (0, 0, 0),
 ) -> tuple[int, int, int]:
     """The grid a file without a grid size of its own is placed on.
 
     ``grid_size`` if given; otherwise the default 48^3, grown along each axis just as far as
-    the bricks need (so StableLego's 64^3 world loads as it is), within the configured limit.
+    the bricks (and ``reach``, the exclusive upper corner of any other cells the model fills)
+    need (so StableLego's 64^3 world loads as it is), within the configured limit.
     Bricks at negative coordinates do not grow anything: they are reported out of grid.
     """
     if grid_size is not None:
         return check_grid_size(grid_size, file=file)
-    need = list(DEFAULT_GRID)
+    need = [max(int(a), int(b)) for a, b in zip(DEFAULT_GRID, reach)]
     for b in bricks:
         bt = BY_NAME.get(b.type)
         if bt is None or b.ori not in (0, 1):
@@ -109,3 +111,14 @@ def type_name(v: object) -> str:
     return {dict: "object", list: "array", str: "string", bool: "boolean", type(None): "null"}.get(
         type(v), "number"
     )
+
+
+def refuse_fixed(assembly: Assembly, fmt: str) -> None:
+    """The error for writing a model with fixed parts in a format that has no place for them."""
+    if assembly.fixed:
+        n = len(assembly.fixed)
+        raise FormatError(
+            f"the model has {n} fixed part{'s' if n != 1 else ''} (LDraw parts beyond the brick catalogue, "
+            f"e.g. {assembly.fixed[0].part}), which {fmt} cannot hold: write native JSON (.json) or LDraw "
+            "(.ldr), or leave them out (convert --drop-fixed)"
+        )

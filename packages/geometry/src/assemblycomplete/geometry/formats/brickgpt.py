@@ -15,7 +15,7 @@ from collections.abc import Iterable
 from ..assembly import Assembly, Brick, check_brick_count
 from ..bricks import BY_NAME, CATALOGUE
 from ..errors import FormatError
-from ._common import build, fit_grid
+from ._common import build, fit_grid, refuse_fixed
 
 _LINE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*\(\s*(-?\d+)\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*\)\s*$", re.ASCII)
 """One brick line; ``re.ASCII``: only ASCII digits are numbers."""
@@ -51,6 +51,7 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
 
 
 def dumps(assembly: Assembly) -> str:
+    refuse_fixed(assembly, "BrickGPT text")
     out = []
     for i, b in enumerate(assembly):
         if BY_NAME[b.type].is_load:

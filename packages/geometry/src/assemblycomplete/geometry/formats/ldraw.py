@@ -21,6 +21,12 @@ assembly: ``0 !ASSEMBLYCOMPLETE GRID X Y Z``, ``0 !ASSEMBLYCOMPLETE MODEL {json}
 category, metadata) and, before each part line, ``0 !ASSEMBLYCOMPLETE BRICK {json}`` (key,
 part label, and ``"load": true`` for the load block, written as a 3003). A file without a
 GRID line is translated so that the minimum corner of its bricks is at grid 0.
+
+Parts that are not catalogue bricks (plates, slopes, wheels, ...) are resolved through an
+LDraw parts library and become fixed parts of the model (:mod:`.ldraw_foreign`); without a
+library they are an error naming the line and saying how to install one. A fixed part is
+written back as its own type-1 line, preceded by ``0 !ASSEMBLYCOMPLETE FIXED {json}`` (its
+cells, mass and supports), so that our files read back identically without a library.
 """
 
 from __future__ import annotations
@@ -54,6 +60,9 @@ _ROT = {1: (1, 0, 0, 0, 1, 0, 0, 0, 1), 0: (0, 0, 1, 0, 1, 0, -1, 0, 0)}
 _PALETTE = (4, 1, 2, 14, 15, 0, 25, 71, 19, 10, 5, 26, 27, 28, 73, 85)
 _DEFAULT_COLOUR = 4  # red
 _LOAD_COLOUR = 72  # dark bluish grey
+
+FIXED_KEY = "!fixed"
+"""Where a part's ``FIXED`` meta payload is kept among its meta values."""
 
 _NUM = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?")
 """A plain decimal number in ASCII digits (no ``nan``, ``inf``, ``1_0`` or other scripts' digits)."""
@@ -160,7 +169,7 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
                         current.grid = check_grid_size([int(v) for v in vals], file=file)
                     except AssemblyError as exc:
                         raise exc.located(line=lineno) from None
-                elif cmd in ("MODEL", "BRICK"):
+                elif cmd in ("MODEL", "BRICK", "FIXED"):
                     try:
                         payload = parse_json(arg, file=file)
                     except FormatError as exc:
@@ -173,7 +182,7 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
                         if pending is not None:
                             raise FormatError(f"{META} BRICK on line {pending[0]} is not followed by a part",
                                               file=file, line=pending[0])
-                        pending = (lineno, payload)
+                        pending = (lineno, {FIXED_KEY: payload} if cmd == "FIXED" else payload)
                 else:
                     raise FormatError(f"unknown {META} command {cmd!r}", file=file, line=lineno)
             continue  # other comments and meta commands (STEP, Name:, Author:, ...)
@@ -216,10 +225,21 @@ def _parse_sections(text: str, file: str | None) -> list[_Section]:
 class _Placed:
     line: int
     via: tuple[int, ...]
-    type: BrickType
+    type: BrickType | None
+    """The catalogue brick, or None for a part that is not in the catalogue."""
     pos: np.ndarray
     rot: np.ndarray
     meta: dict | None
+    name: str = ""
+    colour: str = "16"
+
+    @property
+    def fixed_meta(self) -> dict | None:
+        """The ``FIXED`` payload our own files write before a fixed part (None otherwise)."""
+        return (self.meta or {}).get(FIXED_KEY)
+
+    def where(self) -> str:
+        return f" (placed via line(s) {', '.join(map(str, self.via))})" if self.via else ""
 
 
 def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
@@ -259,49 +279,77 @@ def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
                 walk(sub, r, p, via + (ref.line,))
                 continue
             bt = BY_LDRAW.get(_part_number(ref.name))
-            if bt is None:
-                known = ", ".join(f"{k}.dat" for k in BY_LDRAW)
-                raise FormatError(
-                    f"unknown part {ref.name!r}" + (f" (placed via line(s) {', '.join(map(str, via))})" if via else "")
-                    + f"; known parts: {known}" + (f"; sub-models: {', '.join(by_name)}" if by_name else ""),
-                    file=file,
-                    line=ref.line,
-                )
-            if ref.meta and ref.meta.get("load"):
+            if bt is not None and ref.meta and ref.meta.get("load"):
                 if bt.name != "2x2":
                     raise FormatError("a load block must be written as a 3003 (2x2)", file=file, line=ref.line)
                 bt = LOAD_BLOCK
-            out.append(_Placed(ref.line, via, bt, p, r, ref.meta))
+            out.append(_Placed(ref.line, via, bt, p, r, ref.meta, ref.name, ref.colour))
 
     walk(main, np.eye(3), np.zeros(3), ())
     return out
 
 
-def _orientations(placed: list[_Placed], file: str | None) -> np.ndarray:
-    """0 or 1 per part, from rotation matrices that must be 90-degree turns about Y (vectorised)."""
-    r = np.stack([p.rot for p in placed])
+def unknown_part_message(p: _Placed, by_name: Iterable[str] = ()) -> str:
+    known = ", ".join(f"{k}.dat" for k in BY_LDRAW)
+    subs = list(by_name)
+    return (f"unknown part {p.name!r}{p.where()}; known parts: {known}"
+            + (f"; sub-models: {', '.join(subs)}" if subs else ""))
+
+
+def turn_flags(rots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(ori, bad, rounded, noisy, skewed)`` per 3x3 matrix: ``bad`` where it is not one of the
+    four turns about Y (``noisy``: not within ``ROT_TOL`` of whole numbers; ``skewed``: mirrored
+    or scaled); ``ori`` is 1 where the part's X axis (its long side) stays along LDraw X."""
+    r = np.asarray(rots, dtype=np.float64).reshape(-1, 3, 3)
     rr = np.round(r)
     noisy = np.abs(r - rr).max(axis=(1, 2)) > ROT_TOL
     orthogonal = (np.einsum("nij,nkj->nik", rr, rr) == np.eye(3)).all(axis=(1, 2))
     proper = np.round(np.linalg.det(rr)) == 1
     upright = rr[:, 1, 1] == 1
     bad = noisy | ~orthogonal | ~proper | ~upright
+    return (np.abs(rr[:, 0, 0]) == 1).astype(np.int64), bad, rr, noisy, ~(orthogonal & proper)
+
+
+def _orientations(placed: list[_Placed], file: str | None) -> np.ndarray:
+    """0 or 1 per part, from rotation matrices that must be 90-degree turns about Y (vectorised)."""
+    r = np.stack([p.rot for p in placed])
+    oris, bad, rr, noisy, skewed = turn_flags(r)
     if bad.any():
         i = int(np.argmax(bad))
         p = placed[i]
-        where = f" (placed via line(s) {', '.join(map(str, p.via))})" if p.via else ""
         if noisy[i]:
             msg = f"rotation {r[i].round(4).tolist()} is not a multiple of 90 degrees about Y"
-        elif not (orthogonal[i] and proper[i]):
+        elif skewed[i]:
             msg = f"matrix {rr[i].tolist()} is mirrored or scaled"
         else:
             msg = f"rotation {rr[i].tolist()} tilts the part: only turns about Y are allowed"
-        raise FormatError(msg + where, file=file, line=p.line)
-    # the part's X axis (its long side) goes to column 0: along LDraw X (grid x) means ori 1
-    return (np.abs(rr[:, 0, 0]) == 1).astype(np.int64)
+        raise FormatError(msg + p.where(), file=file, line=p.line)
+    return oris
 
 
-def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None = None) -> Assembly:
+LATTICE_TOL = np.array([POS_TOL / LDU_STUD, POS_TOL / LDU_STUD, POS_TOL / LDU_BRICK])
+"""``POS_TOL`` in grid units along x, y, z."""
+
+
+def brick_corners(placed: list[_Placed], oris: np.ndarray, file: str | None) -> np.ndarray:
+    """The grid corner (x, y, z as floats) of each catalogue part, from its LDraw position."""
+    size = np.array([[p.type.short, p.type.long] for p in placed], dtype=np.int64).reshape(-1, 2)
+    sx = np.where(oris == 0, size[:, 0], size[:, 1])
+    sy = np.where(oris == 0, size[:, 1], size[:, 0])
+    pos = np.stack([p.pos for p in placed]).reshape(-1, 3)  # LDraw X, Y, Z of each part origin
+    corner = np.stack([pos[:, 0] / LDU_STUD - sx / 2.0, pos[:, 2] / LDU_STUD - sy / 2.0,
+                       -pos[:, 1] / LDU_BRICK - 1.0], axis=1)
+    far = ~(np.abs(corner) <= _FAR).all(axis=1)  # also catches inf and nan from composed sub-models
+    if far.any():
+        p = placed[int(np.argmax(far))]
+        raise FormatError(f"part at LDraw ({', '.join(f'{v:g}' for v in p.pos)}) is out of range", file=file, line=p.line)
+    return corner
+
+
+def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None = None,
+          ldraw_library: str | None = None) -> Assembly:
+    """Parse LDraw text. ``ldraw_library``: the parts library for parts that are not catalogue
+    bricks (default: ``LDRAWDIR``, else ``/usr/share/ldraw``; see :mod:`..parts.library`)."""
     sections = _parse_sections(text, file)
     if not sections or not any(sec.refs for sec in sections):
         raise AssemblyError("the model has no bricks", file=file)
@@ -309,25 +357,19 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
     if not placed:
         raise AssemblyError("the model has no bricks", file=file)
     main = sections[0]
+    if any(p.type is None or p.fixed_meta is not None for p in placed):
+        from .ldraw_foreign import load_with_fixed
+
+        subs = [sec.name for sec in sections if sec.name]
+        return load_with_fixed(placed, main, file=file, grid_size=grid_size, ldraw_library=ldraw_library,
+                               sub_models=subs)
 
     oris = _orientations(placed, file)
-    size = np.array([[p.type.short, p.type.long] for p in placed], dtype=np.int64)
-    sx = np.where(oris == 0, size[:, 0], size[:, 1])
-    sy = np.where(oris == 0, size[:, 1], size[:, 0])
-    pos = np.stack([p.pos for p in placed])  # LDraw X, Y, Z of each part origin
-    fx = pos[:, 0] / LDU_STUD - sx / 2.0
-    fy = pos[:, 2] / LDU_STUD - sy / 2.0
-    fz = -pos[:, 1] / LDU_BRICK - 1.0
-    corner = np.stack([fx, fy, fz], axis=1)
-    far = ~(np.abs(corner) <= _FAR).all(axis=1)  # also catches inf and nan from composed sub-models
-    if far.any():
-        p = placed[int(np.argmax(far))]
-        raise FormatError(f"part at LDraw ({', '.join(f'{v:g}' for v in p.pos)}) is out of range", file=file, line=p.line)
+    corner = brick_corners(placed, oris, file)
     if main.grid is None:
         corner = corner - corner.min(axis=0)
     ints = np.round(corner)
-    tol = np.array([POS_TOL / LDU_STUD, POS_TOL / LDU_STUD, POS_TOL / LDU_BRICK])
-    off = np.abs(corner - ints) > tol
+    off = np.abs(corner - ints) > LATTICE_TOL
     if off.any():
         i = int(np.argmax(off.any(axis=1)))
         p = placed[i]
@@ -339,24 +381,31 @@ def loads(text: str, *, file: str | None = None, grid_size: Iterable[int] | None
         )
     ints = ints.astype(np.int64)
 
-    bricks = []
-    for i, p in enumerate(placed):
-        meta = p.meta or {}
-        key = meta.get("key")
-        part = meta.get("part")
-        for what, v in (("key", key), ("part", part)):
-            if v is not None and not isinstance(v, str):
-                raise FormatError(f"{META} BRICK {what} must be a string", file=file, line=p.line)
-        bricks.append(Brick(p.type.name, int(ints[i, 0]), int(ints[i, 1]), int(ints[i, 2]), int(oris[i]),
-                            part=part, key=key))
+    bricks = [brick_of(p, ints[i], int(oris[i]), file) for i, p in enumerate(placed)]
     grid = grid_size if grid_size is not None else main.grid
     grid = fit_grid(bricks, grid, file=file)
+    return build(bricks, grid, file=file, lines=[p.line for p in placed], **model_fields(main, file))
+
+
+def brick_of(p: _Placed, corner, ori: int, file: str | None) -> Brick:
+    """The brick of a catalogue part at grid corner ``corner``, with its BRICK meta values."""
+    meta = p.meta or {}
+    key = meta.get("key")
+    part = meta.get("part")
+    for what, v in (("key", key), ("part", part)):
+        if v is not None and not isinstance(v, str):
+            raise FormatError(f"{META} BRICK {what} must be a string", file=file, line=p.line)
+    return Brick(p.type.name, int(corner[0]), int(corner[1]), int(corner[2]), ori, part=part, key=key)
+
+
+def model_fields(main: _Section, file: str | None) -> dict:
+    """``name``, ``category`` and ``metadata`` from the model's MODEL meta line."""
     model = main.model or {}
     name, category, metadata = model.get("name"), model.get("category"), model.get("metadata")
     if metadata is not None and not isinstance(metadata, dict):
         raise FormatError(f"{META} MODEL metadata must be an object", file=file)
-    return build(bricks, grid, file=file, lines=[p.line for p in placed], name=name if isinstance(name, str) else None,
-                 category=category if isinstance(category, str) else None, metadata=metadata)
+    return {"name": name if isinstance(name, str) else None,
+            "category": category if isinstance(category, str) else None, "metadata": metadata}
 
 
 def _colour(b: Brick, palette: dict[str, int]) -> int:
@@ -371,10 +420,16 @@ def _fmt(v: float) -> str:
     return str(int(v)) if float(v).is_integer() else f"{v:g}"
 
 
+def _fmt_exact(v: float) -> str:
+    """A number that reads back as the same double (integers without a decimal point)."""
+    return str(int(v)) if float(v).is_integer() else repr(float(v))
+
+
 def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 1) -> str:
     """LDraw text of ``assembly``: one part line per brick, each followed by ``0 STEP``, except
     that the first ``first_step`` bricks share the first step (e.g. the given bricks of a
-    completed model, then one step per added brick)."""
+    completed model, then one step per added brick). Fixed parts come first, in the first
+    step, each with its own part name, colour and transform."""
     if first_step < 1:
         raise ValueError(f"first_step must be at least 1, got {first_step}")
     title = " ".join((assembly.name or "AssemblyComplete model").split())  # one line, whatever the name
@@ -391,6 +446,15 @@ def dumps(assembly: Assembly, *, filename: str | None = None, first_step: int = 
     except (TypeError, ValueError, RecursionError) as exc:
         raise FormatError(f"metadata cannot be written as JSON: {exc}") from None
     lines.append("")
+    for f in assembly.fixed:  # passed through as read, in the first step with the given bricks
+        fixed = {"cells": [list(c) for c in f.cells], "mass": f.mass, "rests_on": [list(c) for c in f.rests_on]}
+        if f.key is not None:
+            fixed["key"] = f.key
+        lines.append(f"0 {META} FIXED {json.dumps(fixed, sort_keys=True)}")
+        numbers = " ".join(_fmt_exact(v) for v in (*f.position, *f.rotation))
+        lines.append(f"1 {f.colour} {numbers} {f.part}")
+    if assembly.fixed and len(assembly) == 0:
+        lines.append("0 STEP")
     palette: dict[str, int] = {}
     for i, b in enumerate(assembly):
         bt = BY_NAME[b.type]

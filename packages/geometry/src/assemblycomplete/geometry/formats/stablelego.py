@@ -17,7 +17,7 @@ from collections.abc import Iterable
 from ..assembly import Assembly, Brick, check_brick_count
 from ..bricks import BY_NAME, BY_STABLELEGO_ID
 from ..errors import FormatError
-from ._common import build, fit_grid, is_int, parse_json, type_name
+from ._common import build, fit_grid, is_int, parse_json, refuse_fixed, type_name
 
 _FIELDS = ("brick_id", "x", "y", "z", "ori")
 
@@ -85,6 +85,7 @@ def _keys(assembly: Assembly) -> list[str]:
 
 def dumps(assembly: Assembly) -> str:
     """StableLego JSON of ``assembly`` (keys kept where they are usable, else numbered 1..n)."""
+    refuse_fixed(assembly, "StableLego JSON")
     out: dict[str, dict] = {}
     for key, b in zip(_keys(assembly), assembly):
         bt = BY_NAME[b.type]

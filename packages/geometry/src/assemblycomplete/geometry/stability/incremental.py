@@ -43,8 +43,17 @@ from .certificate import compression_certificate
 from .highs import RESIDUAL_TOL
 from .lower_bound import LowerBoundLP
 from .lpmodel import Growing
-from .model import T_LIMIT, BrickArrays, Geometry, contact_points, geometry_of_new, grounded_bricks
-from .solve import StabilityResult, check_rule, make_result
+from .model import (
+    T_LIMIT,
+    BrickArrays,
+    G,
+    Geometry,
+    PointLoad,
+    contact_points,
+    geometry_of_new,
+    grounded_bricks,
+)
+from .solve import StabilityResult, check_rule, checked_load, make_result
 from .stablelego import StableLegoLP
 
 
@@ -78,7 +87,10 @@ class _Frame:
 class IncrementalStability:
     """Stability of a structure built brick by brick, exact at every step.
 
-    ``rule`` is ``"stablelego"`` (default) or ``"lower_bound"`` (:mod:`.lower_bound`)."""
+    ``rule`` is ``"stablelego"`` (default) or ``"lower_bound"`` (:mod:`.lower_bound`).
+    ``loads``: point loads (:class:`.model.PointLoad`), each applied to the brick that fills
+    the cell under it when that brick is pushed (``fixed_loads(assembly)`` gives those of an
+    assembly's fixed parts, as :func:`.solve.analyze` applies them)."""
 
     def __init__(
         self,
@@ -87,10 +99,20 @@ class IncrementalStability:
         *,
         tol: float = RESIDUAL_TOL,
         rule: str = "stablelego",
+        loads: Iterable[PointLoad] = (),
     ) -> None:
         self.rule = check_rule(rule)
         self.tol = tol
         self._asm = Assembly(grid_size)
+        self._pending: dict[tuple[int, int, int], float] = {}
+        """Point loads by the cell of the brick they press on: weight in N (applied when a
+        brick filling that cell is pushed, e.g. the weight of fixed parts on the input)."""
+        for i, load in enumerate(loads):
+            x, y, z, mass = checked_load(i, load, self._asm.grid_size)
+            self._pending[(x, y, z - 1)] = self._pending.get((x, y, z - 1), 0.0) + mass * G
+        self._loads: list[tuple[int, float, float, float]] = []
+        """``(brick, weight, x, y)`` of the loads on the bricks pushed so far."""
+        self._load_counts: list[int] = []
         self._lp = StableLegoLP() if rule == "stablelego" else LowerBoundLP()
         self._fields = {f: Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
         self._mass = Growing(np.float64)
@@ -161,6 +183,7 @@ class IncrementalStability:
             g.truncate(g.n - 1)
         for g in self._conn.values():
             g.truncate(fr.n_conn)
+        del self._loads[len(self._loads) - self._load_counts.pop():]
         return self._asm.pop()
 
     def would_be_stable(self, brick: Brick) -> bool:
@@ -313,7 +336,16 @@ class IncrementalStability:
         geo = geometry_of_new(ba, self._asm.index, b)
         for name, arr in (("u", geo.conn_u), ("l", geo.conn_l), ("x", geo.conn_x), ("y", geo.conn_y)):
             self._conn[name].extend(arr)
-        lp.add_brick(ba, b, geo)
+        mine = []
+        if self._pending:
+            for x in range(placed.x, placed.x + sx):
+                for y in range(placed.y, placed.y + sy):
+                    w = self._pending.get((x, y, placed.z))
+                    if w is not None:
+                        mine.append((b, w, float(x), float(y)))
+        self._loads.extend(mine)
+        self._load_counts.append(len(mine))
+        lp.add_brick(ba, b, geo, [(0, w, x, y) for _, w, x, y in mine])
 
         prev = frame.answers
         isolated = (
@@ -348,7 +380,7 @@ class IncrementalStability:
         empty = np.zeros(0, np.int64)
         full = Geometry(cu, self._conn["l"].view, self._conn["x"].view, self._conn["y"].view, pt_conn, dx, dy,
                         empty, empty, empty)
-        if compression_certificate(ba, full):
+        if compression_certificate(ba, full, self._loads):
             # optimum 0: every optimal solution is pull- and residual-free (certificate.py)
             zero = np.zeros(n)
             a.stable, a.values, a.collapses, a.z = True, (zero, zero), np.zeros(n, bool), 0.0

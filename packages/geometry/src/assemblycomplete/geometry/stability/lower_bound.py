@@ -77,9 +77,10 @@ class LowerBoundLP(GrowingLP):
         self._add_columns(ba, geo, self.bal_row.view)
         return geo
 
-    def add_brick(self, ba: BrickArrays, b: int, geo: Geometry) -> None:
-        """Append brick ``b`` (the last of ``ba``) and the forces of ``geo``."""
-        rhs = external_rhs(ba.subset(np.array([b])))[0]
+    def add_brick(self, ba: BrickArrays, b: int, geo: Geometry, loads=()) -> None:
+        """Append brick ``b`` (the last of ``ba``) and the forces of ``geo``; ``loads`` as for
+        :meth:`.StableLegoLP.add_brick`."""
+        rhs = external_rhs(ba.subset(np.array([b])), loads)[0]
         r0 = self.add_rows(rhs, rhs)
         self.rhs.extend(rhs)
         self.bal_row.extend([r0])

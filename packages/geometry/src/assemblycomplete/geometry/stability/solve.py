@@ -46,6 +46,8 @@ __all__ = [
     "check_rule",
     "make_result",
     "resolve_loads",
+    "fixed_loads",
+    "checked_load",
 ]
 
 RULES = ("stablelego", "lower_bound")
@@ -95,27 +97,49 @@ class StabilityResult:
         return np.array([b.score for b in self.bricks])
 
 
+def fixed_loads(assembly: Assembly) -> list[PointLoad]:
+    """The weight of the assembly's fixed parts as point loads on the bricks they rest on
+    (``FixedPart.rests_on``; the rule in :mod:`assemblycomplete.geometry.fixed`): each part's
+    mass split equally over its supports, the ground's shares dropped, and so are the shares
+    of supports whose brick is no longer there."""
+    out = []
+    for f in assembly.fixed:
+        if not f.rests_on:
+            continue
+        share = f.mass / len(f.rests_on)
+        for x, y, z in f.rests_on:
+            if z >= 0 and assembly.index[x, y, z] >= 0:
+                out.append(PointLoad(share, (x, y, z + 1)))
+    return out
+
+
+def checked_load(i: int, load: PointLoad, grid_size) -> tuple[int, int, int, float]:
+    """``(x, y, z, mass)`` of point load ``i``; AssemblyError for a bad cell or mass."""
+    gx, gy, gz = grid_size
+    try:
+        x, y, z = (int(v) for v in load.cell)
+    except (TypeError, ValueError):
+        raise AssemblyError(f"point load {i}: cell must be three integers, got {load.cell!r}") from None
+    try:
+        mass = float(load.mass_kg)
+    except (TypeError, ValueError):
+        mass = float("nan")
+    if not (mass >= 0 and np.isfinite(mass)):
+        raise AssemblyError(f"point load {i}: mass must be a finite number >= 0 kg, got {load.mass_kg!r}")
+    if not (0 <= x < gx and 0 <= y < gy and 1 <= z <= gz):
+        raise AssemblyError(
+            f"point load {i}: cell ({x}, {y}, {z}) has no cell of the {gx}x{gy}x{gz} grid below it"
+        )
+    return x, y, z, mass
+
+
 def resolve_loads(assembly: Assembly, loads: Sequence[PointLoad]) -> list[tuple[int, float, float, float]]:
     """``(brick, weight, x, y)`` for each point load; AssemblyError for a load on nothing."""
     from .model import G
 
     out = []
-    gx, gy, gz = assembly.grid_size
     for i, load in enumerate(loads):
-        try:
-            x, y, z = (int(v) for v in load.cell)
-        except (TypeError, ValueError):
-            raise AssemblyError(f"point load {i}: cell must be three integers, got {load.cell!r}") from None
-        try:
-            mass = float(load.mass_kg)
-        except (TypeError, ValueError):
-            mass = float("nan")
-        if not (mass >= 0 and np.isfinite(mass)):
-            raise AssemblyError(f"point load {i}: mass must be a finite number >= 0 kg, got {load.mass_kg!r}")
-        if not (0 <= x < gx and 0 <= y < gy and 1 <= z <= gz):
-            raise AssemblyError(
-                f"point load {i}: cell ({x}, {y}, {z}) has no cell of the {gx}x{gy}x{gz} grid below it"
-            )
+        x, y, z, mass = checked_load(i, load, assembly.grid_size)
         b = int(assembly.index[x, y, z - 1])
         if b < 0:
             raise AssemblyError(f"point load {i}: no brick under cell ({x}, {y}, {z}) to rest on")
@@ -140,7 +164,8 @@ def analyze(
     rule: str = "stablelego",
     canonical: bool | None = None,
 ) -> StabilityResult:
-    """Stability of ``assembly`` (in its build order) under gravity and ``loads``.
+    """Stability of ``assembly`` (in its build order) under gravity and ``loads`` (and the
+    weight of its fixed parts, :func:`fixed_loads`; fixed parts are never supports).
 
     ``rule``: ``"stablelego"`` (default) or ``"lower_bound"`` (see the module docstring).
     With ``shortcuts`` (default) a structure that provably stands in pure compression is
@@ -161,7 +186,7 @@ def analyze(
     bricks = assembly.bricks
     n = len(bricks)
     ba = BrickArrays.from_bricks(bricks)
-    resolved = resolve_loads(assembly, loads)
+    resolved = resolve_loads(assembly, [*loads, *fixed_loads(assembly)])
     if n == 0:
         return StabilityResult([], True, 0.0, 0, 0, 0.0, time.perf_counter() - t0, 0.0)
     geo = geometry(ba, assembly.index)

@@ -88,11 +88,12 @@ class StableLegoLP(GrowingLP):
         self.pull_owner.extend(lp.geo.conn_u[lp.geo.pt_conn])
         return lp.geo
 
-    def add_brick(self, ba: BrickArrays, b: int, geo: Geometry) -> None:
+    def add_brick(self, ba: BrickArrays, b: int, geo: Geometry, loads: Sequence = ()) -> None:
         """Append brick ``b`` (the last of ``ba``): its five balance rows, its residual and
         largest-pull columns, the forces of ``geo`` (the connections and side faces it
-        creates) and one max-pull row per new pull."""
-        r0 = self.add_rows(*(2 * [external_rhs(ba.subset(np.array([b])))[0]]))
+        creates) and one max-pull row per new pull. ``loads``: point loads on it,
+        ``(0, weight_N, x, y)``."""
+        r0 = self.add_rows(*(2 * [external_rhs(ba.subset(np.array([b])), loads)[0]]))
         self.bal_row.extend([r0])
         blk = force_block(ba, geo, self.bal_row.view)
         k0 = 2 * N_EQ + 1
