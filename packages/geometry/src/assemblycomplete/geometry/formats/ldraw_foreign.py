@@ -115,9 +115,11 @@ def _geometry(lib, p: _Placed, file: str | None) -> np.ndarray:
     try:
         tris = part_triangles(lib, p.name, local=local)
     except MissingPart:
+        what = ("off the lattice of the model's bricks or tilted, so a fixed part, but" if p.type is not None
+                else "not a catalogue brick and")
         raise FormatError(
-            f"unknown part {p.name!r}{p.where()}: not a catalogue brick and not in the LDraw parts library at "
-            f"{lib.root}", file=file, line=p.line,
+            f"unknown part {p.name!r}{p.where()}: {what} not in the LDraw parts library at {lib.root}",
+            file=file, line=p.line,
         ) from None
     except FormatError as exc:
         raise FormatError(f"part {p.name!r}{p.where()}: {exc}", file=file, line=p.line) from None
