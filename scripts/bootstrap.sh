@@ -2,6 +2,8 @@
 # Make the repository ready to run on a fresh machine; fast no-op when it already is.
 #  - checks Python >= 3.11
 #  - installs (as root) or names (otherwise) the Debian libraries Open3D needs
+#  - as root on Debian, adds the 'non-free' apt component and installs ldraw-parts, leocad, xvfb,
+#    libgl1-mesa-dri and xauth when missing (scripts/ldraw_tools.sh; a warning, not a failure, offline)
 #  - creates the virtual environment .venv in the repository
 #  - installs every package of the monorepo editable, with dev tools, every distribution at the
 #    version requirements.lock names (regenerate it with scripts/lock.sh), then checks that the
@@ -46,6 +48,9 @@ if command -v dpkg-query >/dev/null 2>&1; then
 else
   say "note: not a Debian system; make sure libgomp, libusb-1.0, libGL and libEGL are installed for Open3D"
 fi
+
+# --- LDraw parts library, LeoCAD, virtual X server (optional; never fails the set-up) -----
+bash scripts/ldraw_tools.sh || true
 
 # --- virtual environment -----------------------------------------------------------
 if [ ! -x .venv/bin/python ]; then
