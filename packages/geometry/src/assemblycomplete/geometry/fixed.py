@@ -1,7 +1,7 @@
 """Fixed parts: LDraw parts of an input model that are not catalogue bricks.
 
 A :class:`FixedPart` occupies grid cells (by the voxelization rule of
-:mod:`.parts.voxelize`), has a mass, and keeps what is needed to write it back unchanged:
+:mod:`.parts.envelope`), has a mass, and keeps what is needed to write it back unchanged:
 its LDraw file name, colour and transform. It is never in the inventory and never moved or
 removed by the agent; the assembly's occupancy includes its cells, so matching, similarity,
 the action masks and the outputs see them.

@@ -14,10 +14,10 @@ bricks (or carries our ``FIXED`` meta lines). The rules (``docs/formats.md``, "F
   on the lattice is a brick, as in a pure-brick model. Every other part -- not in the
   catalogue, or a catalogue brick raised by a plate, tilted or off the lattice -- is resolved
   through the parts library to triangles (:mod:`..parts.mesh`) and voxelized
-  (:mod:`..parts.voxelize`) into a :class:`~..fixed.FixedPart`. Where a fixed part's cells
+  (:mod:`..parts.envelope`) into a :class:`~..fixed.FixedPart`. Where a fixed part's cells
   meet a brick's, the brick keeps them (bricks are exact, the voxelization is not).
 * **Mass.** The catalogue mass for a catalogue brick, else the envelope volume times
-  :data:`..parts.voxelize.DENSITY`.
+  :data:`..parts.envelope.DENSITY`.
 * **Where the weight goes.** :meth:`..assembly.Assembly.settle_fixed` (the rule in :mod:`..fixed`).
 """
 

@@ -6,7 +6,7 @@ type-3 triangles and type-4 quads (split into two triangles). Type-2 and type-5 
 and optional lines), comments and meta commands (``BFC``, ``!LDRAW_ORG``, ...) carry no solid
 and are skipped. The stud primitives (``stud.dat``, ``stud2.dat``, ``stud3.dat``,
 ``stud4.dat``, ...) are skipped too: the studs on top enter the part above, and the tubes and
-pins underneath lie in the hollow that the voxelization rule fills anyway (:mod:`.voxelize`).
+pins underneath lie in the hollow that the voxelization rule fills anyway (:mod:`.envelope`).
 
 :func:`part_triangles` returns the triangles of a part in its own frame, ``(n, 3, 3)`` float64
 LDU, cached per library and file. A missing sub-file, a malformed line or a reference cycle is a
