@@ -66,9 +66,9 @@ def test_formats_without_fixed_parts_refuse_them_unless_told_to_drop_them(tmp_pa
     assert txt.read_text() == "4x2 (0,0,0)\n"
 
 
-def _complete(capsys, out: Path) -> dict:
+def _complete(capsys, out: Path, *flags: str) -> dict:
     rc, stdout, err = run(capsys, "complete", MODEL, "--target", TARGET, "--ldraw-library", LIB, "--out", out,
-                          "--json", "--no-progress", "--no-log")
+                          "--json", "--no-progress", *flags)
     assert rc == 0, err
     return json.loads(stdout)
 
@@ -93,6 +93,13 @@ def test_complete_keeps_the_foreign_cells_and_passes_the_parts_through(tmp_path,
     assert (plate.position[0] - 20 * brick.x, plate.position[2] - 20 * brick.y) == (20.0, 10.0)
     metrics = json.loads((out / "metrics.json").read_text())["metrics"]
     assert metrics["fixed_parts"] == 2 and metrics["fixed_cells"] == 6
+    # the episode log and its Rerun recording carry the fixed cells
+    from assemblycomplete.evaluation.episode_log import read_episode
+    from assemblycomplete.evaluation.recording import record_episode
+
+    log = read_episode(out / "episode.mcap")
+    assert sorted(map(tuple, log.fixed_cells.tolist())) == sorted(map(tuple, np.argwhere(kept).tolist()))
+    assert record_episode(log, tmp_path / "e.rrd").steps == summary["bricks_added"]
 
 
 def _distinct_colours(png: Path) -> int:
@@ -105,7 +112,7 @@ def _distinct_colours(png: Path) -> int:
 @pytest.mark.skipif(not (shutil.which("leocad") and shutil.which("xvfb-run")), reason="leocad or xvfb-run missing")
 def test_leocad_renders_the_completed_model_with_its_foreign_parts(ldraw_library, tmp_path, capsys):
     out = tmp_path / "out"
-    _complete(capsys, out)
+    _complete(capsys, out, "--no-log")
     png = tmp_path / "render.png"
     proc = subprocess.run(["xvfb-run", "-a", "leocad", "-i", str(png), "-w", "200", "-h", "200",
                            str(out / "completed.ldr")], capture_output=True, text=True, timeout=120,

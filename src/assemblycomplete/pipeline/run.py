@@ -35,6 +35,14 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
     from assemblycomplete.geometry.provenance import git_revision
 
     env, ref, task = start["env"], start["reference"], start["task"]
+    inp: dict[str, Any] = {
+        "file": str(cfg.complete.input),
+        "name": task.initial.name,
+        "bricks": [_brick(b) for b in task.initial],
+        "stable": env.input_stable,
+    }
+    if task.initial.fixed:
+        inp["fixed_cells"] = np.argwhere(task.initial.fixed_occupancy).tolist()
     return {
         "schema": "assemblycomplete.episode/1",
         "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -44,12 +52,7 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
         "agent": start["agent"],
         "stability_mode": env.config.stability,
         "grid_size": list(env.config.grid_size),
-        "input": {
-            "file": str(cfg.complete.input),
-            "name": task.initial.name,
-            "bricks": [_brick(b) for b in task.initial],
-            "stable": env.input_stable,
-        },
+        "input": inp,
         "reference": {"name": ref.name, "category": ref.category, "source": ref.source},
         "transform": None if ref.transform is None else np.asarray(ref.transform).tolist(),
         "target": {"cells": np.argwhere(task.target).tolist()},

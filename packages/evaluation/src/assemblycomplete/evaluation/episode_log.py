@@ -45,7 +45,14 @@ from mcap.reader import NonSeekingReader
 from mcap.writer import Writer
 
 from .records import RECORD_SCHEMAS, brick_record, check_record, decode_brick, decode_bricks
-from .scene import SCENE_UPDATE_SCHEMA, SCENE_UPDATE_SCHEMA_NAME, brick_cubes, cell_cubes, scene_update
+from .scene import (
+    FIXED_RGBA,
+    SCENE_UPDATE_SCHEMA,
+    SCENE_UPDATE_SCHEMA_NAME,
+    brick_cubes,
+    cell_cubes,
+    scene_update,
+)
 
 __all__ = ["MCAP_MAGIC", "SCENE_TOPICS", "EpisodeLog", "EpisodeWriter", "read_episode", "to_json"]
 
@@ -117,7 +124,9 @@ class EpisodeWriter:
             if scene:
                 cells = np.asarray(episode["target"]["cells"], dtype=np.int64).reshape(-1, 3)
                 self._write("/scene/target", scene_update("target", t, cell_cubes(cells)), time_ns=t)
-                self._write("/scene/input", scene_update("input", t, brick_cubes(self._input)), time_ns=t)
+                fixed = np.asarray(episode["input"].get("fixed_cells") or [], dtype=np.int64).reshape(-1, 3)
+                cubes = brick_cubes(self._input) + cell_cubes(fixed, FIXED_RGBA)
+                self._write("/scene/input", scene_update("input", t, cubes), time_ns=t)
             self._fh.flush()
         except BaseException:
             self._fh.close()
@@ -229,6 +238,11 @@ class EpisodeLog:
     @property
     def input_bricks(self) -> list[Brick]:
         return decode_bricks(self.episode["input"]["bricks"], "input.bricks")
+
+    @property
+    def fixed_cells(self) -> np.ndarray:
+        """The cells of the input's fixed parts (foreign LDraw parts), ``(n, 3)`` integers."""
+        return np.asarray(self.episode["input"].get("fixed_cells") or [], dtype=np.int64).reshape(-1, 3)
 
     @property
     def added_bricks(self) -> list[Brick]:

@@ -39,6 +39,7 @@ from assemblycomplete.geometry.atomic import atomic_write
 
 from .boxes import brick_boxes, cell_boxes, score_rgba, type_rgba
 from .episode_log import EpisodeLog
+from .scene import FIXED_RGBA
 
 __all__ = ["APPLICATION_ID", "GAP", "REFERENCE_RGBA", "RecordingSummary", "record_episode", "spawn_viewer"]
 
@@ -146,6 +147,11 @@ def _log_episode(rec: rr.RecordingStream, log: EpisodeLog, final: tuple[list[Bri
     if inp:
         rec.log("world/input", _brick_archetype(inp, _u8(type_rgba(inp)), [_label(i, b) for i, b in enumerate(inp)]),
                 static=True)
+    fixed = log.fixed_cells
+    if len(fixed):
+        centres, size = cell_boxes(fixed, "studs")
+        rec.log("world/fixed_parts", rr.Boxes3D(centers=centres, half_sizes=size / 2.0, colors=_u8([FIXED_RGBA]),
+                                                fill_mode="solid"), static=True)
     rec.log("episode", rr.TextDocument(_summary_markdown(log), media_type="text/markdown"), static=True)
     added: list[Brick] = []
     labels: list[str] = []

@@ -89,6 +89,8 @@ EPISODE_SCHEMA = _schema(
                 "file": {"type": ["string", "null"]},
                 "name": {"type": ["string", "null"]},
                 "bricks": _BRICKS,
+                "fixed_cells": {**_CELLS, "description": "cells of the input's fixed parts (foreign LDraw parts), "
+                                                          "if it has any"},
                 "stable": {"type": ["boolean", "null"]},
             },
             "required": ["bricks"],

@@ -29,6 +29,7 @@ __all__ = [
     "SCENE_UPDATE_SCHEMA",
     "SCENE_UPDATE_SCHEMA_NAME",
     "TARGET_RGBA",
+    "FIXED_RGBA",
     "brick_cubes",
     "cell_cubes",
     "scene_update",
@@ -38,6 +39,9 @@ SCENE_UPDATE_SCHEMA_NAME = "foxglove.SceneUpdate"
 FRAME_ID = "workspace"
 TARGET_RGBA = (0.62, 0.64, 0.66, 0.18)
 """Colour of the target (aligned reference) voxels: translucent grey."""
+
+FIXED_RGBA = (0.80, 0.76, 0.62, 1.0)
+"""Colour of the cells of fixed parts (foreign LDraw parts of the input): opaque tan."""
 
 _PRIMITIVES = ("arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models")
 
@@ -115,10 +119,11 @@ def brick_cubes(bricks: Sequence[Brick], scores: Sequence[float] | None = None) 
     return _cubes(centres, sizes, score_rgba(scores))
 
 
-def cell_cubes(cells: np.ndarray) -> list[str]:
-    """One encoded translucent ``CubePrimitive`` per target cell (``(n, 3)`` integers)."""
+def cell_cubes(cells: np.ndarray, rgba=TARGET_RGBA) -> list[str]:
+    """One encoded ``CubePrimitive`` per cell (``(n, 3)`` integers), translucent grey by
+    default (the target); :data:`FIXED_RGBA` for the cells of fixed parts."""
     centres, size = cell_boxes(cells, "metres")
-    return _cubes(centres, size, np.array(TARGET_RGBA))
+    return _cubes(centres, size, np.array(rgba))
 
 
 def scene_update(entity_id: str, log_time_ns: int, cubes: Sequence[str],

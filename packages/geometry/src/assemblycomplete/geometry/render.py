@@ -91,15 +91,20 @@ def brick_colours(assembly: Assembly, colors=None) -> list:
     raise ValueError(f"colors must be None, 'part', 'type', a mapping or one colour per brick, got {colors!r}")
 
 
+FIXED_COLOUR = (0.80, 0.76, 0.62)
+"""Cells of fixed parts (foreign LDraw parts) are drawn as unit cells in this colour."""
+
+
 def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
     from matplotlib.colors import to_rgba
 
     occ = np.pad(assembly.occupancy, 1)
     polys: list = []
     faces: list = []
-    for b, col in zip(assembly.bricks, colours):
-        sx, sy = b.footprint
-        x0, y0, z0 = b.x, b.y, b.z
+    boxes = [((b.x, b.y, b.z), b.footprint, col) for b, col in zip(assembly.bricks, colours)]
+    if assembly.fixed:
+        boxes += [(tuple(int(v) for v in c), (1, 1), FIXED_COLOUR) for c in np.argwhere(assembly.fixed_occupancy)]
+    for (x0, y0, z0), (sx, sy), col in boxes:
         rgba = np.array(to_rgba(col))
         lo = np.array([x0, y0, z0], dtype=float)
         ext = np.array([sx, sy, 1], dtype=float)
@@ -123,8 +128,9 @@ def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
 def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = None, elev: float = 28,
                   azim: float = -58, edge: str = "#1b1b1b", linewidth: float = 0.35, alpha: float | None = None,
                   box: Assembly | None = None) -> None:
-    """Draw ``assembly`` into the 3-D axes ``ax``; ``box`` (default: the assembly itself)
-    fixes the region shown, so overlays can share one frame."""
+    """Draw ``assembly`` into the 3-D axes ``ax`` (the cells of its fixed parts in
+    :data:`FIXED_COLOUR`); ``box`` (default: the assembly itself) fixes the region shown, so
+    overlays can share one frame."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     colours = brick_colours(assembly, colors)
@@ -135,7 +141,7 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
         coll = Poly3DCollection(polys, facecolors=faces, edgecolors=edge, linewidths=linewidth)
         ax.add_collection3d(coll)
     frame = box if box is not None else assembly
-    if len(frame):
+    if frame.occupancy.any():
         lo, hi = frame.bounding_box()
     else:
         lo, hi = np.zeros(3, int), np.array(frame.grid_size)
