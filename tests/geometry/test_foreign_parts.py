@@ -171,6 +171,14 @@ def test_without_a_library_an_unknown_part_names_the_line_and_how_to_install_one
     assert "apt-get install ldraw-parts" in msg and "LDRAWDIR" in msg and "--ldraw-library" in msg
 
 
+def test_a_part_beside_the_model_file_is_found_before_the_library(tmp_path):
+    (tmp_path / "MyPlate.dat").write_text((LIB / "parts" / "3023.dat").read_text())  # its sub-files: the library
+    model = tmp_path / "m.ldr"
+    model.write_text(_ldr(f"1 4 20 -8 10 {IDENTITY} MyPlate.dat"))
+    asm = formats.load(model, ldraw_library=LIB)
+    assert asm.fixed[0].part == "MyPlate.dat" and asm.fixed[0].cells == ((0, 0, 0), (1, 0, 0))
+
+
 def test_a_part_missing_from_the_library_names_the_line_and_the_library():
     text = _ldr(f"1 4 40 -24 20 {IDENTITY} 3001.dat", f"1 4 0 -48 0 {IDENTITY} 9999.dat")
     with pytest.raises(FormatError, match=r"^m\.ldr: line 3: unknown part '9999\.dat': not a catalogue brick and "

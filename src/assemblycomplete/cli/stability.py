@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
                 "n_variables": res.n_variables,
                 "n_constraints": res.n_constraints,
                 "collapsing": [b.key if b.key is not None else b.index for b in res.bricks if b.collapses],
+                **({"fixed_parts": len(asm.fixed)} if asm.fixed else {}),
             }
         )
         return 0
@@ -92,6 +93,9 @@ def run(args: argparse.Namespace) -> int:
         print(
             f"{b.index:>5}  {key:>6}  {brick.type:<8} {pos:<24} {b.score:>7.4f}  {'YES' if b.collapses else 'no'}"
         )
+    if asm.fixed:
+        kg = sum(f.mass for f in asm.fixed)
+        print(f"fixed parts: {len(asm.fixed)} ({kg * 1e3:.1f} g), loads on the bricks under them, never supports")
     if res.stable:
         print(f"verdict: stable (max score {res.max_score:.4f})")
     else:

@@ -115,10 +115,10 @@ def part_triangles(library: PartsLibrary | None, name: str, *, local: Path | Non
 
 def _find(library: PartsLibrary | None, name: str, local: Path | None) -> Path | None:
     if local is not None:
-        n = normal_name(name)
-        cand = local / n
-        if cand.is_file():
-            return cand
+        for n in (name.strip().replace("\\", "/"), normal_name(name)):  # as written, then lower case
+            cand = local / n
+            if cand.is_file():
+                return cand
     return library.find(name) if library is not None else None
 
 
