@@ -11,7 +11,7 @@ down each of the part's columns, through any fixed parts below, to the first cel
 brick or the ground (``z = -1``); the weight is split equally over the columns that reach
 one. A column that ends in an empty cell carries nothing. A part with no such column hangs on
 the bricks beside or above it (every brick cell next to one of its cells takes an equal
-share); a part touching no brick at all carries no load. Fixed parts are never supports: a
+share); a part touching no brick at all, or filling no cell, carries no load. Fixed parts are never supports: a
 brick resting only on fixed parts is not held by them (it floats, and collapses). The
 supports are found once, on the model as it is read (:meth:`Assembly.settle_fixed`), and
 stored with the part, so bricks added later never take a share.
