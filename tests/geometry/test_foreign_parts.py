@@ -284,3 +284,44 @@ def test_the_sample_car_loads_with_its_plates_wheels_and_slopes(ldraw_library):
     assert lo.tolist() == [0, 0, 0]
     assert ldraw.loads(ldraw.dumps(asm)) == asm
     assert native.loads(native.dumps(asm)) == asm
+
+
+# --- property: any mix of parts loads and round-trips, or is a located error ---------------
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_ROTATIONS = (
+    IDENTITY, "0 0 1 0 1 0 -1 0 0", "-1 0 0 0 1 0 0 0 -1", "0 0 -1 0 1 0 1 0 0",  # the four turns about Y
+    "1 0 0 0 0 -1 0 1 0",  # tilted 90 degrees about X
+    "0.7071 0 0.7071 0 1 0 -0.7071 0 0.7071",  # 45 degrees about Y
+    "1 0 0 0 1 0 0 0 -1",  # mirrored
+)
+_PARTS = ("3001.dat", "3023.dat", "3039.dat", "S\\3023S01.DAT", "9999.dat")
+
+
+@st.composite
+def _foreign_models(draw) -> str:
+    lines = []
+    for _ in range(draw(st.integers(1, 6))):
+        x = draw(st.integers(-4, 4)) * 10 + draw(st.sampled_from((0, 0, 0, 3.5)))
+        y = -draw(st.integers(0, 9)) * 8
+        z = draw(st.integers(-4, 4)) * 10
+        lines.append(f"1 {draw(st.integers(0, 15))} {x} {y} {z} {draw(st.sampled_from(_ROTATIONS))} "
+                     f"{draw(st.sampled_from(_PARTS))}")
+    return _ldr(*lines)
+
+
+@settings(max_examples=60, deadline=None)
+@given(_foreign_models())
+def test_any_mix_of_parts_loads_and_round_trips_or_is_an_error_naming_the_line(text):
+    try:
+        asm = ldraw.loads(text, file="f.ldr", ldraw_library=str(LIB))
+    except AssemblyError as exc:
+        assert str(exc).startswith("f.ldr: ")
+        assert exc.line is not None or "no bricks" in exc.reason or "grid" in exc.reason
+        return
+    assert not (asm.fixed_occupancy & (asm.index >= 0)).any()  # bricks and fixed parts never share a cell
+    assert asm.occupancy.sum() == (asm.index >= 0).sum() + asm.fixed_occupancy.sum()
+    assert ldraw.loads(ldraw.dumps(asm)) == asm
+    assert native.loads(native.dumps(asm)) == asm
+    analyze(asm)  # the weight of the fixed parts always lands on something that exists
