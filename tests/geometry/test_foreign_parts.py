@@ -17,6 +17,8 @@ from assemblycomplete.geometry.parts import DENSITY, locate, mass_of, part_trian
 from assemblycomplete.geometry.parts import library as libmod
 from assemblycomplete.geometry.stability import IncrementalStability, PointLoad, analyze
 from assemblycomplete.geometry.stability.solve import fixed_loads
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.conftest import LDRAW_DATA
 
@@ -287,9 +289,6 @@ def test_the_sample_car_loads_with_its_plates_wheels_and_slopes(ldraw_library):
 
 
 # --- property: any mix of parts loads and round-trips, or is a located error ---------------
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
 _ROTATIONS = (
     IDENTITY, "0 0 1 0 1 0 -1 0 0", "-1 0 0 0 1 0 0 0 -1", "0 0 -1 0 1 0 1 0 0",  # the four turns about Y
     "1 0 0 0 0 -1 0 1 0",  # tilted 90 degrees about X
