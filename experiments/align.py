@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import sys
 import time
 from pathlib import Path
 
@@ -22,12 +23,16 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+from assemblycomplete.pipeline.tracking import hydra_job
+
 log = logging.getLogger(__name__)
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra_job("align")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
-    from assemblycomplete.inference.matching import run_alignment_trials
+    sys.path.insert(0, str(Path(__file__).resolve().parent))  # the protocol beside this file (also in joblib workers)
+    from table2_protocol import run_alignment_trials
 
     t0 = time.perf_counter()
     prov = provenance()  # at the start: the code and environment this job runs with
@@ -52,6 +57,7 @@ def main(cfg: DictConfig) -> float:
     metrics = {
         "category": tr.category,
         "method": choices.get("method") or f"{choices.get('scaling')}+{choices.get('registration')}",
+        "chain": choices.get("registration"),
         "choices": choices,
         "seed": cfg.seed,
         "trials": len(trials),

@@ -119,3 +119,28 @@ def test_leocad_renders_the_completed_model_with_its_foreign_parts(ldraw_library
                           env={"LDRAWDIR": str(ldraw_library), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
     assert proc.returncode == 0, proc.stderr
     assert png.is_file() and _distinct_colours(png) > 10  # a picture, not one flat colour
+
+
+def test_instructions_and_parts_lists_carry_the_fixed_parts_as_given(tmp_path, capsys):
+    out = tmp_path / "out"
+    _complete(capsys, out, "--no-log", "--instructions", "--renderer", "builtin")
+    import csv
+
+    rows = list(csv.DictReader((out / "parts.csv").open()))
+    fixed = {(r["ldraw_part"], r["ldraw_colour"]): r for r in rows if not r["brick"]}
+    assert set(fixed) == {("3023", "14"), ("3039", "1")}
+    assert all(r["given"] == "1" and r["added"] == "0" for r in fixed.values())
+    assert "3023" not in (out / "wanted.xml").read_text()  # the wanted list holds the added parts only
+    instr = (out / "instructions.ldr").read_text()
+    assert " 3023.dat" in instr and " 3039.dat" in instr
+    steps = list(csv.DictReader((out / "steps.csv").open()))
+    assert {r["ldraw_part"] for r in steps if r["step"] == "0"} >= {"3023", "3039", "3001"}
+
+
+def test_the_instructions_command_reads_a_model_with_foreign_parts(tmp_path, capsys):
+    out = tmp_path / "instr"
+    rc, _, err = run(capsys, "instructions", MODEL, "--out", out, "--renderer", "builtin", "--ldraw-library", LIB,
+                     "--no-progress")
+    assert rc == 0, err
+    assert " 3023.dat" in (out / "instructions.ldr").read_text()
+    assert "3039" in (out / "parts.csv").read_text()

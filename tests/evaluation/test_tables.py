@@ -44,21 +44,23 @@ def test_table2_matches_the_committed_table(tmp_path):
     give the committed table2.md above the footer, and the committed csv."""
     committed_csv = (TABLES_DIR / "table2.csv").read_text()
     rows = list(csv.DictReader(committed_csv.splitlines()))
-    assert len(rows) == 16
+    chains = sorted({r["chain"] for r in rows})
+    assert chains == ["ours", "paper"] and len(rows) == 16 * len(chains)  # both chains side by side
     committed = (TABLES_DIR / "table2.md").read_text()
     # the job wall times are in the .md only (they never repeat, so the .csv leaves them out)
     times = {}
-    grid = committed.split("job wall time:")[1]
+    grid = committed.split("job wall time, ")[1].split("\n", 1)[1]
     methods = ["no_scale", "ransac", "icp", "ransac_icp"]
-    for line in grid.splitlines():
+    for line in grid.split("\n\n")[0].splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) == 5 and cells[0] not in ("Object", "---"):
             for m, cell in zip(methods, cells[1:]):
-                times[(cells[0].lower(), m)] = float(re.search(r"\(([\d.]+) s\)", cell).group(1))
+                for chain, t in zip(("paper", "ours"), re.findall(r"\(([\d.]+) s\)", cell)):
+                    times[(cells[0].lower(), m, chain)] = float(t)
     for i, r in enumerate(rows):
-        _job(tmp_path, i, category=r["object"], method=r["method"], trials=int(r["trials"]),
-             success_rate=float(r["success_pct"]) / 100.0, mean_iou=float(r["mean_iou"]),
-             seconds=times[(r["object"], r["method"])], per_trial=[{"iou": 0.5}])
+        _job(tmp_path, i, category=r["object"], method=r["method"], chain="paper" if r["chain"] == "paper" else "ransac_icp",
+             trials=int(r["trials"]), success_rate=float(r["success_pct"]) / 100.0, mean_iou=float(r["mean_iou"]),
+             seconds=times[(r["object"], r["method"], r["chain"])], per_trial=[{"iou": 0.5}])
     out = write_table(get_table("table2"), tmp_path, tmp_path / "t2",
                       command=".venv/bin/python experiments/align.py experiment=table2", revision="abc123")
     md = (tmp_path / "t2.md").read_text()
@@ -74,72 +76,86 @@ def test_table2_matches_the_committed_table(tmp_path):
         assert re.search(rf"(; |, ){dist} \d", prov), (dist, prov)
 
 
-def _matching_rows(md: str) -> list[dict]:
-    """The per-query rows behind the committed matching table (partial and s_com rankings)."""
-    rows = []
-    for line in md.splitlines():
+def _median_seconds(md: str) -> dict[str, float]:
+    """The committed median seconds per query of each run (the csv leaves wall times out)."""
+    out = {}
+    part = md.split("| Run | Registered in full |")[1].split("\n\n")[0]
+    for line in part.splitlines()[2:]:
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) != 8 or cells[0] in ("Query", "---"):  # the per-query grid has 8 cells a line
-            continue
-        query, original = cells[0], cells[1]
-        category = original.split("_")[0]
-        for crit, (best, score, rank) in zip(("partial", "s_com"), (cells[2:5], cells[5:8])):
-            m = re.fullmatch(r"(\S+) \((\w+)\)( \*\*\(wrong\)\*\*)?", best)
-            rows.append({"query": query, "category": category, "original": original, "ranked_by": crit,
-                         "best": m.group(1), "best_category": m.group(2), "s_com": float(score),
-                         "score": float(score), "correct": m.group(3) is None,
-                         "rank_of_category": None if rank == "-" else int(rank)})
-    return rows
+        out[cells[0]] = float(cells[-1])
+    return out
 
 
 def test_matching_matches_the_committed_table(tmp_path):
+    """The committed per-query csv, put back into jobs, gives the committed matching.md above the footer."""
     committed = (TABLES_DIR / "matching.md").read_text()
-    rows = _matching_rows(committed)
-    assert rows and len(rows) % 2 == 0  # every query under both rankings
-    # as the experiment shards them: (ranking x shard) jobs
-    for j, (crit, shard) in enumerate([("partial", 0), ("partial", 1), ("s_com", 0), ("s_com", 1)]):
-        mine = [r for r in rows if r["ranked_by"] == crit][shard::2]
-        _job(tmp_path, j, per_query=mine)
+    frame = pd.read_csv(TABLES_DIR / "matching.csv", keep_default_na=False, na_values=[""])
+    assert {"family_out", "cuts", "foreign"} <= set(frame["variant"])
+    assert {"partial", "s_com"} <= set(frame["ranked_by"])
+    seconds = _median_seconds(committed)
+    rows = json.loads(frame.to_json(orient="records"))
+    for r in rows:
+        run = ("partial S_com" if r["ranked_by"] == "partial" else "S_com") + ", " + (
+            f"shortlist {r['shortlist']}" if r["shortlist"] else "full search")
+        r["seconds"] = seconds[run]  # every query at its run's median: the medians stay
+    for j in range(4):
+        _job(tmp_path, j, per_query=rows[j::4])
     write_table(get_table("matching"), tmp_path, tmp_path / "m",
                 command=".venv/bin/python experiments/match_accuracy.py experiment=matching", revision="r")
     md = (tmp_path / "m.md").read_text()
     assert _body(md) == _body(committed)
     assert "Provenance: revision `r`" in md and "experiment=matching" in md
-    assert (tmp_path / "m.csv").read_text().splitlines()[0].startswith("query,category,original")
+    ours = pd.read_csv(tmp_path / "m.csv", keep_default_na=False, na_values=[""])
+    pd.testing.assert_frame_equal(ours, frame, check_exact=False, rtol=1e-9)  # floats through JSON: 10 digits
 
 
 def test_table2_small_sweep(tmp_path):
-    for i, (cat, meth, rate) in enumerate([("plane", "icp", 0.1), ("chair", "ransac_icp", 1.0), ("chair", "icp", 0.05)]):
+    jobs = [("plane", "icp", "ransac_icp", 0.1), ("chair", "ransac_icp", "ransac_icp", 1.0), ("chair", "icp", None, 0.05),
+            ("chair", "ransac_icp", "paper", 0.4)]
+    for i, (cat, meth, chain, rate) in enumerate(jobs):
+        extra = {} if chain is None else {"chain": chain}
         _job(tmp_path, i, category=cat, method=meth, trials=20, success_rate=rate, mean_iou=0.5, seconds=3.0,
-             per_trial=[{"iou": 0.5}])
+             per_trial=[{"iou": 0.5}], **extra)
     out = write_table(TABLES["table2"], tmp_path, tmp_path / "tables" / "t2.md", command="cmd", revision="x")
-    assert list(out.frame["object"]) == ["chair", "chair", "plane"]
-    assert list(out.frame["method"]) == ["icp", "ransac_icp", "icp"]
+    assert list(out.frame["object"]) == ["chair", "chair", "chair", "plane"]
+    assert list(out.frame["method"]) == ["icp", "ransac_icp", "ransac_icp", "icp"]
+    assert list(out.frame["chain"]) == ["ours", "paper", "ours", "ours"]  # a job without a chain is ours
     md = (tmp_path / "tables" / "t2.md").read_text()
-    assert "| Chair | 5 % / 0 % | 100 % / 100 % |" in md
-    assert "| Plane | 10 % / 0 % | - |" in md
+    assert "the paper's chain / our chain / **the paper's figure**" in md
+    assert "| Chair | - / 5 % / **0 %** | 40 % / 100 % / **100 %** |" in md
+    assert "| Plane | - / 10 % / **0 %** | - |" in md
     lines = (tmp_path / "tables" / "t2.csv").read_text().splitlines()
-    assert lines[0] == "object,method,trials,success_pct,paper_pct,mean_iou" and len(lines) == 4
+    assert lines[0] == "object,method,chain,trials,success_pct,paper_pct,mean_iou" and len(lines) == 5
 
 
-def test_matching_both_rankings_and_duplicates(tmp_path):
-    def row(query, cat, ranked_by, best, best_cat, score, rank):
-        return {"query": query, "category": cat, "original": query.replace("_incomplete", ""), "ranked_by": ranked_by,
-                "best": best, "best_category": best_cat, "s_com": 0.5, "score": score, "correct": best_cat == cat,
-                "rank_of_category": rank}
+def _mrow(query, variant, cat, ranked_by, best_cat, *, shortlist=8, top3=None, how="top 30%", coarse=1):
+    return {"query": query, "variant": variant, "category": cat, "source": query.split("/")[0], "how": how,
+            "excluded": 1, "voxels": 100, "ranked_by": ranked_by, "shortlist": shortlist, "best": f"{best_cat}_9",
+            "best_category": best_cat, "score": 0.8, "s_com": 0.7, "correct": best_cat == cat,
+            "top3": (best_cat == cat) if top3 is None else top3, "rank_of_category": 1 if best_cat == cat else 2,
+            "coarse_rank_of_category": coarse, "registered": 8, "candidates": 180, "seconds": 2.5}
 
-    _job(tmp_path, 0, per_query=[row("plane_incomplete", "plane", "partial", "plane_b", "plane", 0.9, 1),
-                                 row("stool_incomplete", "stool", "partial", "stool_b", "stool", 0.6, 1)])
-    _job(tmp_path, 1, per_query=[row("plane_incomplete", "plane", "s_com", "boat_a", "boat", 0.8, 3),
-                                 row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
-    _job(tmp_path, 2, per_query=[row("stool_incomplete", "stool", "s_com", "stool_c", "stool", 0.4, 1)])
-    md = write_table(TABLES["matching"], tmp_path, tmp_path / "m", revision="x").markdown
-    assert "ranked by partial S_com (default, beyond the paper): **100.0 %** (2 of 2)" in md
-    assert "ranked by the paper's S_com: **50.0 %** (1 of 2)" in md  # the shard read twice counts once
-    assert "| plane | 1 | 1 (100 %) | 0 (0 %) |" in md
-    assert "| plane_incomplete | plane | plane_b (plane) | 0.900 | 1 | boat_a (boat) **(wrong)** | 0.800 | 3 |" in md
-    with pytest.raises(ValueError, match="known criterion"):
-        matching_markdown(pd.DataFrame([row("x_incomplete", "x", "vote", "y", "y", 0.1, 1)]))
+
+def test_matching_variants_rankings_targets_and_duplicates(tmp_path):
+    _job(tmp_path, 0, per_query=[_mrow("chair_1_incomplete", "family_out", "chair", "partial", "chair"),
+                                 _mrow("bed_1_incomplete", "family_out", "bed", "partial", "sofa", top3=True),
+                                 _mrow("lamp.ldr/top", "foreign", "lamp", "partial", "lamp")])
+    _job(tmp_path, 1, per_query=[_mrow("chair_1_incomplete", "family_out", "chair", "s_com", "stool"),
+                                 _mrow("bed_1_incomplete", "family_out", "bed", "s_com", "bed"),
+                                 _mrow("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
+    md = write_table(TABLES["matching"], tmp_path, tmp_path / "m", command="cmd", revision="x").markdown
+    assert "partial S_com, shortlist 8: top-1 | top-3" in md
+    assert "| family out (library variants, whole family left out) | 2 | **50.0 % (1)** | 100.0 % (2) |" in md
+    assert "family_out, partial S_com, shortlist 8: top-1 50.0 % against the target 85 %: missed by 35.0 points." in md
+    assert "foreign, partial S_com, shortlist 8: top-1 100.0 % against the target 75 %: met." in md
+    assert "| family_out | bed_1_incomplete | top 30% | sofa_9 (sofa) | 0.800 | 2 |" in md
+    assert "| S_com, shortlist 8 | 8 | 180 | 66.7 % (2) | 2.50 |" in md
+    assert "seconds" not in (tmp_path / "m.csv").read_text().splitlines()[0]
+    # a shard collected twice counts once
+    _job(tmp_path, 2, per_query=[_mrow("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
+    md = write_table(TABLES["matching"], tmp_path, tmp_path / "m2", command="cmd", revision="x").markdown
+    assert "| foreign models, cut the label-free ways | 1 |" in md
+    assert matching_markdown  # the markdown builder is importable on its own
 
 
 def test_generic_blocks_and_a_new_table(tmp_path):

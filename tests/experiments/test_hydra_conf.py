@@ -7,8 +7,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from assemblycomplete.inference.matching import Aligner, Matcher
-from assemblycomplete.inference.registration import Registration
+from assemblycomplete.inference.alignment import Aligner
+from assemblycomplete.inference.matching import Matcher
+from assemblycomplete.inference.registration import PRESETS, Registration, RegistrationConfig
 from assemblycomplete.inference.scaling import PCAScaler
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
@@ -30,7 +31,7 @@ def _compose(overrides, hydra=False):
 
 
 def test_experiments_exist():
-    assert {"table2", "matching", "smoke"} <= set(EXPERIMENTS)
+    assert {"table2", "matching", "matching_full", "smoke"} <= set(EXPERIMENTS)
 
 
 @pytest.mark.parametrize("name", sorted(SINGLE_RUNS))
@@ -69,6 +70,7 @@ def test_table2_sweeps_methods_and_objects():
     cfg = _compose(["experiment=table2"], hydra=True)
     params = cfg.hydra.sweeper.params
     assert params["method"].split(",") == ["no_scale", "ransac", "icp", "ransac_icp"]
+    assert params["registration"].split(",") == ["paper", "ransac_icp"]  # the paper's chain beside ours
     assert params["trial.category"].split(",") == ["chair", "house", "bench", "plane"]
     assert cfg.trial.count == 20 and cfg.trial.iou_threshold == 0.6
     assert [list(r) for r in cfg.trial.factor_ranges] == [[0.55, 0.8], [1.25, 1.8]]
@@ -81,6 +83,19 @@ def test_table2_sweeps_methods_and_objects():
 def test_method_presets(method, scaling, registration):
     a = instantiate(_compose([f"method={method}"]).aligner)
     assert a.scaling.enabled is scaling and a.registration.method == registration
+    assert isinstance(a.registration.config, RegistrationConfig)
+    # the same method on the paper's chain: the method set, everything else the paper's
+    p = instantiate(_compose([f"method={method}", "registration=paper"]).aligner)
+    assert p.registration.config == PRESETS["paper"].replace(method=registration)
+
+
+def test_matching_presets():
+    cfg = _compose(["experiment=matching"], hydra=True)
+    assert list(cfg.matching.variants) == ["family_out", "cuts", "foreign"]
+    assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["partial", "s_com"]
+    assert instantiate(cfg.matcher).shortlist == 8
+    full = _compose(["experiment=matching_full"], hydra=True)
+    assert instantiate(full.matcher).shortlist == 0
 
 
 def test_groups_swap_independently():
@@ -97,10 +112,11 @@ def test_launcher_configs(launcher, target):
     assert cfg.hydra.launcher._target_.endswith(target)
     if launcher == "slurm":
         assert cfg.hydra.launcher.cpus_per_task == 2 and cfg.hydra.launcher.timeout_min == 30
+        assert "export ASSEMBLYCOMPLETE_RUNS_INDEX=off" in cfg.hydra.launcher.setup  # no SQLite on the nodes
 
 
-def _run(args, cwd, timeout=240):
-    env = dict(os.environ, MPLBACKEND="Agg")
+def _run(args, cwd, timeout=240, **env_vars):
+    env = dict(os.environ, MPLBACKEND="Agg", **env_vars)
     proc = subprocess.run(
         [sys.executable, str(REPO / "experiments" / "align.py"), *args],
         cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout,
@@ -123,15 +139,23 @@ def test_tiny_multirun_through_joblib_and_collector(tmp_path):
     assert cats == {"chair", "plane"}
     md = (sweep / "table2.md").read_text()
     assert "| Chair |" in md and "| Plane |" in md and "experiment=smoke" in md
-    assert (sweep / "table2.csv").read_text().startswith("object,method,trials,success_pct,paper_pct")
+    assert (sweep / "table2.csv").read_text().startswith("object,method,chain,trials,success_pct,paper_pct")
 
 
 def test_submitit_local_launcher(tmp_path):
     sweep = tmp_path / "sub"
+    shared = tmp_path / "shared_runs"  # as on a cluster: the store named in the config, jobs write only their records
     _run(["-m", "hydra/launcher=local", "trial.count=1", "trial.factor_ranges=[[0.55,0.6]]",
-          "trial.category=chair", "method=icp", f"hydra.sweep.dir={sweep}"], cwd=REPO)
+          "trial.category=chair", "method=icp", f"hydra.sweep.dir={sweep}", f"tracking.store={shared}"], cwd=REPO,
+         ASSEMBLYCOMPLETE_RUNS_INDEX="off")
     m = json.loads((sweep / "0" / "metrics.json").read_text())
     assert m["category"] == "chair" and m["method"] == "icp"
+    from assemblycomplete.evaluation.runs import RunStore
+
+    assert not (shared / "index.sqlite").exists()  # no job touched the index
+    (run,) = RunStore(shared).records()  # the first listing builds it from the record files
+    assert run["status"] == "finished" and run["sweep"]["dir"] == str(sweep) and run["sweep"]["id"]
+    assert run["metrics"]["category"] == "chair" and (shared / "index.sqlite").exists()
 
 
 def test_same_seed_same_metrics(tmp_path):

@@ -90,24 +90,30 @@ def feature_groups(assembly) -> dict[str, list[int]]:
     return {}
 
 
+def feature_labels(assembly) -> tuple[list[str], np.ndarray]:
+    """``(names, labels)``: the feature names of :func:`feature_groups` and an int16 grid on the
+    assembly's own grid holding ``i + 1`` in the cells of feature ``i`` (0: empty). One feature
+    ``"(whole)"`` for a bool grid or an assembly without usable labels."""
+    if not hasattr(assembly, "occupancy"):
+        return ["(whole)"], as_grid(assembly).astype(np.int16)
+    occ = as_grid(assembly.occupancy)
+    groups = feature_groups(assembly)
+    if not groups:
+        return ["(whole)"], occ.astype(np.int16)
+    labels = np.zeros(occ.shape, dtype=np.int16)
+    bricks = assembly.bricks
+    for i, idx in enumerate(groups.values()):
+        for j in idx:
+            labels[bricks[j].slices] = i + 1
+    return list(groups), labels
+
+
 def feature_grids(assembly) -> dict[str, np.ndarray]:
     """Feature name -> bool occupancy in the assembly's own grid (:func:`feature_groups`;
     one feature ``"(whole)"`` for a bool grid or an assembly without usable labels, where
     the partial score is the plain ``S_com``). The grids are disjoint."""
-    if not hasattr(assembly, "occupancy"):
-        return {"(whole)": as_grid(assembly).copy()}
-    occ = as_grid(assembly.occupancy)
-    groups = feature_groups(assembly)
-    if not groups:
-        return {"(whole)": occ.copy()}
-    out: dict[str, np.ndarray] = {}
-    for name, idx in groups.items():
-        g = np.zeros(occ.shape, dtype=bool)
-        for i in idx:
-            cells = assembly[i].cells()
-            g[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-        out[name] = g
-    return out
+    names, labels = feature_labels(assembly)
+    return {n: labels == i + 1 for i, n in enumerate(names)}
 
 
 class PartialScorer:
@@ -118,8 +124,10 @@ class PartialScorer:
     """
 
     def __init__(self, query: np.ndarray, features: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5) -> None:
+                 beta: float = 0.5, standing: bool = False) -> None:
         q = as_grid(query)
+        self.standing = bool(standing)
+        self._memo: dict[int, tuple[float, bool]] = {}
         names = [k for k, g in features.items() if np.asarray(g).any()]
         if len(names) > MAX_FEATURES:
             raise ValueError(f"at most {MAX_FEATURES} features per reference, got {len(names)}")
@@ -153,34 +161,54 @@ class PartialScorer:
         self._d_query = ndimage.distance_transform_edt(~qc)[uc[:, 0], uc[:, 1], uc[:, 2]]
         _, self._cc_q = ndimage.label(qc, structure=_SIX)
         qcells = np.argwhere(qc)
+        self._ground = int(qcells[:, 2].min())  # the query's lowest layer in the crop
         ext = qcells.max(axis=0) - qcells.min(axis=0) + 1
         self._rho_q = self._nq / float(np.prod(ext))
 
     def score(self, subset: int) -> float:
         """``S_com(query, union of the features in subset)`` (0 for an empty union)."""
-        if self._empty:
-            return 0.0
-        sel = (self._mask & int(subset)) != 0
-        n = int(sel.sum())
-        if n == 0:
-            return 0.0
-        bits = [i for i in range(len(self.names)) if (int(subset) >> i) & 1]
-        d_qu = float(self._d_feat[bits].min(axis=0).sum()) / self._nq
-        d_uq = float(self._d_query[sel].sum()) / n
-        cells = self._cells[sel]
-        grid = np.zeros(self._shape, dtype=bool)
-        grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-        _, cc = ndimage.label(grid, structure=_SIX)
-        ext = cells.max(axis=0) - cells.min(axis=0) + 1
-        rho = n / float(np.prod(ext))
-        return s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
+        return self._evaluate(subset)[0]
+
+    def stands(self, subset: int) -> bool:
+        """Whether every 6-connected piece of the subset's union reaches the query's lowest layer
+        (a partial build a builder could have left: nothing of it hangs in the air)."""
+        return self._evaluate(subset)[1]
+
+    def _evaluate(self, subset: int) -> tuple[float, bool]:
+        subset = int(subset)
+        hit = self._memo.get(subset)
+        if hit is not None:
+            return hit
+        out = (0.0, False)
+        if not self._empty:
+            sel = (self._mask & subset) != 0
+            n = int(sel.sum())
+            if n:
+                bits = [i for i in range(len(self.names)) if (subset >> i) & 1]
+                d_qu = float(self._d_feat[bits].min(axis=0).sum()) / self._nq
+                d_uq = float(self._d_query[sel].sum()) / n
+                cells = self._cells[sel]
+                grid = np.zeros(self._shape, dtype=bool)
+                grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
+                labels, cc = ndimage.label(grid, structure=_SIX)
+                ext = cells.max(axis=0) - cells.min(axis=0) + 1
+                rho = n / float(np.prod(ext))
+                value = s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)
+                low = labels[:, :, self._ground] if self._ground < self._shape[2] else np.zeros(0, int)
+                out = (value, len(np.unique(low[low > 0])) == cc)
+        self._memo[subset] = out
+        return out
 
     def best_subset(self) -> tuple[float, int]:
-        """Greedy backward elimination from every feature: ``(score, subset)``."""
+        """Greedy backward elimination from every feature: ``(score, subset)``; with ``standing`` only
+        through subsets that stand (:meth:`stands`)."""
         cur = self.full
         best = self.score(cur)
         while bin(cur).count("1") > 1:
-            trials = [(self.score(cur & ~(1 << i)), i) for i in range(len(self.names)) if (cur >> i) & 1]
+            trials = [(self.score(cur & ~(1 << i)), i) for i in range(len(self.names))
+                      if (cur >> i) & 1 and (not self.standing or self.stands(cur & ~(1 << i)))]
+            if not trials:
+                break
             # highest score; ties: the lowest feature index (deterministic)
             value, i = max(trials, key=lambda t: (t[0], -t[1]))
             if value <= best + 1e-12:
@@ -213,8 +241,20 @@ class ReferenceFeatures:
 
     @classmethod
     def of(cls, reference) -> ReferenceFeatures:
-        """From an Assembly's features (:func:`feature_grids`) or a bool grid (one feature)."""
-        return cls(feature_grids(reference))
+        """From an Assembly's features (:func:`feature_labels`) or a bool grid (one feature)."""
+        names, labels = feature_labels(reference)
+        out = cls.__new__(cls)
+        present = [i for i in range(len(names)) if (labels == i + 1).any()] if len(names) > 1 else \
+            ([0] if labels.any() else [])
+        if not present:
+            raise ValueError("a reference needs at least one non-empty feature")
+        remap = np.zeros(len(names) + 1, dtype=np.int16)
+        remap[[i + 1 for i in present]] = np.arange(1, len(present) + 1, dtype=np.int16)
+        labels = remap[labels]
+        out.names = tuple(names[i] for i in present)
+        out.union = labels > 0
+        out._cell_labels = labels[out.union]
+        return out
 
     def place(self, transform: np.ndarray, grid_size, *, ground: int | None) -> tuple[dict[str, np.ndarray], TargetGrid]:
         """``(feature grids, target grid of the whole reference)`` on ``grid_size``: the second is
@@ -239,9 +279,10 @@ class PartialScore:
 
 
 def score_placed(query: np.ndarray, grids: Mapping[str, np.ndarray], *, alpha: float = 0.5,
-                 beta: float = 0.5) -> PartialScore:
-    """:class:`PartialScore` of features already placed on the query's workspace."""
-    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta)
+                 beta: float = 0.5, standing: bool = False) -> PartialScore:
+    """:class:`PartialScore` of features already placed on the query's workspace (``standing``: only
+    partial builds that stand, :meth:`PartialScorer.stands`)."""
+    scorer = PartialScorer(query, grids, alpha=alpha, beta=beta, standing=standing)
     value, subset = scorer.best_subset()
     return PartialScore(value, scorer.subset_names(subset), len(scorer.names))
 

@@ -134,7 +134,8 @@ def load_with_fixed(
     grid_size: Iterable[int] | None,
     ldraw_library: str | None,
     sub_models: Sequence[str] = (),
-) -> Assembly:
+) -> tuple[Assembly, list[_Placed]]:
+    """The model of ``placed`` and the parts that are its bricks (in its build order)."""
     ours = main.grid is not None or any(p.fixed_meta is not None for p in placed)
     cat = [i for i, p in enumerate(placed) if p.type is not None and p.fixed_meta is None]
     corner = np.full((len(placed), 3), np.nan)
@@ -237,4 +238,4 @@ def load_with_fixed(
             settle.append(j)
     asm.settle_fixed(settle)
     asm.require_nonempty(file=file)
-    return asm
+    return asm, [placed[i] for i in np.flatnonzero(is_brick)]
