@@ -21,7 +21,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .common import CliError, integer, print_json, staged_folder
+from .common import CliError, add_ldraw_library, integer, print_json, staged_folder
 
 
 def register(subparsers) -> None:
@@ -44,6 +44,7 @@ def register(subparsers) -> None:
     p.add_argument("--size", type=integer(64, 4096), default=400, metavar="PX", help="picture width and height (400)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_ldraw_library(p)
     p.set_defaults(func=run)
 
 
@@ -85,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and not out.is_dir():
         raise CliError(f"{out}: exists and is not a folder")
     renderer = resolve_renderer(args.renderer)  # before any work: --renderer leocad without LeoCAD fails here
-    assembly, colours, given = load_model(src, given=args.given)
+    assembly, colours, given = load_model(src, given=args.given, ldraw_library=args.ldraw_library)
     instr = Instructions.plan(assembly, colours, given, bricks_per_step=args.bricks_per_step,
                               title=assembly.name or src.stem)
     update, close = progress_bar(not args.no_progress and sys.stderr.isatty())

@@ -38,7 +38,7 @@ from .builtin import render_builtin_steps
 from .colours import colour
 from .leocad import RenderError, find_leocad, render_ldraw_steps
 from .page import instructions_html
-from .parts import PartRow, Piece, part_rows, parts_csv, pieces_of, wanted_xml
+from .parts import PartRow, Piece, fixed_pieces, part_rows, parts_csv, pieces_of, wanted_xml
 from .steps import plan_steps
 
 __all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "write_instructions"]
@@ -61,9 +61,11 @@ class Instructions:
     """Bricks per step."""
     title: str = "model"
     pieces: list[Piece] = field(init=False)
+    fixed: list[Piece] = field(init=False)
 
     def __post_init__(self) -> None:
         self.pieces = pieces_of(self.model, self.colours)
+        self.fixed = fixed_pieces(self.model)  # the model's fixed parts: given, in the first picture
 
     @classmethod
     def plan(cls, assembly: Assembly, colours: Sequence[int], n_given: int, *, bricks_per_step: int | None = None,
@@ -73,7 +75,7 @@ class Instructions:
         order = list(range(n_given)) + [i for g in groups for i in g]
         bricks = assembly.bricks
         model = Assembly(assembly.grid_size, [bricks[i] for i in order], name=assembly.name,
-                         category=assembly.category, metadata=dict(assembly.metadata))
+                         category=assembly.category, metadata=dict(assembly.metadata), fixed=assembly.fixed)
         return cls(model, [int(colours[i]) for i in order], n_given, [len(g) for g in groups],
                    title or assembly.name or "model")
 
@@ -86,10 +88,12 @@ class Instructions:
         return out
 
     def rows(self, start: int = 0, stop: int | None = None, *, split: bool = True) -> list[PartRow]:
-        """Parts of bricks ``start:stop``: given vs added (``split``), or all as added."""
+        """Parts of bricks ``start:stop``: given vs added (``split``), or all as added. A range
+        from the first brick includes the model's fixed parts, which are given."""
         stop = len(self.model) if stop is None else stop
         given = [split and i < self.n_given for i in range(start, stop)]
-        return part_rows(self.pieces[start:stop], given)
+        fixed = self.fixed if start == 0 else []
+        return part_rows([*fixed, *self.pieces[start:stop]], [split] * len(fixed) + given)
 
     def ldraw(self) -> str:
         sizes = ([self.n_given] if self.n_given else []) + self.steps
@@ -106,15 +110,18 @@ class Instructions:
         return buf.getvalue()
 
 
-def load_model(path: str | os.PathLike, *, given: int | None = None) -> tuple[Assembly, list[int], int]:
+def load_model(path: str | os.PathLike, *, given: int | None = None,
+               ldraw_library: str | os.PathLike | None = None) -> tuple[Assembly, list[int], int]:
     """A model file (any format the project reads), its bricks' LDraw colours and how many of
     its first bricks are given: ``given`` if not None, else the model's ``bricks_given``
     metadata, else 0. Colours: an LDraw file's own; for other formats those the project's LDraw
-    writer would give (:func:`~assemblycomplete.geometry.formats.ldraw.brick_colours`)."""
+    writer would give (:func:`~assemblycomplete.geometry.formats.ldraw.brick_colours`).
+    ``ldraw_library``: the LDraw parts library for parts beyond the catalogue (fixed parts)."""
     p = Path(path)
-    assembly = formats.load(p)
+    lib = None if ldraw_library is None else str(ldraw_library)
+    assembly = formats.load(p, ldraw_library=lib)
     if formats.detect_format(p) == "ldraw":
-        colours = ldraw.loads_colours(read_bytes(p).decode("utf-8-sig"), file=str(p))
+        colours = ldraw.loads_colours(read_bytes(p).decode("utf-8-sig"), file=str(p), ldraw_library=lib)
     else:
         colours = ldraw.brick_colours(assembly)
     if given is None:

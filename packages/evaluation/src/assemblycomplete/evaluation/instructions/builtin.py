@@ -50,12 +50,13 @@ def render_builtin_steps(assembly: Assembly, colours: Sequence[int], shown: Sequ
             ax = fig.add_subplot(111, projection="3d")
             ax.computed_zorder = False  # this step's bricks are drawn over the faded ones
             bricks = assembly.bricks
+            fixed = assembly.fixed  # the fixed parts are part of the given structure: always shown
             if highlight and old:
-                faded = Assembly(assembly.grid_size, bricks[:old])
+                faded = Assembly(assembly.grid_size, bricks[:old], fixed=fixed)
                 draw_assembly(ax, faded, colors=[tuple(1 - FADE * (1 - c)) for c in rgb[:old]], alpha=0.45,
                               edge="#9a9a9a", linewidth=0.3, box=assembly)
             first = old if highlight else 0
-            current = Assembly(assembly.grid_size, bricks[first : old + new])
+            current = Assembly(assembly.grid_size, bricks[first : old + new], fixed=fixed if first == 0 else ())
             draw_assembly(ax, current, colors=[tuple(c) for c in rgb[first : old + new]], box=assembly,
                           edge=HIGHLIGHT if highlight else "#1b1b1b", linewidth=1.4 if highlight else 0.35)
             fig.subplots_adjust(left=0, right=1, bottom=0, top=1)

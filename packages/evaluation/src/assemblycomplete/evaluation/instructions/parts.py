@@ -34,7 +34,8 @@ from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 
 from .colours import colour
 
-__all__ = ["CSV_COLUMNS", "Piece", "PartRow", "parts_csv", "part_rows", "pieces_of", "unknown_colours", "wanted_xml"]
+__all__ = ["CSV_COLUMNS", "Piece", "PartRow", "fixed_pieces", "parts_csv", "part_rows", "pieces_of", "unknown_colours",
+           "wanted_xml"]
 
 CSV_COLUMNS = ("ldraw_part", "description", "brick", "ldraw_colour", "colour_name", "bricklink_colour",
                "given", "added", "total")
@@ -94,6 +95,19 @@ def pieces_of(assembly: Assembly, colours: Sequence[int]) -> list[Piece]:
     for b, c in zip(assembly, colours):
         bt = BY_NAME[b.type]
         out.append(Piece("3003" if bt.is_load else str(bt.ldraw_part), _description(b.type), int(c), b.type))
+    return out
+
+
+def fixed_pieces(assembly: Assembly) -> list[Piece]:
+    """One :class:`Piece` per fixed part of ``assembly`` (LDraw parts beyond the catalogue that
+    the model carries as given): its LDraw part number and colour as the model wrote them."""
+    from assemblycomplete.geometry.formats.ldraw import colour_code
+
+    out = []
+    for f in assembly.fixed:
+        name = f.part.strip().replace("\\", "/")
+        part = name[:-4] if name.lower().endswith(".dat") else name
+        out.append(Piece(part, f"LDraw part {part} (fixed part of the given structure)", colour_code(f.colour)))
     return out
 
 
