@@ -91,15 +91,16 @@ def test_matching_matches_the_committed_table(tmp_path):
     committed = (TABLES_DIR / "matching.md").read_text()
     frame = pd.read_csv(TABLES_DIR / "matching.csv", keep_default_na=False, na_values=[""])
     assert {"family_out", "cuts", "foreign"} <= set(frame["variant"])
-    assert {"partial", "s_com"} <= set(frame["ranked_by"])
+    assert {"blend", "partial", "s_com"} <= set(frame["ranked_by"])
     seconds = _median_seconds(committed)
     rows = json.loads(frame.to_json(orient="records"))
+    label = {"blend": "blend", "partial": "partial S_com", "s_com": "S_com"}
     for r in rows:
-        run = ("partial S_com" if r["ranked_by"] == "partial" else "S_com") + ", " + (
-            f"shortlist {r['shortlist']}" if r["shortlist"] else "full search")
+        run = label[r["ranked_by"]] + ", " + (f"shortlist {r['shortlist']}" if r["shortlist"] else "full search")
         r["seconds"] = seconds[run]  # every query at its run's median: the medians stay
-    for j in range(4):
-        _job(tmp_path, j, per_query=rows[j::4])
+    # as the sweep wrote them: a blend job's rows under both of its rankings, an s_com job's
+    _job(tmp_path, 0, per_query=[r for r in rows if r["ranked_by"] != "s_com"])
+    _job(tmp_path, 1, per_query=[r for r in rows if r["ranked_by"] == "s_com"])
     write_table(get_table("matching"), tmp_path, tmp_path / "m",
                 command=".venv/bin/python experiments/match_accuracy.py experiment=matching", revision="r")
     md = (tmp_path / "m.md").read_text()
