@@ -56,3 +56,33 @@ def test_figures_carry_the_provenance(tmp_path):
     assert text["Software"].startswith("assemblycomplete ")
     assert json.loads(text["Description"])["blas_core"] == provenance()["blas_core"]
     assert figure_metadata("jpg") is None and "Subject" in figure_metadata("pdf")
+
+
+def test_a_checkout_is_dirty_by_its_code_not_by_the_tables_it_wrote(tmp_path):
+    import shutil
+    import subprocess
+
+    from assemblycomplete.geometry.provenance import git_revision
+
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+
+    (tmp_path / "results" / "tables").mkdir(parents=True)
+    (tmp_path / "results" / "checkpoints").mkdir()
+    for f in ("code.py", "results/tables/t.md", "results/checkpoints/model.zip"):
+        (tmp_path / f).write_text("a\n")
+    git("init", "-q")
+    git("add", "-A")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "x")
+    clean = git_revision(tmp_path)
+    assert len(clean) == 40
+    (tmp_path / "results" / "tables" / "t.md").write_text("b\n")  # a table the commands rewrote
+    assert git_revision(tmp_path) == clean
+    (tmp_path / "results" / "checkpoints" / "model.zip").write_text("b\n")  # weights shape results
+    assert git_revision(tmp_path) == clean + "+dirty"
+    git("checkout", "--", "results/checkpoints")
+    (tmp_path / "code.py").write_text("b\n")
+    assert git_revision(tmp_path) == clean + "+dirty"

@@ -44,16 +44,23 @@ def _repo_root() -> Path | None:
     return None
 
 
+OUTPUTS = ("results/tables", "results/figures")
+"""Tracked folders the project's commands write their tables and figures into: changes there do
+not make a checkout dirty (a sweep of several tables writes the first before the next starts).
+Checkpoints are not among them: an agent's weights shape its results."""
+
+
 def git_revision(root: Path | None = None) -> str:
     """``<40-hex commit>`` of the checkout this code runs from, ``+dirty`` when tracked files
-    differ from it, ``unknown`` outside a git checkout."""
+    differ from it (outside :data:`OUTPUTS`), ``unknown`` outside a git checkout."""
     root = root or _repo_root()
     if root is None:
         return "unknown"
     try:
         rev = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                *(f":(exclude){p}" for p in OUTPUTS)],
                                capture_output=True, text=True, timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
