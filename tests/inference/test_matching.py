@@ -82,18 +82,8 @@ def test_threads_give_the_same_result(library, chair_query):
         assert [(a.name, a.s_com, a.s_com_partial, a.kept) for a in one.ranking] == \
             [(a.name, a.s_com, a.s_com_partial, a.kept) for a in two.ranking], chain
         assert np.array_equal(one.transform, two.transform)
-        # the coarse pass in threads: every object's pose and score as in one thread, in the same order
-        c1 = Matcher(aligner).coarse(inc, library)
-        c2 = Matcher(aligner, threads=3).coarse(inc, library)
-        assert [(e[0], p.score, p.transform.tolist()) for p, e in c1] == [(e[0], p.score, p.transform.tolist()) for p, e in c2]
     with pytest.raises(ValueError, match="threads"):
         Matcher(threads=0)
-    import pickle
-
-    pre = Matcher(library=library).prefilter
-    pre.shape(library[0], key="chair")
-    copy = pickle.loads(pickle.dumps(pre))  # a copy starts with an empty memo and its own lock
-    assert copy._shapes == {} and copy.shape(library[0], key="chair").points.shape == pre.shape(library[0], key="chair").points.shape
 
 
 def test_unknown_ranking_and_bad_jobs():

@@ -230,24 +230,9 @@ class Matcher:
 
     def _coarse(self, q_grid: np.ndarray, entries: list[tuple]) -> list[tuple[CoarsePose, tuple]]:
         field_ = QueryField(q_grid)
-
-        def pose(e: tuple) -> CoarsePose:
-            return self.prefilter.best_pose(self.prefilter.shape(e[2], _shape_key(e)), field_)
-
-        threads = min(self.threads, len(entries))
-        if threads > 1:
-            # the objects are independent and numpy releases the interpreter lock in their arrays'
-            # loops: the library in ``threads`` interleaved slices, the poses the same as in one thread
-            from concurrent.futures import ThreadPoolExecutor
-
-            with ThreadPoolExecutor(threads) as pool:
-                parts = list(pool.map(lambda k: [pose(e) for e in entries[k::threads]], range(threads)))
-            poses: list[CoarsePose] = [None] * len(entries)  # type: ignore[list-item]
-            for k, part in enumerate(parts):
-                poses[k::threads] = part
-        else:
-            poses = [pose(e) for e in entries]
-        scored = list(zip(poses, entries))
+        scored = []
+        for e in entries:
+            scored.append((self.prefilter.best_pose(self.prefilter.shape(e[2], _shape_key(e)), field_), e))
         scored.sort(key=lambda pe: (-pe[0].score, str(pe[1][0])))
         return scored
 

@@ -33,7 +33,6 @@ registration (:class:`~.matching.Matcher`, ``from_coarse``).
 from __future__ import annotations
 
 import math
-import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -206,17 +205,6 @@ class Prefilter:
         """Reference shapes memoised at most (the oldest go first)."""
         self.refine_poses = int(refine_poses)
         self._shapes: dict = {}
-        self._lock = threading.Lock()  # the memo is shared by the threads of a coarse pass
-
-    def __getstate__(self) -> dict:
-        # a copy (a worker process, a pickle) starts with an empty memo and its own lock
-        state = dict(self.__dict__)
-        state["_shapes"], state["_lock"] = {}, None
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._lock = threading.Lock()
 
     def __repr__(self) -> str:
         return f"Prefilter(cap={self.cap}, keep_distance={self.keep_distance}, scales={self.scales})"
@@ -224,11 +212,8 @@ class Prefilter:
     def shape(self, reference, key=None) -> ReferenceShape:
         """The :class:`ReferenceShape` of a library entry (an Assembly, a bool grid, or a library
         object, whose shape file spares reading its assembly: ``shape_cells()``), memoised on ``key``."""
-        if key is not None:
-            with self._lock:
-                hit = self._shapes.get(key)
-            if hit is not None:
-                return hit[1]
+        if key is not None and key in self._shapes:
+            return self._shapes[key][1]
         cached = reference.shape_cells() if hasattr(reference, "shape_cells") else None
         if cached is not None:
             shape = ReferenceShape.from_cells(*cached, max_points=self.max_points)
@@ -237,10 +222,9 @@ class Prefilter:
             shape = ReferenceShape.of(asm, max_points=self.max_points)
         if key is not None:
             # the reference is kept beside its shape: a key holding its id() stays unique
-            with self._lock:
-                if len(self._shapes) >= self.cache_size:
-                    self._shapes.pop(next(iter(self._shapes)))
-                self._shapes[key] = (reference, shape)
+            if len(self._shapes) >= self.cache_size:
+                self._shapes.pop(next(iter(self._shapes)))
+            self._shapes[key] = (reference, shape)
         return shape
 
     # ------------------------------------------------------------------ poses
