@@ -51,6 +51,14 @@ def test_a_folder_that_is_not_a_library_is_an_error_naming_it(monkeypatch, tmp_p
         locate(tmp_path if how == "explicit" else None)
 
 
+def test_a_path_too_long_to_look_at_is_not_a_library(tmp_path):
+    from assemblycomplete.geometry.parts.library import is_library
+
+    assert not is_library(tmp_path / ("n" * 5000))  # the system refuses to stat it (ENAMETOOLONG)
+    with pytest.raises(SettingError, match="not an LDraw parts library"):
+        locate(tmp_path / ("n" * 5000))
+
+
 def test_sub_files_are_found_case_insensitively_with_either_separator():
     lib = locate(LIB)
     assert lib.find("S\\3023S01.DAT") == LIB / "parts" / "s" / "3023s01.dat"

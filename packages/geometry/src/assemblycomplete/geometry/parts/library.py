@@ -59,7 +59,12 @@ def _child(folder: Path, name: str) -> Path | None:
 
 
 def is_library(folder: Path) -> bool:
-    return folder.is_dir() and _child(folder, "parts") is not None
+    """Whether ``folder`` holds an LDraw parts library (a ``parts`` folder); ``False`` for a path
+    the system cannot look at (too long, no permission)."""
+    try:
+        return folder.is_dir() and _child(folder, "parts") is not None
+    except OSError:
+        return False
 
 
 @dataclass
