@@ -4,7 +4,8 @@
 Python numbers and lists, tuples into lists, paths into strings, mapping keys into strings,
 and every non-finite float (NaN, infinities) into ``null`` (strict JSON has no such numbers);
 ``extra`` converts types of the caller's own (e.g. bricks). :func:`dumps` writes the result
-with ``allow_nan=False``, so nothing non-standard can slip through.
+with ``allow_nan=False``, so nothing non-standard can slip through. :func:`read_object` reads
+back a JSON object the project wrote (a job's metrics, a run record).
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import json
 import math
 import os
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["dumps", "plain"]
+__all__ = ["dumps", "plain", "read_object"]
 
 
 def plain(obj: Any, extra: Callable[[Any], Any] | None = None) -> Any:
@@ -46,3 +48,16 @@ def plain(obj: Any, extra: Callable[[Any], Any] | None = None) -> Any:
 def dumps(obj: Any, *, indent: int | None = 2) -> str:
     """Strict JSON text of ``obj``."""
     return json.dumps(plain(obj), indent=indent, allow_nan=False)
+
+
+def read_object(path: str | os.PathLike, *, what: str = "the file") -> dict[str, Any]:
+    """The JSON object in ``path``; a ``ValueError`` naming the file (and the line) when it is
+    not valid JSON or not an object (``what`` names it in that message). A missing file raises
+    ``FileNotFoundError``, for the caller to say what is missing."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{os.fspath(path)}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{os.fspath(path)}: {what} must be a JSON object, got {type(data).__name__}")
+    return data

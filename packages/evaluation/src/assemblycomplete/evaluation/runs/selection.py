@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from assemblycomplete.geometry.jsonio import read_object
+
 from .store import RunStore
 
 __all__ = ["RunSelection", "latest_sweep", "select_runs", "sweep_key"]
@@ -60,13 +62,9 @@ class RunSelection:
                 raise ValueError(f"run {r['id']}: its record names no metrics.json artifact")
             p = Path(path)
             try:
-                data = json.loads(p.read_text(encoding="utf-8"))
+                data = read_object(p, what="a job's metrics")
             except FileNotFoundError:
                 raise FileNotFoundError(f"run {r['id']}: its metrics.json {p} is gone") from None
-            except json.JSONDecodeError as exc:
-                raise ValueError(f"{p}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
-            if not isinstance(data, dict):
-                raise ValueError(f"{p}: a job's metrics must be a JSON object, got {type(data).__name__}")
             job_dir = p.parent
             name = os.path.relpath(job_dir, self.root) if job_dir.is_relative_to(self.root) else str(job_dir)
             out.append((name, p, data))

@@ -147,12 +147,10 @@ class RunStore:
     def read(self, run_id: str) -> dict[str, Any]:
         path = self.record_path(run_id)
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
+            data = jsonio.read_object(path, what="a run record")
         except FileNotFoundError:
             raise RunNotFound(f"no run {run_id!r} in the run store {self.root}") from None
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{path}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
-        if not isinstance(data, dict) or data.get("id") != run_id:
+        if data.get("id") != run_id:
             raise ValueError(f"{path}: not a run record of run {run_id!r}")
         return data
 

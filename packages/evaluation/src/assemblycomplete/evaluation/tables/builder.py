@@ -16,7 +16,6 @@ methods), :func:`rows_markdown` (one line per row under :class:`Column` specs), 
 
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -25,6 +24,7 @@ from typing import Any
 
 import pandas as pd
 from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.jsonio import read_object
 
 __all__ = [
     "Column",
@@ -53,13 +53,7 @@ def job_files(sweep_dir: str | os.PathLike) -> list[Path]:
 
 
 def _load(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: a job's metrics must be a JSON object, got {type(data).__name__}")
-    return data
+    return read_object(path, what="a job's metrics")
 
 
 def load_jobs(source: str | os.PathLike) -> list[tuple[str, dict[str, Any]]]:
