@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from assemblycomplete.geometry import formats
+from assemblycomplete.geometry.formats._common import NO_FIXED
 
 from .common import CliError, add_ldraw_library, check_output, print_json
 
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         raise CliError(f"{dst}: the output would overwrite the input")
     assembly = formats.load(src, ldraw_library=args.ldraw_library)  # refuses voxel files: a shape, not bricks
     fixed = len(assembly.fixed)
-    if fixed and args.drop_fixed and fmt in ("stablelego", "brickgpt"):
+    if fixed and args.drop_fixed and fmt in NO_FIXED:
         print(f"warning: {src}: {fixed} fixed part(s) left out: {fmt} has no place for them", file=sys.stderr)
         assembly = assembly.without_fixed()
         assembly.require_nonempty(file=str(src))

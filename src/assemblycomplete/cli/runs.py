@@ -114,9 +114,7 @@ def _selected(args: argparse.Namespace, store: RunStore) -> list[dict[str, Any]]
 def _get(store: RunStore, key: str) -> dict[str, Any]:
     try:
         return store.get(key)
-    except RunNotFound as exc:
-        raise CliError(str(exc)) from None
-    except ValueError as exc:
+    except (RunNotFound, ValueError) as exc:
         raise CliError(str(exc)) from None
 
 

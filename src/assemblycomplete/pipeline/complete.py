@@ -170,8 +170,6 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             )
         ref = Reference(model.name or Path(path).stem, model.category, "file", None)
         return ref, target, 0.0
-    from assemblycomplete.inference.matching import PARTIAL_RANKINGS
-
     matcher = _instantiate(cfg.matcher, "matcher")
     jobs = cc.get("jobs")
     matcher.n_jobs = int(jobs) if jobs is not None else min(8, available_cpus())
@@ -188,7 +186,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
         def compute() -> tuple[Reference, np.ndarray, float]:
             alignment = matcher.aligner.align(
                 obj.assembly, query.occupancy, name=obj.name, category=obj.category,
-                partial=matcher.ranking in PARTIAL_RANKINGS,
+                partial=matcher.partial,
             )
             seconds = time.perf_counter() - t0
             ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))

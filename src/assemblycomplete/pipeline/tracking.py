@@ -204,17 +204,15 @@ def _experiment_of(overrides: Sequence[str]) -> str | None:
 
 def _job_metrics(run: Run, output_dir: Path) -> None:
     """The figures and artifacts of the ``metrics.json`` a job wrote into ``output_dir``."""
-    import json
+    from assemblycomplete.geometry.jsonio import read_object
 
     path = output_dir / "metrics.json"
     if not path.is_file():
         return
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = read_object(path, what="a job's metrics")
     except (OSError, ValueError) as exc:
         log.warning("%s: not read for the run record (%s)", path, exc)
-        return
-    if not isinstance(doc, dict):
         return
     artifacts = {"metrics": path}
     outputs = doc.get("outputs")

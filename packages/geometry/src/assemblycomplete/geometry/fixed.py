@@ -26,7 +26,9 @@ import numpy as np
 Cell = tuple[int, int, int]
 
 LDU_STUD = 20
+"""LDraw units per stud pitch (one grid cell along x or y)."""
 LDU_BRICK = 24
+"""LDraw units per brick height (one grid layer)."""
 
 
 @dataclass(frozen=True)

@@ -70,7 +70,9 @@ class Alignment:
             return partial
         if ranking == "blend":
             return float(np.sqrt(max(self.s_com, 0.0) * max(partial, 0.0)))
-        return self.s_com
+        if ranking == "s_com":
+            return self.s_com
+        raise ValueError(f"unknown ranking {ranking!r} (known: s_com, partial, blend)")
 
     def summary(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name, "category": self.category, "s_com": self.s_com}

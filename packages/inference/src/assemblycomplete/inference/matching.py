@@ -217,6 +217,11 @@ class Matcher:
         """Threads registering the objects side by side in this process (Open3D single-threaded
         meanwhile; the result does not depend on it); ``n_jobs > 1`` uses worker processes instead."""
 
+    @property
+    def partial(self) -> bool:
+        """Whether this matcher's ranking needs the partial ``S_com`` (:data:`PARTIAL_RANKINGS`)."""
+        return self.ranking in PARTIAL_RANKINGS
+
     def __repr__(self) -> str:
         n = "unset" if self.library is None else len(self.library)
         return (f"Matcher({self.aligner!r}, library={n}, ranking={self.ranking!r}, "

@@ -18,7 +18,7 @@ import pandas as pd
 
 from .builder import Table, collect_rows
 
-__all__ = ["CRITERIA", "MATCHING", "TARGETS", "VARIANT_TITLES", "matching_frame", "matching_markdown"]
+__all__ = ["MATCHING", "TARGETS", "VARIANT_TITLES", "matching_frame", "matching_markdown"]
 
 
 def matching_frame(sweep_dir: Path) -> pd.DataFrame:
@@ -26,13 +26,9 @@ def matching_frame(sweep_dir: Path) -> pd.DataFrame:
     return collect_rows(sweep_dir, "per_query").sort_values("query", kind="stable").reset_index(drop=True)
 
 
-CRITERIA = {
-    "blend": "sqrt(S_com x partial S_com) (default, beyond the paper)",
-    "partial": "partial S_com (beyond the paper)",
-    "s_com": "the paper's S_com",
-}
 _LABEL = {"blend": "blend", "partial": "partial S_com", "s_com": "S_com"}
-_ORDER = ("blend", "partial S_com", "S_com")
+"""How each ranking is named in the table (blend: sqrt(S_com x partial S_com), the default)."""
+_ORDER = tuple(_LABEL.values())
 """Runs in this order (by their label's start), then any other."""
 
 

@@ -113,6 +113,10 @@ def type_name(v: object) -> str:
     )
 
 
+NO_FIXED = ("stablelego", "brickgpt")
+"""The formats that have no place for fixed parts (their writers call :func:`refuse_fixed`)."""
+
+
 def refuse_fixed(assembly: Assembly, fmt: str) -> None:
     """The error for writing a model with fixed parts in a format that has no place for them."""
     if assembly.fixed:

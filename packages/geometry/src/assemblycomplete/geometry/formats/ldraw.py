@@ -42,10 +42,9 @@ import numpy as np
 from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
 from ..bricks import BY_LDRAW, BY_NAME, LOAD_BLOCK, BrickType
 from ..errors import AssemblyError, FormatError
+from ..fixed import LDU_BRICK, LDU_STUD
 from ._common import build, fit_grid, parse_json
 
-LDU_STUD = 20
-LDU_BRICK = 24
 META = "!ASSEMBLYCOMPLETE"
 ROT_TOL = 1e-3
 """Largest deviation of a rotation-matrix entry from 0 or +-1 still read as exact."""

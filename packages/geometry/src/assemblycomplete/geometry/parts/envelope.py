@@ -28,9 +28,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..bricks import BY_NAME
+from ..fixed import LDU_BRICK, LDU_STUD
 
-LDU_STUD = 20.0
-LDU_BRICK = 24.0
 SAMPLES = 4
 """Rays per stud cell along each horizontal axis (5 LDU apart)."""
 FILL = 0.25
