@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import re
 from pathlib import Path
 
@@ -203,3 +204,18 @@ def test_errors_name_the_file(tmp_path):
     with pytest.raises(ValueError, match=r"0/metrics.json: line 1: not valid JSON"):
         collect_jobs(tmp_path)
     assert not list(tmp_path.glob("*.md"))
+
+
+def test_footer_names_a_sweep_inside_the_working_directory_relative_to_it(tmp_path, monkeypatch):
+    from assemblycomplete.evaluation.tables.builder import provenance, shown_path
+
+    sweep = tmp_path / "multirun" / "table1" / "2026-01-01_00-00-00"
+    sweep.mkdir(parents=True)
+    monkeypatch.chdir(tmp_path)
+    assert shown_path(sweep) == os.path.join("multirun", "table1", "2026-01-01_00-00-00")
+    assert shown_path(tmp_path) == "."
+    foot = "\n".join(provenance(None, sweep))
+    assert "Multirun directory: `multirun/table1/2026-01-01_00-00-00`." in foot
+    assert str(tmp_path) not in foot
+    outside = tmp_path.parent / "elsewhere"
+    assert shown_path(outside) == str(outside)  # outside the working directory: as given

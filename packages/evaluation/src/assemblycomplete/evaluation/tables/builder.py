@@ -162,6 +162,14 @@ def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
     return list(seen)
 
 
+def shown_path(path: str | os.PathLike) -> str:
+    """``path`` as a table footer names it: relative to the working directory when it lies
+    inside it (a committed table must not name a folder of the machine that made it)."""
+    p = os.path.abspath(os.fspath(path))
+    here = os.getcwd()
+    return os.path.relpath(p, here) if p == here or p.startswith(here.rstrip(os.sep) + os.sep) else os.fspath(path)
+
+
 def runs_lines(selection) -> list[str]:
     """The footer lines naming the runs a table was built from (a run-store selection)."""
     ids = ", ".join(f"`{i}`" for i in selection.ids)
@@ -181,7 +189,7 @@ def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail:
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
-        lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+        lines += [f"Multirun directory: `{shown_path(sweep_dir)}`{detail}.", ""]
     prov = run_provenance()
     prov["packages"] = {**package_versions(("assemblycomplete-evaluation", *packages)), **prov["packages"]}
     if revision:
