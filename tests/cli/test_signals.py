@@ -131,7 +131,7 @@ def test_interrupted_demo_writes_nothing(tmp_path):
         deadline = time.monotonic() + 120
         staged: list[Path] = []
         while time.monotonic() < deadline and proc.poll() is None:
-            staged = [p for p in tmp_path.iterdir() if p.name.startswith(".demo.")]
+            staged = list(out.glob(".staging.*/files"))  # the staging folder is inside OUT
             if staged and any(staged[0].glob("*.json")):  # a stage has finished
                 break
             time.sleep(0.1)
@@ -143,4 +143,4 @@ def test_interrupted_demo_writes_nothing(tmp_path):
             proc.kill()
     assert proc.returncode == 143, err
     assert "Traceback" not in err
-    assert list(tmp_path.iterdir()) == []
+    assert list(tmp_path.iterdir()) == []  # OUT, made by the demo, removed with its staging folder

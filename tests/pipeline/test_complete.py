@@ -122,8 +122,8 @@ def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys, case):
 
 
 def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
-    """SIGINT mid-episode: exit 130, no outputs but the episode log (closed, marked interrupted),
-    no staging folder."""
+    """SIGINT mid-episode: exit 130, no outputs; the episode log, written in the staging folder,
+    is kept apart in out/.interrupted/<time>-<pid>/; no staging folder, no lock file."""
     from assemblycomplete.evaluation.episode_log import read_episode
 
     out = tmp_path / "out"
@@ -133,11 +133,12 @@ def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
          "--stability", "lazy", "--out", str(out), "--no-progress"],
         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "MPLBACKEND": "Agg"},
     )
-    log = out / "episode.mcap"
     deadline = time.time() + 240
     try:
         while time.time() < deadline:
-            if log.is_file():
+            logs = list(out.glob(".staging.*/files/episode.mcap"))
+            if logs:
+                log = logs[0]
                 try:
                     if len(read_episode(log).steps) >= 2:
                         break
@@ -154,16 +155,19 @@ def test_ctrl_c_leaves_no_half_written_outputs(tmp_path):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 130
-    assert "interrupted by SIGINT" in proc.stderr.read().decode()
-    assert sorted(p.name for p in out.iterdir()) == ["episode.mcap"]
+    err = proc.stderr.read().decode()
+    assert "interrupted by SIGINT" in err and "episode.mcap is kept in" in err
+    assert sorted(p.name for p in out.iterdir()) == [".interrupted"]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no staging folder left
+    (log,) = out.glob(".interrupted/*/episode.mcap")
     rec = read_episode(log)  # the log keeps every complete step, up to where the signal stopped it
     assert len(rec.steps) >= 2 and rec.result is None
     assert np.all(np.diff([s["index"] for s in rec.steps]) == 1)
 
 
 def test_an_error_mid_episode_closes_the_log_as_interrupted(tmp_path, monkeypatch):
-    """An exception during the episode: no outputs but the log, closed with /result interrupted."""
+    """An exception during the episode: no outputs; the log, closed with /result interrupted, is
+    kept in o/.interrupted/<time>-<pid>/."""
     from assemblycomplete.evaluation.episode_log import read_episode
 
     from assemblycomplete.pipeline import run as run_module
@@ -185,8 +189,9 @@ def test_an_error_mid_episode_closes_the_log_as_interrupted(tmp_path, monkeypatc
     monkeypatch.setattr(run_module, "run_completion", failing)
     with pytest.raises(RuntimeError, match="boom"):
         run_module.complete_and_write(cfg, tmp_path / "o")
-    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["episode.mcap"]
-    rec = read_episode(tmp_path / "o" / "episode.mcap")
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == [".interrupted"]
+    (log,) = (tmp_path / "o").glob(".interrupted/*/episode.mcap")
+    rec = read_episode(log)
     assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) == 2
 
 

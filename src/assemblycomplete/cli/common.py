@@ -179,7 +179,7 @@ def _stop(signum: int) -> None:
         tracking = sys.modules.get("assemblycomplete.pipeline.tracking")
         if tracking is not None:  # the run in progress is recorded interrupted (docs/tracking.md)
             tracking.interrupt_active(f"interrupted by {name}")
-        os.write(2, f"error: interrupted by {name}; worker processes stopped, nothing written\n".encode())
+        os.write(2, f"error: interrupted by {name}; worker processes stopped, outputs left as they were\n".encode())
     finally:
         os._exit(128 + signum)
 

@@ -15,9 +15,10 @@ Into ``DIR`` (default ``outputs/complete/<input name>/``):
   the input as the starting picture (``instructions.html``, ``steps/``, ``instructions.ldr``,
   ``steps.csv``; see :mod:`assemblycomplete.evaluation.instructions`).
 
-Everything is written into a staging folder beside ``DIR`` first; only when every file is
-complete are they moved into ``DIR`` (one rename per file). An error, Ctrl-C or SIGTERM before
-that leaves ``DIR`` as it was and removes the staging folder.
+Everything is written into a staging folder inside ``DIR`` first; only when every file is
+complete are they moved into place, all or none (:mod:`assemblycomplete.geometry.staging`: one
+run at a time per folder, a failed move undone, what a killed run left cleaned by the next). An
+error, Ctrl-C or SIGTERM before that leaves ``DIR`` as it was and removes the staging folder.
 """
 
 from __future__ import annotations
@@ -133,26 +134,36 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     (the instructions' pictures are listed as one entry, ``steps/``)."""
     from assemblycomplete.geometry.atomic import staged_folder
 
+    with staged_folder(out_dir) as stage:
+        return write_staged(result, stage, out_dir, extra=extra, listed=listed, instructions=instructions,
+                            progress=progress)
+
+
+def write_staged(result, stage: Path, out_dir: str | os.PathLike, *,
+                 extra: dict[str, Callable[[Path], None]] | None = None,
+                 listed: Sequence[str] = (), instructions: Mapping[str, Any] | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> dict[str, str]:
+    """:func:`write_outputs` into the staging folder ``stage`` of ``out_dir`` (a caller that
+    stages more files itself, the episode log, publishes them together)."""
     out = Path(out_dir)
-    with staged_folder(out) as stage:
-        names = list(FILES) + list(extra or {})
-        if instructions is not None:
-            names += ["instructions.html", "instructions.ldr", "steps.csv", "steps/"]
-        paths = {n: str(out / n) for n in [*names, *listed]}
-        final = result.final
-        opts = dict(instructions or {})
-        instr = instructions_of(result, opts.get("bricks_per_step"))
-        (stage / "completed.ldr").write_text(
-            ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
-        )
-        (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
-        if instructions is not None:  # the pictures first: the longest part, and the one that may fail
-            write_instructions(instr, stage, renderer=str(opts.get("renderer") or "auto"), progress=progress)
-        rows = instr.rows()
-        (stage / "parts.csv").write_text(_parts_csv(rows), encoding="utf-8")
-        (stage / "wanted.xml").write_text(_wanted_xml(rows), encoding="utf-8")
-        (stage / "metrics.json").write_text(json_text(metrics_document(result, paths)), encoding="utf-8")
-        draw_before_after(result, stage / "before_after.png")
-        for name, writer in (extra or {}).items():
-            writer(stage / name)
+    names = list(FILES) + list(extra or {})
+    if instructions is not None:
+        names += ["instructions.html", "instructions.ldr", "steps.csv", "steps/"]
+    paths = {n: str(out / n) for n in [*names, *listed]}
+    final = result.final
+    opts = dict(instructions or {})
+    instr = instructions_of(result, opts.get("bricks_per_step"))
+    (stage / "completed.ldr").write_text(
+        ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
+    )
+    (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
+    if instructions is not None:  # the pictures first: the longest part, and the one that may fail
+        write_instructions(instr, stage, renderer=str(opts.get("renderer") or "auto"), progress=progress)
+    rows = instr.rows()
+    (stage / "parts.csv").write_text(_parts_csv(rows), encoding="utf-8")
+    (stage / "wanted.xml").write_text(_wanted_xml(rows), encoding="utf-8")
+    (stage / "metrics.json").write_text(json_text(metrics_document(result, paths)), encoding="utf-8")
+    draw_before_after(result, stage / "before_after.png")
+    for name, writer in (extra or {}).items():
+        writer(stage / name)
     return paths

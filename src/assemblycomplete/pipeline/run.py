@@ -2,11 +2,16 @@
 
 The MCAP episode log (``episode.mcap`` in the output folder, unless ``complete.log`` is off) is
 a log: it is written while the episode runs, one ``/step`` record per placed brick, so that a
-run stopped mid-episode still leaves every step it took. A run that fails with an error closes
-the log with a ``/result`` record marked ``interrupted``; one stopped by a signal (Ctrl-C,
-SIGTERM, SIGKILL) ends at once and leaves the log readable up to its last complete step. Either
-way none of the other outputs is written; a finished run writes them all
-(:func:`.outputs.write_outputs`) and then the log's ``/result``.
+run stopped mid-episode still leaves every step it took. It is written in the run's staging
+folder (:mod:`assemblycomplete.geometry.staging`; the output folder is locked from before the
+matching to after publishing) and published with the other outputs, so it never replaces or
+mixes with an earlier run's files. A finished run writes every output
+(:func:`.outputs.write_staged`), then the log's ``/result``, then publishes them all. A run
+that fails with an error closes the log with a ``/result`` record marked ``interrupted``; one
+stopped by a signal (Ctrl-C, SIGTERM) ends at once and leaves the log readable up to its last
+complete step. Either way the output folder keeps its earlier files unchanged and the log is
+moved to ``DIR/.interrupted/<UTC time>-<pid>/episode.mcap`` (said on stderr); a run killed
+by SIGKILL leaves it in its staging folder, and the next run in ``DIR`` moves it there.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from .complete import CompletionResult, run_completion
-from .outputs import write_outputs
+from .outputs import write_staged
 
 LOG_NAME = "episode.mcap"
 
@@ -118,12 +123,20 @@ def bar_progress(bar):
 
 def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool = False,
                        overrides: Sequence[str] = ()) -> tuple[CompletionResult, dict[str, str]]:
-    """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``."""
-    out_dir = Path(out_dir)
+    """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``
+    (locked for the whole run, the log staged and published with the rest; module docstring)."""
+    from assemblycomplete.geometry.atomic import staged_folder
+
+    instructions = instructions_options(cfg)
+    with staged_folder(out_dir, keep=[LOG_NAME] if cfg.complete.log else []) as stage:
+        return _complete_staged(cfg, stage, Path(out_dir), progress, overrides, instructions)
+
+
+def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool, overrides: Sequence[str],
+                     instructions: dict[str, Any] | None) -> tuple[CompletionResult, dict[str, str]]:
     bar = None
     writer = None
     state: dict[str, Any] = {}
-    instructions = instructions_options(cfg)
     if progress:
         bar = tqdm(desc="completing", unit="brick", leave=False, dynamic_ncols=True)
 
@@ -133,10 +146,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         if cfg.complete.log:
             from assemblycomplete.evaluation.episode_log import EpisodeWriter
 
-            if out_dir.exists() and not out_dir.is_dir():
-                raise NotADirectoryError(20, "not a directory", str(out_dir))
-            out_dir.mkdir(parents=True, exist_ok=True)
-            writer = EpisodeWriter(out_dir / LOG_NAME, episode_record(cfg, start, overrides))
+            writer = EpisodeWriter(stage / LOG_NAME, episode_record(cfg, start, overrides))
 
     def on_step(env, rec) -> None:
         if writer is not None:
@@ -150,21 +160,13 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         if bar is not None and instructions is not None:
             bar.close()
             bar = tqdm(desc="drawing steps", unit="picture", leave=False, dynamic_ncols=True)
-        outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [],
-                                instructions=instructions, progress=bar_progress(bar))
+        outputs = write_staged(result, stage, out_dir, listed=[LOG_NAME] if writer is not None else [],
+                               instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
             writer.result(result_record(result))
     except BaseException:
         if writer is not None:
-            env = state.get("env")
-            bricks = [_brick(b) for b in env.assembly] if env is not None else []
-            given = env.n_given if env is not None else 0
-            try:
-                writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,
-                               "terminated": False, "truncated": False, "interrupted": True,
-                               "metrics": {}, "stability": None, "seconds": {}})
-            except Exception:  # the log keeps its steps even if the closing record cannot be written
-                pass
+            _close_interrupted(writer, state.get("env"))
         raise
     finally:
         if writer is not None:
@@ -172,3 +174,15 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         if bar is not None:
             bar.close()
     return result, outputs
+
+
+def _close_interrupted(writer, env) -> None:
+    """End the log of a run that failed with a ``/result`` marked ``interrupted``."""
+    bricks = [_brick(b) for b in env.assembly] if env is not None else []
+    given = env.n_given if env is not None else 0
+    try:
+        writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,
+                       "terminated": False, "truncated": False, "interrupted": True,
+                       "metrics": {}, "stability": None, "seconds": {}})
+    except Exception:  # the log keeps its steps even if the closing record cannot be written
+        pass

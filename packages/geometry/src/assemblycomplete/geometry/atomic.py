@@ -22,8 +22,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 
 from .errors import FileAccessError
@@ -33,21 +32,34 @@ _RANDOM = 8
 
 _PENDING: set[str] = set()
 """Temporary files and folders of writes in progress (removed by :func:`remove_pending`)."""
+_UNDO: list[Callable[[], None]] = []
+"""Clean-up functions of staged folders in progress (:mod:`.staging`), run by :func:`remove_pending`."""
 
 
-def track_pending(path: str | os.PathLike, pending: bool = True) -> None:
-    """Register (or, ``pending=False``, forget) a temporary file or folder of a write in progress."""
-    if pending:
+def track_pending(path: str | os.PathLike | Callable[[], None], pending: bool = True) -> None:
+    """Register (or, ``pending=False``, forget) a temporary file or folder of a write in
+    progress, or a function that undoes one (a staged folder's ``abort``)."""
+    if callable(path):
+        if pending:
+            _UNDO.append(path)
+        elif path in _UNDO:
+            _UNDO.remove(path)
+    elif pending:
         _PENDING.add(os.fspath(path))
     else:
         _PENDING.discard(os.fspath(path))
 
 
 def remove_pending() -> int:
-    """Remove the temporary files and folders of every write in progress (a command being
-    stopped by a signal calls this before it exits); returns how many there were."""
-    import shutil
-
+    """Undo every write in progress, removing its temporary files and folders (a command
+    being stopped by a signal calls this before it exits); returns how many there were."""
+    undo = list(reversed(_UNDO))
+    for fn in undo:
+        try:
+            fn()
+        except Exception:  # noqa: BLE001 - the rest is cleaned even if one cannot be
+            pass
+    _UNDO.clear()
     paths = list(_PENDING)
     for p in paths:
         if os.path.isdir(p) and not os.path.islink(p):
@@ -58,7 +70,7 @@ def remove_pending() -> int:
             except OSError:
                 pass
     _PENDING.clear()
-    return len(paths)
+    return len(paths) + len(undo)
 
 
 def file_mode() -> int:
@@ -180,37 +192,9 @@ def atomic_write_text(path: str | os.PathLike, text: str, *, create_parents: boo
     atomic_write(path, write, create_parents=create_parents)
 
 
-@contextmanager
-def staged_folder(out: str | Path) -> Iterator[Path]:
-    """A temporary folder beside ``out`` to write a command's files into; when the block
-    succeeds they are moved into ``out`` (created if missing, each file renamed into place),
-    on any failure or interrupt the temporary folder is removed and ``out`` is left as it was
-    (files already in ``out`` that the block did not write stay). Every file gets the usual
-    permissions (0666 less the umask)."""
-    out = resolve_output(out)
-    if out.exists() and not out.is_dir():
-        raise FileAccessError("exists and is not a folder", file=str(out))
-    anchor = out.parent
-    while not anchor.exists() and anchor != anchor.parent:
-        anchor = anchor.parent
-    if not anchor.is_dir():
-        raise FileAccessError(f"{str(anchor)!r} is not a directory", file=str(out))
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name[:64]}.", dir=anchor))
-    except OSError as exc:
-        raise FileAccessError.from_os(exc, out, "write") from None
-    track_pending(tmp)  # a command stopped by a signal removes it before exiting
-    mode = file_mode()
-    try:
-        yield tmp
-        try:
-            for src in sorted(p for p in tmp.rglob("*") if p.is_file()):
-                dst = out / src.relative_to(tmp)
-                dst.parent.mkdir(parents=True, exist_ok=True)
-                os.chmod(src, mode)
-                os.replace(src, dst)
-        except OSError as exc:
-            raise FileAccessError.from_os(exc, out, "write") from None
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-        track_pending(tmp, False)
+from .staging import staged_folder  # noqa: E402  (it uses this module's helpers)
+
+__all__ = [
+    "atomic_write", "atomic_write_text", "check_output", "file_mode", "remove_pending", "resolve_output",
+    "staged_folder", "track_pending",
+]

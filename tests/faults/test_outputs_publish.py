@@ -1,0 +1,234 @@
+"""Outputs all or none, in-process: a failed run or a failed publish leaves the output folder
+byte for byte as it was; a full disk leaves nothing; a mount point works; one run per folder.
+
+See ``assemblycomplete.geometry.staging`` and docs/architecture.md ("Errors and interrupts").
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from assemblycomplete.geometry import atomic, staging
+from assemblycomplete.geometry.errors import FileAccessError
+
+from assemblycomplete.cli.main import main
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLE = REPO / "examples" / "chair_no_backrest.ldr"
+QUICK = ["--reference", "chair", "--no-progress"]
+HIDDEN = (staging.LOCK_NAME, staging.STAGING_PREFIX, staging.INTERRUPTED)
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    """Every file under ``folder`` (relative name -> bytes), folders as ``None``."""
+    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+            for p in sorted(folder.rglob("*"))}
+
+
+def visible(folder: Path) -> dict[str, bytes]:
+    return {k: v for k, v in snapshot(folder).items() if not k.startswith(HIDDEN)}
+
+
+def complete(capsys, out: Path, *extra: str) -> tuple[int, str]:
+    """``complete`` in-process (options, then overrides after ``--``); exit code and stderr."""
+    opts = [a for a in extra if a.startswith("-")]
+    overrides = [a for a in extra if not a.startswith("-")]
+    code = main(["complete", str(EXAMPLE), "--out", str(out), *QUICK, *opts, "--", "env.stability=off", *overrides])
+    return code, capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """A folder holding one finished completion (episode log included)."""
+    out = tmp_path_factory.mktemp("finished") / "out"
+    assert main(["complete", str(EXAMPLE), "--out", str(out), *QUICK, "--", "env.stability=off"]) == 0
+    assert (out / "episode.mcap").is_file() and (out / "metrics.json").is_file()
+    return out
+
+
+@pytest.fixture
+def earlier(finished, tmp_path) -> tuple[Path, dict[str, bytes]]:
+    out = tmp_path / "out"
+    shutil.copytree(finished, out)
+    return out, snapshot(out)
+
+
+@pytest.fixture
+def tmpfs(tmp_path):
+    """Mount a small tmpfs (``tmpfs(size)`` -> its folder); skipped where mounting is not allowed."""
+    mounted: list[Path] = []
+
+    def mount(size: str) -> Path:
+        where = tmp_path / f"mnt{len(mounted)}"
+        where.mkdir()
+        try:
+            r = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(where)],
+                               capture_output=True, text=True, timeout=30)
+        except (OSError, subprocess.TimeoutExpired):
+            r = None
+        if r is None or r.returncode != 0:
+            pytest.skip("this machine does not allow mounting a tmpfs")
+        mounted.append(where)
+        return where
+
+    yield mount
+    for where in mounted:
+        subprocess.run(["umount", "-l", str(where)], capture_output=True, timeout=30)
+
+
+def test_an_error_mid_episode_keeps_the_earlier_outputs_and_the_log_apart(earlier, capsys, monkeypatch):
+    from assemblycomplete.evaluation.episode_log import read_episode
+
+    from assemblycomplete.pipeline import run as run_module
+
+    out, before = earlier
+    real, calls = run_module.run_completion, {"n": 0}
+
+    def failing(cfg, on_start=None, on_step=None, progress=None):
+        def step(env, rec):
+            on_step(env, rec)
+            calls["n"] += 1
+            if calls["n"] == 2:
+                raise FileAccessError("cannot read: injected", file="injected.json")
+        return real(cfg, on_start=on_start, on_step=step)
+
+    monkeypatch.setattr(run_module, "run_completion", failing)
+    code, err = complete(capsys, out)
+    assert code == 2 and "error: injected.json" in err, err
+    assert visible(out) == before  # the old outputs, the old episode.mcap included, byte for byte
+    (log,) = out.glob(".interrupted/*/episode.mcap")
+    assert f"episode.mcap is kept in {log.parent}" in err
+    rec = read_episode(log)  # the new run's log: readable, its own, apart from the outputs
+    assert rec.complete and rec.result["interrupted"] is True and len(rec.steps) == 2
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [staging.INTERRUPTED]
+
+
+def test_parts_csv_as_a_folder_fails_before_anything_is_moved(earlier, capsys):
+    out, _ = earlier
+    (out / "parts.csv").unlink()
+    (out / "parts.csv").mkdir()
+    before = snapshot(out)
+    code, err = complete(capsys, out, "complete.log=false")
+    assert code == 2 and f"error: {out / 'parts.csv'}: cannot write: is a directory" in err, err
+    assert snapshot(out) == before  # nothing renamed, no staging folder, no lock file
+
+
+@pytest.mark.parametrize("fail_at", [1, 4, 7])
+def test_a_rename_failing_midway_is_rolled_back(earlier, monkeypatch, fail_at):
+    """The n-th rename of the publish fails: the files already moved go back, the files they
+    replaced are restored, the new folders are removed."""
+    out, before = earlier
+    real, moves = os.replace, {"n": 0}
+
+    def replace(src, dst):
+        if str(src).startswith(str(out / staging.STAGING_PREFIX)) and "/files/" in str(src):
+            moves["n"] += 1
+            if moves["n"] == fail_at:
+                raise OSError(errno.EIO, "injected", str(src))
+        return real(src, dst)
+
+    with pytest.raises(FileAccessError, match="cannot write") as exc:
+        with atomic.staged_folder(out) as stage:
+            for name in ("before_after.png", "completed.json", "completed.ldr", "episode.mcap", "metrics.json"):
+                (stage / name).write_text(f"new {name}\n")
+            (stage / "steps").mkdir()
+            (stage / "steps" / "step_01.png").write_text("new picture\n")
+            (stage / "zz_new.txt").write_text("new\n")
+            monkeypatch.setattr(os, "replace", replace)
+    monkeypatch.setattr(os, "replace", real)
+    assert moves["n"] == fail_at
+    assert str(out) in str(exc.value)
+    assert snapshot(out) == before
+
+
+def test_a_full_disk_leaves_nothing_in_the_output_folder(tmpfs, capsys):
+    out = tmpfs("256k")  # the log and the small files fit, before_after.png does not
+    code, err = complete(capsys, out)
+    assert code == 2 and "no space left on the device" in err, err
+    assert f"error: {out}/" in err  # names the file, not the staging folder
+    assert staging.STAGING_PREFIX not in err.split("error:")[-1]
+    assert visible(out) == {}  # no partial episode.mcap, no lock, no staging folder
+    assert [p.name for p in out.iterdir()] in ([], [staging.INTERRUPTED])
+
+
+def test_a_write_error_in_the_staging_folder_names_the_output_file(earlier, capsys, monkeypatch):
+    """The injected version of the full disk (for machines that cannot mount a tmpfs)."""
+    from assemblycomplete.pipeline import outputs
+
+    out, before = earlier
+
+    def full(result, path):
+        with open(path, "wb") as fh:
+            fh.write(b"\x89PNG partial")
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setattr(outputs, "draw_before_after", full)
+    code, err = complete(capsys, out, "complete.log=false")
+    assert code == 2 and f"error: {out / 'before_after.png'}: cannot write: no space left on the device" in err, err
+    assert snapshot(out) == before
+
+
+def test_a_mount_point_as_the_output_folder_works(tmpfs, capsys):
+    """Staging happens inside the folder, on its own file system (not in its parent)."""
+    out = tmpfs("16m")
+    code, err = complete(capsys, out, "--json")
+    assert code == 0, err
+    names = {p.name for p in out.iterdir()}
+    assert names == {"completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json",
+                     "before_after.png", "episode.mcap"}
+    listed = json.loads((out / "metrics.json").read_text())["outputs"]
+    assert sorted(Path(p).name for p in listed.values()) == sorted(names)
+    book = out / "book"
+    book.mkdir()
+    subprocess.run(["mount", "--bind", str(book), str(book)], check=False, capture_output=True)
+    try:
+        code = main(["instructions", str(out / "completed.ldr"), "--out", str(book), "--renderer", "builtin",
+                     "--size", "64", "--no-progress"])
+        err = capsys.readouterr().err
+    finally:
+        subprocess.run(["umount", str(book)], check=False, capture_output=True)
+    assert code == 0, err
+    page = (book / "instructions.html").read_text()
+    assert not [p for p in book.iterdir() if p.name.startswith(".")]
+    assert not any(h in page for h in HIDDEN)
+    # the single-file writers: a temporary file in the target's own folder
+    assert main(["convert", str(EXAMPLE), str(out / "copy.json")]) == 0
+    assert main(["stability", str(EXAMPLE), "--png", str(out / "stability.png")]) == 0
+    capsys.readouterr()
+    assert (out / "copy.json").stat().st_size > 0 and (out / "stability.png").stat().st_size > 0
+
+
+def test_a_folder_in_use_is_refused_at_once(earlier, capsys):
+    """A second run gets a clear error naming the first one's pid, writes nothing; the lock
+    goes with its process, however it ends (SIGKILL here)."""
+    out, before = earlier
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from pathlib import Path; "
+         "from assemblycomplete.geometry.staging import FolderLock; "
+         f"FolderLock(Path({str(out)!r}), 'out'); print('locked', flush=True); time.sleep(120)"],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        t0 = time.monotonic()
+        code, err = complete(capsys, out)
+        assert code == 2 and f"error: {out}: is in use by another run (pid {holder.pid})" in err, err
+        assert time.monotonic() - t0 < 5  # at once, not after the matching
+        assert visible(out) == before and not list(out.glob(staging.STAGING_PREFIX + "*"))
+    finally:
+        holder.kill()
+        holder.wait(timeout=30)
+    lock = staging.FolderLock(out, "out")  # the killed holder's lock went with it
+    try:
+        with pytest.raises(FileAccessError, match=rf"is in use by another run \(pid {os.getpid()}\)"):
+            staging.FolderLock(out, "out")  # another open file description of the same process conflicts
+    finally:
+        lock.release()
+    assert not (out / staging.LOCK_NAME).exists()
