@@ -232,3 +232,28 @@ def test_a_folder_in_use_is_refused_at_once(earlier, capsys):
     finally:
         lock.release()
     assert not (out / staging.LOCK_NAME).exists()
+
+
+def test_instructions_clean_what_a_dead_run_left(tmp_path, capsys):
+    """A staging folder (and lock file) of a process that is gone, as SIGKILL leaves them: the next
+    run in the folder removes them, keeps the dead run's log apart, and says so."""
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    out = tmp_path / "book"
+    stale = out / f"{staging.STAGING_PREFIX}{dead.pid}.abc123"
+    (stale / "files" / "steps").mkdir(parents=True)
+    (stale / "files" / "instructions.ldr").write_text("0 half written\n")
+    (stale / "files" / "steps" / "step_01.png").write_bytes(b"\x89PNG half")
+    (stale / "files" / "episode.mcap").write_bytes(b"\x89MCAP0\r\n")
+    (stale / "keep").write_text("episode.mcap\n")
+    (out / staging.LOCK_NAME).write_text(f"{dead.pid}\n")  # a lock file nobody holds
+    code = main(["instructions", str(EXAMPLE), "--out", str(out), "--renderer", "builtin", "--size", "64",
+                 "--bricks-per-step", "40", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert f"removed the staging folder of an earlier run (pid {dead.pid}) that did not finish" in err
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [staging.INTERRUPTED]
+    (kept,) = out.glob(f"{staging.INTERRUPTED}/*-{dead.pid}/*")
+    assert kept.name == "episode.mcap" and kept.read_bytes() == b"\x89MCAP0\r\n"
+    assert (out / "instructions.ldr").read_text() != "0 half written\n"
+    assert not any(h in (out / "instructions.html").read_text() for h in HIDDEN)

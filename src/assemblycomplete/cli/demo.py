@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
         if not f.is_file():
             raise CliError(f"{f}: example model not found (pass --examples DIR)")
     out: Path = args.out
-    # every file goes to a temporary folder beside OUT first: a failed or interrupted demo leaves nothing
+    # every file goes to a staging folder inside OUT first: a failed or interrupted demo leaves nothing
     with staged_folder(out) as tmp:
         summary = _run_stages(complete, incomplete, out, tmp, quiet=args.json)
     if args.json:
