@@ -317,8 +317,10 @@ class Stage:
             if self.kept:
                 names = ", ".join(p.name for p in self.kept)
                 _say(f"note: {self.user}: this run did not finish; its {names} is kept in {self.kept[0].parent}")
-            if root is not None:
-                shutil.rmtree(root, ignore_errors=True)
+            for _ in range(3 if root is not None else 0):  # again if the main thread, still running
+                shutil.rmtree(root, ignore_errors=True)  # while a signal stops it, added a file
+                if not os.path.lexists(root):
+                    break
             self.lock_release()
             if not self.kept:
                 self._remove_created()
