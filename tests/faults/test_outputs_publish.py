@@ -124,8 +124,12 @@ def test_parts_csv_as_a_folder_fails_before_anything_is_moved(earlier, capsys):
 @pytest.mark.parametrize("fail_at", [1, 4, 7])
 def test_a_rename_failing_midway_is_rolled_back(earlier, monkeypatch, fail_at):
     """The n-th rename of the publish fails: the files already moved go back, the files they
-    replaced are restored, the new folders are removed."""
-    out, before = earlier
+    replaced are restored (a folder replaced whole included), the new folders are removed."""
+    out, _ = earlier
+    (out / "steps").mkdir()
+    for n in (1, 9):
+        (out / "steps" / f"step_0{n}.png").write_text(f"old picture {n}\n")
+    before = snapshot(out)
     real, moves = os.replace, {"n": 0}
 
     def replace(src, dst):
@@ -136,7 +140,7 @@ def test_a_rename_failing_midway_is_rolled_back(earlier, monkeypatch, fail_at):
         return real(src, dst)
 
     with pytest.raises(FileAccessError, match="cannot write") as exc:
-        with atomic.staged_folder(out) as stage:
+        with atomic.staged_folder(out, replace=["steps"]) as stage:
             for name in ("before_after.png", "completed.json", "completed.ldr", "episode.mcap", "metrics.json"):
                 (stage / name).write_text(f"new {name}\n")
             (stage / "steps").mkdir()
@@ -257,3 +261,18 @@ def test_instructions_clean_what_a_dead_run_left(tmp_path, capsys):
     assert kept.name == "episode.mcap" and kept.read_bytes() == b"\x89MCAP0\r\n"
     assert (out / "instructions.ldr").read_text() != "0 half written\n"
     assert not any(h in (out / "instructions.html").read_text() for h in HIDDEN)
+
+
+def test_instructions_again_replace_the_old_steps_whole(tmp_path, capsys):
+    """A second run with fewer steps leaves no picture of the first among its own."""
+    out = tmp_path / "book"
+    for per_step in ("10", "40"):
+        code = main(["instructions", str(EXAMPLE), "--out", str(out), "--renderer", "builtin", "--size", "64",
+                     "--bricks-per-step", per_step, "--no-progress", "--json"])
+        res = json.loads(capsys.readouterr().out)
+        assert code == 0
+    pictures = sorted(p.name for p in (out / "steps").iterdir())
+    assert pictures == sorted(Path(f).name for f in res["files"] if "/steps/" in f or f.startswith("steps/"))
+    assert len(pictures) == res["steps"] == 2
+    page = (out / "instructions.html").read_text()
+    assert all(f"steps/{p}" in page for p in pictures)

@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
                               title=assembly.name or src.stem)
     update, close = progress_bar(not args.no_progress and sys.stderr.isatty())
     try:
-        with staged_folder(out) as stage:
+        with staged_folder(out, replace=["steps"]) as stage:  # the old steps/ replaced whole
             info = write_instructions(instr, stage, renderer=renderer, size=(args.size, args.size), progress=update)
     finally:
         close()

@@ -134,7 +134,7 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     (the instructions' pictures are listed as one entry, ``steps/``)."""
     from assemblycomplete.geometry.atomic import staged_folder
 
-    with staged_folder(out_dir) as stage:
+    with staged_folder(out_dir, replace=["steps"] if instructions is not None else []) as stage:
         return write_staged(result, stage, out_dir, extra=extra, listed=listed, instructions=instructions,
                             progress=progress)
 

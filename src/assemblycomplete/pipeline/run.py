@@ -128,7 +128,8 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
     from assemblycomplete.geometry.atomic import staged_folder
 
     instructions = instructions_options(cfg)
-    with staged_folder(out_dir, keep=[LOG_NAME] if cfg.complete.log else []) as stage:
+    with staged_folder(out_dir, keep=[LOG_NAME] if cfg.complete.log else [],
+                       replace=["steps"] if instructions is not None else []) as stage:
         return _complete_staged(cfg, stage, Path(out_dir), progress, overrides, instructions)
 
 

@@ -16,7 +16,9 @@ several files into a folder ``DIR`` writes them:
   file cannot replace a folder, a folder cannot be made where a file is); then, one file at a
   time, the file it replaces is moved into the staging folder's ``replaced/`` and the new file
   is renamed into place. Any failure undoes every step in reverse order: ``DIR`` is exactly as
-  it was. Files already in ``DIR`` that the block did not write stay.
+  it was. Files already in ``DIR`` that the block did not write stay, except in the folders
+  named ``replace`` (``steps/`` of building instructions): one the block wrote replaces the old
+  one whole, so no picture of an earlier run with more steps is left among the new ones.
 - **Failure or interrupt.** An error, Ctrl-C, SIGTERM (the signal watcher calls
   :func:`~.atomic.remove_pending`) or a failed publish removes the staging folder, and ``DIR``
   too when this run created it and nothing is kept in it. Files the caller marked ``keep``
@@ -204,8 +206,9 @@ def clean_stale(out: Path) -> list[str]:
 class Stage:
     """One run's staging folder in ``out`` (see the module docstring)."""
 
-    def __init__(self, out: Path, user: str, keep: Iterable[str] = ()) -> None:
+    def __init__(self, out: Path, user: str, keep: Iterable[str] = (), replace: Iterable[str] = ()) -> None:
         self.out, self.user = out, user
+        self.replace = [n for n in replace if n and "/" not in n and n not in (".", "..")]
         self.created: list[Path] = []  # the folders this run made, outermost first
         folder = out
         while not os.path.lexists(folder) and folder != folder.parent:
@@ -260,6 +263,12 @@ class Stage:
             mode = file_mode()
             dst = self.out
             try:
+                for name in self.replace:  # a folder written whole: the old one set aside first
+                    dst = self.out / name
+                    if (self.files / name).is_dir() and dst.is_dir() and not dst.is_symlink():
+                        self._mkdirs(backup, journal=False)
+                        os.replace(dst, backup / name)
+                        self._journal.append(("replaced", dst, backup / name))
                 for src in files:
                     rel = src.relative_to(self.files)
                     dst = self.out / rel
@@ -351,19 +360,21 @@ class Stage:
 
 
 @contextmanager
-def staged_folder(out: str | os.PathLike, *, keep: Iterable[str] = ()) -> Iterator[Path]:
+def staged_folder(out: str | os.PathLike, *, keep: Iterable[str] = (),
+                  replace: Iterable[str] = ()) -> Iterator[Path]:
     """Lock the folder ``out`` and yield a staging folder to write a command's files into; they
     are published into ``out`` all or none when the block succeeds (see the module docstring).
 
     ``keep``: names of files of the staging folder that a run which does not finish keeps, in
-    ``out/.interrupted/<time>-<pid>/`` (a log), instead of removing them."""
+    ``out/.interrupted/<time>-<pid>/`` (a log), instead of removing them; ``replace``: names of
+    folders of ``out`` that a folder of the same name in the staging folder replaces whole."""
     from .atomic import resolve_output, track_pending
 
     user = os.fspath(out)
     target = resolve_output(out)
     if os.path.lexists(target) and not target.is_dir():
         raise FileAccessError("exists and is not a folder", file=user)
-    stage = Stage(target, user, keep)
+    stage = Stage(target, user, keep, replace)
     for note in stage.notes:
         _say(f"note: {user}: {note}")
     track_pending(stage.abort)  # a command stopped by a signal undoes this before exiting
