@@ -276,3 +276,26 @@ def test_instructions_again_replace_the_old_steps_whole(tmp_path, capsys):
     assert len(pictures) == res["steps"] == 2
     page = (out / "instructions.html").read_text()
     assert all(f"steps/{p}" in page for p in pictures)
+
+
+def test_a_file_system_without_locks_still_publishes(tmp_path, monkeypatch):
+    """flock refused (ENOLCK, as on some network file systems): the run goes on unlocked and
+    cleans only the staging folders of processes that are gone."""
+    import fcntl
+
+    def no_locks(fd, op):
+        raise OSError(errno.ENOLCK, "No locks available")
+
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    out = tmp_path / "out"
+    gone = out / f"{staging.STAGING_PREFIX}{dead.pid}.aaa" / "files"
+    alive = out / f"{staging.STAGING_PREFIX}{os.getpid()}.bbb" / "files"  # "another run", still going
+    gone.mkdir(parents=True)
+    alive.mkdir(parents=True)
+    monkeypatch.setattr(fcntl, "flock", no_locks)
+    with atomic.staged_folder(out) as stage:
+        (stage / "a.txt").write_text("a\n")
+    assert (out / "a.txt").read_text() == "a\n"
+    assert not gone.parent.exists() and alive.is_dir()
+    assert not (out / staging.LOCK_NAME).exists()

@@ -89,29 +89,41 @@ def _say(text: str) -> None:
         os.write(2, (text + "\n").encode(errors="replace"))
 
 
+_NO_LOCKS = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOTSUP, errno.ENOSYS, errno.EINVAL}
+"""``flock`` errors of a file system without locks (some network and FUSE file systems)."""
+
+
 class FolderLock:
-    """An exclusive ``flock`` on ``DIR/.assemblycomplete.lock``, the owner's pid inside."""
+    """An exclusive ``flock`` on ``DIR/.assemblycomplete.lock``, the owner's pid inside.
+
+    On a file system that has no locks the file is still written but :attr:`locked` is False:
+    runs are not kept apart there, and only the staging folders of processes that are gone are
+    cleaned."""
 
     def __init__(self, folder: Path, user: str) -> None:
         self.path = folder / LOCK_NAME
         self.fd = -1
+        self.locked = True
         for _ in range(10):  # the file may be unlinked by its owner between open and flock
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644)
             except OSError as exc:
-                raise FileAccessError.from_os(exc, self.path, "lock") from None
+                raise FileAccessError.from_os(exc, user, "write") from None
             try:
                 import fcntl
 
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as exc:
+            except (OSError, ImportError) as exc:
+                if isinstance(exc, ImportError) or exc.errno in _NO_LOCKS:
+                    self.fd, self.locked = fd, False
+                    break
                 owner = os.read(fd, 32).decode("ascii", "replace").strip()
                 os.close(fd)
                 if exc.errno in (errno.EAGAIN, errno.EACCES):
                     pid = f" (pid {owner})" if owner.isdigit() else ""
                     raise FileAccessError(f"is in use by another run{pid}; wait for it to end or choose "
                                           "another output folder", file=user) from None
-                raise FileAccessError.from_os(exc, self.path, "lock") from None
+                raise FileAccessError.from_os(exc, user, "lock") from None
             if self._current(fd):
                 self.fd = fd
                 break
@@ -178,9 +190,22 @@ def salvage(out: Path, root: Path, pid: str, when: float) -> list[Path]:
     return moved
 
 
-def clean_stale(out: Path) -> list[str]:
+def _alive(pid: str) -> bool:
+    if not pid.isdigit():
+        return False
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return False
+    except (OSError, OverflowError):
+        return True
+    return True
+
+
+def clean_stale(out: Path, locked: bool = True) -> list[str]:
     """Clean the staging folders that runs which are gone left in ``out`` (call it holding
-    ``out``'s lock: then no folder there is in use); returns one note per folder."""
+    ``out``'s lock: then no folder there is in use; ``locked=False``: only the folders of
+    processes that no longer exist); returns one note per folder."""
     notes: list[str] = []
     try:
         entries = sorted(out.iterdir())
@@ -190,6 +215,8 @@ def clean_stale(out: Path) -> list[str]:
         if not entry.name.startswith(STAGING_PREFIX) or entry.is_symlink() or not entry.is_dir():
             continue
         pid = entry.name[len(STAGING_PREFIX):].split(".", 1)[0]
+        if not locked and _alive(pid):
+            continue
         try:
             when = entry.stat().st_mtime
         except OSError:
@@ -228,7 +255,7 @@ class Stage:
             self._remove_created()
             raise
         try:
-            self.notes = clean_stale(out)
+            self.notes = clean_stale(out, self.lock.locked)
             self.root = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}.", dir=out))
             self.files = self.root / "files"
             self.files.mkdir()
