@@ -299,3 +299,16 @@ def test_a_file_system_without_locks_still_publishes(tmp_path, monkeypatch):
     assert (out / "a.txt").read_text() == "a\n"
     assert not gone.parent.exists() and alive.is_dir()
     assert not (out / staging.LOCK_NAME).exists()
+
+
+def test_the_staging_folder_is_inside_the_output_folder(tmp_path):
+    """Where no tmpfs can be mounted: the staging folder (so every rename) is on the output
+    folder's own file system, its lock held meanwhile; a folder the block created goes again."""
+    out = tmp_path / "new" / "out"
+    with pytest.raises(RuntimeError), atomic.staged_folder(out) as stage:
+        assert stage.parent.parent == out and stage.parent.name.startswith(f"{staging.STAGING_PREFIX}{os.getpid()}.")
+        assert (out / staging.LOCK_NAME).read_text() == f"{os.getpid()}\n"
+        assert os.stat(stage).st_dev == os.stat(out).st_dev
+        (stage / "x.txt").write_text("x\n")
+        raise RuntimeError("stop")
+    assert list(tmp_path.iterdir()) == []  # new/ and new/out/ were made by the block: removed

@@ -8,7 +8,8 @@ several files into a folder ``DIR`` writes them:
   exclusive ``flock`` on ``DIR/.assemblycomplete.lock`` (the file holds the owner's pid). A
   second run with the same ``DIR`` fails at once with ``DIR: is in use by another run (pid N)``
   and writes nothing. The operating system drops the lock with the process, however it ends
-  (SIGKILL included), so a dead run never blocks the next one.
+  (SIGKILL included), so a dead run never blocks the next one. On a file system without
+  ``flock`` (some network and FUSE ones) the run goes on unlocked (:class:`FolderLock`).
 - **Staging on the output's own file system.** Files are written into
   ``DIR/.staging.<pid>.<random>/files/``, inside ``DIR`` itself, so every rename stays on one
   file system (a ``DIR`` that is a mount point works).
