@@ -157,7 +157,7 @@ def test_a_full_disk_leaves_nothing_in_the_output_folder(tmpfs, capsys):
     out = tmpfs("256k")  # the log and the small files fit, before_after.png does not
     code, err = complete(capsys, out)
     assert code == 2 and "no space left on the device" in err, err
-    assert f"error: {out}/" in err  # names the file, not the staging folder
+    assert f"error: {out / 'before_after.png'}: cannot write: " in err  # the file, not the staging folder
     assert staging.STAGING_PREFIX not in err.split("error:")[-1]
     assert visible(out) == {}  # no partial episode.mcap, no lock, no staging folder
     assert [p.name for p in out.iterdir()] in ([], [staging.INTERRUPTED])
@@ -169,10 +169,11 @@ def test_a_write_error_in_the_staging_folder_names_the_output_file(earlier, caps
 
     out, before = earlier
 
-    def full(result, path):
+    def full(result, path):  # as a full disk does it: the write fails, naming no file; PIL removes it
         with open(path, "wb") as fh:
             fh.write(b"\x89PNG partial")
-        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        os.unlink(path)
+        raise OSError(errno.ENOSPC, "No space left on device")
 
     monkeypatch.setattr(outputs, "draw_before_after", full)
     code, err = complete(capsys, out, "complete.log=false")

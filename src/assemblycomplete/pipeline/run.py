@@ -17,7 +17,8 @@ by SIGKILL leaves it in its staging folder, and the next run in ``DIR`` moves it
 from __future__ import annotations
 
 import datetime as _dt
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -151,7 +152,8 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
 
     def on_step(env, rec) -> None:
         if writer is not None:
-            writer.step(rec.as_dict())
+            with _naming(stage / LOG_NAME):
+                writer.step(rec.as_dict())
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
@@ -164,17 +166,28 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
         outputs = write_staged(result, stage, out_dir, listed=[LOG_NAME] if writer is not None else [],
                                instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
-            writer.result(result_record(result))
+            with _naming(stage / LOG_NAME):
+                writer.result(result_record(result))
+                writer.close()
     except BaseException:
-        if writer is not None:
+        if writer is not None:  # closed without letting an error of its own hide the first one
             _close_interrupted(writer, state.get("env"))
         raise
     finally:
-        if writer is not None:
-            writer.close()
         if bar is not None:
             bar.close()
     return result, outputs
+
+
+@contextmanager
+def _naming(path: Path) -> Iterator[None]:
+    """An ``OSError`` of the log's writer that names no file (a full disk) names the log."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is None:
+            exc.filename = str(path)
+        raise
 
 
 def _close_interrupted(writer, env) -> None:
@@ -186,4 +199,8 @@ def _close_interrupted(writer, env) -> None:
                        "terminated": False, "truncated": False, "interrupted": True,
                        "metrics": {}, "stability": None, "seconds": {}})
     except Exception:  # the log keeps its steps even if the closing record cannot be written
+        pass
+    try:
+        writer.close()
+    except Exception:  # noqa: BLE001 - the same (a full disk): the steps are in the file
         pass

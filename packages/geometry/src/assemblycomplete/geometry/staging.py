@@ -60,24 +60,62 @@ _KEEP = "keep"
 """In a staging folder: the names (one a line) of the files kept when the run does not finish."""
 
 
-def _out_path(out: Path, stage: Path, exc: OSError) -> Path:
+_ACTIVE: dict[str, list[str]] = {}
+"""Staging folders of runs in progress (``files`` folder -> the files opened there for writing,
+last one last), kept by an audit hook so that an error naming no file can name it."""
+_WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_TRUNC
+
+
+def _audit(event: str, args: tuple) -> None:
+    if event != "open" or not _ACTIVE:
+        return
+    path, mode, flags = (tuple(args) + (None, None, None))[:3]
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        return
+    writes = any(c in mode for c in "wax+") if isinstance(mode, str) else bool((flags or 0) & _WRITE_FLAGS)
+    if writes:
+        p = os.path.abspath(os.fsdecode(path))
+        for folder, opened in _ACTIVE.items():
+            if p.startswith(folder + os.sep):
+                opened.append(p)
+                del opened[:-4]
+
+
+def _watch(files: Path, on: bool) -> None:
+    if on and not getattr(_watch, "hooked", False):
+        sys.addaudithook(_audit)  # hooks cannot be removed: one, installed once, idle when nothing is staged
+        _watch.hooked = True  # type: ignore[attr-defined]
+    if on:
+        _ACTIVE[os.path.abspath(files)] = []
+    else:
+        _ACTIVE.pop(os.path.abspath(files), None)
+
+
+def _out_path(out: Path, stage: Path, exc: OSError, keep: Iterable[str] = ()) -> Path:
     """The path under ``out`` that an ``OSError`` met in ``stage`` is about: the file it names,
     else (a write that failed after its file was opened, a full disk) the file of the stage
-    written last, else ``out`` itself."""
+    opened for writing last, else the one written last (one not in ``keep``, whose closing
+    records a failing run still writes, where there is one), else ``out`` itself."""
     name = exc.filename
+    opened = _ACTIVE.get(os.path.abspath(stage)) or []
+    if not isinstance(name, (str, os.PathLike)) and opened:
+        name = opened[-1]
     if isinstance(name, (str, os.PathLike)):
         try:
-            return out / Path(name).relative_to(stage)
+            return out / Path(os.path.abspath(name)).relative_to(os.path.abspath(stage))
         except ValueError:
             return out
-    newest: tuple[int, Path] | None = None
+    kept = set(keep)
+    newest: tuple[bool, int, Path] | None = None
     try:
         for p in stage.rglob("*"):
-            if p.is_file() and (newest is None or p.stat().st_mtime_ns >= newest[0]):
-                newest = (p.stat().st_mtime_ns, p)
+            if p.is_file():
+                key = (str(p.relative_to(stage)) not in kept, p.stat().st_mtime_ns, p)
+                if newest is None or key[:2] >= newest[:2]:
+                    newest = key
     except OSError:
         return out
-    return out if newest is None else out / newest[1].relative_to(stage)
+    return out if newest is None else out / newest[2].relative_to(stage)
 
 
 def _say(text: str) -> None:
@@ -237,6 +275,7 @@ class Stage:
     def __init__(self, out: Path, user: str, keep: Iterable[str] = (), replace: Iterable[str] = ()) -> None:
         self.out, self.user = out, user
         self.replace = [n for n in replace if n and "/" not in n and n not in (".", "..")]
+        self.keep = list(keep)
         self.created: list[Path] = []  # the folders this run made, outermost first
         folder = out
         while not os.path.lexists(folder) and folder != folder.parent:
@@ -260,7 +299,7 @@ class Stage:
             self.root = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}.", dir=out))
             self.files = self.root / "files"
             self.files.mkdir()
-            (self.root / _KEEP).write_text("".join(f"{n}\n" for n in keep), encoding="utf-8")
+            (self.root / _KEEP).write_text("".join(f"{n}\n" for n in self.keep), encoding="utf-8")
         except OSError as exc:
             self.abort()
             raise FileAccessError.from_os(exc, user, "write") from None
@@ -403,18 +442,20 @@ def staged_folder(out: str | os.PathLike, *, keep: Iterable[str] = (),
     if os.path.lexists(target) and not target.is_dir():
         raise FileAccessError("exists and is not a folder", file=user)
     stage = Stage(target, user, keep, replace)
-    for note in stage.notes:
-        _say(f"note: {user}: {note}")
     track_pending(stage.abort)  # a command stopped by a signal undoes this before exiting
+    _watch(stage.files, True)
     try:
+        for note in stage.notes:
+            _say(f"note: {user}: {note}")
         try:
             yield stage.files
         except OSError as exc:
-            raise FileAccessError.from_os(exc, _out_path(target, stage.files, exc), "write") from None
+            raise FileAccessError.from_os(exc, _out_path(target, stage.files, exc, stage.keep), "write") from None
         stage.publish()
         stage.finish()
     except BaseException:
         stage.abort()
         raise
     finally:
+        _watch(stage.files, False)
         track_pending(stage.abort, False)
