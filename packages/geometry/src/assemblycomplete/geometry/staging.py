@@ -37,7 +37,6 @@ names.
 
 from __future__ import annotations
 
-import errno
 import os
 import shutil
 import sys
@@ -49,9 +48,11 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import FileAccessError
+from .folder_lock import LOCK_NAME, FolderLock, alive
 
-LOCK_NAME = ".assemblycomplete.lock"
-"""The lock file of an output folder."""
+__all__ = ["INTERRUPTED", "LOCK_NAME", "STAGING_PREFIX", "FolderLock", "Stage", "clean_stale", "salvage",
+           "staged_folder"]
+
 STAGING_PREFIX = ".staging."
 """Staging folders are ``DIR/.staging.<pid>.<random>/``."""
 INTERRUPTED = ".interrupted"
@@ -128,71 +129,6 @@ def _say(text: str) -> None:
         os.write(2, (text + "\n").encode(errors="replace"))
 
 
-_NO_LOCKS = {errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOTSUP, errno.ENOSYS, errno.EINVAL}
-"""``flock`` errors of a file system without locks (some network and FUSE file systems)."""
-
-
-class FolderLock:
-    """An exclusive ``flock`` on ``DIR/.assemblycomplete.lock``, the owner's pid inside.
-
-    On a file system that has no locks the file is still written but :attr:`locked` is False:
-    runs are not kept apart there, and only the staging folders of processes that are gone are
-    cleaned."""
-
-    def __init__(self, folder: Path, user: str) -> None:
-        self.path = folder / LOCK_NAME
-        self.fd = -1
-        self.locked = True
-        for _ in range(10):  # the file may be unlinked by its owner between open and flock
-            try:
-                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC | os.O_NOFOLLOW, 0o644)
-            except OSError as exc:
-                raise FileAccessError.from_os(exc, user, "write") from None
-            try:
-                import fcntl
-
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except (OSError, ImportError) as exc:
-                if isinstance(exc, ImportError) or exc.errno in _NO_LOCKS:
-                    self.fd, self.locked = fd, False
-                    break
-                owner = os.read(fd, 32).decode("ascii", "replace").strip()
-                os.close(fd)
-                if exc.errno in (errno.EAGAIN, errno.EACCES):
-                    pid = f" (pid {owner})" if owner.isdigit() else ""
-                    raise FileAccessError(f"is in use by another run{pid}; wait for it to end or choose "
-                                          "another output folder", file=user) from None
-                raise FileAccessError.from_os(exc, user, "lock") from None
-            if self._current(fd):
-                self.fd = fd
-                break
-            os.close(fd)
-        else:
-            raise FileAccessError("cannot lock the folder: its lock file keeps changing", file=user)
-        os.ftruncate(self.fd, 0)
-        os.write(self.fd, f"{os.getpid()}\n".encode())
-
-    def _current(self, fd: int) -> bool:
-        try:
-            a, b = os.fstat(fd), os.stat(self.path, follow_symlinks=False)
-        except OSError:
-            return False
-        return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
-
-    def release(self) -> None:
-        """Remove the lock file (while still holding it, so no one locks a file being removed) and
-        drop the lock; idempotent."""
-        if self.fd < 0:
-            return
-        try:
-            if self._current(self.fd):
-                os.unlink(self.path)
-        except OSError:
-            pass
-        os.close(self.fd)
-        self.fd = -1
-
-
 def _interrupted_folder(out: Path, pid: str, when: float) -> Path:
     stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime(when))
     base = out / INTERRUPTED / f"{stamp}-{pid}"
@@ -229,18 +165,6 @@ def salvage(out: Path, root: Path, pid: str, when: float) -> list[Path]:
     return moved
 
 
-def _alive(pid: str) -> bool:
-    if not pid.isdigit():
-        return False
-    try:
-        os.kill(int(pid), 0)
-    except ProcessLookupError:
-        return False
-    except (OSError, OverflowError):
-        return True
-    return True
-
-
 def clean_stale(out: Path, locked: bool = True) -> list[str]:
     """Clean the staging folders that runs which are gone left in ``out`` (call it holding
     ``out``'s lock: then no folder there is in use; ``locked=False``: only the folders of
@@ -254,7 +178,7 @@ def clean_stale(out: Path, locked: bool = True) -> list[str]:
         if not entry.name.startswith(STAGING_PREFIX) or entry.is_symlink() or not entry.is_dir():
             continue
         pid = entry.name[len(STAGING_PREFIX):].split(".", 1)[0]
-        if not locked and _alive(pid):
+        if not locked and alive(pid):
             continue
         try:
             when = entry.stat().st_mtime
