@@ -70,16 +70,19 @@ _WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_APPEND | os.O_TRUNC
 def _audit(event: str, args: tuple) -> None:
     if event != "open" or not _ACTIVE:
         return
-    path, mode, flags = (tuple(args) + (None, None, None))[:3]
-    if not isinstance(path, (str, bytes, os.PathLike)):
-        return
-    writes = any(c in mode for c in "wax+") if isinstance(mode, str) else bool((flags or 0) & _WRITE_FLAGS)
-    if writes:
-        p = os.path.abspath(os.fsdecode(path))
-        for folder, opened in _ACTIVE.items():
-            if p.startswith(folder + os.sep):
-                opened.append(p)
-                del opened[:-4]
+    try:  # an audit hook that raises would fail the open itself
+        path, mode, flags = (tuple(args) + (None, None, None))[:3]
+        if not isinstance(path, (str, bytes, os.PathLike)):
+            return
+        writes = any(c in mode for c in "wax+") if isinstance(mode, str) else bool((flags or 0) & _WRITE_FLAGS)
+        if writes:
+            p = os.path.abspath(os.fsdecode(path))
+            for folder, opened in list(_ACTIVE.items()):
+                if p.startswith(folder + os.sep):
+                    opened.append(p)
+                    del opened[:-4]
+    except Exception:  # noqa: BLE001 - only a better error message is lost
+        pass
 
 
 def _watch(files: Path, on: bool) -> None:
