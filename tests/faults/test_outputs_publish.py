@@ -313,3 +313,24 @@ def test_the_staging_folder_is_inside_the_output_folder(tmp_path):
         (stage / "x.txt").write_text("x\n")
         raise RuntimeError("stop")
     assert list(tmp_path.iterdir()) == []  # new/ and new/out/ were made by the block: removed
+
+
+def test_a_signal_right_after_the_publish_undoes_it(earlier, monkeypatch):
+    """The signal watcher (``remove_pending``) running between the renames and the end of the
+    block: the renames are undone, the earlier files restored, the new log kept apart."""
+    out, before = earlier
+    real_finish = staging.Stage.finish
+
+    def finish(self):
+        assert self.state == "published" and (out / "episode.mcap").read_text() == "new log\n"
+        assert atomic.remove_pending() >= 1  # what the watcher does before it exits
+        real_finish(self)
+
+    monkeypatch.setattr(staging.Stage, "finish", finish)
+    with atomic.staged_folder(out, keep=["episode.mcap"]) as stage:
+        for name in ("completed.ldr", "metrics.json", "episode.mcap", "extra.txt"):
+            (stage / name).write_text("new log\n" if name == "episode.mcap" else f"new {name}\n")
+    assert visible(out) == before
+    (log,) = out.glob(f"{staging.INTERRUPTED}/*/episode.mcap")
+    assert log.read_text() == "new log\n"
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [staging.INTERRUPTED]
