@@ -113,6 +113,7 @@ def test_sigterm_keeps_the_earlier_completion_and_its_log(finished, tmp_path):
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [staging.INTERRUPTED]
 
 
+@pytest.mark.slow  # the same cleaning without a real kill: test_outputs_publish.py, "dead run"
 def test_what_a_killed_run_left_is_cleaned_by_the_next_run(finished, tmp_path, capsys):
     out = tmp_path / "out"
     shutil.copytree(finished, out)
