@@ -207,8 +207,11 @@ def test_a_mount_point_as_the_output_folder_works(tmpfs, capsys):
     # the single-file writers: a temporary file in the target's own folder
     assert main(["convert", str(EXAMPLE), str(out / "copy.json")]) == 0
     assert main(["stability", str(EXAMPLE), "--png", str(out / "stability.png")]) == 0
-    capsys.readouterr()
-    assert (out / "copy.json").stat().st_size > 0 and (out / "stability.png").stat().st_size > 0
+    assert main(["library", "show", "chair_tiny", "--png", str(out / "chair.png")]) == 0
+    err = capsys.readouterr().err
+    for name in ("copy.json", "stability.png", "chair.png"):
+        assert (out / name).stat().st_size > 0, err
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary file left
 
 
 def test_a_folder_in_use_is_refused_at_once(earlier, capsys):
