@@ -2,17 +2,23 @@
 
 The MCAP episode log (``episode.mcap`` in the output folder, unless ``complete.log`` is off) is
 a log: it is written while the episode runs, one ``/step`` record per placed brick, so that a
-run stopped mid-episode still leaves every step it took. A run that fails with an error closes
-the log with a ``/result`` record marked ``interrupted``; one stopped by a signal (Ctrl-C,
-SIGTERM, SIGKILL) ends at once and leaves the log readable up to its last complete step. Either
-way none of the other outputs is written; a finished run writes them all
-(:func:`.outputs.write_outputs`) and then the log's ``/result``.
+run stopped mid-episode still leaves every step it took. It is written in the run's staging
+folder (:mod:`assemblycomplete.geometry.staging`; the output folder is locked from before the
+matching to after publishing) and published with the other outputs, so it never replaces or
+mixes with an earlier run's files. A finished run writes every output
+(:func:`.outputs.write_staged`), then the log's ``/result``, then publishes them all. A run
+that fails with an error closes the log with a ``/result`` record marked ``interrupted``; one
+stopped by a signal (Ctrl-C, SIGTERM) ends at once and leaves the log readable up to its last
+complete step. Either way the output folder keeps its earlier files unchanged and the log is
+moved to ``DIR/.interrupted/<UTC time>-<pid>/episode.mcap`` (said on stderr); a run killed
+by SIGKILL leaves it in its staging folder, and the next run in ``DIR`` moves it there.
 """
 
 from __future__ import annotations
 
 import datetime as _dt
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +28,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from .complete import CompletionResult, run_completion
-from .outputs import write_outputs
+from .outputs import write_staged
 
 LOG_NAME = "episode.mcap"
 
@@ -118,12 +124,21 @@ def bar_progress(bar):
 
 def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool = False,
                        overrides: Sequence[str] = ()) -> tuple[CompletionResult, dict[str, str]]:
-    """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``."""
-    out_dir = Path(out_dir)
+    """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``
+    (locked for the whole run, the log staged and published with the rest; module docstring)."""
+    from assemblycomplete.geometry.atomic import staged_folder
+
+    instructions = instructions_options(cfg)
+    with staged_folder(out_dir, keep=[LOG_NAME] if cfg.complete.log else [],
+                       replace=["steps"] if instructions is not None else []) as stage:
+        return _complete_staged(cfg, stage, Path(out_dir), progress, overrides, instructions)
+
+
+def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool, overrides: Sequence[str],
+                     instructions: dict[str, Any] | None) -> tuple[CompletionResult, dict[str, str]]:
     bar = None
     writer = None
     state: dict[str, Any] = {}
-    instructions = instructions_options(cfg)
     if progress:
         bar = tqdm(desc="completing", unit="brick", leave=False, dynamic_ncols=True)
 
@@ -133,14 +148,12 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         if cfg.complete.log:
             from assemblycomplete.evaluation.episode_log import EpisodeWriter
 
-            if out_dir.exists() and not out_dir.is_dir():
-                raise NotADirectoryError(20, "not a directory", str(out_dir))
-            out_dir.mkdir(parents=True, exist_ok=True)
-            writer = EpisodeWriter(out_dir / LOG_NAME, episode_record(cfg, start, overrides))
+            writer = EpisodeWriter(stage / LOG_NAME, episode_record(cfg, start, overrides))
 
     def on_step(env, rec) -> None:
         if writer is not None:
-            writer.step(rec.as_dict())
+            with _naming(stage / LOG_NAME):
+                writer.step(rec.as_dict())
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
@@ -150,25 +163,44 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         if bar is not None and instructions is not None:
             bar.close()
             bar = tqdm(desc="drawing steps", unit="picture", leave=False, dynamic_ncols=True)
-        outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [],
-                                instructions=instructions, progress=bar_progress(bar))
+        outputs = write_staged(result, stage, out_dir, listed=[LOG_NAME] if writer is not None else [],
+                               instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
-            writer.result(result_record(result))
+            with _naming(stage / LOG_NAME):
+                writer.result(result_record(result))
+                writer.close()
     except BaseException:
-        if writer is not None:
-            env = state.get("env")
-            bricks = [_brick(b) for b in env.assembly] if env is not None else []
-            given = env.n_given if env is not None else 0
-            try:
-                writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,
-                               "terminated": False, "truncated": False, "interrupted": True,
-                               "metrics": {}, "stability": None, "seconds": {}})
-            except Exception:  # the log keeps its steps even if the closing record cannot be written
-                pass
+        if writer is not None:  # closed without letting an error of its own hide the first one
+            _close_interrupted(writer, state.get("env"))
         raise
     finally:
-        if writer is not None:
-            writer.close()
         if bar is not None:
             bar.close()
     return result, outputs
+
+
+@contextmanager
+def _naming(path: Path) -> Iterator[None]:
+    """An ``OSError`` of the log's writer that names no file (a full disk) names the log."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename is None:
+            exc.filename = str(path)
+        raise
+
+
+def _close_interrupted(writer, env) -> None:
+    """End the log of a run that failed with a ``/result`` marked ``interrupted``."""
+    bricks = [_brick(b) for b in env.assembly] if env is not None else []
+    given = env.n_given if env is not None else 0
+    try:
+        writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,
+                       "terminated": False, "truncated": False, "interrupted": True,
+                       "metrics": {}, "stability": None, "seconds": {}})
+    except Exception:  # the log keeps its steps even if the closing record cannot be written
+        pass
+    try:
+        writer.close()
+    except Exception:  # noqa: BLE001 - the same (a full disk): the steps are in the file
+        pass
