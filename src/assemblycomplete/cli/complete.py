@@ -64,8 +64,11 @@ def register(subparsers) -> None:
 
 
 def _quote(v: str) -> str:
-    """A value as a Hydra override argument (quoted: paths may hold '=' or spaces)."""
-    return "'" + str(v).replace("\\", "\\\\").replace("'", "\\'") + "'"
+    """A user's path or name as a Hydra override value that the config holds literally (never
+    an interpolation; see ``pipeline.hydra_config.quote``)."""
+    from assemblycomplete.pipeline.hydra_config import quote
+
+    return quote(v)
 
 
 def overrides_of(args: argparse.Namespace) -> list[str]:

@@ -146,10 +146,10 @@ def run_masks(repeats: int = 7, seed: int = 0, sample: int = 48) -> dict[str, An
 
 
 def _case_config(inp: str, reference: str, stability: str):
-    from .hydra_config import compose
+    from .hydra_config import compose, quote
 
     return compose([
-        f"complete.input={inp}", f"complete.reference={reference}", f"env.stability={stability}",
+        f"complete.input={quote(inp)}", f"complete.reference={quote(reference)}", f"env.stability={stability}",
         "complete.log=false", "complete.progress=false", "complete.jobs=1",
     ])
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -20,6 +21,27 @@ def repo_path(path: str | Path) -> Path:
     if p.is_absolute() or p.exists():
         return p
     return REPO / p
+
+
+def literal(value: str) -> str:
+    """``value`` written so that OmegaConf reads it back as exactly ``value``, never as an
+    interpolation: each ``${`` is escaped as ``\\${`` and the backslashes right before it are
+    doubled (OmegaConf treats a backslash as special only there)."""
+    return re.sub(r"(\\*)\$\{", lambda m: m.group(1) * 2 + "\\${", str(value))
+
+
+def quote(value: str | Path) -> str:
+    """``value`` as the value of a Hydra override (``key=`` + this) that the composed config
+    holds as exactly ``value``: escaped for OmegaConf (:func:`literal`), then single-quoted for
+    Hydra's override grammar, where a backslash is special only before a quote (so a user's path
+    may hold ``${...}``, backslashes, quotes, spaces, ``=`` or commas). The one string OmegaConf
+    cannot hold, its missing-value marker ``???``, is given as the same path ``./???``."""
+    text = str(value)
+    if text == "???":
+        text = "./???"
+    text = re.sub(r"(\\*)'", lambda m: m.group(1) * 2 + "\\'", literal(text))
+    text = re.sub(r"(\\+)$", lambda m: m.group(1) * 2, text)
+    return "'" + text + "'"
 
 
 class ConfigError(ValueError):
