@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly
+from assemblycomplete.geometry.limits import read_text
 from cuts import KINDS, centred, cut
 
 VARIANTS = ("family_out", "cuts", "foreign")
@@ -124,7 +125,7 @@ def cut_queries(library: Sequence[Any], *, seed: int = 0) -> list[Query]:
 def foreign_models(directory: str | Path = FOREIGN_DIR) -> list[tuple[str, str, Assembly]]:
     """``(file name, category, assembly)`` of every model in the foreign folder's manifest, centred on the workspace."""
     root = Path(directory)
-    manifest = json.loads((root / "manifest.json").read_text(encoding="utf-8"))
+    manifest = json.loads(read_text(root / "manifest.json"))
     out = []
     for row in manifest["models"]:
         asm = formats.load(root / row["file"])

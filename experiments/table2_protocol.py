@@ -14,6 +14,7 @@ part of it (``experiments/align.py`` runs it from the Hydra config).
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import time
 from collections.abc import Sequence
@@ -22,6 +23,7 @@ from typing import Any
 
 import numpy as np
 from assemblycomplete.geometry.atomic import atomic_write
+from assemblycomplete.geometry.limits import read_bytes
 from assemblycomplete.geometry.similarity import iou
 from assemblycomplete.inference.alignment import Aligner, resample_unit
 from assemblycomplete.inference.library import generate, incomplete_pair
@@ -150,7 +152,7 @@ def _cached_pair(category: str, factor: float, remove: list[str], seed: int, lib
     if cache_dir:
         path = Path(cache_dir) / f"{category}-{hashlib.sha1(key.encode()).hexdigest()[:16]}.npz"
         if path.exists():
-            with np.load(path) as z:
+            with np.load(io.BytesIO(read_bytes(path)), allow_pickle=False) as z:
                 return z["query"], z["truth"], int(z["bricks"])
     complete = _reference(category, library_seed)
     inc, truth = incomplete_pair(complete, list(remove), scale=factor)

@@ -21,6 +21,7 @@ from typing import Any
 
 import pandas as pd
 from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.limits import read_text
 from hydra.experimental.callback import Callback
 
 COLUMNS = ("object", "method", "overrides", "seed", "trial", "factor", "yaw_deg", "scale", "scale_error", "iou",
@@ -32,7 +33,7 @@ def trials(sweep_dir: str | os.PathLike) -> pd.DataFrame:
     """One row per trial of every job in ``sweep_dir`` (sorted by object, method, trial)."""
     rows = []
     for path in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: (len(p.parent.name), p.parent.name)):
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_text(path))
         core = (data.get("provenance") or {}).get("blas_core")
         for t in data.get("per_trial", []):
             rows.append({"object": data["category"], "method": data["method"],

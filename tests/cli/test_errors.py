@@ -71,17 +71,18 @@ def unreadable(monkeypatch):
     """Make a path unreadable: chmod 000 as a normal user; as root (who reads anything) the
     open call is made to fail the way the kernel would."""
     paths: set[str] = set()
-    real_open = builtins.open
+    real_open, real_os_open = builtins.open, os.open
 
-    def fake_open(file, *a, **kw):
+    def fake_open(file, *a, real=real_open, **kw):
         if isinstance(file, (str, os.PathLike)) and os.fspath(file) in paths:
             raise PermissionError(13, "Permission denied", os.fspath(file))
-        return real_open(file, *a, **kw)
+        return real(file, *a, **kw)
 
     def make(p: Path) -> Path:
         if AS_ROOT:
             paths.add(os.fspath(p))
             monkeypatch.setattr(builtins, "open", fake_open)
+            monkeypatch.setattr(os, "open", lambda file, *a, **kw: fake_open(file, *a, real=real_os_open, **kw))
         else:
             p.chmod(0)
         return p
@@ -193,7 +194,10 @@ def test_other_image_formats_are_written_in_their_format(capsys, tmp_path, model
 
 # --------------------------------------------------------------------------- empty files, overflow
 def test_empty_or_blank_file_without_extension(capsys, tmp_path, model):
-    expect_error(capsys, "similarity", model, "/dev/null", names="/dev/null", says="empty")
+    expect_error(capsys, "similarity", model, "/dev/null", names="/dev/null", says="not a regular file")
+    empty = tmp_path / "empty"
+    empty.write_bytes(b"")
+    expect_error(capsys, "similarity", model, empty, names=empty, says="empty")
     blank = tmp_path / "blank"
     blank.write_text("  \n\t\n")
     expect_error(capsys, "similarity", model, blank, names=blank, says="empty")
@@ -389,7 +393,7 @@ def test_input_read_with_a_size_limit(capsys, tmp_path, model, monkeypatch):
     monkeypatch.setenv("ASSEMBLYCOMPLETE_MAX_FILE_BYTES", "40")
     expect_error(capsys, "stability", model, names=model, says="larger than the input limit of 40 bytes")
     monkeypatch.delenv("ASSEMBLYCOMPLETE_MAX_FILE_BYTES")
-    expect_error(capsys, "stability", "/dev/zero", names="/dev/zero", says="larger than the input limit")
+    expect_error(capsys, "stability", "/dev/zero", names="/dev/zero", says="a character device, not a regular file")
 
 
 def test_input_that_is_a_folder_or_missing(capsys, tmp_path):

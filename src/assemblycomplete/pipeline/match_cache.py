@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import io
 import json
 import os
 from collections.abc import Iterable, Iterator
@@ -26,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.limits import read_bytes
 
 VERSION = 1
 """Bumped when what a match produces changes shape (old entries then miss)."""
@@ -40,7 +42,7 @@ def object_digest(obj: Any) -> str:
     """A digest of one library object: its file's bytes (a library object), else its occupancy."""
     path = getattr(obj, "path", None)
     if path is not None and Path(path).is_file():
-        return f"{getattr(obj, 'name', None)}:" + hashlib.sha256(Path(path).read_bytes()).hexdigest()
+        return f"{getattr(obj, 'name', None)}:" + hashlib.sha256(read_bytes(path)).hexdigest()
     grid = getattr(getattr(obj, "assembly", obj), "occupancy", obj)
     return f"{getattr(obj, 'name', None)}:" + _grid_digest(grid)
 
@@ -75,8 +77,8 @@ class MatchCache:
         grid_path, meta_path = self._paths(key)
         if not (grid_path.is_file() and meta_path.is_file()):
             return None
-        record = json.loads(meta_path.read_text(encoding="utf-8"))
-        with np.load(grid_path) as z:
+        record = json.loads(read_bytes(meta_path))
+        with np.load(io.BytesIO(read_bytes(grid_path)), allow_pickle=False) as z:
             shape = tuple(int(v) for v in z["shape"])
             target = np.unpackbits(z["bits"], count=int(np.prod(shape))).reshape(shape).astype(bool)
         return record, target

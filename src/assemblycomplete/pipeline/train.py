@@ -19,12 +19,14 @@
 
 from __future__ import annotations
 
+import io
 import os
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.limits import read_bytes
 from omegaconf import DictConfig, OmegaConf
 
 from .complete import CompletionError, check_seed, resolve_target
@@ -154,7 +156,7 @@ def merged_progress(out: Path):
     frames = []
     for p in sorted(out.glob("**/progress.csv")):
         if p.stat().st_size:
-            df = pd.read_csv(p)
+            df = pd.read_csv(io.BytesIO(read_bytes(p)))
             if "time/total_timesteps" in df:
                 df["time/total_timesteps"] = df["time/total_timesteps"].ffill()
             frames.append(df)
@@ -208,7 +210,7 @@ def publish(out: Path, dest: Path) -> str:
             if merged is not None:
                 atomic_write(dest / name, lambda p: merged.to_csv(p, index=False))
             continue
-        data = (out / name).read_bytes()
+        data = read_bytes(out / name)
         atomic_write(dest / name, lambda p, data=data: p.write_bytes(data))
     return str(dest)
 

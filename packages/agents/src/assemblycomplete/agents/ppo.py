@@ -9,6 +9,7 @@ rule refuses an action and the agent is asked again in the same state, only the 
 
 from __future__ import annotations
 
+import io
 import os
 import zipfile
 from pathlib import Path
@@ -16,6 +17,7 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from assemblycomplete.geometry.limits import read_bytes
 
 from .base import valid_indices
 from .distribution import ValidSets
@@ -35,10 +37,11 @@ def load_model(path: str | os.PathLike, *, device: str = "auto", env=None):
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(2, "no such checkpoint", str(p))
-    if not zipfile.is_zipfile(p):
+    data = io.BytesIO(read_bytes(p))  # a regular file within the size limit (geometry.limits)
+    if not zipfile.is_zipfile(data):
         raise CheckpointError(f"{p}: not a checkpoint (MaskablePPO.save writes a .zip archive)")
     try:
-        model = MaskablePPO.load(p, env=env, device=device)
+        model = MaskablePPO.load(data, env=env, device=device)
     except Exception as exc:  # corrupt archive, foreign algorithm, missing policy class ...
         raise CheckpointError(f"{p}: cannot be loaded as a MaskablePPO checkpoint ({type(exc).__name__}: {exc})") from None
     if not isinstance(model.policy, VoxelMaskablePolicy):

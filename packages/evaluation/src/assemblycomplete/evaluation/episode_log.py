@@ -40,6 +40,7 @@ import numpy as np
 from assemblycomplete.geometry import Brick
 from assemblycomplete.geometry.errors import FormatError
 from assemblycomplete.geometry.jsonio import plain
+from assemblycomplete.geometry.limits import open_input
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader
 from mcap.writer import Writer
@@ -291,7 +292,9 @@ def read_episode(path: str | os.PathLike) -> EpisodeLog:
     before its ``/episode`` record, or a record that breaks its schema.
     """
     p = Path(path)
-    with open(p, "rb") as fh:
+    if not os.path.lexists(p):
+        raise FileNotFoundError(2, "no such file", str(p))
+    with open_input(p) as fh:  # a regular file within the size limit (geometry.limits)
         magic = fh.read(len(MCAP_MAGIC))
         if magic != MCAP_MAGIC:
             what = "an empty file" if not magic else "no MCAP magic at the start"

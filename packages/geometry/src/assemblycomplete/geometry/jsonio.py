@@ -14,7 +14,6 @@ import json
 import math
 import os
 from collections.abc import Callable, Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -54,8 +53,12 @@ def read_object(path: str | os.PathLike, *, what: str = "the file") -> dict[str,
     """The JSON object in ``path``; a ``ValueError`` naming the file (and the line) when it is
     not valid JSON or not an object (``what`` names it in that message). A missing file raises
     ``FileNotFoundError``, for the caller to say what is missing."""
+    from .limits import read_text
+
+    if not os.path.lexists(path):
+        raise FileNotFoundError(2, "no such file", os.fspath(path))
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
+        data = json.loads(read_text(path))  # a regular file within the size limit, or a FileAccessError
     except json.JSONDecodeError as exc:
         raise ValueError(f"{os.fspath(path)}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
     if not isinstance(data, dict):

@@ -83,7 +83,9 @@ def lock_digest(root: Path | None = None) -> str | None:
     root = root or _repo_root()
     if root is None or not (root / LOCK_FILE).is_file():
         return None
-    return hashlib.sha256((root / LOCK_FILE).read_bytes()).hexdigest()[:16]
+    from .limits import read_bytes
+
+    return hashlib.sha256(read_bytes(root / LOCK_FILE)).hexdigest()[:16]
 
 
 @lru_cache(maxsize=1)

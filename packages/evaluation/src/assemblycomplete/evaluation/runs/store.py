@@ -36,6 +36,7 @@ from typing import Any
 from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import atomic_write_text
 from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.geometry.limits import check_regular
 
 from .record import new_run_id
 
@@ -45,6 +46,8 @@ DEFAULT_STORE = "runs"
 INDEX_NAME = "index.sqlite"
 RECORD_NAME = "run.json"
 BUSY_TIMEOUT_MS = 60_000
+INDEX_MAX_BYTES = 1024 * 1024 * 1024
+"""The largest run index opened (1 GiB, some million runs; SQLite reads it by pages, never whole)."""
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
@@ -165,6 +168,8 @@ class RunStore:
     def _connect(self) -> Iterator[sqlite3.Connection]:
         assert self.index_path is not None
         self.index_path.parent.mkdir(parents=True, exist_ok=True)
+        if os.path.lexists(self.index_path):  # a FIFO, device or huge file is refused, never opened
+            check_regular(self.index_path, INDEX_MAX_BYTES)
         conn = sqlite3.connect(self.index_path, timeout=BUSY_TIMEOUT_MS / 1000, isolation_level=None)
         try:
             conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")

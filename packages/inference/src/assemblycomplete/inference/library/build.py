@@ -11,6 +11,7 @@ byte.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 from collections.abc import Callable, Iterable
@@ -21,6 +22,8 @@ from pathlib import Path
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly
 from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.geometry.errors import FileAccessError
+from assemblycomplete.geometry.limits import check_regular, read_bytes
 
 from .catalog import COMPLETE, INCOMPLETE, Complete, Incomplete, check_catalog
 from .objects import generate, incomplete_pair, rotate
@@ -171,7 +174,7 @@ def write_shapes(path: str | os.PathLike, objects: Iterable[tuple[str, Path, Ass
         feats, label = feature_labels(asm)
         cells = np.argwhere(label > 0)
         names.append([name, feats])
-        digests.append(hashlib.sha256(Path(file).read_bytes()).hexdigest())
+        digests.append(hashlib.sha256(read_bytes(file)).hexdigest())
         counts.append(len(cells))
         cells_all.append(cells.astype(np.uint8))
         labels_all.append((label[tuple(cells.T)] - 1).astype(np.uint8))
@@ -212,7 +215,7 @@ def read_shapes(directory: str | os.PathLike | None = None) -> dict[str, tuple]:
         return {}
     key = (str(path), stamp)
     if key not in _SHAPES:
-        with np.load(path, allow_pickle=False) as z:
+        with np.load(io.BytesIO(read_bytes(path)), allow_pickle=False) as z:
             header = json.loads(z["header"].tobytes().decode())
             counts, cells, labels = z["counts"], z["cells"], z["labels"]
         ends = np.cumsum(counts)
@@ -264,9 +267,9 @@ class LibraryObject:
             return None
         cells, labels, _, digest = entry
         try:
-            if hashlib.sha256(self.path.read_bytes()).hexdigest() != digest:
+            if hashlib.sha256(read_bytes(self.path)).hexdigest() != digest:
                 return None
-        except OSError:
+        except (OSError, FileAccessError):
             return None
         return cells, labels
 
@@ -327,8 +330,9 @@ def _index_path(base: Path, index: Path, value: str, what: str, row: int, name: 
         inside = False
     if not inside:
         raise FormatError(f"entry {row} ({name!r}): {what} {value!r} points outside the library folder", **where)
-    if not path.is_file():
+    if not path.exists():
         raise FormatError(f"entry {row} ({name!r}): {what} {value!r} does not exist", **where)
+    check_regular(path)  # a FIFO, device or folder: an error naming it, before it is ever opened
     return path
 
 
@@ -369,13 +373,12 @@ def load_library(*, include_incomplete: bool = False, directory: str | os.PathLi
     Any problem is a :class:`~assemblycomplete.geometry.errors.FormatError` (or
     ``FileAccessError``) naming the index and the entry.
     """
-    from assemblycomplete.geometry.errors import FileAccessError, FormatError
+    from assemblycomplete.geometry.errors import FormatError
     from assemblycomplete.geometry.formats._common import parse_json
-    from assemblycomplete.geometry.limits import read_bytes
 
     base = Path(directory) if directory is not None else DATA_DIR
     index = base / INDEX
-    if not index.is_file():
+    if not index.exists():  # one that is there but not a regular file is refused by read_bytes
         if base.exists() and not base.is_dir():
             raise FileAccessError("is not a library folder", file=str(base))
         raise FileAccessError("no library index (run `assemblycomplete library build`)", file=str(index))
