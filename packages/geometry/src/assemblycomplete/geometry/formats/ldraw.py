@@ -14,7 +14,8 @@ about Y is read (180 degrees gives the same cells); anything else -- tilted, sca
 mirrored, not a multiple of 90 degrees -- is an error naming the line.
 
 MPD files: ``0 FILE`` sections; the first is the model, and type-1 lines naming another
-section place that sub-model with the line's transform (recursively; cycles are errors).
+section place that sub-model with the line's transform (composed without recursion, cycles and
+the limits of :mod:`.ldraw_mpd` are errors).
 
 We write our own meta commands so that every file we write reads back as the identical
 assembly: ``0 !ASSEMBLYCOMPLETE GRID X Y Z``, ``0 !ASSEMBLYCOMPLETE MODEL {json}`` (name,
@@ -44,6 +45,7 @@ from ..bricks import BY_LDRAW, BY_NAME, LOAD_BLOCK, BrickType
 from ..errors import AssemblyError, FormatError
 from ..fixed import LDU_BRICK, LDU_STUD
 from ._common import build, fit_grid, parse_json
+from .ldraw_mpd import check_expansion, check_sections, expand, where
 
 META = "!ASSEMBLYCOMPLETE"
 ROT_TOL = 1e-3
@@ -238,54 +240,28 @@ class _Placed:
         return (self.meta or {}).get(FIXED_KEY)
 
     def where(self) -> str:
-        return f" (placed via line(s) {', '.join(map(str, self.via))})" if self.via else ""
+        return where(self.via)
 
 
 def _flatten(sections: list[_Section], file: str | None) -> list[_Placed]:
-    """All parts of the first section, sub-models composed; brick count checked before expanding."""
+    """All parts of the first section, sub-models composed (:mod:`.ldraw_mpd`: no recursion;
+    cycles, nesting, section and expansion limits checked before expanding)."""
     by_name = {sec.name: sec for sec in sections if sec.name}
-    counts: dict[str, int] = {}
 
-    def count(sec: _Section, stack: tuple[str, ...], via_line: int | None) -> int:
-        if sec.name in stack:
-            chain = " -> ".join(stack[stack.index(sec.name):] + (sec.name,))
-            raise FormatError(f"sub-model cycle: {chain}", file=file, line=via_line)
-        if sec.name in counts:
-            return counts[sec.name]
-        n = 0
-        for ref in sec.refs:
-            sub = by_name.get(_part_name(ref.name))
-            if sub is not None:
-                n += count(sub, stack + (sec.name,), ref.line)
-            else:
-                n += 1
-        if sec.name:
-            counts[sec.name] = n
-        return n
+    def resolve(ref: _Ref) -> _Section | None:
+        return by_name.get(_part_name(ref.name))
 
+    check_sections(len(sections), file)
     main = sections[0]
-    check_brick_count(count(main, (), None), file=file)
-
+    check_brick_count(check_expansion(main, resolve, file), file=file)
     out: list[_Placed] = []
-
-    def walk(sec: _Section, rot: np.ndarray, pos: np.ndarray, via: tuple[int, ...], colour: str) -> None:
-        top = not via
-        for ref in sec.refs:
-            r = ref.rot if top else rot @ ref.rot
-            p = ref.pos if top else rot @ ref.pos + pos
-            c = colour if ref.colour == "16" else ref.colour  # 16: the colour the sub-model is placed in
-            sub = by_name.get(_part_name(ref.name))
-            if sub is not None:
-                walk(sub, r, p, via + (ref.line,), c)
-                continue
-            bt = BY_LDRAW.get(_part_number(ref.name))
-            if bt is not None and ref.meta and ref.meta.get("load"):
-                if bt.name != "2x2":
-                    raise FormatError("a load block must be written as a 3003 (2x2)", file=file, line=ref.line)
-                bt = LOAD_BLOCK
-            out.append(_Placed(ref.line, via, bt, p, r, ref.meta, ref.name, c))
-
-    walk(main, np.eye(3), np.zeros(3), (), "16")
+    for ref, r, p, via, c in expand(main, resolve):
+        bt = BY_LDRAW.get(_part_number(ref.name))
+        if bt is not None and ref.meta and ref.meta.get("load"):
+            if bt.name != "2x2":
+                raise FormatError("a load block must be written as a 3003 (2x2)", file=file, line=ref.line)
+            bt = LOAD_BLOCK
+        out.append(_Placed(ref.line, via, bt, p, r, ref.meta, ref.name, c))
     return out
 
 

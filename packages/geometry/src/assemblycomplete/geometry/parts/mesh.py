@@ -9,7 +9,8 @@ and are skipped. The stud primitives (``stud.dat``, ``stud2.dat``, ``stud3.dat``
 pins underneath lie in the hollow that the voxelization rule fills anyway (:mod:`.envelope`).
 
 :func:`part_triangles` returns the triangles of a part in its own frame, ``(n, 3, 3)`` float64
-LDU, cached per library and file. A missing sub-file, a malformed line or a reference cycle is a
+LDU, cached per library and file. A missing sub-file, a malformed line, a reference cycle, nesting
+beyond :data:`MAX_DEPTH` or more than :data:`MAX_TRIANGLES` triangles is a
 :class:`~assemblycomplete.geometry.errors.FormatError` naming the sub-file and its line.
 """
 
@@ -29,7 +30,11 @@ SKIPPED = re.compile(r"^(48/|8/)?stud\d*[a-z]?\.dat$")
 """Sub-files left out of the solid (the stud primitives, see the module docstring)."""
 
 MAX_DEPTH = 64
-"""Deepest sub-file nesting followed (real parts nest fewer than 10 deep)."""
+"""Deepest sub-file nesting followed (real parts nest fewer than 10 deep); the resolution
+recurses at most this deep, far within Python's own limit."""
+MAX_TRIANGLES = 1_000_000
+"""Most triangles one part resolves to (real parts have a few thousand; a sub-file placed
+twice in each of 64 levels would otherwise mean 2^64)."""
 
 _CACHE: dict[tuple[str, str], np.ndarray] = {}
 _EMPTY = np.zeros((0, 3, 3))
@@ -129,6 +134,7 @@ def _resolve(library: PartsLibrary | None, path: Path, local: Path | None, stack
         return hit
     refs, tris = parse_part(path)
     pieces = [tris]
+    total = len(tris)
     here = stack + (str(path),)
     for line, sub, rot, pos in refs:
         if SKIPPED.match(normal_name(sub)):
@@ -143,6 +149,10 @@ def _resolve(library: PartsLibrary | None, path: Path, local: Path | None, stack
             raise FormatError(f"sub-files nested more than {MAX_DEPTH} deep", file=str(path), line=line)
         g = _resolve(library, sub_path, local, here)
         if len(g):
+            total += len(g)
+            if total > MAX_TRIANGLES:
+                raise FormatError(f"the part resolves to more than {MAX_TRIANGLES} triangles", file=str(path),
+                                  line=line)
             pieces.append(g @ rot.T + pos)
     out = np.concatenate(pieces) if len(pieces) > 1 else tris
     out.flags.writeable = False
