@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .bounds import check_fixed
 from .bricks import BY_NAME, BrickType
 from .errors import AssemblyError
 from .fixed import FixedPart, support_cells
@@ -169,24 +170,17 @@ class Assembly:
         return self._fixed_grid.copy()
 
     def add_fixed(self, part: FixedPart) -> int:
-        """Add a fixed part (AssemblyError if a cell is outside the grid or holds a brick);
+        """Add a fixed part (AssemblyError if a value breaks a bound of :mod:`.bounds`, e.g. a cell
+        outside the grid, or a cell holds a brick);
         returns its index among the fixed parts."""
         j = len(self._fixed)
+        check_fixed(part, self.grid_size)  # mass, position, rotation, cells: the stated bounds (.bounds)
         cells = part.cells_array()
-        gx, gy, gz = self.grid_size
         if len(cells):
-            bad = ~((cells >= 0).all(axis=1) & (cells[:, 0] < gx) & (cells[:, 1] < gy) & (cells[:, 2] < gz))
-            if bad.any():
-                raise AssemblyError(
-                    f"{part.describe()}: cell {tuple(int(v) for v in cells[np.argmax(bad)])} lies outside the "
-                    f"{gx}x{gy}x{gz} grid"
-                )
             held = self.index[cells[:, 0], cells[:, 1], cells[:, 2]]
             if (held >= 0).any():
                 i = int(held[held >= 0][0])
                 raise AssemblyError(f"{part.describe()} overlaps brick {i}", brick=i, key=self._bricks[i].key)
-        if not all(isinstance(v, float) for v in part.position) or len(part.rotation) != 9:
-            raise AssemblyError(f"{part.describe()}: position must be three floats and rotation nine numbers")
         if self._fixed_grid is None:
             self._fixed_grid = np.zeros(self.grid_size, dtype=bool)
         if len(cells):

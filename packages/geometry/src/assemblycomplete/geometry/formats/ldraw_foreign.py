@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..assembly import Assembly
+from ..bounds import CELL_BOUND
 from ..errors import AssemblyError, FormatError
 from ..fixed import FixedPart, cells_tuple
 from ..parts import INSTALL_HINT, MissingPart, locate, mass_of, part_triangles, voxelize
@@ -82,6 +83,8 @@ def _fixed_from_meta(p: _Placed, file: str | None) -> tuple[np.ndarray, float, t
         if not (isinstance(v, list) and all(isinstance(c, list) and len(c) == 3 and all(is_int(e) for e in c)
                                             for c in v)):
             raise fail(f'"{name}" must be an array of [x, y, z] integer triples')
+        if any(abs(e) > CELL_BOUND for c in v for e in c):  # before they become int64 (the grid checks the rest)
+            raise fail(f'"{name}": a cell coordinate beyond +-{CELL_BOUND}')
         triples.append(v)
     mass = d.get("mass")
     if isinstance(mass, bool) or not isinstance(mass, (int, float)) or not mass >= 0:

@@ -26,6 +26,7 @@ import json
 from collections.abc import Iterable
 
 from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
+from ..bounds import CELL_BOUND
 from ..errors import AssemblyError, FormatError
 from ..fixed import FixedPart, cells_tuple
 from ._common import build, is_int, parse_json, type_name
@@ -181,6 +182,8 @@ def _fixed_parts(raw: object, version: int, fail) -> list[FixedPart]:
         for f in ("cells", "rests_on"):
             if not _triples(rf.get(f, [])):
                 raise bad(f'"{f}" must be an array of [x, y, z] integer triples')
+            if any(abs(e) > CELL_BOUND for c in rf.get(f, []) for e in c):
+                raise bad(f'"{f}": a cell coordinate beyond +-{CELL_BOUND}')
         out.append(FixedPart(
             rf["part"], rf["colour"], tuple(float(v) for v in rf["position"]),
             tuple(float(v) for v in rf["rotation"]), cells_tuple(rf["cells"]), float(mass),
