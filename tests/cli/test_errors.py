@@ -194,7 +194,7 @@ def test_other_image_formats_are_written_in_their_format(capsys, tmp_path, model
 
 # --------------------------------------------------------------------------- empty files, overflow
 def test_empty_or_blank_file_without_extension(capsys, tmp_path, model):
-    expect_error(capsys, "similarity", model, "/dev/null", names="/dev/null", says="not a regular file")
+    expect_error(capsys, "similarity", model, "/dev/urandom", names="/dev/urandom", says="not a regular file")
     empty = tmp_path / "empty"
     empty.write_bytes(b"")
     expect_error(capsys, "similarity", model, empty, names=empty, says="empty")

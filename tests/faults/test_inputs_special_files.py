@@ -92,7 +92,7 @@ def test_a_fifo_is_refused_by_every_command(capsys, tmp_path, model):
 
 def test_devices_sockets_and_folders_are_refused(capsys, tmp_path, model):
     refused(capsys, "stability", "/dev/zero", names="/dev/zero", says="a character device, not a regular file")
-    refused(capsys, "similarity", model, "/dev/null", names="/dev/null", says="a character device")
+    refused(capsys, "similarity", model, "/dev/urandom", names="/dev/urandom", says="a character device")
     link = tmp_path / "zero.json"
     link.symlink_to("/dev/zero")  # through a link: what it points to counts
     refused(capsys, "convert", link, tmp_path / "o.json", names=link, says="a character device")

@@ -35,7 +35,7 @@ from typing import Any
 
 from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import atomic_write_text
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.geometry.errors import FileAccessError, SettingError
 from assemblycomplete.geometry.limits import check_regular
 
 from .record import new_run_id
@@ -169,7 +169,10 @@ class RunStore:
         assert self.index_path is not None
         self.index_path.parent.mkdir(parents=True, exist_ok=True)
         if os.path.lexists(self.index_path):  # a FIFO, device or huge file is refused, never opened
-            check_regular(self.index_path, INDEX_MAX_BYTES)
+            try:
+                check_regular(self.index_path, INDEX_MAX_BYTES)
+            except FileAccessError as exc:  # an index SQLite cannot use, like any other
+                raise sqlite3.OperationalError(exc.reason) from None
         conn = sqlite3.connect(self.index_path, timeout=BUSY_TIMEOUT_MS / 1000, isolation_level=None)
         try:
             conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
