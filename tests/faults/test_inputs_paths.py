@@ -12,6 +12,8 @@ from pathlib import Path
 import pytest
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
+from hypothesis import given
+from hypothesis import strategies as st
 
 from assemblycomplete.cli.complete import overrides_of
 from assemblycomplete.cli.main import main
@@ -86,3 +88,18 @@ def test_complete_reads_and_writes_under_exactly_the_given_names(tmp_path, capsy
     records = [json.loads(r.read_text()) for r in runs.glob("*/run.json")]
     mine = [r["config"]["complete"] for r in records if r["cwd"] == str(tmp_path)]
     assert [(c["input"], c["target"], c["out"]) for c in mine] == [(src.name, tgt.name, out.name)]
+
+
+SPECIAL = st.sampled_from(["$", "{", "}", "${", "\\", "'", '"', " ", "=", ",", ":", "oc.env:HOME", "a", ".", "/", "\n"])
+
+
+@given(st.lists(SPECIAL, min_size=1, max_size=12).map("".join))
+def test_any_name_round_trips_through_hydra_and_omegaconf(name):
+    """What ``compose`` does with an override's value: Hydra's override grammar, then OmegaConf
+    (without composing the whole config, so many names are tried in little time)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import OmegaConf
+
+    (override,) = OverridesParser.create().parse_overrides([f"complete.input={quote(name)}"])
+    value = OmegaConf.create({"v": override.value()}).v
+    assert value == ("./???" if name == "???" else name)
