@@ -337,3 +337,27 @@ def test_a_signal_right_after_the_publish_undoes_it(earlier, monkeypatch):
     (log,) = out.glob(f"{staging.INTERRUPTED}/*/episode.mcap")
     assert log.read_text() == "new log\n"
     assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [staging.INTERRUPTED]
+
+
+def test_an_output_path_that_is_a_device_or_fifo_is_refused_and_left_as_it_was(tmp_path):
+    """Writing a file over a device (a temporary file renamed onto it) would replace the device
+    node itself -- for /dev/null, the whole machine's; an existing target that is not a regular
+    file is refused. A device node of our own (a copy of /dev/null's numbers) where we may
+    create one, so a regression cannot damage the real /dev/null."""
+    import stat
+
+    example = str(Path(__file__).resolve().parents[2] / "examples" / "chair_no_backrest.ldr")
+    targets = [tmp_path / "pipe.json"]
+    os.mkfifo(targets[0])
+    node = tmp_path / "null.json"
+    try:
+        os.mknod(node, stat.S_IFCHR | 0o666, os.stat("/dev/null").st_rdev)
+        targets.append(node)
+    except (PermissionError, OSError):
+        pass  # not root: the FIFO alone
+    for target in targets:
+        before = os.stat(target)
+        assert main(["convert", example, str(target)]) == 2
+        after = os.stat(target)
+        assert stat.S_IFMT(after.st_mode) == stat.S_IFMT(before.st_mode) and after.st_ino == before.st_ino
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(t.name for t in targets)  # no temporary file left

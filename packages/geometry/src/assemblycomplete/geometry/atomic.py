@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -115,6 +116,14 @@ def check_output(path: str | os.PathLike, *, create_parents: bool = False) -> Pa
     target = resolve_output(p)
     if target.is_dir():
         raise FileAccessError("is a directory", file=user)
+    try:
+        mode = target.stat().st_mode
+    except OSError:
+        mode = None
+    if mode is not None and not stat.S_ISREG(mode):  # a device or FIFO would be replaced by a file
+        from .limits import file_kind
+
+        raise FileAccessError(f"cannot write: it is {file_kind(mode)}, not a regular file", file=user)
     folder = target.parent
     if not folder.exists():
         if os.path.lexists(folder):

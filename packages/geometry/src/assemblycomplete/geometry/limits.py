@@ -87,7 +87,7 @@ def current_limits() -> Limits:
     return Limits(max_grid=max_grid(), max_bricks=max_bricks(), max_file_bytes=max_file_bytes())
 
 
-def _kind(mode: int) -> str:
+def file_kind(mode: int) -> str:
     """What a file that is not a regular file is, in words."""
     for test, words in ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
                         (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
@@ -100,7 +100,7 @@ def _check_kind(st: os.stat_result, p: Path) -> None:
     if stat.S_ISDIR(st.st_mode):
         raise FileAccessError.from_os(IsADirectoryError(errno.EISDIR, "is a directory"), p, "read")
     if not stat.S_ISREG(st.st_mode):
-        raise FileAccessError(f"cannot read: it is {_kind(st.st_mode)}, not a regular file", file=str(p))
+        raise FileAccessError(f"cannot read: it is {file_kind(st.st_mode)}, not a regular file", file=str(p))
 
 
 def _too_large(limit: int, p: Path) -> FileAccessError:
