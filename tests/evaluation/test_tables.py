@@ -69,7 +69,10 @@ def test_table2_matches_the_committed_table(tmp_path):
     assert (tmp_path / "t2.csv").read_text() == committed_csv
     foot = _footer(md)
     assert foot.startswith("Produced by:\n\n```\n.venv/bin/python experiments/align.py experiment=table2\n```\n")
-    assert f"Multirun directory: `{tmp_path}` (every trial in `table2_trials.csv` beside this table)." in foot
+    # a folder outside the working directory is named by its last two parts (no path of this machine)
+    shown = ".../" + "/".join(tmp_path.parts[-2:])
+    assert f"Multirun directory: `{shown}` (every trial in `table2_trials.csv` beside this table)." in foot
+    assert str(tmp_path) not in md
     prov = re.search(r"^Provenance: (.*)\.$", foot, re.M).group(1)
     assert prov.startswith("revision `abc123`") and "OpenBLAS" in prov
     for dist in ("assemblycomplete-evaluation", "assemblycomplete-inference", "open3d", "numpy", "scipy"):

@@ -5,8 +5,8 @@ recorded in the run store (``runs/`` in the working directory, ``$ASSEMBLYCOMPLE
 ``--store DIR``): its config and overrides, git revision, machine, times, status, metrics and
 artifacts (docs/tracking.md).
 
-  runs list [--json] [--where KEY=VALUE ...] [--experiment NAME] [--status S]
-  runs show ID [--json]                 ID or a unique prefix of it
+  runs list [--json] [--where KEY=VALUE ...] [--experiment NAME] [--status S] [--committed]
+  runs show ID [--json]                 ID or a unique prefix of it (also a committed record)
   runs compare ID ID [--json]           config, overrides and metrics side by side
   runs export --csv FILE | --mlflow     one row per run (flattened config and metrics) / an MLflow mirror
   runs prune --failed [--interrupted] [--dry-run]
@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 from assemblycomplete.evaluation.runs import STATUSES, RunNotFound, RunStore, compare, parse_where, select
+from assemblycomplete.evaluation.runs.committed import CommittedRuns
 from assemblycomplete.evaluation.runs.query import flatten
 
 from .common import CliError, atomic_write_text, check_output, integer, print_json
@@ -58,6 +60,8 @@ def register(subparsers) -> None:
     p = sub.add_parser("list", parents=[common, filters], help="one line per run (oldest first)")
     p.add_argument("--json", action="store_true", help="the full records as a JSON list")
     p.add_argument("--last", type=integer(lo=1), default=None, metavar="N", help="only the last N runs")
+    p.add_argument("--committed", action="store_true",
+                   help="also the run records committed with the tables (results/runs/, read-only)")
     p.set_defaults(func=run_list)
 
     p = sub.add_parser("show", parents=[common], help="one run's record")
@@ -103,6 +107,11 @@ def _selected(args: argparse.Namespace, store: RunStore) -> list[dict[str, Any]]
     except ValueError as exc:
         raise CliError(str(exc)) from None
     records = store.records(experiment=args.experiment)
+    if getattr(args, "committed", False):
+        local = {r["id"] for r in records}
+        extra = [r for r in CommittedRuns().records(warn=_warn)
+                 if r["id"] not in local and (args.experiment is None or r.get("experiment") == args.experiment)]
+        records = sorted(records + extra, key=lambda r: (str(r.get("started")), r["id"]))
     if args.status is not None:
         records = [r for r in records if r.get("status") == args.status]
     try:
@@ -111,10 +120,25 @@ def _selected(args: argparse.Namespace, store: RunStore) -> list[dict[str, Any]]
         raise CliError(str(exc)) from None
 
 
+def _warn(message: str) -> None:
+    print(f"warning: run store: {message}", file=sys.stderr)
+
+
 def _get(store: RunStore, key: str) -> dict[str, Any]:
+    """The run ``key`` names in the store, else among the committed records (a fresh clone)."""
     try:
         return store.get(key)
-    except (RunNotFound, ValueError) as exc:
+    except RunNotFound as exc:
+        committed = CommittedRuns()
+        found = committed.resolve(key)
+        if found is None:
+            where = f" nor among the committed records in {committed.root}" if committed.root is not None else ""
+            raise CliError(f"{exc}{where}") from None
+        try:
+            return committed.read(found)
+        except ValueError as bad:
+            raise CliError(str(bad)) from None
+    except ValueError as exc:
         raise CliError(str(exc)) from None
 
 
@@ -176,7 +200,7 @@ def run_show(args: argparse.Namespace) -> int:
     m = r.get("machine") or {}
     lines = [
         f"run {r['id']}: {r.get('kind')} ({r.get('experiment') or 'no experiment'}), {r.get('status')}",
-        f"  command:   {' '.join(r.get('command') or [])}  (in {r.get('cwd')})",
+        f"  command:   {' '.join(r.get('command') or [])}" + (f"  (in {r['cwd']})" if r.get("cwd") else ""),
         f"  overrides: {' '.join(r.get('overrides') or []) or '-'}",
         f"  revision:  {r.get('revision')}{' (dirty tree)' if r.get('dirty') else ''}",
         f"  machine:   {m.get('hostname')}, {m.get('cpus')} CPUs ({m.get('cpus_usable')} usable), "

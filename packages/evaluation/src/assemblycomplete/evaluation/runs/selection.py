@@ -18,6 +18,7 @@ from typing import Any
 
 from assemblycomplete.geometry.jsonio import read_object
 
+from .committed import shown_path
 from .store import RunStore
 
 __all__ = ["RunSelection", "latest_sweep", "select_runs", "sweep_key"]
@@ -132,6 +133,5 @@ def select_runs(store: RunStore, *, experiment: str | None = None, revision: str
         what.append(f"experiment `{records[0]['experiment']}`")
     rev = records[-1].get("revision")
     what.append(f"revision `{rev}{'+dirty' if records[-1].get('dirty') else ''}`")
-    shown = os.path.relpath(root) if root.is_relative_to(os.getcwd()) else str(root)  # (tables are committed)
-    what.append(f"sweep `{shown}`")
+    what.append(f"sweep `{shown_path(root)}`")  # (tables are committed: no path of this machine)
     return RunSelection(tuple(records), root, store, ", ".join(what))

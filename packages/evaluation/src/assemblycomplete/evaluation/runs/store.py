@@ -35,9 +35,11 @@ from typing import Any
 
 from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import atomic_write_text
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.geometry.errors import FileAccessError, SettingError
+from assemblycomplete.geometry.limits import read_bytes
 
 from .record import new_run_id
+from .validate import RecordError, record_from_bytes
 
 STORE_ENV = "ASSEMBLYCOMPLETE_RUNS"
 INDEX_ENV = "ASSEMBLYCOMPLETE_RUNS_INDEX"
@@ -145,14 +147,17 @@ class RunStore:
         self._index_quietly([record])
 
     def read(self, run_id: str) -> dict[str, Any]:
+        """The checked record of ``run_id`` (:func:`~.validate.record_from_bytes`): a
+        :class:`~.validate.RecordError` naming its file and what is wrong for a damaged one
+        (a ``FileAccessError`` for one that cannot be read), :class:`RunNotFound` for none."""
         path = self.record_path(run_id)
         try:
-            data = jsonio.read_object(path, what="a run record")
-        except FileNotFoundError:
-            raise RunNotFound(f"no run {run_id!r} in the run store {self.root}") from None
-        if data.get("id") != run_id:
-            raise ValueError(f"{path}: not a run record of run {run_id!r}")
-        return data
+            data = read_bytes(path)
+        except FileAccessError:
+            if not os.path.lexists(path):
+                raise RunNotFound(f"no run {run_id!r} in the run store {self.root}") from None
+            raise
+        return record_from_bytes(data, where=str(path), run_id=run_id)
 
     def folders(self) -> list[str]:
         """The ids of every run folder holding a record, in id (start-time) order."""
@@ -216,7 +221,7 @@ class RunStore:
         ids = self.folders()
         with self._connect() as conn:
             known = dict(conn.execute("SELECT id, mtime_ns FROM runs").fetchall())
-            changed, added = [], 0
+            changed, damaged, added = [], [], 0
             for run_id in ids:
                 try:
                     mtime = self.record_path(run_id).stat().st_mtime_ns
@@ -226,10 +231,11 @@ class RunStore:
                     try:
                         changed.append(self.read(run_id))
                     except (ValueError, RunNotFound) as exc:
-                        _warn(str(exc))
+                        _warn(f"{exc} (skipped)")
+                        damaged.append(run_id)  # its row (if any) is of an older, readable version
                         continue
                     added += run_id not in known
-            gone = set(known) - set(ids)
+            gone = (set(known) - set(ids)) | (set(damaged) & set(known))
             if changed:
                 self._upsert(conn, changed)
             if gone:
@@ -279,7 +285,7 @@ class RunStore:
             try:
                 out.append(self.read(run_id))
             except (ValueError, RunNotFound) as exc:
-                _warn(str(exc))
+                _warn(f"{exc} (skipped)")
         out.sort(key=lambda r: (str(r.get("started")), r["id"]))
         return [settle(r) for r in out if _match_columns(r, experiment, sweep_dir, revision, status)]
 
@@ -294,9 +300,34 @@ class RunStore:
         if sweep_dir is not None:
             where.append("sweep_dir = ?")
             args.append(os.path.abspath(os.fspath(sweep_dir)))
-        sql = "SELECT record FROM runs" + (" WHERE " + " AND ".join(where) if where else "") + " ORDER BY started, id"
+        sql = ("SELECT id, record FROM runs" + (" WHERE " + " AND ".join(where) if where else "")
+               + " ORDER BY started, id")
         with self._connect() as conn:
-            return [settle(json.loads(r[0])) for r in conn.execute(sql, args)]
+            rows = conn.execute(sql, args).fetchall()
+        out = []
+        for run_id, text in rows:
+            record = self._row_record(run_id, text)
+            if record is not None:
+                out.append(settle(record))
+        return out
+
+    def _row_record(self, run_id: Any, text: Any) -> dict[str, Any] | None:
+        """The record of an index row; a damaged row (not JSON, not a record: the index was
+        edited) is a warning, and the run's file is read instead (None: unreadable too)."""
+        where = f"{self.index_path}: the row of run {run_id!r}"
+        try:
+            if not isinstance(text, (str, bytes)):
+                raise RecordError(f"the record must be JSON text, got {type(text).__name__}", file=where)
+            return record_from_bytes(text, where=where, run_id=run_id if isinstance(run_id, str) else None)
+        except RecordError as exc:
+            _warn(f"{exc}; reading its record file instead (`assemblycomplete runs reindex` rebuilds the index)")
+        if not isinstance(run_id, str) or "/" in run_id or run_id in ("", ".", ".."):
+            return None
+        try:
+            return self.read(run_id)
+        except (ValueError, RunNotFound) as exc:
+            _warn(f"{exc} (skipped)")
+            return None
 
     def ids(self) -> list[str]:
         return [r["id"] for r in self.records()]

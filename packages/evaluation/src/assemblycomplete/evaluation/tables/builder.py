@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from assemblycomplete.evaluation.runs.committed import shown_path
 from assemblycomplete.geometry.atomic import atomic_write_text
 from assemblycomplete.geometry.jsonio import read_object
 
@@ -162,11 +163,15 @@ def _job_revisions(sweep_dir: str | os.PathLike) -> list[str]:
     return list(seen)
 
 
-def runs_lines(selection) -> list[str]:
-    """The footer lines naming the runs a table was built from (a run-store selection)."""
+def runs_lines(selection, records_dir: str | os.PathLike | None = None) -> list[str]:
+    """The footer lines naming the runs a table was built from (a run-store selection), and
+    where their committed records are (``records_dir``, when the table is committed)."""
     ids = ", ".join(f"`{i}`" for i in selection.ids)
-    return [f"Runs ({len(selection.ids)}; from the run store: {selection.what}; "
-            f"`assemblycomplete runs show ID` shows each): {ids}.", ""]
+    lines = [f"Runs ({len(selection.ids)}; from the run store: {selection.what}; "
+             f"`assemblycomplete runs show ID` shows each): {ids}.", ""]
+    if records_dir is not None:
+        lines += [f"Their records are committed with this table: `{shown_path(records_dir)}/ID.json`.", ""]
+    return lines
 
 
 def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail: str = "", *,
@@ -181,7 +186,7 @@ def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail:
     if command:
         lines += ["Produced by:", "", "```", command, "```", ""]
     if sweep_dir:
-        lines += [f"Multirun directory: `{sweep_dir}`{detail}.", ""]
+        lines += [f"Multirun directory: `{shown_path(sweep_dir)}`{detail}.", ""]
     prov = run_provenance()
     prov["packages"] = {**package_versions(("assemblycomplete-evaluation", *packages)), **prov["packages"]}
     if revision:
@@ -228,13 +233,15 @@ class TableOutput:
 
 
 def render_table(table: Table, frame: pd.DataFrame, *, command: str | None = None,
-                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None, runs=None) -> str:
+                 sweep_dir: str | os.PathLike | None = None, revision: str | None = None, runs=None,
+                 records_dir: str | os.PathLike | None = None) -> str:
     """The markdown text of ``table`` for ``frame``, with its footer (``runs``: the run-store
-    selection it was built from, named in the footer)."""
+    selection it was built from, named in the footer; ``records_dir``: where their records
+    are committed)."""
     lines = list(table.markdown(frame))
     lines += provenance(command, sweep_dir, table.detail, revision=revision, packages=table.packages)
     if runs is not None:
-        lines += runs_lines(runs)
+        lines += runs_lines(runs, records_dir)
     return "\n".join(lines)
 
 
@@ -248,6 +255,7 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     out = Path(out)
     if out.suffix in (".md", ".csv"):
         out = out.with_suffix("")
+    from assemblycomplete.evaluation.runs.committed import commit_records, records_folder_for
     from assemblycomplete.evaluation.runs.selection import RunSelection
 
     runs = sweep_dir if isinstance(sweep_dir, RunSelection) else None
@@ -255,7 +263,9 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     if revision is None:
         revs = _job_revisions(sweep_dir)
         revision = ", ".join(revs) if revs else None  # None: this checkout's
-    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, runs=runs)
+    records_dir = records_folder_for(out) if runs is not None else None
+    text = render_table(table, frame, command=command, sweep_dir=str(sweep_dir), revision=revision, runs=runs,
+                        records_dir=records_dir)
     paths: list[Path] = []
     if table.csv:
         csv_path = out.with_name(out.name + ".csv")
@@ -266,4 +276,7 @@ def write_table(table: Table, sweep_dir: str | os.PathLike, out: str | os.PathLi
     paths.append(md_path)
     if table.figures is not None and figures_dir is not None:
         paths.extend(table.figures(Path(sweep_dir), frame, Path(figures_dir)))
+    if records_dir is not None:  # a committed table: its runs' records beside it (runs/committed.py)
+        commit_records(runs.records, records_dir, artifacts={f"table:{p.name}": shown_path(os.path.abspath(p))
+                                                             for p in paths})
     return TableOutput(frame, text, tuple(paths))
