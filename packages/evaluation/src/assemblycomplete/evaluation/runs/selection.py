@@ -10,7 +10,6 @@ the jobs' episode logs). The table's footer names the runs by id.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path

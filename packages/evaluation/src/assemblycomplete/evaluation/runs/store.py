@@ -22,7 +22,6 @@ record files (compute nodes of a cluster), and the index is filled when someone 
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import socket
