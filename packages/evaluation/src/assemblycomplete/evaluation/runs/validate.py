@@ -114,15 +114,15 @@ def problems(record: Mapping[str, Any]) -> list[str]:
 
 def check_record(record: Any, *, where: str, run_id: str | None = None) -> dict[str, Any]:
     """``record`` if it is a usable run record (of ``run_id``, when given), else a
-    :class:`RecordError` at ``where`` naming the first problem (and how many more there are)."""
+    :class:`RecordError` at ``where`` naming the problems (the first three, and how many more)."""
     if not isinstance(record, dict):
         raise RecordError(f"a run record must be a JSON object, got {_got(record)}", file=where)
     found = problems(record)
     if not found and run_id is not None and record.get("id") != run_id:
         found.append(f"field 'id' must be the run's id {run_id!r}, got {_got(record.get('id'))}")
     if found:
-        more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
-        raise RecordError(found[0] + more, file=where)
+        more = f" (and {len(found) - 3} more)" if len(found) > 3 else ""
+        raise RecordError("; ".join(found[:3]) + more, file=where)
     return record
 
 
