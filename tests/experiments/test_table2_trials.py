@@ -1,12 +1,15 @@
-"""A fresh run reproduces committed Table 2 trials exactly.
+"""A fresh run reproduces committed Table 2 trials: every decision exactly, every figure to a
+stated tolerance.
 
 ``results/tables/table2_trials.csv`` holds every trial of the committed Table 2 as its job
 computed it, with the job's Hydra overrides. This test re-runs the first trials of a few jobs
-with the user's command (``experiments/align.py <the job's overrides> trial.count=K``) and
-requires the same numbers to the last bit: a table is only a result if a fresh install
-reproduces it. The jobs are picked from whatever per-trial figures are committed (the
-RANSAC-only chair first: the column that once moved between machines), so a regenerated
-table is tested without editing this file.
+with the user's command (``experiments/align.py <the job's overrides> trial.count=K``): a table
+is only a result if a fresh install reproduces it. The decisions (did the trial succeed, did
+it fall back to another chain) and the trial's inputs (drawn from the seed by NumPy's
+generator, integer arithmetic: the same bits on every CPU) must be identical; the figures the
+registration computes (scale, its error, the IoUs) must agree to :data:`REL_TOL`. The jobs are
+picked from whatever per-trial figures are committed (the RANSAC-only chair first: the column
+that once moved between machines), so a regenerated table is tested without editing this file.
 """
 
 from __future__ import annotations
@@ -27,7 +30,18 @@ JOBS = 3
 """How many jobs to re-run (each a subprocess of a few seconds)."""
 PER_JOB = 2
 """Trials re-run per job (trials 0 .. PER_JOB-1: each trial is seeded on its own)."""
-EXACT = ("factor", "yaw_deg", "scale", "scale_error", "iou", "iou_truth")
+DRAWN = ("factor", "yaw_deg")
+"""The trial's inputs, drawn from ``SeedSequence([seed, trial])``: compared exactly."""
+COMPUTED = ("scale", "scale_error", "iou", "iou_truth")
+"""Figures of the registration (ICP / RANSAC least squares, voxel IoU): compared to REL_TOL."""
+REL_TOL = 1e-9
+"""Relative tolerance of COMPUTED (absolute 1e-12 near 0). With the BLAS kernels pinned, two
+CPUs still differ in the last bits of the least-squares sums (an AMD EPYC gave scale
+1.52760261943371 where the committed trial, made on an Intel CPU, has 1.5276026194337051: a
+relative difference of 3e-15); ICP converges to the same fixed point, so those bits do not grow.
+1e-9 leaves six orders of magnitude above that noise and is far below any real change of the
+method (the table prints 3 significant digits, the csv compares at 6 decimals); a voxel
+flipped in the IoU (a step of 1/N, N the voxel count) is still caught."""
 
 
 def _committed() -> dict[str, list[dict]]:
@@ -66,7 +80,7 @@ def committed():
 
 
 @pytest.mark.parametrize("index", range(JOBS))
-def test_committed_table2_trials_are_reproduced_exactly(committed, tmp_path, index):
+def test_committed_table2_trials_are_reproduced(committed, tmp_path, index):
     jobs = _pick(committed)
     if index >= len(jobs):
         pytest.skip("fewer committed jobs")
@@ -84,5 +98,18 @@ def test_committed_table2_trials_are_reproduced_exactly(committed, tmp_path, ind
         assert int(want["trial"]) == have["trial"]
         where = f"{key}, trial {want['trial']}"
         assert (want["success"] == "True") == have["success"], where
-        for k in EXACT:
+        assert (want.get("fallback") or "") == str(have.get("fallback") or ""), f"{where}: fallback"
+        for k in DRAWN:
             assert float(want[k]) == have[k], f"{where}: {k} {have[k]!r} != committed {want[k]}"
+        for k in COMPUTED:
+            assert have[k] == pytest.approx(float(want[k]), rel=REL_TOL, abs=1e-12), (
+                f"{where}: {k} {have[k]!r} != committed {want[k]} (relative tolerance {REL_TOL})")
+
+
+def test_the_tolerance_admits_cpu_noise_and_catches_a_change():
+    """REL_TOL passes the AMD EPYC scale of the bench's paper-chain trial and fails a change in
+    the sixth significant digit or a voxel of a 10 000-voxel IoU."""
+    committed, amd = 1.5276026194337051, 1.52760261943371
+    assert amd == pytest.approx(committed, rel=REL_TOL, abs=1e-12)
+    assert committed * (1 + 1e-6) != pytest.approx(committed, rel=REL_TOL, abs=1e-12)
+    assert 0.3520 + 1 / 10_000 != pytest.approx(0.3520, rel=REL_TOL, abs=1e-12)
