@@ -162,3 +162,22 @@ def test_which_outputs_are_committed(out, folder):
 
     got = records_folder_for(out)
     assert (None if got is None else got.as_posix()) == folder
+
+
+def test_a_damaged_committed_record_is_named_and_the_others_listed(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS", str(tmp_path / "runs"))  # empty: a fresh clone
+    folder = tmp_path / "results" / "runs"
+    folder.mkdir(parents=True)
+    good, bad = "20261215-000000-aaaaaa", "20261215-000001-bbbbbb"
+    (folder / f"{good}.json").write_text(json.dumps({"id": good, "status": "finished", "seconds": 2.0}))
+    (folder / f"{bad}.json").write_text(json.dumps({"id": bad, "status": "finished", "seconds": "2 s"}))
+    assert main(["runs", "list", "--committed"]) == 0
+    out, err = capsys.readouterr()
+    assert good in out and bad not in out
+    assert err == (f"warning: run store: results/runs/{bad}.json: field 'seconds' must be a number, got \"2 s\" "
+                   "(skipped)\n")
+    assert main(["runs", "show", bad]) == 2
+    assert capsys.readouterr().err == f"error: results/runs/{bad}.json: field 'seconds' must be a number, got \"2 s\"\n"
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS_COMMITTED", "off")
+    assert main(["runs", "show", good]) == 2 and f"no run {good!r}" in capsys.readouterr().err
