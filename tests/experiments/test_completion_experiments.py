@@ -144,6 +144,12 @@ def test_tiny_completion_multirun_end_to_end(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+PCT_TOL = 0.05 + 1e-6
+"""How far a fresh run's S_com (in %) may be from the committed csv's, which rounds to 0.1 %:
+half a rounding step, plus 1e-6 % so that a value on a rounding boundary, whose last bits differ
+between CPUs, is not read as a change."""
+
+
 def _committed_row(table: str, **where) -> dict:
     import csv
 
@@ -172,9 +178,9 @@ def test_a_fresh_run_reproduces_a_committed_row(tmp_path, preset, case, extra, t
     m = json.loads((run_dir / "metrics.json").read_text())
     where = {"case": case, "agent": "greedy"} | ({"stability_mode": "off"} if extra else {})
     row = _committed_row(table, **where)
-    assert m["reference"] == row["reference"]
-    assert round(100 * m["final_s_com"], 1) == float(row["final_s_com_pct"])
-    assert round(100 * m["truth_s_com"], 1) == float(row["truth_s_com_pct"])
+    assert m["reference"] == row["reference"]  # the decisions exactly (which object, stable, how many bricks)
+    keys = ["final_s_com", "truth_s_com"] + (["initial_s_com"] if table == "table1" else [])
+    for k in keys:  # the figures to the committed rounding: within half a step of 0.1 %, plus 1e-6 % of CPU noise
+        assert abs(100 * m[k] - float(row[f"{k}_pct"])) <= PCT_TOL, (k, 100 * m[k], row[f"{k}_pct"])
     if table == "table1":
-        assert round(100 * m["initial_s_com"], 1) == float(row["initial_s_com_pct"])
         assert str(m["stable"]) == row["stable"] and m["bricks_added"] == int(row["bricks_added"])

@@ -12,6 +12,8 @@ import json
 import os
 import shutil
 import sqlite3
+import subprocess
+import sys
 
 import pytest
 from assemblycomplete.evaluation.runs import Run, RunStore
@@ -266,3 +268,24 @@ def test_any_json_value_in_any_field_lists_and_shows_without_a_traceback(one_run
                 assert rc == (0 if valid else 2), (args, field, value)
     finally:
         os.environ.pop("ASSEMBLYCOMPLETE_RUNS_INDEX", None)
+
+
+def test_the_command_line_lists_a_store_of_many_damaged_records(good):
+    """One real process over a store holding a record of each kind of damage at once."""
+    store, ids = good
+    bad = []
+    for i, content in enumerate([c for c, _ in NOT_RECORDS[:9]] + [json.dumps({"id": "?", "status": 3}).encode()]):
+        run_id = f"20261216-00000{i}-badbad"
+        (store.root / run_id).mkdir()
+        (store.root / run_id / "run.json").write_bytes(content)
+        bad.append(run_id)
+    env = dict(os.environ, ASSEMBLYCOMPLETE_RUNS=str(store.root))
+    cli = [sys.executable, "-m", "assemblycomplete.cli.main", "runs"]
+    done = subprocess.run([*cli, "list"], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and all(i in done.stdout for i in ids) and "Traceback" not in done.stderr
+    warned = done.stderr.splitlines()
+    assert len(warned) == len(bad) and all(w.startswith("warning: run store: ") for w in warned)
+    assert all(any(f"{b}/run.json: " in w for w in warned) for b in bad)
+    done = subprocess.run([*cli, "show", bad[-1]], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr == f"error: {store.record_path(bad[-1])}: field 'status' must be a string, got 3\n"

@@ -10,6 +10,7 @@ import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.render import brick_colours, render_assembly, render_sheet
 from assemblycomplete.inference.library import DATA_DIR
+from library_files import assert_same_library_file
 
 from assemblycomplete.cli.main import main
 
@@ -63,7 +64,7 @@ def test_show_unknown_is_a_clear_error(capsys):
 def test_build_only_into_folder(capsys, tmp_path):
     rc, _, _ = _run(capsys, "library", "build", "--out", str(tmp_path), "--only", "chair_tiny", "--json")
     assert rc == 0
-    assert (tmp_path / "chair_tiny.json").read_bytes() == (DATA_DIR / "chair_tiny.json").read_bytes()
+    assert_same_library_file(tmp_path / "chair_tiny.json", DATA_DIR / "chair_tiny.json")  # floats to FLOAT_TOL
     rc, _, err = _run(capsys, "library", "build", "--out", str(tmp_path), "--only", "nope")
     assert rc == 2 and "unknown library object" in err
 

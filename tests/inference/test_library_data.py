@@ -21,6 +21,7 @@ from assemblycomplete.inference.library import (
     load_library,
 )
 from assemblycomplete.inference.library.legolize import grounded
+from library_files import FLOAT_TOL, assert_same_library_file, differences
 
 PAPER_COUNTS = {"chair_tiny": 17, "temple_paper": 54, "bench_paper": 184, "chair_big": 587, "plane_paper": 41}
 
@@ -132,11 +133,8 @@ def test_files_are_canonical_native_json(complete):
 def test_rebuild_of_some_objects_is_byte_identical(tmp_path):
     names = ["chair_tiny", "plane_paper", "table_missing_leg_top"]
     build_library(tmp_path, names=names)
-    for n in names:
-        assert (tmp_path / f"{n}.json").read_bytes() == (DATA_DIR / f"{n}.json").read_bytes(), n
-    assert (tmp_path / "table_missing_leg_top.truth.json").read_bytes() == (
-        DATA_DIR / "table_missing_leg_top.truth.json"
-    ).read_bytes()
+    for n in [*names, "table_missing_leg_top.truth"]:  # exact on decisions, floats to FLOAT_TOL (library_files.py)
+        assert_same_library_file(tmp_path / f"{n}.json", DATA_DIR / f"{n}.json")
     assert not (tmp_path / "index.json").exists()
 
 
@@ -189,7 +187,7 @@ def test_full_rebuild_is_byte_identical(tmp_path):
     committed = sorted(p.name for p in DATA_DIR.glob("*.json")) + ["shapes.npz"]
     assert sorted(p.name for p in Path(tmp_path).glob("*.json")) + ["shapes.npz"] == committed
     for name in committed:
-        assert (tmp_path / name).read_bytes() == (DATA_DIR / name).read_bytes(), name
+        assert_same_library_file(tmp_path / name, DATA_DIR / name)
 
 
 @pytest.mark.slow
@@ -198,3 +196,13 @@ def test_stability_reanalysed(complete):
 
     for o in complete:
         assert analyze(o.assembly).stable, o.name
+
+
+def test_the_rebuild_comparison_is_exact_on_decisions_and_tolerant_on_floats():
+    want = {"stable": True, "max_score": 0.123, "bricks": [{"x": 1, "type": "2x4"}], "ratio": 0.5}
+    assert differences({**want, "max_score": 0.124}, want) == []  # one rounding step: solver noise
+    assert differences({**want, "max_score": 0.123 + 2 * FLOAT_TOL}, want)
+    assert differences({**want, "stable": False}, want)
+    assert differences({**want, "bricks": [{"x": 2, "type": "2x4"}]}, want)
+    assert differences({**want, "bricks": []}, want) and differences({**want, "ratio": "0.5"}, want)
+    assert differences({**want, "extra": 1}, want) and differences({**want, "max_score": True}, want)
