@@ -6,6 +6,10 @@
   index beside them (a cache: synced on every read, rebuilt by :meth:`RunStore.reindex`);
 - :mod:`.query`: ``--where`` filters, :func:`compare`, flat rows for CSV export;
 - :mod:`.selection`: the runs a results table is built from (:func:`select_runs`);
+- :mod:`.validate`: the one checked reader of a record (a damaged one is a ``RecordError``
+  naming its file and what is wrong);
+- :mod:`.committed`: the records of a committed table's runs, kept in ``results/runs/`` and
+  read (read-only) where the local store lacks them;
 - :mod:`.mirror`: mirroring runs into MLflow, where ``mlflow`` is installed.
 
 The store sits in the evaluation package (which imports only geometry) so that both the entry
