@@ -111,14 +111,14 @@ def test_portable_record_keeps_system_paths_and_shortens_other_machine_paths(tmp
 
 def _committed_text_files() -> list[Path]:
     files = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
-    for pattern in ("**/*.md", "**/*.csv", "runs/**/*"):
-        files += [p for p in sorted((REPO / "results").glob(pattern)) if p.is_file()]
+    for pattern in ("**/*.md", "**/*.csv", "**/*.yaml", "**/*.json", "runs/**/*"):
+        files += [p for p in sorted((REPO / "results").glob(pattern)) if p.is_file() and p not in files]
     return files
 
 
 def test_no_committed_file_names_a_path_of_the_machine_that_made_it():
-    """Every committed table, figure table, run record, doc and the README is free of absolute
-    machine paths (/work/, /tmp/, /root/, /home/), except the tables of LEGACY_TABLES, which must
+    """Every committed table, figure table, run record, checkpoint config, doc and the README is
+    free of absolute machine paths (/work/, /tmp/, /root/, /home/), except the tables of LEGACY_TABLES, which must
     be exactly those that still have one (or a footer without committed records)."""
     bad, legacy = [], set()
     for path in _committed_text_files():
