@@ -9,9 +9,9 @@ Every command follows the same rules (``docs/architecture.md``, "Errors and inte
   only, range-checked, finite), so argparse reports a bad value before any work starts;
 * every output path is checked before the work starts (:func:`check_output`,
   :func:`check_figure`) and written atomically (``atomic_write``/``atomic_write_text``);
-* ``SIGTERM``/``SIGINT`` stop the command and its worker processes
-  (:func:`install_signal_watcher`, installed by the console entry point); the command
-  exits 143/130 and leaves no partial output;
+* ``SIGTERM``/``SIGINT``/``SIGHUP`` stop the command and its worker processes
+  (:func:`install_signal_watcher`, from :mod:`.signals`, installed by the console entry point
+  before anything else is imported); the command exits 143/130/129 and leaves no partial output;
 * ``--json`` output is strict JSON (:func:`dumps`: non-finite numbers become ``null``).
 """
 
@@ -19,11 +19,8 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import re
-import signal
 import sys
-import threading
 from pathlib import Path
 from typing import Any
 
@@ -31,14 +28,15 @@ from assemblycomplete.geometry import jsonio
 from assemblycomplete.geometry.atomic import (
     atomic_write,
     atomic_write_text,
-    remove_pending,
     staged_folder,
 )
 from assemblycomplete.geometry.atomic import check_output as _check_output
-from assemblycomplete.geometry.processes import stop_children
 from assemblycomplete.geometry.render import check_figure_path
 
+from .signals import STOP_SIGNALS, install_signal_watcher
+
 __all__ = [
+    "STOP_SIGNALS",
     "CliError",
     "atomic_write",
     "atomic_write_text",
@@ -131,57 +129,6 @@ def check_output(path: str | Path) -> Path:
 def check_figure(path: str | Path) -> Path:
     """:func:`check_output` for an image: also its extension must name a format matplotlib writes."""
     return check_figure_path(path)
-
-
-# --------------------------------------------------------------------------- signals
-STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
-
-
-def install_signal_watcher() -> bool:
-    """Make ``SIGTERM``/``SIGINT`` stop this command cleanly, wherever its threads are.
-
-    Both signals are blocked in the calling (main) thread, so in every thread and child
-    process started after it, and one daemon thread waits for them (``sigwait``). On a
-    signal it kills the worker processes (``stop_children``), removes the temporary files and
-    folders of writes in progress (``remove_pending``), prints ``error: interrupted by
-    SIGTERM ...`` and exits with 128 + the signal number (143, 130) -- at once, even while
-    the main thread is inside a long C call. Workers re-enable ``SIGTERM`` and ignore
-    ``SIGINT`` (``prepare_worker``). Call it first thing in a console entry point (not in
-    library code or tests); returns False where it cannot (off the main thread, no
-    ``sigwait``).
-    """
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "sigwait"):
-        return False
-    for s in STOP_SIGNALS:  # fallback where some code unblocks them again in the main thread
-        signal.signal(s, lambda signum, frame: _stop(signum))
-    # multiprocessing starts its resource tracker with SIGINT/SIGTERM blocked and then unblocks
-    # them in the calling thread; started now, before the block, it never touches the mask again
-    try:
-        from multiprocessing import resource_tracker
-
-        resource_tracker.ensure_running()
-    except (OSError, ImportError, AttributeError):  # pragma: no cover - platforms without it
-        pass
-    signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
-    threading.Thread(target=_watch, name="assemblycomplete-signals", daemon=True).start()
-    return True
-
-
-def _watch() -> None:
-    _stop(signal.sigwait(set(STOP_SIGNALS)))
-
-
-def _stop(signum: int) -> None:
-    try:
-        stop_children()
-        remove_pending()
-        name = signal.Signals(signum).name
-        tracking = sys.modules.get("assemblycomplete.pipeline.tracking")
-        if tracking is not None:  # the run in progress is recorded interrupted (docs/tracking.md)
-            tracking.interrupt_active(f"interrupted by {name}")
-        os.write(2, f"error: interrupted by {name}; worker processes stopped, nothing written\n".encode())
-    finally:
-        os._exit(128 + signum)
 
 
 # --------------------------------------------------------------------------- JSON

@@ -7,8 +7,10 @@ Each subcommand lives in its own module ``assemblycomplete.cli.<name>`` exposing
 (``docs/architecture.md``, "Errors and interrupts"): the project's errors and any
 ``OSError`` exit 2, bad arguments exit 2 through argparse. A new subcommand only raises; it
 never prints its own ``error:`` line. :func:`console` (the ``assemblycomplete`` script and
-``python -m assemblycomplete.cli.main``) adds the signal handling: ``SIGTERM``/``SIGINT`` stop
-the worker processes and exit 143/130.
+``python -m assemblycomplete.cli.main``) adds the signal handling: ``SIGTERM``/``SIGINT``/``SIGHUP``
+stop the worker processes and exit 143/130/129. This module imports only the standard library
+and :mod:`.signals` at its top, so that the signals are blocked before NumPy (and its BLAS
+threads) is loaded; everything else is imported by :func:`main`.
 """
 
 from __future__ import annotations
@@ -17,10 +19,7 @@ import argparse
 import importlib
 import sys
 
-from assemblycomplete.geometry.errors import AssemblyError, os_reason
-from assemblycomplete.geometry.limits import current_limits
-
-from .common import CliError, install_signal_watcher
+from .signals import install_signal_watcher
 
 SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo",
                "instructions", "runs")
@@ -45,6 +44,11 @@ def _error(message: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; its exit code (0 done, 1 a benchmark whose paths disagree, 2 bad input)."""
+    from assemblycomplete.geometry.errors import AssemblyError, os_reason
+    from assemblycomplete.geometry.limits import current_limits
+
+    from .common import CliError
+
     try:
         bad = next((a for a in (argv or []) if "\x00" in a), None)
         if bad is not None:  # only possible in-process: a shell cannot pass a NUL byte
@@ -73,8 +77,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def console() -> None:
-    """The console script: signals first (``SIGTERM``/``SIGINT`` stop the command and its
-    workers, exit 143/130, nothing written), then :func:`main`."""
+    """The console script: signals first (``SIGTERM``/``SIGINT``/``SIGHUP`` stop the command
+    and its workers, exit 143/130/129, nothing written), then :func:`main`."""
     install_signal_watcher()
     sys.exit(main())
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
-from assemblycomplete.geometry.processes import available_cpus
+from assemblycomplete.geometry.processes import available_cpus, cap_jobs
 from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
 
 from .common import CliError, add_ldraw_library, check_figure, integer, print_json
@@ -81,7 +81,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "--jobs", type=integer(lo=1), default=None, metavar="N",
         help="library objects aligned side by side: threads for a shortlist, worker processes for a full search "
-             "(default: the CPU count, at most 8)",
+             "(default: the CPU count, at most 8; more than the CPUs available is reduced to them, with a warning)",
     )
     p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
     add_ldraw_library(p)
@@ -210,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
     aligner = Aligner(PCAScaler(enabled=not args.no_scaling), Registration(config))
     ranking = args.ranking or ("s_com" if args.chain == "paper" else RANKINGS[0])
     full = args.shortlist == 0 or args.shortlist >= len(library)
-    jobs = args.jobs if args.jobs is not None else min(8, available_cpus())
+    jobs = cap_jobs(args.jobs) if args.jobs is not None else min(8, available_cpus())
     # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
     matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
                       threads=1 if full else jobs, from_coarse=args.chain != "paper")

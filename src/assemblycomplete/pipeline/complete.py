@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from assemblycomplete.geometry import Assembly
 from assemblycomplete.geometry.errors import AssemblyError
-from assemblycomplete.geometry.processes import available_cpus
+from assemblycomplete.geometry.processes import available_cpus, cap_jobs
 from omegaconf import DictConfig, OmegaConf
 
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
@@ -172,7 +172,7 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
         return ref, target, 0.0
     matcher = _instantiate(cfg.matcher, "matcher")
     jobs = cc.get("jobs")
-    matcher.n_jobs = int(jobs) if jobs is not None else min(8, available_cpus())
+    matcher.n_jobs = cap_jobs(int(jobs), "complete.jobs") if jobs is not None else min(8, available_cpus())
     if cc.get("reference"):
         from assemblycomplete.inference.library import find
 

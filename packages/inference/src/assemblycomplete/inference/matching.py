@@ -298,10 +298,18 @@ class Matcher:
             return [_align_one(self.aligner, self.ranking, q_grid, seed, e) for e in entries]
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures.process import BrokenProcessPool
+
+        from assemblycomplete.geometry.processes import worker_died
 
         # spawn: Open3D runs TBB threads, which a fork would copy mid-flight
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init,
                                  initargs=(self.aligner, self.ranking, q_grid, seed)) as pool:
             # largest first (the cost grows with the voxel count): the workers finish together
             order = sorted(entries, key=lambda e: -int(as_grid(_assembly(e[2])).sum()))
-            return list(pool.map(_worker_align, order))
+            results = pool.map(_worker_align, order)  # submits every entry: the workers are started
+            workers = list((getattr(pool, "_processes", None) or {}).values())
+            try:
+                return list(results)
+            except BrokenProcessPool:  # a worker was killed (SIGTERM, SIGKILL, out of memory)
+                raise worker_died("a matcher worker process", workers) from None

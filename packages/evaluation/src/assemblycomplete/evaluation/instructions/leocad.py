@@ -27,7 +27,7 @@ from pathlib import Path
 
 from assemblycomplete.geometry.atomic import track_pending
 from assemblycomplete.geometry.errors import AssemblyError
-from assemblycomplete.geometry.processes import track_group
+from assemblycomplete.geometry.processes import guarded, track_group
 
 __all__ = ["RenderError", "find_leocad", "leocad_available", "picture_has_content", "render_ldraw_steps"]
 
@@ -144,15 +144,16 @@ def _run(cmd: list[str], tmpdir: Path, timeout: float, model, what: str, count: 
     exit status and the last lines it printed. ``count()``: pictures written so far."""
     home = tmpdir / "home"
     home.mkdir(mode=0o700)
-    env = dict(os.environ, HOME=str(home), XDG_CONFIG_HOME=str(home / ".config"), XDG_CACHE_HOME=str(home / ".cache"),
+    env = dict(os.environ, HOME=str(home), TMPDIR=str(tmpdir), XDG_CONFIG_HOME=str(home / ".config"), XDG_CACHE_HOME=str(home / ".cache"),
                XDG_DATA_HOME=str(home / ".local"), XDG_RUNTIME_DIR=str(home))
     env.pop("DISPLAY", None)
     env.pop("WAYLAND_DISPLAY", None)
     log = tmpdir / "leocad.log"
     with open(log, "wb") as fh:
         try:
-            proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=fh, stderr=subprocess.STDOUT, env=env,
-                                    cwd=tmpdir, start_new_session=True)
+            # the guard kills the session's group (xvfb-run, its X server, LeoCAD) when we end, SIGKILL included
+            proc = subprocess.Popen(guarded(cmd, tmpdir), stdin=subprocess.DEVNULL, stdout=fh,
+                                    stderr=subprocess.STDOUT, env=env, cwd=tmpdir, start_new_session=True)
         except OSError as exc:
             raise RenderError(f"cannot start LeoCAD: {exc}", file=str(model)) from None
         track_group(proc.pid)  # a command stopped by a signal kills the whole group
@@ -166,12 +167,13 @@ def _run(cmd: list[str], tmpdir: Path, timeout: float, model, what: str, count: 
                     on_image(n)
                 time.sleep(0.1)
         finally:
-            if proc.poll() is None:  # timed out or interrupted
+            if proc.poll() is None:  # timed out or interrupted: the guard kills LeoCAD's group
+                proc.terminate()
                 try:
+                    proc.wait(5)
+                except subprocess.TimeoutExpired:
                     os.killpg(proc.pid, signal.SIGKILL)
-                except OSError:
-                    pass
-                proc.wait()
+                    proc.wait()
             track_group(proc.pid, False)
     lines = [ln for ln in log.read_text(errors="replace").splitlines()
              if ln.strip() and not ln.startswith(("Saved '", "QStandardPaths:"))]
