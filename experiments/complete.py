@@ -22,6 +22,7 @@ import logging
 from pathlib import Path
 from typing import Any
 
+import _signals  # noqa: F401 - before hydra and NumPy: blocks the stop signals before any thread starts
 import hydra
 from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.core.hydra_config import HydraConfig

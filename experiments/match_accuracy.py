@@ -20,6 +20,7 @@ import sys
 import time
 from pathlib import Path
 
+import _signals  # noqa: F401 - before hydra and NumPy: blocks the stop signals before any thread starts
 import hydra
 from assemblycomplete.geometry.atomic import atomic_write_text  # first: pins the BLAS kernels (geometry.blas)
 from assemblycomplete.geometry.provenance import provenance

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import logging
 
+import _signals  # noqa: F401 - before hydra and NumPy: blocks the stop signals before any thread starts
 import hydra
 from omegaconf import DictConfig
 

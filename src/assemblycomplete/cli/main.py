@@ -19,7 +19,7 @@ import argparse
 import importlib
 import sys
 
-from .signals import install_signal_watcher
+from .signals import install_signal_watcher, wait_if_stopping
 
 SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo",
                "instructions", "runs")
@@ -38,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _error(message: str) -> int:
+    wait_if_stopping()  # a child killed by the signal watcher: its failure is not the story
     print(f"error: {message}", file=sys.stderr)
     return 2
 
@@ -80,7 +81,9 @@ def console() -> None:
     """The console script: signals first (``SIGTERM``/``SIGINT``/``SIGHUP`` stop the command
     and its workers, exit 143/130/129, nothing written), then :func:`main`."""
     install_signal_watcher()
-    sys.exit(main())
+    code = main()
+    wait_if_stopping()
+    sys.exit(code)
 
 
 if __name__ == "__main__":

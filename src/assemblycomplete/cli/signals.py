@@ -15,6 +15,7 @@ with 128 + the signal number (143, 130, 129).
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -29,6 +30,28 @@ of the command they unlink the semaphores it left, and that (their purpose) is n
 "leaked semaphore objects" warning on the user's terminal."""
 
 _ON_STOP: list[Callable[[str], None]] = []
+
+if "--multiprocessing-fork" in sys.argv[1:] and sys.platform.startswith("linux"):
+    # a pool worker of the command, importing the command's main module before it reads its
+    # start-up data: it dies with the command already now (PR_SET_PDEATHSIG), not only once its
+    # initializer runs -- killed meanwhile, the command would leave it printing a traceback
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).prctl(1, int(signal.SIGKILL), 0, 0, 0)
+        if os.getppid() == 1:
+            os._exit(1)
+    except (OSError, AttributeError):  # pragma: no cover
+        pass
+_STOPPING = threading.Event()
+
+
+def wait_if_stopping() -> None:
+    """Called by the main thread before it reports an error or exits: while the watcher stops
+    the command (its children are being killed, so the main thread may see them fail) it waits
+    for the watcher to end the process, so the only message is the watcher's."""
+    if _STOPPING.is_set():
+        threading.Event().wait()
 
 
 def install_signal_watcher(on_stop: Callable[[str], None] | None = None,
@@ -61,6 +84,7 @@ def install_signal_watcher(on_stop: Callable[[str], None] | None = None,
         pass
     signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
     threading.Thread(target=_watch, args=(message,), name="assemblycomplete-signals", daemon=True).start()
+    atexit.register(wait_if_stopping)  # a main thread that ends meanwhile leaves the exit to the watcher
     return True
 
 
@@ -79,7 +103,23 @@ def _call(module: str, function: str, *args) -> None:
             pass
 
 
+def _silence_stderr() -> int:
+    """Point file descriptor 2 at ``/dev/null`` (what the other threads and the dying children
+    would print now -- a pool's "worker died" traceback -- is not the story) and return a copy
+    of the real one, for the watcher's own line."""
+    try:
+        err = os.dup(2)
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 2)
+        os.close(null)
+        return err
+    except OSError:
+        return 2
+
+
 def _stop(signum: int, message: str = "worker processes stopped, nothing written") -> None:
+    _STOPPING.set()
+    err = _silence_stderr()
     try:
         name = signal.Signals(signum).name
         _call("assemblycomplete.geometry.processes", "stop_children")
@@ -91,6 +131,6 @@ def _stop(signum: int, message: str = "worker processes stopped, nothing written
                 pass
         # the run in progress is recorded interrupted (docs/tracking.md)
         _call("assemblycomplete.pipeline.tracking", "interrupt_active", f"interrupted by {name}")
-        os.write(2, f"error: interrupted by {name}; {message}\n".encode())
+        os.write(err, f"error: interrupted by {name}; {message}\n".encode())
     finally:
         os._exit(128 + signum)

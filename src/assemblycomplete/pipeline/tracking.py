@@ -81,14 +81,55 @@ def config_dict(cfg: DictConfig | Mapping[str, Any] | None) -> dict[str, Any]:
     return data
 
 
+DRIVER_ENV = "ASSEMBLYCOMPLETE_SWEEP_DRIVER"
+"""The pid of the multirun's driver (set by :class:`SweepStatus`): a job running in another
+process (a joblib/loky worker) dies with the driver (``processes.prepare_worker``)."""
+
+_SWEEP: dict[str, Any] = {}
+"""The multirun this process drives (store, folder, id), set by :class:`SweepStatus`."""
+
+
 def interrupt_active(reason: str) -> None:
-    """Mark every run in progress in this process interrupted (the CLI's signal watcher calls
-    it before the process exits)."""
+    """Mark every run in progress in this process interrupted (the signal watcher calls it
+    before the process exits) and, in a multirun's driver, the sweep's jobs still ``running``
+    (its workers were killed first)."""
     for run in list(_ACTIVE):
         try:
             run.interrupt(reason)
         except Exception:  # the process is exiting: a record that cannot be written stays "running"
             pass
+    if _SWEEP:
+        try:
+            _interrupt_sweep(reason)
+        except Exception:  # an unreadable store: the records are shown interrupted once their pid is gone
+            pass
+
+
+def _interrupt_sweep(reason: str) -> None:
+    from assemblycomplete.evaluation.runs.record import now_iso
+
+    store = _SWEEP["store"]
+    for r in store.records(sweep_dir=_SWEEP["dir"]):
+        if (r.get("sweep") or {}).get("id") != _SWEEP["id"]:
+            continue
+        raw = store.read(r["id"])  # as written: the listing shows a dead job's "running" as interrupted
+        if raw.get("status") == "running":
+            raw.update(status="interrupted", ended=now_iso(),
+                       error={"type": "Interrupted", "message": f"the multirun was {reason}", "traceback": ""})
+            store.update(raw)
+
+
+def _join_sweep() -> None:
+    """In a job of a multirun that runs in a worker of the driver (joblib/loky): accept SIGTERM,
+    ignore Ctrl-C (the driver stops us) and die with the driver, even when it is SIGKILLed."""
+    driver = os.environ.get(DRIVER_ENV)
+    if not driver or not driver.isdigit() or int(driver) == os.getpid():
+        return
+    from assemblycomplete.geometry.processes import prepare_worker
+
+    prepare_worker()
+    if os.getppid() != int(driver):  # the driver ended before the parent-death signal was set
+        os._exit(1)
 
 
 class _Signal:
@@ -239,6 +280,8 @@ def hydra_job(kind: str) -> Callable[[Callable[[DictConfig], Any]], Callable[[Di
                 sweep = {"dir": os.path.abspath(str(hc.sweep.dir)), "id": os.environ.get(SWEEP_ENV),
                          "job": int(hc.job.num), "output_dir": str(output_dir)}
             experiment = hc.runtime.choices.get("experiment")
+            if multirun:
+                _join_sweep()
             try:
                 with tracked(kind, cfg=cfg, overrides=list(hc.overrides.task), experiment=experiment,
                              sweep=sweep) as run:
@@ -269,6 +312,9 @@ class SweepStatus(Callback):
         from assemblycomplete.evaluation.runs.record import new_run_id
 
         os.environ[SWEEP_ENV] = new_run_id()
+        os.environ[DRIVER_ENV] = str(os.getpid())
+        store = RunStore(self.store) if self.store else store_for(config)
+        _SWEEP.update(store=store, dir=os.path.abspath(str(config.hydra.sweep.dir)), id=os.environ[SWEEP_ENV])
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         sweep_dir = os.path.abspath(str(config.hydra.sweep.dir))

@@ -172,13 +172,18 @@ def worker_died(what: str, processes: Iterable) -> WorkerDied:
     import time
 
     processes = list(processes)
-    deadline = time.monotonic() + 5.0
-    for p in processes:  # the pool ends the others itself: wait for that, to read how each ended
+    deadline = time.monotonic() + 1.0  # the one that broke the pool has ended: read how
+    codes: list[int] = []
+    while time.monotonic() < deadline and not codes:
+        codes = [c for c in (getattr(p, "exitcode", None) for p in processes) if c not in (None, 0)]
+        time.sleep(0.02)
+    for p in processes:  # the others are killed (one still starting has SIGTERM blocked) and reaped
         try:
-            p.join(max(0.0, deadline - time.monotonic()))
+            if p.exitcode is None:
+                p.kill()
+            p.join(5.0)
         except (OSError, AttributeError, ValueError, AssertionError):
             pass
-    codes = [c for c in (getattr(p, "exitcode", None) for p in processes) if c not in (None, 0)]
     signals = sorted({-c for c in codes if c < 0}, key=lambda s: s == signal.SIGTERM)
     if signals:
         try:
