@@ -178,6 +178,7 @@ class _Hang(importlib.abc.MetaPathFinder):
             def run(args):
                 import numpy
                 numpy.ones((64, 64)) @ numpy.ones((64, 64))
+                open(os.environ["HANG_FIFO"] + ".ready", "w").close()
                 open(os.environ["HANG_FIFO"], "rb").read()
             module.run = run
         spec.loader.exec_module = exec_module
@@ -200,13 +201,8 @@ def test_sigterm_ends_a_command_blocked_in_a_system_call(tmp_path):
     proc = subprocess.Popen([*CLI, "convert", str(src), str(tmp_path / "out.json")], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        def blocked() -> bool:  # the main thread waits in open() on the FIFO (NumPy loaded before)
-            try:
-                return Path(f"/proc/{proc.pid}/wchan").read_text().strip() == "fifo_open"
-            except OSError:
-                return False
-
-        _wait(blocked, proc=proc)
+        _wait(Path(f"{fifo}.ready").exists, proc=proc)
+        time.sleep(0.5)  # inside open(), which waits for a writer that never comes
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=15)
     finally:
@@ -217,6 +213,7 @@ def test_sigterm_ends_a_command_blocked_in_a_system_call(tmp_path):
     assert proc.returncode == 143, err
     assert err.startswith("error: interrupted by SIGTERM")
     assert not (tmp_path / "out.json").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hang.fifo", "hang.fifo.ready", "site"]
 
 
 def _stand_ins(tmp_path: Path) -> tuple[dict, Path, Path]:

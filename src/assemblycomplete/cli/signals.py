@@ -103,6 +103,30 @@ def _call(module: str, function: str, *args) -> None:
             pass
 
 
+def _remove_pending() -> None:
+    """``geometry.atomic.remove_pending``, twice: the main thread may still be writing into a
+    staging folder while the first pass removes it (its next write fails and it waits, see
+    :func:`wait_if_stopping`); the second pass removes what it made meanwhile."""
+    import time
+
+    atomic = sys.modules.get("assemblycomplete.geometry.atomic")
+    paths = list(getattr(atomic, "_PENDING", ()))
+    _call("assemblycomplete.geometry.atomic", "remove_pending")
+    if not paths:
+        return
+    time.sleep(0.05)
+    import shutil
+
+    for p in paths:
+        if os.path.isdir(p) and not os.path.islink(p):
+            shutil.rmtree(p, ignore_errors=True)
+        elif os.path.lexists(p):
+            try:
+                os.unlink(p)
+            except OSError:
+                pass
+
+
 def _silence_stderr() -> int:
     """Point file descriptor 2 at ``/dev/null`` (what the other threads and the dying children
     would print now -- a pool's "worker died" traceback -- is not the story) and return a copy
@@ -123,7 +147,7 @@ def _stop(signum: int, message: str = "worker processes stopped, nothing written
     try:
         name = signal.Signals(signum).name
         _call("assemblycomplete.geometry.processes", "stop_children")
-        _call("assemblycomplete.geometry.atomic", "remove_pending")
+        _remove_pending()
         for step in list(_ON_STOP):
             try:
                 step(name)

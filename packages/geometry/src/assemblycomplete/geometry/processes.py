@@ -198,7 +198,7 @@ def worker_died(what: str, processes: Iterable) -> WorkerDied:
 
 
 _GUARD = """\
-import os, shutil, signal, subprocess, sys
+import os, shutil, signal, subprocess, sys, time
 parent, scratch, child = int(sys.argv[1]), sys.argv[2], None
 def stop(signum, frame):
     if child is not None:
@@ -207,6 +207,9 @@ def stop(signum, frame):
             os.waitpid(child.pid, 0)  # not child.wait(): its lock may be held by the interrupted wait
         except OSError:
             pass
+    gone = time.monotonic() + 0.3  # a kernel may signal before it hands us to a new parent
+    while os.getppid() == parent and time.monotonic() < gone:
+        time.sleep(0.01)
     if scratch and os.getppid() != parent:
         shutil.rmtree(scratch, ignore_errors=True)
     os._exit(128 + signum)

@@ -307,9 +307,9 @@ class Matcher:
                                  initargs=(self.aligner, self.ranking, q_grid, seed)) as pool:
             # largest first (the cost grows with the voxel count): the workers finish together
             order = sorted(entries, key=lambda e: -int(as_grid(_assembly(e[2])).sum()))
-            results = pool.map(_worker_align, order)  # submits every entry: the workers are started
-            workers = list((getattr(pool, "_processes", None) or {}).values())
             try:
-                return list(results)
-            except BrokenProcessPool:  # a worker was killed (SIGTERM, SIGKILL, out of memory)
+                return list(pool.map(_worker_align, order))
+            except BrokenProcessPool:  # a worker was killed (SIGTERM, SIGKILL, out of memory), maybe while
+                # another one still starts (SIGTERM blocked): worker_died kills and reaps them all
+                workers = list((getattr(pool, "_processes", None) or {}).values())
                 raise worker_died("a matcher worker process", workers) from None

@@ -1,0 +1,117 @@
+"""A multirun (the Hydra joblib launcher, two loky workers) stopped by Ctrl-C or SIGTERM: one
+line, exit 130 / 143, no traceback, its workers (and their resource trackers) gone, its jobs
+in progress recorded ``interrupted`` -- not orphaned workers that finish and record
+``finished``."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _children(pid: int) -> set[int]:
+    out: set[int] = set()
+    try:
+        for tid in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{tid}/children") as fh:
+                out |= {int(c) for c in fh.read().split()}
+    except OSError:
+        pass
+    return out
+
+
+def _descendants(pid: int) -> set[int]:
+    seen, todo = set(), [pid]
+    while todo:
+        for c in _children(todo.pop()) - seen:
+            seen.add(c)
+            todo.append(c)
+    return seen
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rpartition(")")[2].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _naming(text: str) -> set[int]:
+    """Live processes whose command line or environment names ``text`` (the sweep folder)."""
+    found = set()
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            blob = Path(f"/proc/{d}/cmdline").read_bytes() + Path(f"/proc/{d}/environ").read_bytes()
+        except OSError:
+            continue
+        if text.encode() in blob and _alive(int(d)):
+            found.add(int(d))
+    return found - {os.getpid()}
+
+
+def _records(store: Path) -> list[dict]:
+    out = []
+    for p in store.glob("**/run.json"):
+        try:
+            out.append(json.loads(p.read_text()))
+        except (OSError, ValueError):  # being written
+            pass
+    return out
+
+
+@pytest.mark.parametrize("sig, group", [(signal.SIGINT, True), (signal.SIGTERM, False)],
+                         ids=["ctrl-c", "kill-TERM-driver"])
+def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig, group):
+    store, sweep = tmp_path / "runs", tmp_path / "sweep"
+    env = dict(os.environ, ASSEMBLYCOMPLETE_RUNS=str(store), MPLBACKEND="Agg")
+    proc = subprocess.Popen([sys.executable, "experiments/complete.py", "experiment=complete_smoke",
+                             f"hydra.sweep.dir={sweep}"], cwd=REPO, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            running = [r for r in _records(store) if r.get("status") == "running"]
+            if len(running) == 2:  # both jobs have started in the workers
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None and len(running) == 2, "the multirun ended before both jobs ran"
+        time.sleep(1.0)
+        kids = _descendants(proc.pid)
+        assert len(kids) >= 2
+        if group:
+            os.killpg(proc.pid, sig)
+        else:
+            proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 128 + sig, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    lines = [ln for ln in err.splitlines() if ln.startswith("error:")]
+    assert lines == [f"error: interrupted by {signal.Signals(sig).name}; worker processes stopped, "
+                     f"the jobs in progress recorded interrupted"], err
+    deadline = time.monotonic() + 5  # give the resource trackers a moment to unlink and end
+    while time.monotonic() < deadline and (any(_alive(k) for k in kids) or _naming(str(sweep))):
+        time.sleep(0.1)
+    assert not any(_alive(k) for k in kids), "the multirun's workers outlived it"
+    assert not _naming(str(sweep)), "a process of the multirun is left"
+    records = _records(store)
+    assert len(records) == 2
+    assert {r["status"] for r in records} == {"interrupted"}, [r["status"] for r in records]
+    assert all(signal.Signals(sig).name in r["error"]["message"] for r in records)
+    assert not list(sweep.glob("*.md"))  # no table from a stopped sweep
