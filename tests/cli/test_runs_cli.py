@@ -263,9 +263,11 @@ def test_sigterm_marks_an_experiment_job_interrupted(tmp_path):
         _, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
-    assert proc.returncode == -signal.SIGTERM, err[-2000:]  # it still ends as SIGTERM ends a process
+    assert proc.returncode == 128 + signal.SIGTERM, err[-2000:]  # the signal watcher's exit, as for a command
+    assert err.endswith("error: interrupted by SIGTERM; worker processes stopped, the jobs in progress recorded "
+                        "interrupted\n"), err[-2000:]
     r = RunStore(store).get(run["id"])
-    assert r["status"] == "interrupted" and r["error"]["type"] == "RunInterrupted" and r["kind"] == "align"
+    assert r["status"] == "interrupted" and r["error"]["type"] == "Interrupted" and r["kind"] == "align"
     assert r["error"]["message"] == "interrupted by SIGTERM" and r["ended"]
 
 

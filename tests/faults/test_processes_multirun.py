@@ -72,46 +72,79 @@ def _records(store: Path) -> list[dict]:
     return out
 
 
-@pytest.mark.parametrize("sig, group", [(signal.SIGINT, True), (signal.SIGTERM, False)],
-                         ids=["ctrl-c", "kill-TERM-driver"])
-def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig, group):
+def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path, set[int]]:
+    """The smallest multirun through the joblib launcher, once both its jobs run in the
+    workers; returns the driver, the store, the sweep folder and the driver's descendants."""
     store, sweep = tmp_path / "runs", tmp_path / "sweep"
     env = dict(os.environ, ASSEMBLYCOMPLETE_RUNS=str(store), MPLBACKEND="Agg")
     proc = subprocess.Popen([sys.executable, "experiments/complete.py", "experiment=complete_smoke",
                              f"hydra.sweep.dir={sweep}"], cwd=REPO, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and proc.poll() is None:
-            running = [r for r in _records(store) if r.get("status") == "running"]
-            if len(running) == 2:  # both jobs have started in the workers
-                break
-            time.sleep(0.1)
-        assert proc.poll() is None and len(running) == 2, "the multirun ended before both jobs ran"
+    deadline = time.monotonic() + 120
+    running: list[dict] = []
+    while time.monotonic() < deadline and proc.poll() is None:
+        running = [r for r in _records(store) if r.get("status") == "running"]
+        if len(running) == 2:  # both jobs have started in the workers
+            break
+        time.sleep(0.1)
+    if proc.poll() is None and len(running) == 2:
         time.sleep(1.0)
         kids = _descendants(proc.pid)
-        assert len(kids) >= 2
+        if len(kids) >= 2:
+            return proc, store, sweep, kids
+    _kill(proc)
+    pytest.fail("the multirun ended before both its jobs ran in the workers")
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def _gone(kids: set[int], sweep: Path) -> bool:
+    deadline = time.monotonic() + 5  # give the resource trackers a moment to unlink and end
+    while time.monotonic() < deadline and (any(_alive(k) for k in kids) or _naming(str(sweep))):
+        time.sleep(0.1)
+    return not any(_alive(k) for k in kids) and not _naming(str(sweep))
+
+
+@pytest.mark.parametrize("sig, group", [(signal.SIGINT, True), (signal.SIGTERM, False)],
+                         ids=["ctrl-c", "kill-TERM-driver"])
+def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig, group):
+    proc, store, sweep, kids = _start(tmp_path)
+    try:
         if group:
             os.killpg(proc.pid, sig)
         else:
             proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        _kill(proc)
     assert proc.returncode == 128 + sig, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
     lines = [ln for ln in err.splitlines() if ln.startswith("error:")]
     assert lines == [f"error: interrupted by {signal.Signals(sig).name}; worker processes stopped, "
                      f"the jobs in progress recorded interrupted"], err
-    deadline = time.monotonic() + 5  # give the resource trackers a moment to unlink and end
-    while time.monotonic() < deadline and (any(_alive(k) for k in kids) or _naming(str(sweep))):
-        time.sleep(0.1)
-    assert not any(_alive(k) for k in kids), "the multirun's workers outlived it"
-    assert not _naming(str(sweep)), "a process of the multirun is left"
+    assert _gone(kids, sweep), "a process of the multirun outlived it"
     records = _records(store)
     assert len(records) == 2
     assert {r["status"] for r in records} == {"interrupted"}, [r["status"] for r in records]
     assert all(signal.Signals(sig).name in r["error"]["message"] for r in records)
     assert not list(sweep.glob("*.md"))  # no table from a stopped sweep
+
+
+@pytest.mark.slow
+def test_a_killed_multirun_driver_takes_its_workers_along(tmp_path):
+    """SIGKILL of the driver (no handler runs): the jobs in the loky workers die with it
+    (parent-death signal) instead of finishing orphaned; no leaked-semaphore warning."""
+    proc, store, sweep, kids = _start(tmp_path)
+    try:
+        proc.kill()
+        _, err = proc.communicate(timeout=60)  # EOF once every holder of stderr has ended
+    finally:
+        _kill(proc)
+    assert proc.returncode == -signal.SIGKILL
+    assert _gone(kids, sweep), "a worker of the killed multirun is left"
+    assert "leaked" not in err, err
+    assert [r["status"] for r in _records(store)] == ["running", "running"]  # never "finished"

@@ -123,8 +123,8 @@ def _join_sweep() -> None:
     """In a job of a multirun that runs in a worker of the driver (joblib/loky): accept SIGTERM,
     ignore Ctrl-C (the driver stops us) and die with the driver, even when it is SIGKILLed."""
     driver = os.environ.get(DRIVER_ENV)
-    if not driver or not driver.isdigit() or int(driver) == os.getpid():
-        return
+    if not driver or not driver.isdigit() or os.getppid() != int(driver):  # the driver itself, or a
+        return  # job started some other way (a launcher's own process in between)
     from assemblycomplete.geometry.processes import prepare_worker
 
     prepare_worker()
