@@ -136,7 +136,7 @@ def test_sigkill_of_match_leaves_no_process_and_no_semaphore_warning(library):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == -signal.SIGKILL
-    assert "leaked" not in err, err
+    assert "leaked" not in err and "Traceback" not in err, err
     assert _all_gone(kids, 10), "processes outlived a killed parent"
 
 
@@ -262,7 +262,12 @@ def test_leocad_and_its_x_server_end_with_the_command(tmp_path, sig):
     assert list((tmp_path / "tmp").iterdir()) == []
 
 
-def test_sighup_marks_a_complete_run_interrupted(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGHUP, signal.SIGKILL], ids=["HUP", "KILL"])
+def test_a_stopped_complete_run(tmp_path, sig):
+    """SIGHUP: exit 129, the run recorded interrupted by SIGHUP. SIGKILL: no process left, no
+    warning from a surviving resource tracker; the record, left running, is read interrupted."""
+    from assemblycomplete.evaluation.runs import RunStore
+
     store = tmp_path / "runs"
     out = tmp_path / "out"
     env = dict(os.environ, ASSEMBLYCOMPLETE_RUNS=str(store))
@@ -271,16 +276,25 @@ def test_sighup_marks_a_complete_run_interrupted(tmp_path):
     try:
         _wait(lambda: any(store.glob("**/run.json")), proc=proc)
         time.sleep(1.0)  # the run is registered as active just after its record is written
-        proc.send_signal(signal.SIGHUP)
+        kids = _descendants(proc.pid)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 129, err
-    assert err.startswith("error: interrupted by SIGHUP") and "Traceback" not in err
-    (record,) = [json.loads(p.read_text()) for p in store.glob("**/run.json")]
-    assert record["status"] == "interrupted" and "SIGHUP" in record["error"]["message"]
+    assert "Traceback" not in err and "leaked" not in err, err
+    assert _all_gone(kids, 10), "processes left behind"
     assert not out.exists()
+    (path,) = store.glob("**/run.json")
+    record = json.loads(path.read_text())
+    if sig == signal.SIGKILL:
+        assert proc.returncode == -signal.SIGKILL
+        assert record["status"] == "running"
+        assert [r["status"] for r in RunStore(store).records()] == ["interrupted"]  # its process is gone
+    else:
+        assert proc.returncode == 129, err
+        assert err == "error: interrupted by SIGHUP; worker processes stopped, nothing written\n"
+        assert record["status"] == "interrupted" and record["error"]["message"] == "interrupted by SIGHUP"
 
 
 def test_jobs_beyond_the_cpus_are_capped(library, tmp_path, capsys, monkeypatch):

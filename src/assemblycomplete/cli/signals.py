@@ -31,7 +31,14 @@ of the command they unlink the semaphores it left, and that (their purpose) is n
 
 _ON_STOP: list[Callable[[str], None]] = []
 
-if "--multiprocessing-fork" in sys.argv[1:] and sys.platform.startswith("linux"):
+def _spawned_worker() -> bool:
+    """Whether this process is a ``multiprocessing`` worker still starting (importing the
+    command's main module before it reads the rest of its start-up data)."""
+    mp = sys.modules.get("multiprocessing.process")
+    return mp is not None and bool(getattr(mp.current_process(), "_inheriting", False))
+
+
+if _spawned_worker() and sys.platform.startswith("linux"):
     # a pool worker of the command, importing the command's main module before it reads its
     # start-up data: it dies with the command already now (PR_SET_PDEATHSIG), not only once its
     # initializer runs -- killed meanwhile, the command would leave it printing a traceback
@@ -43,6 +50,21 @@ if "--multiprocessing-fork" in sys.argv[1:] and sys.platform.startswith("linux")
             os._exit(1)
     except (OSError, AttributeError):  # pragma: no cover
         pass
+    _PARENT = os.getppid()
+
+    def _orphan_quietly(*exc) -> None:
+        """A worker whose start-up data was cut off because the command was killed meanwhile
+        (``pickle data was truncated``) ends without a traceback; any other error is printed."""
+        import time
+
+        deadline = time.monotonic() + 0.5  # the parent-death signal or the new parent is on its way
+        while os.getppid() == _PARENT and time.monotonic() < deadline:
+            time.sleep(0.01)
+        if os.getppid() != _PARENT:
+            os._exit(1)
+        sys.__excepthook__(*exc)
+
+    sys.excepthook = _orphan_quietly
 _STOPPING = threading.Event()
 
 
