@@ -88,12 +88,19 @@ def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path, set[int]]:
             break
         time.sleep(0.1)
     if proc.poll() is None and len(running) == 2:
-        time.sleep(1.0)
+        time.sleep(0.5)
         kids = _descendants(proc.pid)
         if len(kids) >= 2:
             return proc, store, sweep, kids
     _kill(proc)
     pytest.fail("the multirun ended before both its jobs ran in the workers")
+
+
+def _epoch(iso: str) -> float:
+    """Seconds since the epoch of a record's UTC time stamp (``2026-01-02T03:04:05.123456Z``)."""
+    import datetime as dt
+
+    return dt.datetime.strptime(iso, "%Y-%m-%dT%H:%M:%S.%fZ").replace(tzinfo=dt.UTC).timestamp()
 
 
 def _kill(proc: subprocess.Popen) -> None:
@@ -114,6 +121,7 @@ def _gone(kids: set[int], sweep: Path) -> bool:
 def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig, group):
     proc, store, sweep, kids = _start(tmp_path)
     try:
+        signalled = time.time()
         if group:
             os.killpg(proc.pid, sig)
         else:
@@ -129,8 +137,12 @@ def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig
     assert _gone(kids, sweep), "a process of the multirun outlived it"
     records = _records(store)
     assert len(records) == 2
-    assert {r["status"] for r in records} == {"interrupted"}, [r["status"] for r in records]
-    assert all(signal.Signals(sig).name in r["error"]["message"] for r in records)
+    # a tiny job may have finished just before the signal; none finishes after it
+    done = [r for r in records if r["status"] == "finished"]
+    assert all(_epoch(r["ended"]) < signalled + 0.5 for r in done), done
+    stopped = [r for r in records if r["status"] != "finished"]
+    assert stopped and {r["status"] for r in stopped} == {"interrupted"}, [r["status"] for r in records]
+    assert all(signal.Signals(sig).name in r["error"]["message"] for r in stopped)
     assert not list(sweep.glob("*.md"))  # no table from a stopped sweep
 
 
@@ -140,6 +152,7 @@ def test_a_killed_multirun_driver_takes_its_workers_along(tmp_path):
     (parent-death signal) instead of finishing orphaned; no leaked-semaphore warning."""
     proc, store, sweep, kids = _start(tmp_path)
     try:
+        killed = time.time()
         proc.kill()
         _, err = proc.communicate(timeout=60)  # EOF once every holder of stderr has ended
     finally:
@@ -147,4 +160,7 @@ def test_a_killed_multirun_driver_takes_its_workers_along(tmp_path):
     assert proc.returncode == -signal.SIGKILL
     assert _gone(kids, sweep), "a worker of the killed multirun is left"
     assert "leaked" not in err, err
-    assert [r["status"] for r in _records(store)] == ["running", "running"]  # never "finished"
+    time.sleep(3.0)  # an orphaned worker would go on and record its job finished
+    statuses = [r["status"] for r in _records(store)]
+    assert len(statuses) == 2 and "running" in statuses, statuses
+    assert all(_epoch(r["ended"]) < killed + 0.5 for r in _records(store) if r["status"] == "finished")
