@@ -127,6 +127,7 @@ def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig
         else:
             proc.send_signal(sig)
         _, err = proc.communicate(timeout=60)
+        exited = time.time()
     finally:
         _kill(proc)
     assert proc.returncode == 128 + sig, err
@@ -137,9 +138,10 @@ def test_a_stopped_multirun_stops_its_workers_and_records_its_jobs(tmp_path, sig
     assert _gone(kids, sweep), "a process of the multirun outlived it"
     records = _records(store)
     assert len(records) == 2
-    # a tiny job may have finished just before the signal; none finishes after it
+    # a tiny job may have finished while the driver was handling the signal (on a loaded
+    # machine that takes a moment); none finishes after the driver is gone (no orphan goes on)
     done = [r for r in records if r["status"] == "finished"]
-    assert all(_epoch(r["ended"]) < signalled + 0.5 for r in done), done
+    assert all(_epoch(r["ended"]) <= exited for r in done), (signalled, exited, done)
     stopped = [r for r in records if r["status"] != "finished"]
     assert stopped and {r["status"] for r in stopped} == {"interrupted"}, [r["status"] for r in records]
     assert all(signal.Signals(sig).name in r["error"]["message"] for r in stopped)

@@ -166,6 +166,7 @@ def _silence_stderr() -> int:
 def _stop(signum: int, message: str = "worker processes stopped, outputs left as they were") -> None:
     _STOPPING.set()
     err = _silence_stderr()
+    _call("assemblycomplete.geometry.processes", "set_notes_fd", err)  # notes of the clean-up still shown
     try:
         name = signal.Signals(signum).name
         _call("assemblycomplete.geometry.processes", "stop_children")

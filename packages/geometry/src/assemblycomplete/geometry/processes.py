@@ -39,6 +39,27 @@ _GROUPS: set[int] = set()
 """Process groups of external programs in progress (killed by :func:`stop_children`)."""
 
 
+_NOTES_FD = 2
+"""Where a note written off the main thread goes (:func:`note`): standard error, or, while a
+stop signal is being handled, the copy of it the signal watcher kept (it points the real
+descriptor 2 at ``/dev/null`` so the dying threads' and children's messages are not shown)."""
+
+
+def set_notes_fd(fd: int) -> None:
+    """Send the notes of :func:`note` to ``fd`` (the signal watcher's copy of standard error)."""
+    global _NOTES_FD
+    _NOTES_FD = fd
+
+
+def note(text: str) -> None:
+    """One line on standard error that must be seen even while a stop signal is handled (e.g.
+    where an interrupted run's episode log was kept); ``os.write``, safe off the main thread."""
+    try:
+        os.write(_NOTES_FD, (text + "\n").encode(errors="replace"))
+    except OSError:
+        pass
+
+
 def track_group(pgid: int, running: bool = True) -> None:
     """Register (or, ``running=False``, forget) the process group of an external program
     started with ``start_new_session=True``, so that :func:`stop_children` kills it too."""

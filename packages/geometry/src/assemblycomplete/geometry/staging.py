@@ -123,13 +123,17 @@ def _out_path(out: Path, stage: Path, exc: OSError, keep: Iterable[str] = ()) ->
 
 
 def _say(text: str) -> None:
-    """A line on stderr; ``os.write`` off the main thread (the signal watcher may call this while
-    the main thread holds ``sys.stderr``)."""
+    """A line on stderr, written with ``os.write`` (``processes.note``): the signal watcher may
+    call this while the main thread holds ``sys.stderr``, or after pointing descriptor 2 at
+    ``/dev/null`` for the dying threads (a note of the clean-up must still be seen)."""
+    from .processes import note
+
     if threading.current_thread() is threading.main_thread():
-        sys.stderr.write(text + "\n")
-        sys.stderr.flush()
-    else:
-        os.write(2, (text + "\n").encode(errors="replace"))
+        try:
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+    note(text)
 
 
 def _interrupted_folder(out: Path, pid: str, when: float) -> Path:
