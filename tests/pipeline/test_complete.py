@@ -19,7 +19,7 @@ from assemblycomplete.cli.main import main
 
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"reference", "initial_s_com", "final_s_com", "iou", "bricks_given", "bricks_added", "stable", "max_score",
-        "input_stable", "seconds", "outputs"}
+        "input_stable", "timed_out", "ended", "time_limit", "seconds", "outputs"}
 
 
 def _run(capsys, *args):
@@ -109,7 +109,7 @@ def test_bad_input_is_a_clear_error_and_writes_nothing(tmp_path, capsys, case):
         expect = "seed must be an integer"
     elif case == "bad_agent_seed":
         extra = ["--agent", "random", "--", "agent.seed=abc"]
-        expect = "agent: "
+        expect = "agent.seed='abc': a seed must be an integer"
     else:
         src = tmp_path / "nope.ldr"
         expect = "no such file"

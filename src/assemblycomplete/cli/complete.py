@@ -104,6 +104,7 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline import default_out_dir
+    from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
     from assemblycomplete.pipeline.run import complete_and_write
     from assemblycomplete.pipeline.tracking import tracked
@@ -116,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
         cfg = compose(overrides)
     except ConfigError as exc:
         raise CliError(str(exc)) from None
+    check_config(cfg, "complete", overrides)  # groups, seeds, device, weights, paths: before any work
     out = Path(cfg.complete.out) if cfg.complete.out else default_out_dir(str(src))
     if (args.renderer or args.bricks_per_step is not None) and not cfg.complete.instructions:
         raise CliError("--renderer and --bricks-per-step shape the building instructions: add --instructions")
@@ -128,14 +130,20 @@ def run(args: argparse.Namespace) -> int:
         print_json(summary)
         return 0
     m = result.metrics
-    stable = f"stable (max score {summary['max_score']:.3f})" if summary["stable"] else "NOT stable"
+    stable = (f"stable (max score {summary['max_score']:.3f})" if summary["stable"] else "NOT stable"
+              if summary["stable"] is not None else "stability not analysed (the time limit passed)")
     print(f"{src}: completed towards {result.reference.name} ({result.reference.source}): "
           f"{summary['bricks_given']} bricks given, {summary['bricks_added']} added")
     print(f"  S_com to the reference {m['initial_s_com']:.4f} -> {m['final_s_com']:.4f}, IoU {m['iou']:.4f}; {stable}"
-          + ("" if summary["input_stable"] else "; the input itself did not stand"))
+          + ("" if summary["input_stable"] is not False else "; the input itself did not stand"))
     if m.get("truth_s_com") is not None:
         print(f"  against the ground truth: S_com {m['truth_initial_s_com']:.4f} -> {m['truth_s_com']:.4f}, "
               f"IoU {m['truth_initial_iou']:.4f} -> {m['truth_iou']:.4f}")
+    if summary["timed_out"]:  # a partial result (exit 0: what was built by then is valid; docs/completion.md)
+        print(f"  stopped at the time limit of {summary['time_limit']:g} s after {summary['bricks_added']} bricks "
+              "(complete.time_limit): the result is what was built by then")
+    elif summary["ended"] == "step_limit":
+        print(f"  stopped at the step limit after {summary['bricks_added']} bricks (env.max_steps)")
     print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
     print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
     return 0

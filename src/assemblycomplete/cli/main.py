@@ -8,19 +8,22 @@ Each subcommand lives in its own module ``assemblycomplete.cli.<name>`` exposing
 ``OSError`` exit 2, bad arguments exit 2 through argparse. A new subcommand only raises; it
 never prints its own ``error:`` line. :func:`console` (the ``assemblycomplete`` script and
 ``python -m assemblycomplete.cli.main``) adds the signal handling: ``SIGTERM``/``SIGINT`` stop
-the worker processes and exit 143/130.
+the worker processes and exit 143/130. A reader of stdout that goes away (``| head -1``) ends the
+command quietly with exit 141 (:data:`CLOSED_STDOUT`).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from assemblycomplete.geometry.errors import AssemblyError, os_reason
 from assemblycomplete.geometry.limits import current_limits
 
 from .common import CliError, install_signal_watcher
+from .options import refuse_empty_values
 
 SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo",
                "instructions", "runs")
@@ -35,7 +38,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in SUBCOMMANDS:
         importlib.import_module(f"assemblycomplete.cli.{name}").register(sub)
+    refuse_empty_values(parser)  # an empty value never means "the default" (cli/options.py)
     return parser
+
+
+CLOSED_STDOUT = 141
+"""The exit code when the reader of stdout went away (``| head -1``): 128 + SIGPIPE, what a
+shell reports for a program killed by the broken pipe; no error line is printed."""
 
 
 def _error(message: str) -> int:
@@ -67,6 +76,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except (AssemblyError, CliError) as exc:
         return _error(str(exc))
+    except BrokenPipeError as exc:  # stdout closed by the reader (`| head -1`): end quietly
+        if exc.filename is not None:
+            return _error(f"{exc.filename}: {os_reason(exc)}")
+        return CLOSED_STDOUT
     except OSError as exc:  # a file the command opened itself (the readers raise FileAccessError)
         where = exc.filename if exc.filename is not None else "i/o"
         return _error(f"{where}: {os_reason(exc)}")
@@ -76,7 +89,18 @@ def console() -> None:
     """The console script: signals first (``SIGTERM``/``SIGINT`` stop the command and its
     workers, exit 143/130, nothing written), then :func:`main`."""
     install_signal_watcher()
-    sys.exit(main())
+    rc = main()
+    try:  # what is still buffered: a reader that went away is not an error (CLOSED_STDOUT)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        rc = CLOSED_STDOUT
+    if rc == CLOSED_STDOUT:  # the interpreter's own flush at exit must not complain either
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+    sys.exit(rc)
 
 
 if __name__ == "__main__":

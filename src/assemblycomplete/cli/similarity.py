@@ -49,8 +49,8 @@ def register(subparsers) -> None:
     p.add_argument("a", metavar="A", help="current model (.json, .ldr, .mpd, .txt or voxel .npy)")
     p.add_argument("b", metavar="B", help="reference model")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--alpha", type=real(lo=0.0), default=0.5, help="weight of exp(-D_CD) in S_com (default 0.5)")
-    p.add_argument("--beta", type=real(lo=0.0), default=0.5, help="weight of S_feat in S_com (default 0.5)")
+    p.add_argument("--alpha", type=real(0.0, 1.0), default=0.5, help="weight of exp(-D_CD) in S_com, 0 to 1 (default 0.5)")
+    p.add_argument("--beta", type=real(0.0, 1.0), default=0.5, help="weight of S_feat in S_com, 0 to 1 (default 0.5)")
     add_ldraw_library(p)
     p.set_defaults(func=run)
 
@@ -62,8 +62,8 @@ def _load(path: str, ldraw_library: str | None = None) -> np.ndarray:
 
 
 def _check_weight(name: str, value: float) -> None:
-    if not math.isfinite(value) or value < 0:
-        raise CliError(f"--{name} must be a finite number >= 0, got {value}")
+    if not math.isfinite(value) or not 0 <= value <= 1:  # (S_com is a weighted sum of two scores in [0, 1])
+        raise CliError(f"--{name} must be a number from 0 to 1, got {value}")
 
 
 def compare(path_a: str, path_b: str, alpha: float = 0.5, beta: float = 0.5, *,

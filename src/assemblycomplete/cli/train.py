@@ -28,6 +28,7 @@ def register(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
     from assemblycomplete.pipeline.tracking import tracked
     from assemblycomplete.pipeline.train import run_training
@@ -45,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
         cfg = compose(ov + list(args.overrides))
     except ConfigError as exc:
         raise CliError(str(exc)) from None
+    check_config(cfg, "train", ov + list(args.overrides))  # groups, seeds, devices, paths: before any work
     with tracked("train", cfg=cfg, overrides=ov + list(args.overrides)):  # a run of the run store (docs/tracking.md)
         summary = run_training(cfg, resume=args.resume, progress=bool(cfg.train.progress) and sys.stderr.isatty())
     if args.json:

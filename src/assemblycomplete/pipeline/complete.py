@@ -32,6 +32,7 @@ from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.processes import available_cpus
 from omegaconf import DictConfig, OmegaConf
 
+from .budget import analysed, ended_by, grace, verdict
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
 
 
@@ -95,9 +96,12 @@ class CompletionResult:
             "iou": m["iou"],
             "bricks_given": self.bricks_given,
             "bricks_added": self.bricks_added,
-            "stable": bool(self.stability.stable),
+            "stable": verdict(self.stability),
             "max_score": float(self.stability.max_score),
-            "input_stable": bool(self.input_stability.stable),
+            "input_stable": verdict(self.input_stability),
+            "timed_out": bool(m.get("timed_out", False)),
+            "ended": m.get("ended"),
+            "time_limit": m.get("time_limit"),
             "seconds": dict(self.seconds),
             "outputs": dict(outputs or {}),
         }
@@ -118,11 +122,6 @@ def _instantiate(node, what: str, **kwargs):
         raise
 
 
-def check_seed(cfg: DictConfig) -> None:
-    """``seed`` must be an integer (or null); checked before anything runs."""
-    seed = cfg.get("seed")
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
-        raise CompletionError(f"seed must be an integer, got {seed!r}")
 
 
 def make_agent(cfg: DictConfig):
@@ -298,9 +297,13 @@ def run_completion(
     be None."""
     from assemblycomplete.agents import EpisodeResult, TimeLimitExceeded, run_episode, time_limit
     from assemblycomplete.env import AssemblyCompleteEnv, CompletionTask, EnvConfig
-    from assemblycomplete.geometry.stability import analyze
+    from assemblycomplete.geometry.stability.highs import SolveTimeLimit, solve_deadline
+    from assemblycomplete.inference.pointcloud import InferenceError
+
+    from .config_checks import check_config
 
     t_total = time.perf_counter()
+    check_config(cfg, "complete")  # (the command line has checked it already; experiments/ have not)
     cc = cfg.complete
     if not cc.get("input"):
         raise CompletionError("no input model given (complete.input)")
@@ -310,7 +313,6 @@ def run_completion(
         env_cfg = EnvConfig.from_any(_as_dict(cfg.env))
     except (TypeError, ValueError) as exc:
         raise CompletionError(f"config: {exc}") from None
-    check_seed(cfg)
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     grid = env_cfg.grid_size
     raw, declared = load_input(input_file, ldraw_library=_library(cc))
@@ -325,7 +327,10 @@ def run_completion(
         if recorded is not None:
             truth = move(recorded, offset, grid, file=input_file, what="ground truth")
     t_match = time.perf_counter()
-    reference, target, match_s = resolve_target(cfg, query, offset, input_file)
+    try:
+        reference, target, match_s = resolve_target(cfg, query, offset, input_file)
+    except InferenceError as exc:  # (too few voxels to register, ...): about the input file
+        raise exc.located(file=input_file) from None
     # a match read from the cache is charged what it took when computed, not the lookup
     charge = match_s - (time.perf_counter() - t_match)
     if not target.any():
@@ -340,9 +345,9 @@ def run_completion(
                           truth=truth.occupancy.copy() if truth is not None else None)
     env = None
     try:  # the first state's masks (the exact stability rule's on a large structure) may take long
-        with time_limit(left()):
+        with time_limit(left()), solve_deadline(left()):  # (an LP solve is cut by the solver's own limit)
             env = AssemblyCompleteEnv(task, config=env_cfg)
-    except TimeLimitExceeded:
+    except (TimeLimitExceeded, SolveTimeLimit):
         pass
     target_s = time.perf_counter() - t0
     if on_start is not None and env is not None:
@@ -370,12 +375,17 @@ def run_completion(
     else:
         final = env.assembly.copy()
     final.name = f"{query.name or task.name} completed"
+    ended = ended_by(episode, target, final.occupancy)
     # bricks_given: the first bricks are the input (what `assemblycomplete instructions` starts from)
     final.metadata = {"completed_from": input_file, "reference": reference.name, "bricks_given": len(query)}
     t0 = time.perf_counter()
-    stability = analyze(final, rule=env_cfg.stability_rule)
+
+    def remaining() -> float | None:  # the final analyses: the limit's rest and its grace (docs/completion.md)
+        return None if limit is None else limit + grace(limit) - (time.perf_counter() - t_total + charge - hooks_s)
+
+    stability = analysed(final, env_cfg.stability_rule, remaining, limit)
     stability_s = time.perf_counter() - t0
-    input_stability = analyze(query, rule=env_cfg.stability_rule)
+    input_stability = analysed(query, env_cfg.stability_rule, remaining, limit)
     metrics = _metrics(target, query.occupancy, final.occupancy, task.truth, env_cfg.alpha, env_cfg.beta)
     metrics.update(
         reference=reference.name,
@@ -393,14 +403,16 @@ def run_completion(
         terminated=episode.terminated,
         truncated=episode.truncated,
         total_reward=episode.total_reward,
-        stable=bool(stability.stable),
+        stable=verdict(stability),
+        stability_analysed=verdict(stability) is not None,
         max_score=float(stability.max_score),
         collapsing=list(stability.collapsing),
-        input_stable=bool(input_stability.stable),
+        input_stable=verdict(input_stability),
         input_collapsing=list(input_stability.collapsing),
         truth_known=task.truth is not None,
         time_limit=limit,
         timed_out=bool(episode.timed_out),
+        ended=ended,
         match_cached=bool(reference.cached),
     )
     stage: dict[str, float] = {}

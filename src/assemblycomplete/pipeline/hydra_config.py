@@ -40,7 +40,7 @@ def compose(overrides: Sequence[str] = (), *, config_name: str = "config") -> Di
     try:
         with initialize_config_dir(version_base="1.3", config_dir=str(CONF_DIR), job_name="complete"):
             return hydra_compose(config_name=config_name, overrides=list(overrides))
-    except (HydraException, OmegaConfBaseException) as exc:
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:  # (`env=null`: a ValueError)
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ConfigError(f"config overrides {' '.join(overrides)!r}: {msg}") from None
     finally:

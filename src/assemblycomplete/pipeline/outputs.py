@@ -69,7 +69,7 @@ def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
             "ranking": result.reference.ranking,
         },
         stability={
-            "stable": bool(result.stability.stable),
+            "stable": None if result.stability.stable is None else bool(result.stability.stable),
             "max_score": float(result.stability.max_score),
             "scores": [float(v) for v in result.stability.scores],
             "collapsing": list(result.stability.collapsing),
@@ -85,6 +85,7 @@ def draw_before_after(result, path: Path) -> None:
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
     from assemblycomplete.geometry.render import HEIGHT_RATIO, draw_assembly
+    from assemblycomplete.geometry.render_cells import draw_cells
 
     final = result.final
     n_given = len(result.input)
@@ -101,15 +102,21 @@ def draw_before_after(result, path: Path) -> None:
     lo = np.argwhere(both).min(axis=0)
     hi = np.argwhere(both).max(axis=0) + 1
     sub = t[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
-    ax.voxels(sub, facecolors=(1.0, 0.55, 0.1, 0.35), edgecolors=(0.7, 0.35, 0.0, 0.25), linewidth=0.2)
+    # the target's outer surface within a face budget (ax.voxels took minutes on large targets)
+    k = draw_cells(ax, np.where(sub, 0, -1), [(1.0, 0.55, 0.1)], alpha=0.35, edge=(0.7, 0.35, 0.0, 0.25))
     ext = (hi - lo).astype(float)
+    ax.set_xlim(0, ext[0])
+    ax.set_ylim(0, ext[1])
+    ax.set_zlim(0, ext[2])
     ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))
     ax.view_init(elev=28, azim=-58)
     ax.set_axis_off()
     m = result.metrics
-    ax.set_title(f"reference: {result.reference.name} ({result.reference.source}), aligned", fontsize=8, pad=0)
+    note = f"\n(drawn simplified: blocks of {k}x{k}x{k} cells)" if k > 1 else ""
+    ax.set_title(f"reference: {result.reference.name} ({result.reference.source}), aligned{note}", fontsize=8, pad=0)
     ax = fig.add_subplot(1, 3, 3, projection="3d")
-    stable = "stable" if result.stability.stable else "NOT stable"
+    stable = {True: "stable", False: "NOT stable", None: "stability not analysed (time limit)"}[
+        None if result.stability.stable is None else bool(result.stability.stable)]
     draw_assembly(ax, final, colors=colours, box=final,
                   title=f"result: +{len(final) - n_given} bricks, S_com {m['initial_s_com']:.3f} -> "
                         f"{m['final_s_com']:.3f}, {stable}")

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.geometry.errors import FileAccessError, SettingError
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
@@ -74,10 +74,10 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
         "interrupted": False,
         "metrics": {k: v for k, v in result.metrics.items() if not isinstance(v, (list, dict))},
         "stability": {
-            "stable": bool(result.stability.stable),
+            "stable": None if result.stability.stable is None else bool(result.stability.stable),
             "max_score": float(result.stability.max_score),
             "scores": [float(v) for v in result.stability.scores],
-            "input_stable": bool(result.input_stability.stable),
+            "input_stable": None if result.input_stability.stable is None else bool(result.input_stability.stable),
         },
         "seconds": dict(result.seconds),
     }
@@ -101,6 +101,15 @@ def instructions_options(cfg: DictConfig) -> dict[str, Any] | None:
     except ValueError as exc:
         raise SettingError(str(exc), file=f"complete.renderer={renderer!r}") from None
     return {"renderer": renderer, "bricks_per_step": per_step}
+
+
+def logged(out_dir: Path, call, *args):
+    """``call(*args)`` on the episode log; an ``OSError`` (a full disk: a failed write names no
+    file) is a ``FileAccessError`` naming the log."""
+    try:
+        return call(*args)
+    except OSError as exc:
+        raise FileAccessError.from_os(exc, Path(out_dir) / LOG_NAME, "write") from None
 
 
 def bar_progress(bar):
@@ -136,11 +145,12 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
             if out_dir.exists() and not out_dir.is_dir():
                 raise NotADirectoryError(20, "not a directory", str(out_dir))
             out_dir.mkdir(parents=True, exist_ok=True)
-            writer = EpisodeWriter(out_dir / LOG_NAME, episode_record(cfg, start, overrides))
+            record = episode_record(cfg, start, overrides)
+            writer = logged(out_dir, EpisodeWriter, out_dir / LOG_NAME, record)
 
     def on_step(env, rec) -> None:
         if writer is not None:
-            writer.step(rec.as_dict())
+            logged(out_dir, writer.step, rec.as_dict())
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
@@ -153,7 +163,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [],
                                 instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
-            writer.result(result_record(result))
+            logged(out_dir, writer.result, result_record(result))
     except BaseException:
         if writer is not None:
             env = state.get("env")
@@ -168,7 +178,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         raise
     finally:
         if writer is not None:
-            writer.close()
+            logged(out_dir, writer.close)
         if bar is not None:
             bar.close()
     return result, outputs

@@ -25,9 +25,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.geometry.errors import AssemblyError
 from omegaconf import DictConfig, OmegaConf
 
-from .complete import CompletionError, check_seed, resolve_target
+from .complete import CompletionError, resolve_target
+from .config_checks import check_config
 from .workspace import load_input, place_input
 
 
@@ -59,7 +61,10 @@ def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
         path = _library_path(str(name))
         model, declared = load_input(path)
         query, offset = place_input(model, grid, file=path, keep=declared)
-        _, target, _ = resolve_target(sub, query, offset, path)
+        try:
+            _, target, _ = resolve_target(sub, query, offset, path)
+        except AssemblyError as exc:  # (too few voxels to register, ...): about this input
+            raise exc.located(file=path) from None
         tasks.append(CompletionTask(query, target, name=Path(path).stem))
     return tasks
 
@@ -220,13 +225,13 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
     from assemblycomplete.env import EnvConfig
 
     t0 = time.perf_counter()
+    check_config(cfg, "train")  # (the command line has checked it already; experiments/ have not)
     out = Path(out_dir or cfg.train.out)
     try:
         ppo = PPOConfig.from_any(OmegaConf.to_container(cfg.ppo, resolve=True))
         env_config = EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True))
     except (TypeError, ValueError) as exc:  # before any matching: a bad option fails at once
         raise CompletionError(f"config: {exc}") from None
-    check_seed(cfg)
     resume = bool(resume or cfg.train.get("resume", False))
     checkpoint = None
     if resume:

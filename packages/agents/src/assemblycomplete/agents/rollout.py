@@ -85,10 +85,12 @@ def run_episode(
     are what was built (the step that was cut is not among them)."""
     t_start = time.perf_counter()
     result = EpisodeResult(time_limit=None if time_limit is None else float(time_limit))
-    try:
-        with _time_limit(time_limit) as limit:
+    from assemblycomplete.geometry.stability.highs import SolveTimeLimit, solve_deadline
+
+    try:  # (the timer cannot cut an LP solve, a C call: the solver's own limit does)
+        with _time_limit(time_limit) as limit, solve_deadline(time_limit):
             _run(env, agent, seed, reset, on_step, result, limit)
-    except TimeLimitExceeded:  # (an episode that ended as the limit passed did not time out)
+    except (TimeLimitExceeded, SolveTimeLimit):  # (an episode that ended as the limit passed did not time out)
         result.timed_out = not (result.terminated or result.truncated)
     result.seconds = time.perf_counter() - t_start
     return result

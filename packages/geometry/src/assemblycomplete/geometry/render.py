@@ -127,14 +127,29 @@ def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
 
 def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = None, elev: float = 28,
                   azim: float = -58, edge: str = "#1b1b1b", linewidth: float = 0.35, alpha: float | None = None,
-                  box: Assembly | None = None) -> None:
+                  box: Assembly | None = None) -> int:
     """Draw ``assembly`` into the 3-D axes ``ax`` (the cells of its fixed parts in
     :data:`FIXED_COLOUR`); ``box`` (default: the assembly itself) fixes the region shown, so
-    overlays can share one frame."""
+    overlays can share one frame. A model with more brick faces than
+    :data:`~.render_cells.MAX_FACES` is drawn as its outer surface, in blocks of cells where
+    needed (:mod:`.render_cells`: bounded cost), and the title says so. Returns the block size
+    (0: every brick drawn as a box)."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from .render_cells import MAX_FACES, draw_cells
+
     colours = brick_colours(assembly, colors)
-    polys, faces = _polygons(assembly, colours)
+    k = 0
+    if 6 * (len(assembly) + int(assembly.fixed_occupancy.sum())) > MAX_FACES:
+        labels = assembly.index.astype(np.int64)
+        labels[assembly.fixed_occupancy] = len(assembly)
+        k = draw_cells(ax, labels, [*colours, FIXED_COLOUR], height=HEIGHT_RATIO, edge=edge,
+                       linewidth=linewidth * 0.5, alpha=alpha)
+        note = "outer surface" + (f", blocks of {k}x{k}x{k} cells" if k > 1 else " of the cells")
+        title = f"{title}\n(drawn simplified: {note})" if title else f"(drawn simplified: {note})"
+        polys = []
+    else:
+        polys, faces = _polygons(assembly, colours)
     if polys:
         if alpha is not None:
             faces = [(r, g, b, alpha) for r, g, b, _ in faces]
@@ -155,6 +170,7 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
     ax.set_axis_off()
     if title:
         ax.set_title(title, fontsize=8, pad=0)
+    return k
 
 
 def figure_format(path: str | os.PathLike) -> str:

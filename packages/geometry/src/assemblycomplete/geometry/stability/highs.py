@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import os
 import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -102,14 +105,49 @@ def to_highs_lp(lp: LinearProgram, cost_scale: float = COST_SCALE):
     return h_lp
 
 
+class SolveTimeLimit(BaseException):  # noqa: N818 - a BaseException like KeyboardInterrupt: never swallowed
+    """The deadline of :func:`solve_deadline` passed during (or before) an LP solve."""
+
+
+_DEADLINE: list[float] = []
+
+
+@contextmanager
+def solve_deadline(seconds: float | None) -> Iterator[None]:
+    """Every LP solve inside the block stops when ``seconds`` (None: no limit) have passed,
+    raising :class:`SolveTimeLimit`: HiGHS's own ``time_limit``, since a ``SIGALRM`` timer
+    cannot cut a C call (one LP of a few thousand bricks takes a minute). Blocks nest (the
+    earliest deadline holds)."""
+    if seconds is None:
+        yield
+        return
+    _DEADLINE.append(time.perf_counter() + max(0.0, float(seconds)))
+    try:
+        yield
+    finally:
+        _DEADLINE.pop()
+
+
 def run_status(h, *, fail: bool = True) -> bool | None:
     """Run ``h``; True if it found an optimal solution, False if the LP is infeasible.
     Anything else (a solver failure) raises :class:`StabilityError`, or with ``fail=False``
-    returns None."""
+    returns None. Inside :func:`solve_deadline`, a solve past the deadline raises
+    :class:`SolveTimeLimit`."""
     import highspy
 
-    h.run()
+    if _DEADLINE:
+        left = min(_DEADLINE) - time.perf_counter()
+        if left <= 0:
+            raise SolveTimeLimit("the deadline passed before the LP solve")
+        h.setOptionValue("time_limit", float(left))
+    try:
+        h.run()
+    finally:
+        if _DEADLINE:
+            h.setOptionValue("time_limit", float("inf"))
     status = h.getModelStatus()
+    if status == highspy.HighsModelStatus.kTimeLimit:
+        raise SolveTimeLimit("the deadline passed during the LP solve")
     if status == highspy.HighsModelStatus.kOptimal:
         return True
     if status in (highspy.HighsModelStatus.kInfeasible, highspy.HighsModelStatus.kUnboundedOrInfeasible):
