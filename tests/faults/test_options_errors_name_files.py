@@ -50,3 +50,10 @@ def test_a_full_disk_while_logging_names_the_episode_log(capsys, tmp_path, monke
     err = one_error_line(capsys)
     assert err == f"error: {out / 'episode.mcap'}: cannot write: no space left on the device\n"
     assert not (out / "metrics.json").exists()  # and none of the other outputs
+
+
+def test_an_unknown_library_object_is_named_with_close_names_not_the_whole_library(capsys):
+    assert main(["library", "show", "chiar"]) == 2
+    err = one_error_line(capsys)
+    assert err.startswith("error: no library object 'chiar' (did you mean chair")
+    assert len(err) < 300  # (it listed all 490 names)

@@ -425,4 +425,10 @@ def find(name: str, *, directory: str | os.PathLike | None = None) -> LibraryObj
     for o in objs:
         if o.name == name:
             return o
-    raise KeyError(f"no library object {name!r} (known: {', '.join(o.name for o in objs)})")
+    import difflib
+
+    names = [o.name for o in objs]
+    close = difflib.get_close_matches(name, names, n=5, cutoff=0.5)
+    hint = f"did you mean {', '.join(close)}? " if close else ""
+    raise KeyError(f"no library object {name!r} ({hint}{len(names)} objects; `assemblycomplete library list "
+                   f"--incomplete` names them)")
