@@ -82,6 +82,7 @@ def job_row(result, cfg: DictConfig, case: str, log_file: str | None, removed: l
         "truncated": bool(m["truncated"]),
         "timed_out": bool(m["timed_out"]),
         "time_limit": m["time_limit"],
+        "ended": m.get("ended"),
         "stable": bool(m["stable"]),
         "max_score": m["max_score"],
         "input_stable": bool(m["input_stable"]),

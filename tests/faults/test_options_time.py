@@ -138,3 +138,15 @@ def test_a_tiny_limit_ends_a_large_run_within_the_limit_and_a_small_margin(capsy
     assert summary["timed_out"] is True and summary["stable"] is None  # not analysed: the limit passed
     # loading and writing (a bounded figure) are the margin; before: two full analyses, minutes
     assert took < limit + grace(limit) + 25, took
+
+
+def test_an_lp_solve_stops_at_the_deadline_and_later_solves_are_unlimited():
+    from assemblycomplete.geometry.stability import analyze
+    from assemblycomplete.geometry.stability.highs import SolveTimeLimit, solve_deadline
+
+    model = scattered(200)  # two layers; shortcuts=False: always an LP (no compression certificate)
+    with pytest.raises(SolveTimeLimit), solve_deadline(0.0):
+        analyze(model, shortcuts=False)
+    with solve_deadline(None):
+        assert analyze(model, shortcuts=False).stable in (True, False)
+    assert analyze(model, shortcuts=False).stable in (True, False)  # no deadline left behind
