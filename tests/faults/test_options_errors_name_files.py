@@ -1,11 +1,9 @@
-"""Errors a user can reach name their file: a model too small to register (``complete``,
-``train``; ``match`` named it already) and a failed write of the episode log (a full disk:
-the ``OSError`` of a write names no file, and the message was "error: i/o: no space left on
-the device"). The full disk is an injected write error (no small file system is needed)."""
+"""Errors a user can reach name their file (or value): a model too small to register
+(``complete``, ``train``; ``match`` named it already), an unknown library object (close
+names, not the whole library). (A failed write of the episode log on a full disk names the
+log through the staged outputs' own handling; its tests are with the outputs'.)"""
 
 from __future__ import annotations
-
-import errno
 
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
@@ -34,22 +32,6 @@ def test_a_model_too_small_to_register_is_named(capsys, tmp_path, monkeypatch):
     err = one_error_line(capsys)
     assert err.startswith(f"error: {tiny}: ") and "registration needs at least" in err
     assert not (tmp_path / "o").exists() and not (tmp_path / "t" / "model.zip").exists()
-
-
-def test_a_full_disk_while_logging_names_the_episode_log(capsys, tmp_path, monkeypatch):
-    from assemblycomplete.evaluation.episode_log import EpisodeWriter
-
-    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS", str(tmp_path / "runs"))
-
-    def full(self, record):
-        raise OSError(errno.ENOSPC, "No space left on device")
-
-    monkeypatch.setattr(EpisodeWriter, "step", full)
-    out = tmp_path / "out"
-    assert main(["complete", str(EXAMPLE), "--target", str(TARGET), "--out", str(out), "--no-progress"]) == 2
-    err = one_error_line(capsys)
-    assert err == f"error: {out / 'episode.mcap'}: cannot write: no space left on the device\n"
-    assert not (out / "metrics.json").exists()  # and none of the other outputs
 
 
 def test_an_unknown_library_object_is_named_with_close_names_not_the_whole_library(capsys):

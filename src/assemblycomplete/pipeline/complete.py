@@ -122,8 +122,6 @@ def _instantiate(node, what: str, **kwargs):
         raise
 
 
-
-
 def make_agent(cfg: DictConfig):
     """The agent of ``cfg.agent``; a missing or unusable PPO checkpoint is a :class:`CompletionError`."""
     from hydra.errors import InstantiationException

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.errors import FileAccessError, SettingError
+from assemblycomplete.geometry.errors import SettingError
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
@@ -103,15 +103,6 @@ def instructions_options(cfg: DictConfig) -> dict[str, Any] | None:
     return {"renderer": renderer, "bricks_per_step": per_step}
 
 
-def logged(out_dir: Path, call, *args):
-    """``call(*args)`` on the episode log; an ``OSError`` (a full disk: a failed write names no
-    file) is a ``FileAccessError`` naming the log."""
-    try:
-        return call(*args)
-    except OSError as exc:
-        raise FileAccessError.from_os(exc, Path(out_dir) / LOG_NAME, "write") from None
-
-
 def bar_progress(bar):
     """A ``progress(done, total)`` callback that moves the tqdm ``bar`` (None for None)."""
     if bar is None:
@@ -145,12 +136,11 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
             if out_dir.exists() and not out_dir.is_dir():
                 raise NotADirectoryError(20, "not a directory", str(out_dir))
             out_dir.mkdir(parents=True, exist_ok=True)
-            record = episode_record(cfg, start, overrides)
-            writer = logged(out_dir, EpisodeWriter, out_dir / LOG_NAME, record)
+            writer = EpisodeWriter(out_dir / LOG_NAME, episode_record(cfg, start, overrides))
 
     def on_step(env, rec) -> None:
         if writer is not None:
-            logged(out_dir, writer.step, rec.as_dict())
+            writer.step(rec.as_dict())
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")
@@ -163,7 +153,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         outputs = write_outputs(result, out_dir, listed=[LOG_NAME] if writer is not None else [],
                                 instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
-            logged(out_dir, writer.result, result_record(result))
+            writer.result(result_record(result))
     except BaseException:
         if writer is not None:
             env = state.get("env")
@@ -178,7 +168,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
         raise
     finally:
         if writer is not None:
-            logged(out_dir, writer.close)
+            writer.close()
         if bar is not None:
             bar.close()
     return result, outputs
