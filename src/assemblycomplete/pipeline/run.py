@@ -80,10 +80,10 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
         "interrupted": False,
         "metrics": {k: v for k, v in result.metrics.items() if not isinstance(v, (list, dict))},
         "stability": {
-            "stable": bool(result.stability.stable),
+            "stable": None if result.stability.stable is None else bool(result.stability.stable),
             "max_score": float(result.stability.max_score),
             "scores": [float(v) for v in result.stability.scores],
-            "input_stable": bool(result.input_stability.stable),
+            "input_stable": None if result.input_stability.stable is None else bool(result.input_stability.stable),
         },
         "seconds": dict(result.seconds),
     }
