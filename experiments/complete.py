@@ -28,6 +28,7 @@ from assemblycomplete.geometry.atomic import atomic_write_text
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, open_dict
 
+from assemblycomplete.pipeline.hydra_config import literal
 from assemblycomplete.pipeline.tracking import hydra_job
 
 log = logging.getLogger(__name__)
@@ -84,9 +85,9 @@ def job_row(result, cfg: DictConfig, case: str, log_file: str | None, removed: l
         "timed_out": bool(m["timed_out"]),
         "time_limit": m["time_limit"],
         "ended": m.get("ended"),
-        "stable": bool(m["stable"]),
+        "stable": None if m["stable"] is None else bool(m["stable"]),  # None: not analysed (time limit)
         "max_score": m["max_score"],
-        "input_stable": bool(m["input_stable"]),
+        "input_stable": None if m["input_stable"] is None else bool(m["input_stable"]),
         "seconds_match": sec["match"],
         "seconds_setup": sec["target"],
         "seconds_episode": sec["episode"],
@@ -116,7 +117,7 @@ def main(cfg: DictConfig) -> float:
         obj = find(str(case))
         removed = list(obj.removed)
         with open_dict(cfg):
-            cfg.complete.input = str(obj.path)
+            cfg.complete.input = literal(str(obj.path))  # a path, never an interpolation
     out = Path(cfg.complete.out) if cfg.complete.out else job_dir / "completion"
     overrides = list(hc.overrides.task)
     result, outputs = complete_and_write(cfg, out, progress=False, overrides=overrides)
@@ -138,7 +139,8 @@ def main(cfg: DictConfig) -> float:
     atomic_write_text(job_dir / "metrics.json", json_text(metrics))
     log.info("%s -> %s: S_com %.4f -> %.4f, +%d bricks, %s%s", result.input_file, result.reference.name,
              result.metrics["initial_s_com"], result.metrics["final_s_com"], result.bricks_added,
-             "stable" if result.stability.stable else "not stable",
+             {True: "stable", False: "not stable", None: "stability not analysed"}[
+                 None if result.stability.stable is None else bool(result.stability.stable)],
              f", timed out ({result.metrics['time_limit']:g} s)" if result.metrics["timed_out"] else "")
     return float(result.metrics["final_s_com"])
 

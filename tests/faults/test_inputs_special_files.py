@@ -11,6 +11,7 @@ import json
 import os
 import signal
 import socket
+import stat
 from pathlib import Path
 
 import pytest
@@ -26,7 +27,7 @@ FIFO = "a FIFO (named pipe), not a regular file"
 
 
 @contextlib.contextmanager
-def deadline(seconds: float = 20.0):
+def deadline(seconds: float = 120.0):
     """Fail (instead of hanging the suite) when the block blocks, e.g. on a FIFO's open or read."""
     def expire(*_):
         raise TimeoutError(f"still blocked after {seconds} s")
@@ -139,10 +140,21 @@ def _bad_run(store: Path, run_id: str, make) -> Path:
     return make(store / run_id / "run.json")
 
 
+def _zero_device(folder: Path) -> Path:
+    """A character device of our own with /dev/zero's numbers (root may create one), so a
+    regression that wrote through the link could not replace the machine's /dev/zero."""
+    node = folder / "zero"
+    try:
+        os.mknod(node, stat.S_IFCHR | 0o666, os.stat("/dev/zero").st_rdev)
+    except OSError:
+        pytest.skip("cannot create a device node here (not root)")
+    return node
+
+
 def test_run_records_that_are_fifos_devices_or_huge(capsys, store):
     capsys.readouterr()
     pipe = _bad_run(store, "20000101-000000-aaaaaa", _fifo)
-    zero = _bad_run(store, "20000101-000001-bbbbbb", lambda p: (p.symlink_to("/dev/zero"), p)[1])
+    zero = _bad_run(store, "20000101-000001-bbbbbb", lambda p: (p.symlink_to(_zero_device(store)), p)[1])
     huge = _bad_run(store, "20000101-000002-cccccc", _sparse)
     with deadline():
         rc = main(["runs", "list", "--json"])

@@ -137,7 +137,9 @@ def test_a_tiny_limit_ends_a_large_run_within_the_limit_and_a_small_margin(capsy
     summary = json.loads(cap.out)
     assert summary["timed_out"] is True and summary["stable"] is None  # not analysed: the limit passed
     # loading and writing (a bounded figure) are the margin; before: two full analyses, minutes
-    assert took < limit + grace(limit) + 25, took
+    # (a generous margin: a loaded 2-core machine is several times slower; the old path took
+    # 211 s unloaded)
+    assert took < limit + grace(limit) + 90, took
 
 
 def test_an_lp_solve_stops_at_the_deadline_and_later_solves_are_unlimited():

@@ -12,7 +12,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -214,7 +213,7 @@ def test_a_mount_point_as_the_output_folder_works(tmpfs, capsys):
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary file left
 
 
-def test_a_folder_in_use_is_refused_at_once(earlier, capsys):
+def test_a_folder_in_use_is_refused_at_once(earlier, capsys, monkeypatch):
     """A second run gets a clear error naming the first one's pid, writes nothing; the lock
     goes with its process, however it ends (SIGKILL here)."""
     out, before = earlier
@@ -225,10 +224,14 @@ def test_a_folder_in_use_is_refused_at_once(earlier, capsys):
         stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"
-        t0 = time.monotonic()
+        from assemblycomplete.pipeline import complete as pipeline_complete
+
+        def no_work(*args, **kwargs):
+            raise AssertionError("the run started its work before it took the folder's lock")
+
+        monkeypatch.setattr(pipeline_complete, "run_completion", no_work)  # refused before any work
         code, err = complete(capsys, out)
         assert code == 2 and f"error: {out}: is in use by another run (pid {holder.pid})" in err, err
-        assert time.monotonic() - t0 < 5  # at once, not after the matching
         assert visible(out) == before and not list(out.glob(staging.STAGING_PREFIX + "*"))
     finally:
         holder.kill()

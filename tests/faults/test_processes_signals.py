@@ -94,12 +94,16 @@ def library(tmp_path_factory) -> tuple[Path, Path]:
     return lib, query
 
 
+TWO_CPUS = pytest.mark.skipif(processes.available_cpus() < 2, reason="--jobs 2 is capped to one worker on one CPU")
+
+
 def _match(library, *extra: str, **kw) -> subprocess.Popen:
     lib, query = library
     return subprocess.Popen([*CLI, "match", str(query), "--library", str(lib), "--jobs", "2", *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
+@TWO_CPUS
 def test_sighup_stops_match_like_sigterm(library, tmp_path):
     """A closed terminal (SIGHUP): exit 129, the message names SIGHUP, workers and resource
     tracker gone, no PNG, no temporary file."""
@@ -121,6 +125,7 @@ def test_sighup_stops_match_like_sigterm(library, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@TWO_CPUS
 def test_sigkill_of_match_leaves_no_process_and_no_semaphore_warning(library):
     """SIGKILL (no handler runs): the pool workers die with their parent and the resource
     tracker unlinks the pool's semaphores without a "leaked semaphore objects" warning."""
@@ -140,6 +145,7 @@ def test_sigkill_of_match_leaves_no_process_and_no_semaphore_warning(library):
     assert _all_gone(kids, 10), "processes outlived a killed parent"
 
 
+@TWO_CPUS
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["TERM", "KILL"])
 def test_a_killed_matcher_worker_is_a_clear_error(library, sig):
     """What an out-of-memory kill looks like: exit 2, one line naming the cause, no traceback,

@@ -29,6 +29,11 @@ TRACKER_WARNINGS = "ignore:resource_tracker:UserWarning"
 of the command they unlink the semaphores it left, and that (their purpose) is not worth a
 "leaked semaphore objects" warning on the user's terminal."""
 
+COMMAND_PID_ENV = "ASSEMBLYCOMPLETE_COMMAND_PID"
+"""Set by :func:`install_signal_watcher` to the command's pid: a worker it spawns checks that
+its parent is still that process (a parent pid of 1 is no proof of death: in a container
+without an init process the command itself is pid 1)."""
+
 _ON_STOP: list[Callable[[str], None]] = []
 
 def _spawned_worker() -> bool:
@@ -45,9 +50,11 @@ if _spawned_worker() and sys.platform.startswith("linux"):
     try:
         import ctypes
 
+        before = os.getppid()
         ctypes.CDLL(None).prctl(1, int(signal.SIGKILL), 0, 0, 0)
-        if os.getppid() == 1:
-            os._exit(1)
+        command = os.environ.get(COMMAND_PID_ENV)
+        if os.getppid() != before or (command is not None and str(before) != command):
+            os._exit(1)  # the command died before the parent-death signal was set
     except (OSError, AttributeError):  # pragma: no cover
         pass
     _PARENT = os.getppid()
@@ -105,6 +112,7 @@ def install_signal_watcher(on_stop: Callable[[str], None] | None = None,
     except (OSError, ImportError, AttributeError):  # pragma: no cover - platforms without it
         pass
     signal.pthread_sigmask(signal.SIG_BLOCK, set(STOP_SIGNALS))
+    os.environ[COMMAND_PID_ENV] = str(os.getpid())  # for the workers it spawns (see above)
     threading.Thread(target=_watch, args=(message,), name="assemblycomplete-signals", daemon=True).start()
     atexit.register(wait_if_stopping)  # a main thread that ends meanwhile leaves the exit to the watcher
     return True

@@ -103,6 +103,8 @@ def check_seeds(resolved: dict[str, Any]) -> None:
     """Every ``seed`` of the config (shallowest first, so ``seed`` is named before ``agent.seed``)."""
     seeds = sorted(((k, v) for k, last, v in _walk(resolved) if last == "seed"), key=lambda kv: kv[0].count("."))
     for key, value in seeds:
+        if key == "seed" and value is None:  # the run's own seed seeds the episode: it must be set
+            raise _error(key, value, "the run's seed must be an integer, not null")
         check_seed(key, value)
     for key, node in _mappings(resolved):  # registration.config: its RANSAC seeds
         seed, restarts = node.get("seed"), node.get("ransac_restarts", 1)

@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import io
 import os
+import shutil
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.limits import read_bytes
 from omegaconf import DictConfig, OmegaConf
 
@@ -57,6 +57,8 @@ def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
     over: dict[str, Any] = {"target": None, "reference": None}
     if cache is not None:
         over["match_cache"] = str(cache)
+    from assemblycomplete.inference.pointcloud import InferenceError
+
     sub = OmegaConf.merge(cfg, {"complete": over})
     tasks = []
     for name in inputs:
@@ -65,7 +67,7 @@ def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
         query, offset = place_input(model, grid, file=path, keep=declared)
         try:
             _, target, _ = resolve_target(sub, query, offset, path)
-        except AssemblyError as exc:  # (too few voxels to register, ...): about this input
+        except InferenceError as exc:  # (too few voxels to register, ...): about this input
             raise exc.located(file=path) from None
         tasks.append(CompletionTask(query, target, name=Path(path).stem))
     return tasks
@@ -215,8 +217,8 @@ def publish(out: Path, dest: Path) -> str:
             if merged is not None:
                 atomic_write(dest / name, lambda p: merged.to_csv(p, index=False))
             continue
-        data = read_bytes(out / name)
-        atomic_write(dest / name, lambda p, data=data: p.write_bytes(data))
+        # the run's own file, copied (not read through the input limit: a policy may exceed it)
+        atomic_write(dest / name, lambda p, src=out / name: shutil.copyfile(src, p))
     return str(dest)
 
 

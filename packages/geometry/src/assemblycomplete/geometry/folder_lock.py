@@ -60,8 +60,13 @@ class FolderLock:
             os.close(fd)
         else:
             raise FileAccessError("cannot lock the folder: its lock file keeps changing", file=user)
-        os.ftruncate(self.fd, 0)
-        os.write(self.fd, f"{os.getpid()}\n".encode())
+        try:
+            os.ftruncate(self.fd, 0)
+            os.write(self.fd, f"{os.getpid()}\n".encode())
+        except OSError as exc:  # a full disk: the lock is dropped again, not held by a failed run
+            os.close(self.fd)
+            self.fd = -1
+            raise FileAccessError.from_os(exc, user, "write") from None
 
     def _current(self, fd: int) -> bool:
         try:

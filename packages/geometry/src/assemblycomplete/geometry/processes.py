@@ -51,6 +51,11 @@ def set_notes_fd(fd: int) -> None:
     _NOTES_FD = fd
 
 
+def notes_redirected() -> bool:
+    """Whether :func:`note` writes elsewhere than descriptor 2 (a stop signal is being handled)."""
+    return _NOTES_FD != 2
+
+
 def note(text: str) -> None:
     """One line on standard error that must be seen even while a stop signal is handled (e.g.
     where an interrupted run's episode log was kept); ``os.write``, safe off the main thread."""
@@ -78,13 +83,16 @@ def prepare_worker() -> None:
             import ctypes
 
             libc = ctypes.CDLL(None, use_errno=True)
+            before = os.getppid()
             libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no prctl: the parent still stops us
             return
         import multiprocessing
 
         parent = multiprocessing.parent_process()
-        if parent is not None and os.getppid() != parent.pid:  # the parent died before the prctl
+        # the parent died before the prctl: the parent pid changed meanwhile, or it had already
+        # changed to init's (under a fork server the parent pid is the server's, not the command's)
+        if os.getppid() != before or (before == 1 and parent is not None and parent.pid != 1):
             os._exit(1)
 
 

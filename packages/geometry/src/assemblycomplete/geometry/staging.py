@@ -95,6 +95,11 @@ def _watch(files: Path, on: bool) -> None:
         _ACTIVE.pop(os.path.abspath(files), None)
 
 
+def _inside(name: str | os.PathLike, folder: Path) -> bool:
+    """Whether the path ``name`` lies in ``folder``."""
+    return Path(os.path.abspath(name)).is_relative_to(os.path.abspath(folder))
+
+
 def _out_path(out: Path, stage: Path, exc: OSError, keep: Iterable[str] = ()) -> Path:
     """The path under ``out`` that an ``OSError`` met in ``stage`` is about: the file it names,
     else (a write that failed after its file was opened, a full disk) the file of the stage
@@ -123,17 +128,17 @@ def _out_path(out: Path, stage: Path, exc: OSError, keep: Iterable[str] = ()) ->
 
 
 def _say(text: str) -> None:
-    """A line on stderr, written with ``os.write`` (``processes.note``): the signal watcher may
-    call this while the main thread holds ``sys.stderr``, or after pointing descriptor 2 at
-    ``/dev/null`` for the dying threads (a note of the clean-up must still be seen)."""
-    from .processes import note
+    """A line on stderr: ``sys.stderr`` on the main thread; ``os.write`` (``processes.note``)
+    off it (the signal watcher may call this while the main thread holds ``sys.stderr``) and
+    while a stop signal is handled (descriptor 2 then points at ``/dev/null``; a note of the
+    clean-up must still be seen)."""
+    from .processes import note, notes_redirected
 
-    if threading.current_thread() is threading.main_thread():
-        try:
-            sys.stderr.flush()
-        except (OSError, ValueError):
-            pass
-    note(text)
+    if threading.current_thread() is threading.main_thread() and not notes_redirected():
+        sys.stderr.write(text + "\n")
+        sys.stderr.flush()
+    else:
+        note(text)
 
 
 def _interrupted_folder(out: Path, pid: str, when: float) -> Path:
@@ -380,7 +385,11 @@ def staged_folder(out: str | os.PathLike, *, keep: Iterable[str] = (),
             _say(f"note: {user}: {note}")
         try:
             yield stage.files
+        except BrokenPipeError:  # a closed stdout (`| head -1`), not a write into the stage
+            raise
         except OSError as exc:
+            if isinstance(exc.filename, (str, os.PathLike)) and not _inside(exc.filename, stage.files):
+                raise  # about another file (an input read in the block): reported as it is
             raise FileAccessError.from_os(exc, _out_path(target, stage.files, exc, stage.keep), "write") from None
         stage.publish()
         stage.finish()

@@ -38,7 +38,7 @@ RESULTS = "results"
 DROPPED = ("cwd", "pid")
 """Top-level fields a committed record leaves out (they name the machine's folders and processes)."""
 
-_ABSOLUTE = re.compile(r"(?<![\w.~$-])/(?:[\w.@+-]+/)*[\w.@+-]+/?")
+_ABSOLUTE = re.compile(r"(?<![\w.~$:/-])/(?:[\w.@+-]+/)*[\w.@+-]+/?")
 _SYSTEM = ("usr", "etc", "opt", "bin", "lib", "dev", "proc", "sys")
 """First parts of absolute paths that are the same on every machine (``/usr/share/ldraw``)."""
 

@@ -139,7 +139,9 @@ def run_status(h, *, fail: bool = True) -> bool | None:
         left = min(_DEADLINE) - time.perf_counter()
         if left <= 0:
             raise SolveTimeLimit("the deadline passed before the LP solve")
-        h.setOptionValue("time_limit", float(left))
+        # HiGHS measures its time_limit against the solver object's run time summed over every
+        # run() (one object serves every solve of a model), so the limit is that plus what is left
+        h.setOptionValue("time_limit", float(h.getRunTime() + left))
     try:
         h.run()
     finally:
