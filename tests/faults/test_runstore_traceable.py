@@ -23,7 +23,7 @@ MACHINE_PATH = re.compile(r"(?<![\w.~$-])/(?:work|tmp|root|home)/[\w.$-]")
 
 LEGACY_TABLES = {
     "results/tables/ablation_masks.md", "results/tables/agents.md", "results/tables/matching.md",
-    "results/tables/table1.md", "results/tables/table2.md", "results/tables/table3.md",
+    "results/tables/table1.md", "results/tables/table2.md",
     "results/figures/missing_features.md",
 }
 """Tables written before their run records were committed (their footers name the multirun
