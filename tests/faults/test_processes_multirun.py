@@ -14,37 +14,11 @@ import time
 from pathlib import Path
 
 import pytest
+from proc_tree import alive as _alive
+from proc_tree import descendants as _descendants
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 REPO = Path(__file__).resolve().parents[2]
-
-
-def _children(pid: int) -> set[int]:
-    out: set[int] = set()
-    try:
-        for tid in os.listdir(f"/proc/{pid}/task"):
-            with open(f"/proc/{pid}/task/{tid}/children") as fh:
-                out |= {int(c) for c in fh.read().split()}
-    except OSError:
-        pass
-    return out
-
-
-def _descendants(pid: int) -> set[int]:
-    seen, todo = set(), [pid]
-    while todo:
-        for c in _children(todo.pop()) - seen:
-            seen.add(c)
-            todo.append(c)
-    return seen
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rpartition(")")[2].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 def _naming(text: str) -> set[int]:
