@@ -21,11 +21,7 @@ REPO = Path(__file__).resolve().parents[2]
 MACHINE_PATH = re.compile(r"(?<![\w.~$-])/(?:work|tmp|root|home)/[\w.$-]")
 """An absolute path of the machine that made a file (what no committed file may hold)."""
 
-LEGACY_TABLES = {
-    "results/tables/ablation_masks.md", "results/tables/agents.md", "results/tables/matching.md",
-    "results/tables/table1.md", "results/tables/table2.md",
-    "results/figures/missing_features.md",
-}
+LEGACY_TABLES: set[str] = set()
 """Tables written before their run records were committed (their footers name the multirun
 folder by a path of the machine, and run ids that resolve nowhere on a clone). Regenerating a
 table (`bash scripts/tables.sh`) makes it traceable: then it must leave this set, which the
