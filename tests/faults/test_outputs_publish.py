@@ -10,6 +10,7 @@ import errno
 import json
 import os
 import shutil
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -298,13 +299,17 @@ def test_a_file_system_without_locks_still_publishes(tmp_path, monkeypatch):
     out = tmp_path / "out"
     gone = out / f"{staging.STAGING_PREFIX}{dead.pid}.aaa" / "files"
     alive = out / f"{staging.STAGING_PREFIX}{os.getpid()}.bbb" / "files"  # "another run", still going
+    elsewhere = out / f"{staging.STAGING_PREFIX}{dead.pid}.ccc" / "files"  # a pid of another machine's
     gone.mkdir(parents=True)
     alive.mkdir(parents=True)
+    elsewhere.mkdir(parents=True)
+    (elsewhere.parent / "host").write_text("another-machine\n")
     monkeypatch.setattr(fcntl, "flock", no_locks)
     with atomic.staged_folder(out) as stage:
         (stage / "a.txt").write_text("a\n")
+        assert (stage.parent / "host").read_text().strip() == socket.gethostname()
     assert (out / "a.txt").read_text() == "a\n"
-    assert not gone.parent.exists() and alive.is_dir()
+    assert not gone.parent.exists() and alive.is_dir() and elsewhere.is_dir()
     assert not (out / staging.LOCK_NAME).exists()
 
 

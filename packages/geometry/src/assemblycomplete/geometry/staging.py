@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import socket
 import sys
 import tempfile
 import threading
@@ -59,6 +60,11 @@ INTERRUPTED = ".interrupted"
 """Where the kept files of a run that did not finish go: ``DIR/.interrupted/<time>-<pid>/``."""
 _KEEP = "keep"
 """In a staging folder: the names (one a line) of the files kept when the run does not finish."""
+
+_HOST = "host"
+"""In a staging folder: the host name of the machine whose run made it. Without a lock (a file
+system without ``flock``) a pid says nothing about another machine's processes, so only this
+machine's folders of dead processes are cleaned there."""
 
 
 _ACTIVE: dict[str, list[str]] = {}
@@ -177,6 +183,14 @@ def salvage(out: Path, root: Path, pid: str, when: float) -> list[Path]:
     return moved
 
 
+def _host_of(root: Path) -> str | None:
+    """The host name written in the staging folder ``root`` (None: none readable)."""
+    try:
+        return (root / _HOST).read_text(encoding="utf-8").strip() or None
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
 def clean_stale(out: Path, locked: bool = True) -> list[str]:
     """Clean the staging folders that runs which are gone left in ``out`` (call it holding
     ``out``'s lock: then no folder there is in use; ``locked=False``: only the folders of
@@ -190,8 +204,8 @@ def clean_stale(out: Path, locked: bool = True) -> list[str]:
         if not entry.name.startswith(STAGING_PREFIX) or entry.is_symlink() or not entry.is_dir():
             continue
         pid = entry.name[len(STAGING_PREFIX):].split(".", 1)[0]
-        if not locked and alive(pid):
-            continue
+        if not locked and (alive(pid) or _host_of(entry) not in (None, socket.gethostname())):
+            continue  # unlocked: a run of this machine still going, or one of another machine
         try:
             when = entry.stat().st_mtime
         except OSError:
@@ -236,6 +250,7 @@ class Stage:
             self.files = self.root / "files"
             self.files.mkdir()
             (self.root / _KEEP).write_text("".join(f"{n}\n" for n in self.keep), encoding="utf-8")
+            (self.root / _HOST).write_text(socket.gethostname() + "\n", encoding="utf-8")
         except OSError as exc:
             self.abort()
             raise FileAccessError.from_os(exc, user, "write") from None
