@@ -176,6 +176,14 @@ def test_a_run_index_that_is_a_fifo(capsys, store, monkeypatch):
         main(["runs", "list"])
     err = capsys.readouterr().err
     assert f"{index}: cannot read: it is {FIFO}" in err, err
+    wal_index = store.parent / "walled" / "index.sqlite"  # a real index whose WAL file is a FIFO
+    wal_index.parent.mkdir()
+    wal = _fifo(wal_index.with_name("index.sqlite-wal"))
+    monkeypatch.setenv("ASSEMBLYCOMPLETE_RUNS_INDEX", str(wal_index))
+    with deadline():
+        main(["runs", "list"])
+    err = capsys.readouterr().err
+    assert f"{wal_index}: its file {wal.name}: cannot read: it is {FIFO}" in err, err
     with pytest.raises(FileAccessError, match="larger than the input limit of 10 bytes"):
         check_regular(store.parent / "ok.json", limit=10)
 

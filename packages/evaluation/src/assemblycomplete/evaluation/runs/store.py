@@ -171,11 +171,15 @@ class RunStore:
     def _connect(self) -> Iterator[sqlite3.Connection]:
         assert self.index_path is not None
         self.index_path.parent.mkdir(parents=True, exist_ok=True)
-        if os.path.lexists(self.index_path):  # a FIFO, device or huge file is refused, never opened
-            try:
-                check_regular(self.index_path, INDEX_MAX_BYTES)
-            except FileAccessError as exc:  # an index SQLite cannot use, like any other
-                raise sqlite3.OperationalError(exc.reason) from None
+        # the index and SQLite's files beside it (WAL, shared memory): a FIFO, device or huge
+        # file is refused, never opened
+        for path in (self.index_path, *(self.index_path.with_name(self.index_path.name + x) for x in ("-wal", "-shm"))):
+            if os.path.lexists(path):
+                try:
+                    check_regular(path, INDEX_MAX_BYTES)
+                except FileAccessError as exc:  # an index SQLite cannot use, like any other
+                    where = "" if path == self.index_path else f"its file {path.name}: "
+                    raise sqlite3.OperationalError(where + exc.reason) from None
         conn = sqlite3.connect(self.index_path, timeout=BUSY_TIMEOUT_MS / 1000, isolation_level=None)
         try:
             conn.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
