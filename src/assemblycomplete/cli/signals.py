@@ -20,7 +20,6 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Callable
 
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
 
@@ -34,7 +33,6 @@ COMMAND_PID_ENV = "ASSEMBLYCOMPLETE_COMMAND_PID"
 its parent is still that process (a parent pid of 1 is no proof of death: in a container
 without an init process the command itself is pid 1)."""
 
-_ON_STOP: list[Callable[[str], None]] = []
 
 def _spawned_worker() -> bool:
     """Whether this process is a ``multiprocessing`` worker still starting (importing the
@@ -83,19 +81,15 @@ def wait_if_stopping() -> None:
         threading.Event().wait()
 
 
-def install_signal_watcher(on_stop: Callable[[str], None] | None = None,
-                           message: str = "worker processes stopped, outputs left as they were") -> bool:
+def install_signal_watcher(message: str = "worker processes stopped, outputs left as they were") -> bool:
     """Block the stop signals in this (main) thread and handle them in one watcher thread.
 
-    ``on_stop(name)``: an extra step before the process exits (the multirun driver records its
-    jobs). ``message``: what follows ``error: interrupted by SIGTERM;``. Call it first thing in
+    ``message``: what follows ``error: interrupted by SIGTERM;``. Call it first thing in
     an entry point, before any import that starts threads (not in library code or tests);
     returns False where it cannot (off the main thread, no ``sigwait``).
     """
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "sigwait"):
         return False
-    if on_stop is not None:
-        _ON_STOP.append(on_stop)
     for s in STOP_SIGNALS:  # fallback where some code unblocks them again in the main thread
         signal.signal(s, lambda signum, frame: _stop(signum, message))
     if TRACKER_WARNINGS not in sys.warnoptions:  # passed on as -W to every Python child
@@ -179,11 +173,6 @@ def _stop(signum: int, message: str = "worker processes stopped, outputs left as
         name = signal.Signals(signum).name
         _call("assemblycomplete.geometry.processes", "stop_children")
         _remove_pending()
-        for step in list(_ON_STOP):
-            try:
-                step(name)
-            except Exception:
-                pass
         # the run in progress is recorded interrupted (docs/tracking.md)
         _call("assemblycomplete.pipeline.tracking", "interrupt_active", f"interrupted by {name}")
         os.write(err, f"error: interrupted by {name}; {message}\n".encode())
