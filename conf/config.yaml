@@ -1,9 +1,11 @@
 # Primary config shared by every entry point in experiments/ (lightning-hydra-template style):
 # one group per swappable part, experiment/ presets on top (`experiment=table2`).
 defaults:
-  - _self_                # first, so that the groups and experiment/ presets below override it
-  - scaling: pca
-  - registration: ransac_icp   # our chain (ours.yaml); registration=paper: the paper's literal chain
+  - inference_defaults    # the aligner's, matcher's and prefilter's defaults, from the code (inference/configs.py)
+  - protocols_defaults    # the matching benchmark's defaults (`matching`), from the code (protocols/configs.py)
+  - _self_                # then this file, so that the groups and experiment/ presets below override it
+  - scaling: pca          # PCAScaler's defaults (built in the code); scaling=none: no scaling
+  - registration: ransac_icp   # our chain (option `ours`: RegistrationConfig's defaults); registration=paper: the paper's literal chain
   - library: builtin
   - trial: table2
   - method: null          # table2 ablation rows: no_scale | ransac | icp | ransac_icp
@@ -15,35 +17,16 @@ defaults:
 seed: 0
 case: null                # a library object to complete, by name (experiments/complete.py makes its file complete.input)
 
-# The paper's inference chain for one reference; built with hydra.utils.instantiate.
+# The paper's inference chain for one reference; built with hydra.utils.instantiate. Only the
+# wiring is written here: every other setting is the class's keyword default (Aligner, Matcher,
+# Prefilter), stored by inference/configs.py as `inference_defaults`, and is set here or on the
+# command line as aligner.<name>, matcher.<name>, matcher.prefilter.<name> (docs/inference.md).
 aligner:
-  _target_: assemblycomplete.inference.alignment.Aligner
   scaling: ${scaling}
   registration: ${registration}
-  resample: true        # resample the scaled reference to one point per unit cell before FPFH
-  ground: true          # the target grid stands on the incomplete structure's lowest layer
-  alpha: 0.5            # S_com weights
-  beta: 0.5
-  dense_below: 0        # > 0: incomplete structures under this many voxels are registered at 2x2x2 points per voxel
-  dense_per_axis: 2
-  coverage_floor: 0.9   # scale search: rescalings whose target grid covers < 90 % of the query's voxels lose (S_com - 1)
-  standing: true        # partial S_com: only partial builds whose every piece reaches the query's lowest layer
 
 matcher:
-  _target_: assemblycomplete.inference.matching.Matcher
   aligner: ${aligner}
-  ranking: blend        # blend: sqrt(S_com x partial S_com) (beyond the paper); partial: S_com with each reference's closest partial build; s_com: the paper's
-  shortlist: 8          # objects the coarse pass keeps for full registration; 0 = register every object (the full search)
-  from_coarse: true     # start each full registration from the object's coarse pose (false: the paper's PCA start)
-  n_jobs: 1
-  prefilter:            # the coarse pass over the whole library (inference/prefilter.py)
-    _target_: assemblycomplete.inference.prefilter.Prefilter
-    cap: 3.0            # voxels: both sides' distances are capped here
-    keep_distance: 1.5  # a reference feature counts as built when its points lie this close to the query on average
-    scales: [1.0, 1.15, 1.3]  # factors on the smallest scale whose box holds the query's
-    aspect: 1.6         # footprint and height may also be fitted on their own, their ratio within this of the reference's
-    max_scale: 3.0      # scales above this are not tried
-    max_points: 250     # sample points per reference (blocks of cells for large ones)
 
 # The main job (assemblycomplete complete / experiments/complete.py): what to complete and where
 # the outputs go. The target is the best library match unless `target` or `reference` says otherwise.
@@ -53,7 +36,7 @@ complete:
   reference: null         # a library object to align onto the input (instead of matching the whole library)
   truth: null             # the complete original, where known (default: from a library variant's metadata)
   exclude: []             # library objects left out of the match
-  jobs: null              # matcher worker processes (null: the CPU count, at most 8)
+  jobs: null              # matcher worker processes (null: the CPU count, at most 8: Matcher.worker_count)
   out: null               # output folder (null: outputs/complete/<input name>)
   log: true               # write the MCAP episode log beside the outputs
   progress: true          # a progress bar on stderr for long episodes
@@ -92,8 +75,7 @@ hydra:
     dir: multirun/${hydra.job.name}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
 
-# The matching benchmark (experiments/match_accuracy.py): the queries shard::shards of each variant.
-matching:
-  variants: [family_out, cuts, foreign]
-  shard: 0
-  shards: 1
+# The matching benchmark (experiments/match_accuracy.py) runs the queries shard::shards of each
+# query set: its section `matching` (query_sets: every one of family_out | cuts | foreign; shard 0
+# of 1 shard) is stored by the code as `protocols_defaults` (protocols/configs.py), and set in the
+# experiment presets or on the command line as matching.<name>.

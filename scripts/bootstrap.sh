@@ -69,16 +69,16 @@ if [ ! -f requirements.lock ]; then
 fi
 stamp_src=$(cat pyproject.toml packages/*/pyproject.toml constraints.txt requirements.lock | sha256sum | cut -d' ' -f1)
 if [ ! -f .venv/.bootstrap-stamp ] || [ "$(cat .venv/.bootstrap-stamp)" != "$stamp_src" ] \
-   || ! "$VPY" -c 'import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ("assemblycomplete.geometry", "assemblycomplete.inference", "open3d")))' >/dev/null 2>&1; then
+   || ! "$VPY" -c 'import importlib.util as u, sys; sys.exit(not all(u.find_spec(m) for m in ("assemblycomplete.core", "assemblycomplete.geometry", "assemblycomplete.inference", "assemblycomplete.library", "open3d")))' >/dev/null 2>&1; then
   say "installing packages into .venv (a few minutes on a fresh machine)"
   # pip itself at its locked version, then everything else: requirements.lock pins every
   # distribution (direct and transitive), so a fresh machine gets the environment the tables
   # in results/ were made with
   "$VPY" -m pip install -q -c requirements.lock pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
   "$VPY" -m pip install -q -c constraints.txt -c requirements.lock \
-    -e packages/geometry -e packages/inference -e packages/env -e packages/agents -e packages/evaluation \
+    -e packages/core -e packages/geometry -e packages/inference -e packages/library -e packages/env -e packages/agents -e packages/evaluation \
     -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' >&2 || true
-  if ! "$VPY" -c 'import assemblycomplete.geometry, assemblycomplete.inference, open3d, hydra' 2>/dev/null; then
+  if ! "$VPY" -c 'import assemblycomplete.core, assemblycomplete.geometry, assemblycomplete.inference, assemblycomplete.library, open3d, hydra' 2>/dev/null; then
     say "error: installation failed; see pip's messages above"
     exit 1
   fi

@@ -34,9 +34,9 @@ say "resolving in a fresh virtual environment ($tmp/venv; a few minutes)"
 VPY="$tmp/venv/bin/python"
 "$VPY" -m pip install -q --upgrade pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
 "$VPY" -m pip install -q -c constraints.txt \
-  -e packages/geometry -e packages/inference -e packages/env -e packages/agents -e packages/evaluation \
+  -e packages/core -e packages/geometry -e packages/inference -e packages/library -e packages/env -e packages/agents -e packages/evaluation \
   -e ".[dev]" 2>&1 | grep -v '^WARNING: Location' >&2 || true
-"$VPY" -c 'import assemblycomplete.geometry, assemblycomplete.inference, open3d, hydra' \
+"$VPY" -c 'import assemblycomplete.core, assemblycomplete.geometry, assemblycomplete.inference, assemblycomplete.library, open3d, hydra' \
   || { say "error: the fresh install failed; see pip's messages above"; exit 1; }
 
 {

@@ -17,8 +17,10 @@ from pathlib import Path
 
 PROJECT = (
     "assemblycomplete",
+    "assemblycomplete-core",
     "assemblycomplete-geometry",
     "assemblycomplete-inference",
+    "assemblycomplete-library",
     "assemblycomplete-env",
     "assemblycomplete-agents",
     "assemblycomplete-evaluation",

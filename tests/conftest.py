@@ -63,3 +63,21 @@ def ldraw_library() -> Path:
 
 def pytest_sessionfinish(session, exitstatus):
     shutil.rmtree(TEST_RUNS, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def match_library(tmp_path_factory) -> tuple[Path, Path]:
+    """A four-object library folder (chair, table, bench, plane) and a query (the chair without
+    half its backrest, 1.3 times larger): a ``match --jobs 2`` that runs long enough for a test
+    to see its worker processes and signal them."""
+    from assemblycomplete.geometry import formats
+    from assemblycomplete.library import generate, make_incomplete
+
+    root = tmp_path_factory.mktemp("match_library")
+    lib = root / "lib"
+    lib.mkdir()
+    for cat in ("chair", "table", "bench", "plane"):
+        formats.save(generate(cat), lib / f"{cat}.json")
+    query = root / "query.json"
+    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
+    return lib, query

@@ -60,8 +60,8 @@ def _resolve(name: str):
 
 def test_the_paper_table_names_at_least_every_part():
     names = _names()
-    for needed in ("similarity.s_com", "scaling.pca_scale_factor", "registration.ransac_pose", "registration.icp",
-                   "registration.fpfh_features", "stability.model.build_lp", "masks.hooking_mask", "reward.Reward"):
+    for needed in ("similarity.s_com", "scaling.pca_scale_factor", "registration.ransac.ransac_pose", "registration.icp.icp",
+                   "registration.ransac.fpfh_features", "stability.model.build_lp", "masks.hooking_mask", "reward.Reward"):
         assert any(n.endswith(needed) for n in names), needed
 
 

@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ["geometry", "inference", "env", "agents", "evaluation"]
-ROOT_MODULES = {"cli", "pipeline"}
+PACKAGES = ["core", "geometry", "inference", "library", "env", "agents", "evaluation"]
+ROOT_MODULES = {"cli", "pipeline", "protocols", "benchmarks"}
 """Modules of the root distribution itself (src/assemblycomplete/)."""
 # import name -> distribution name, where they differ
-DIST_OF = {"mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow", "rerun": "rerun-sdk", "sb3_contrib": "sb3-contrib", "stable_baselines3": "stable-baselines3"}
+DIST_OF = {"hydra": "hydra-core", "mpl_toolkits": "matplotlib", "yaml": "pyyaml", "sklearn": "scikit-learn", "PIL": "pillow", "rerun": "rerun-sdk", "sb3_contrib": "sb3-contrib", "stable_baselines3": "stable-baselines3"}
 
 
 def _imports(src_dir: Path) -> set[str]:
@@ -26,6 +26,8 @@ def _imports(src_dir: Path) -> set[str]:
             if isinstance(node, ast.Import):
                 for alias in node.names:
                     found.add(alias.name)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module == "assemblycomplete":
+                found.update(f"assemblycomplete.{alias.name}" for alias in node.names)  # from assemblycomplete import library
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 found.add(node.module)
     return found
@@ -54,7 +56,7 @@ def _declared(pkg: str | None) -> set[str]:
 
 @pytest.mark.parametrize("pkg", PACKAGES)
 def test_package_declares_what_it_imports(pkg):
-    src = REPO / "packages" / pkg / "src" / "assemblycomplete" / pkg
+    src = REPO / "packages" / pkg / "src"  # the package and its Hydra plugin module, if any
     used = _distributions(_imports(src)) - {f"assemblycomplete-{pkg}"}
     declared = _declared(pkg)
     assert used - declared == set(), f"{pkg} imports undeclared distributions"

@@ -4,7 +4,7 @@
 # Boundary tolerance env.tol {0, 1, 2} x similarity rule env.similarity_mask {true, false} x reward
 # env.reward {potential, paper} x 5 inputs = 60 jobs, greedy agent, two at a time through joblib.
 # Matching does not depend on these options: each input is matched once (the match cache in the
-# sweep directory) and the other 11 jobs of that input read it back. The stability rule is off
+# sweep directory) and the other 11 jobs of that input read it back. The stability mode is off
 # (the LP checks would dominate the sweep's time and are not what is ablated); every result's
 # stability is still analysed. The collector callback writes results/tables/ablation_masks.{md,csv}.
 defaults:
@@ -45,7 +45,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}

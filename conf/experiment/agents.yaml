@@ -3,7 +3,7 @@
 #   .venv/bin/python experiments/complete.py experiment=agents
 # The five paper inputs (the chair is the one the policy was trained on) and five categories the
 # policy never saw, each matched against the whole library (once per input: the match cache) and
-# completed with the lazy stability rule by: greedy, PPO argmax (deterministic: one run each),
+# completed with the lazy stability mode by: greedy, PPO argmax (deterministic: one run each),
 # random and PPO sampled (three seeds each: mean and spread). Two jobs at a time through joblib;
 # the collector writes results/tables/agents.{md,csv}.
 defaults:
@@ -34,7 +34,7 @@ hydra:
     dir: multirun/agents/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      +variant: greedy,ppo,random_0,random_1,random_2,ppo_sampled_0,ppo_sampled_1,ppo_sampled_2
+      +agent_run: greedy,ppo,random_0,random_1,random_2,ppo_sampled_0,ppo_sampled_1,ppo_sampled_2
       case: plane_no_wings_tail,house_unfinished_roof,bench_no_backrest,table_missing_leg_top,chair_paper_no_backrest,stool_incomplete,sofa_incomplete,bed_incomplete,tower_incomplete,boat_incomplete
   launcher:
     n_jobs: 2
@@ -42,7 +42,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}

@@ -3,7 +3,7 @@
 # log per job, the Table 1 collector and its figure), small enough for the test suite:
 #   .venv/bin/python experiments/complete.py experiment=complete_smoke
 # The tiny chair without its backrest, aligned to the library's tiny chair (one alignment instead
-# of the whole library), stability rule off, greedy and random agents; the table and the figure
+# of the whole library), stability mode off, greedy and random agents; the table and the figure
 # go into the sweep directory.
 defaults:
   - table1

@@ -34,7 +34,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}

@@ -2,7 +2,7 @@
 # The paper's "multiple missing features" figure, one command:
 #   .venv/bin/python experiments/complete.py experiment=missing_features
 # One chair of the library with 1, 2, 3 and 4 features removed (chair_missing_1..4), each matched
-# against the whole library and completed by every agent of the sweep (lazy stability rule).
+# against the whole library and completed by every agent of the sweep (lazy stability mode).
 # The collector callback writes results/figures/missing_features.{md,csv,png} (final similarity
 # per case) and results/figures/missing_features_sheet.png (inputs and finished chairs).
 defaults:
@@ -38,7 +38,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       figures: ${table.figures}

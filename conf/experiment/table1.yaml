@@ -3,7 +3,7 @@
 # the paper's Fig. 4 (input, matched reference, completed model), one command:
 #   .venv/bin/python experiments/complete.py experiment=table1
 # The library's paper inputs (plane, house, bench, table, chair), each matched against the whole
-# library, completed by every agent of the sweep with the default (lazy) stability rule; two jobs
+# library, completed by every agent of the sweep with the default (lazy) stability mode; two jobs
 # at a time through joblib. The match is computed once per input and shared by the agents (the
 # match cache in the sweep directory). The collector callback writes results/tables/table1.{md,csv}
 # and results/figures/fig4_completions.png when the sweep ends.
@@ -41,7 +41,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       figures: ${table.figures}

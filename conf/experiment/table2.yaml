@@ -32,10 +32,10 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}
     trials:                 # every trial (<table.out>_trials.csv), for the test that re-runs committed trials
-      _target_: table2_trials.TrialsCallback
+      _target_: assemblycomplete.protocols.table2_trials.TrialsCallback
       table: ${table.out}

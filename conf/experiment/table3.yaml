@@ -3,9 +3,9 @@
 #   .venv/bin/python experiments/complete.py experiment=table3
 # The tiny chair, temple, bench and big chair inputs of the library, matched against the whole
 # library (the inference step the paper's time includes), completed by the greedy agent with the
-# stability rule off, lazy and exact, each run under a wall-clock limit (complete.time_limit:
+# stability mode off, lazy and exact, each run under a wall-clock limit (complete.time_limit:
 # matching + set-up + episode; a run past it is reported as a timeout with the limit). The match
-# is computed once per input and shared by the three rules; every run is charged the match's
+# is computed once per input and shared by the three modes; every run is charged the match's
 # measured seconds. Two jobs at a time through joblib (the timings share the machine: see
 # docs/reproduce.md). The collector callback writes results/tables/table3.{md,csv}.
 # Another limit: complete.time_limit=1200; more agents: hydra.sweeper.params.agent=greedy,random.
@@ -43,7 +43,7 @@ hydra:
     prefer: processes
   callbacks:
     collect:
-      _target_: collect.CollectCallback
+      _target_: assemblycomplete.protocols.collect.CollectCallback
       name: ${table.name}
       out: ${table.out}
       command: ${table.command}

@@ -1,3 +1,5 @@
-# The procedural object library shipped with the inference package (complete objects only).
-_target_: assemblycomplete.inference.library.load_library
-include_incomplete: false
+# The procedural object library shipped with the library package (complete objects only):
+# load_library's defaults, stored by the code as option `load_library`.
+defaults:
+  - load_library
+  - _self_

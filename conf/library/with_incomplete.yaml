@@ -1,3 +1,6 @@
 # The library with its incomplete variants (the queries of the matching-accuracy experiment).
-_target_: assemblycomplete.inference.library.load_library
+defaults:
+  - load_library
+  - _self_
+
 include_incomplete: true

@@ -1,5 +1,5 @@
 # FPFH + RANSAC coarse pose, then point-to-point ICP over decreasing thresholds: our chain
-# (ours.yaml; the paper's literal chain is paper.yaml).
+# (option `ours`: RegistrationConfig's defaults, built in the code; the paper's literal chain is option `paper`).
 defaults:
   - ours
   - _self_

@@ -8,8 +8,9 @@ import numpy as np
 import pandas as pd
 import pytest
 from assemblycomplete.agents import run_episode
+from assemblycomplete.agents.configs import PPOConfig
 from assemblycomplete.agents.ppo import CheckpointError, PPOAgent
-from assemblycomplete.agents.training import PPOConfig, latest_checkpoint, train
+from assemblycomplete.agents.training import latest_checkpoint, train
 from assemblycomplete.env import AssemblyCompleteEnv
 from stable_baselines3.common.callbacks import BaseCallback
 

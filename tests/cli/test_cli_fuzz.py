@@ -64,7 +64,7 @@ def world(tmp_path_factory) -> dict[str, Path]:
             for x in range(2 + i):
                 a.add(Brick("2x4", 2 * x, 0 if z % 2 == 0 else 2, z, 0))
         formats.save(a, lib / f"{name}.json")
-    from assemblycomplete.inference.library import DATA_DIR
+    from assemblycomplete.library import DATA_DIR
 
     index = json.loads((DATA_DIR / "index.json").read_text())
     index["objects"] = [r for r in index["objects"] if r["name"] in ("chair_tiny", "table")]

@@ -102,7 +102,7 @@ def test_unreadable_library_files_are_clear_errors(capsys, tmp_path, model, unre
     lib = small_library(tmp_path / "lib")
     bad = unreadable(lib / "block_b.json")
     expect_error(capsys, "match", model, "--library", lib, names=bad, says="permission denied")
-    from assemblycomplete.inference.library import DATA_DIR
+    from assemblycomplete.library import DATA_DIR
 
     copy = tmp_path / "copy"
     copy.mkdir()
@@ -251,7 +251,7 @@ def test_limit_variables_must_be_positive_integers(capsys, monkeypatch, model, v
 
 # --------------------------------------------------------------------------- the library index
 def _library_copy(tmp_path: Path) -> tuple[Path, dict]:
-    from assemblycomplete.inference.library import DATA_DIR
+    from assemblycomplete.library import DATA_DIR
 
     copy = tmp_path / "lib"
     copy.mkdir()

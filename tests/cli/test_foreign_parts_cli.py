@@ -95,7 +95,7 @@ def test_complete_keeps_the_foreign_cells_and_passes_the_parts_through(tmp_path,
     assert metrics["fixed_parts"] == 2 and metrics["fixed_cells"] == 6
     # the episode log and its Rerun recording carry the fixed cells
     from assemblycomplete.evaluation.episode_log import read_episode
-    from assemblycomplete.evaluation.recording import record_episode
+    from assemblycomplete.evaluation.rerun_recording import record_episode
 
     log = read_episode(out / "episode.mcap")
     assert sorted(map(tuple, log.fixed_cells.tolist())) == sorted(map(tuple, np.argwhere(kept).tolist()))

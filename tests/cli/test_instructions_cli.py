@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from assemblycomplete.evaluation.instructions import leocad_available, picture_has_content, render_ldraw_steps
 from assemblycomplete.geometry import formats
-from assemblycomplete.inference.library import find
+from assemblycomplete.library import find
 
 from assemblycomplete.cli.main import main
 
@@ -28,7 +28,7 @@ def _run(capsys, *args):
 @pytest.fixture(scope="module")
 def completed(tmp_path_factory) -> Path:
     """The outputs of the fastest `complete` run: the tiny chair without its backrest, aligned to
-    the tiny chair, lazy stability rule, with its building instructions."""
+    the tiny chair, lazy stability mode, with its building instructions."""
     out = tmp_path_factory.mktemp("complete") / "chair"
     src = find("chair_tiny_no_backrest").path
     code = main(["complete", str(src), "--reference", "chair_tiny", "--stability", "lazy", "--no-log", "--out", str(out),

@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import rerun.chunk as rrc
+from evaluation.episodes import (  # tests/evaluation/episodes.py (tests/ is on sys.path)
+    step_records,
+    write_log,
+)
 
 from assemblycomplete.cli import replay
 from assemblycomplete.cli.main import main
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from evaluation.episodes import step_records, write_log  # noqa: E402
 
 
 def _log(path, n=4, result=True):
@@ -52,7 +50,7 @@ def test_replay_a_killed_run(tmp_path, capsys):
 
 
 def test_replay_spawn(tmp_path, capsys, monkeypatch):
-    from assemblycomplete.evaluation import recording
+    from assemblycomplete.evaluation import rerun_recording as recording
 
     calls = []
     monkeypatch.setattr(recording, "spawn_viewer", lambda p: calls.append(p))

@@ -10,29 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-from assemblycomplete.geometry import formats
-from assemblycomplete.inference.library import generate, make_incomplete
+from proc_tree import alive as _alive
+from proc_tree import children as _children
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-
-
-def _children(pid: int) -> set[int]:
-    out: set[int] = set()
-    try:
-        for tid in os.listdir(f"/proc/{pid}/task"):
-            with open(f"/proc/{pid}/task/{tid}/children") as fh:
-                out |= {int(c) for c in fh.read().split()}
-    except (FileNotFoundError, ProcessLookupError):
-        pass
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().split(") ")[1][0] != "Z"
-    except FileNotFoundError:
-        return False
 
 
 def _wait_for_workers(proc: subprocess.Popen, timeout: float = 60) -> set[int]:
@@ -45,7 +26,10 @@ def _wait_for_workers(proc: subprocess.Popen, timeout: float = 60) -> set[int]:
         if len(workers) >= 3:
             break
         time.sleep(0.1)
-    assert proc.poll() is None and len(workers) >= 3, "the match ended before its workers could be seen"
+    if proc.poll() is not None:  # say why: the command's own last words
+        pytest.fail(f"the match ended (exit {proc.returncode}) before its workers could be seen: "
+                    f"{proc.communicate(timeout=10)[1][-3000:]}")
+    assert len(workers) >= 3, "the match's workers were not seen"
     return workers
 
 
@@ -57,15 +41,8 @@ def _all_gone(pids: set[int], timeout: float) -> bool:
 
 
 @pytest.fixture(scope="module")
-def library(tmp_path_factory) -> tuple[Path, Path]:
-    root = tmp_path_factory.mktemp("signals")
-    lib = root / "lib"
-    lib.mkdir()
-    for cat in ("chair", "table", "bench", "plane"):
-        formats.save(generate(cat), lib / f"{cat}.json")
-    query = root / "query.json"
-    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
-    return lib, query
+def library(match_library) -> tuple[Path, Path]:
+    return match_library  # tests/conftest.py
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from assemblycomplete.env import (
     ENV_ID,
-    RULES,
+    MASK_RULES,
     AssemblyCompleteEnv,
     CompletionTask,
     EnvConfig,
@@ -26,7 +26,7 @@ GRID = (12, 12, 12)
 
 def overhang_task() -> CompletionTask:
     """A 1x1 column four bricks tall under a two-layer 12x12 slab target: some placements
-    hanging off the column would not stand (the stability rule matters from the first step)."""
+    hanging off the column would not stand (the stability mask rule matters from the first step)."""
     X, Y, Z = 12, 12, 7
     target = np.zeros((X, Y, Z), bool)
     target[5, 5, :4] = True
@@ -154,7 +154,7 @@ def test_masked_action_raises_naming_its_rule_and_changes_nothing(rule):
     assert exc.value.rule == rule
     assert np.array_equal(env.assembly.occupancy, before[0]) and np.array_equal(env.inventory, before[1])
     assert np.array_equal(env.action_masks(), before[2])
-    assert rule in RULES
+    assert rule in MASK_RULES
 
 
 def test_non_integer_and_out_of_range_actions_raise():
@@ -258,7 +258,7 @@ def test_lazy_gives_the_exact_argmax_and_refuses_unstable_steps():
     assert not lazy.action_masks()[a]
     with pytest.raises(InvalidActionError, match="stability"):
         lazy.step(a)
-    verdicts = {int(x): lazy.unwrapped._check_stable(int(x), keep=False) for x in np.flatnonzero(off.action_masks())}
+    verdicts = {int(x): lazy.unwrapped.stability_protocol.check(int(x), keep=False) for x in np.flatnonzero(off.action_masks())}
     assert {x for x, ok in verdicts.items() if ok} == set(np.flatnonzero(exact.action_masks()).tolist())
 
 
@@ -354,13 +354,13 @@ def test_the_unstable_input_rule_ratchets_after_each_placement():
     target[6:8, 6:8, 0:2] = True
     env = AssemblyCompleteEnv(CompletionTask(init, target), grid_size=(X, Y, Z), stability="lazy", tol=0)
     env.reset()
-    assert list(env._collapsed0) == [2]
+    assert list(env.stability_protocol.collapsed0) == [2]
     while True:
         acts = env.valid_actions()
         if len(acts) == 0:
             break
         *_, term, trunc, info = env.step(int(acts[0]))
         if not info["refused"]:
-            assert set(env._collapsed0) == set(np.flatnonzero(env._stab.collapsing()))
+            assert set(env.stability_protocol.collapsed0) == set(np.flatnonzero(env.stability_protocol.model.collapsing()))
         if term or trunc:
             break

@@ -1,5 +1,5 @@
 """The completion environment with fixed parts (foreign LDraw parts) in the input: the masks see
-their cells, the agent never moves them, and the stability rule counts their weight."""
+their cells, the agent never moves them, and the stability mask rule counts their weight."""
 
 from __future__ import annotations
 

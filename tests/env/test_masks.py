@@ -18,7 +18,7 @@ from assemblycomplete.env.masks import (
     inventory_mask,
     similarity_mask,
 )
-from assemblycomplete.env.reference import reference_rule_masks, reference_s_com_after
+from assemblycomplete.env.oracle import GEOMETRIC_RULES, oracle_rule_masks, oracle_s_com_after
 from assemblycomplete.geometry import Assembly, Brick
 from assemblycomplete.geometry.bricks import CATALOGUE
 from assemblycomplete.geometry.similarity import IncrementalSimilarity, brick_cells, s_com
@@ -60,7 +60,7 @@ def test_every_rule_equals_the_per_action_reference(chunk):
         asm, target, tol, inventory = random_state(seed)
         occ = asm.occupancy
         allowed = allowed_region(target, tol)
-        ref = reference_rule_masks(occ, allowed, inventory)
+        ref = oracle_rule_masks(occ, allowed, inventory)
         shape = occ.shape
         got = {
             "in_grid": in_grid_mask(shape),
@@ -100,7 +100,7 @@ def test_similarity_rule_equals_brute_force_s_com(chunk):
             fx, fy = (int(v) for v in CHANNEL_FOOTPRINTS[ch])
             groups.append(brick_cells((fx, fy), np.stack([x[sel], y[sel], z[sel]], axis=1)))
         fast = sim.score_candidates(groups)
-        brute = reference_s_com_after(occ, target, actions, space.mask_shape)
+        brute = oracle_s_com_after(occ, target, actions, space.mask_shape)
         np.testing.assert_allclose(fast, brute, rtol=0, atol=1e-9, err_msg=f"state {seed}")
         current = s_com(occ, target) if occ.any() else 0.0
         assert abs(sim.s_com() - current) < 1e-12
@@ -111,23 +111,45 @@ def test_similarity_rule_equals_brute_force_s_com(chunk):
     assert checked > 0
 
 
+def _placements(asm, geo: GeometricMasks, inv: np.ndarray, rng, steps: int):
+    """Place up to ``steps`` random valid bricks, keeping ``asm``, ``inv`` and the masks in step;
+    yields after each placement."""
+    for _ in range(steps):
+        valid = np.argwhere(geo.valid)
+        if len(valid) == 0:
+            return
+        ch, x, y, z = (int(v) for v in valid[rng.integers(len(valid))])
+        asm.add(Brick(CATALOGUE[ch // 2].name, x, y, z, ch % 2))
+        inv[ch // 2] -= 1
+        geo.place(ch, x, y, z, int(inv[ch // 2]))
+        yield
+
+
 @pytest.mark.parametrize("seed", range(40))
 def test_incremental_rules_match_a_recomputation_after_every_placement(seed):
     asm, target, tol, inventory = random_state(1000 + seed)
-    rng = np.random.default_rng(seed)
     allowed = allowed_region(target, tol)
     inv = np.array(inventory)
     geo = GeometricMasks(asm.occupancy, allowed, inv)
-    for _ in range(12):
-        valid = np.argwhere(geo.valid)
-        if len(valid) == 0:
-            break
-        ch, x, y, z = (int(v) for v in valid[rng.integers(len(valid))])
-        bt = CATALOGUE[ch // 2]
-        asm.add(Brick(bt.name, x, y, z, ch % 2))
-        inv[ch // 2] -= 1
-        geo.place(ch, x, y, z, int(inv[ch // 2]))
+    for _ in _placements(asm, geo, inv, np.random.default_rng(seed), 12):
         assert np.array_equal(geo.valid, geometric_mask(asm.occupancy, allowed, inv)), f"seed {seed}"
+
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_broken_mask_rule_is_the_first_the_per_action_oracle_finds(seed):
+    """``GeometricMasks.broken`` (what ``env.broken_rule`` reports for rules 1-5), read from the
+    kept masks after some placements, names the first rule the per-action oracle rules out."""
+    asm, target, tol, inventory = random_state(2000 + seed)
+    allowed = allowed_region(target, tol)
+    inv = np.array(inventory)
+    geo = GeometricMasks(asm.occupancy, allowed, inv)
+    for _ in _placements(asm, geo, inv, np.random.default_rng(seed), 3):
+        pass
+    ref = oracle_rule_masks(asm.occupancy, allowed, inv)
+    for at in np.ndindex(geo.valid.shape):
+        first = next((r for r in GEOMETRIC_RULES if not ref[r][at]), None)
+        assert geo.broken(*at) == first, f"state {seed}, placement {at}"
 
 
 def test_box_sums_and_out_of_grid_corners():

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from assemblycomplete.evaluation.metrics import JOB_KEYS
 from assemblycomplete.evaluation.tables import get_table, write_table
-from assemblycomplete.evaluation.tables.completion import JOB_KEYS, completion_frame
+from assemblycomplete.evaluation.tables.completion import completion_frame
 
 from .episodes import write_log
 

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import jsonschema
 import pytest
+from assemblycomplete.core.errors import FormatError
 from assemblycomplete.evaluation.episode_log import SCENE_TOPICS, EpisodeWriter, read_episode
-from assemblycomplete.evaluation.records import RECORD_SCHEMAS
+from assemblycomplete.evaluation.log_records import RECORD_SCHEMAS
 from assemblycomplete.evaluation.scene import SCENE_UPDATE_SCHEMA, SCENE_UPDATE_SCHEMA_NAME
-from assemblycomplete.geometry.errors import FormatError
 from mcap.reader import make_reader
 
 from .episodes import INPUT_BRICKS, episode_record, result_record, step_records, write_log

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import AssemblyError, FormatError
 from assemblycomplete.evaluation.instructions import (
     Instructions,
     Piece,
@@ -28,7 +29,6 @@ from assemblycomplete.evaluation.instructions import (
 )
 from assemblycomplete.evaluation.instructions.colours import COLOURS, colour
 from assemblycomplete.geometry import Assembly, Brick, formats
-from assemblycomplete.geometry.errors import AssemblyError, FormatError
 from assemblycomplete.geometry.formats import ldraw
 
 REPO = Path(__file__).resolve().parents[2]
@@ -105,7 +105,7 @@ def test_ldraw_colours_are_read_per_part_with_submodel_inheritance():
 
 def test_writer_palette_colours_all_have_bricklink_ids():
     """Every colour the LDraw writer hands out is in the table, with a BrickLink id."""
-    for code in set(ldraw._PALETTE) | {ldraw._DEFAULT_COLOUR, ldraw._LOAD_COLOUR}:
+    for code in set(ldraw.PALETTE) | {ldraw.DEFAULT_COLOUR, ldraw.LOAD_COLOUR}:
         assert code in COLOURS and COLOURS[code].bricklink is not None, code
 
 

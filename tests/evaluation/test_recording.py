@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import rerun.chunk as rrc
-from assemblycomplete.evaluation import recording
+from assemblycomplete.evaluation import rerun_recording as recording
 from assemblycomplete.evaluation.boxes import score_rgba, type_rgba
 from assemblycomplete.evaluation.episode_log import read_episode
-from assemblycomplete.evaluation.recording import GAP, record_episode
+from assemblycomplete.evaluation.rerun_recording import GAP, record_episode
 
 from .episodes import INPUT_BRICKS, result_record, step_records, write_log
 

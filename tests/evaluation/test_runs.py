@@ -141,7 +141,7 @@ def test_a_running_record_whose_process_is_gone_reads_interrupted(tmp_path):
 
 def test_where_conditions():
     recs = [
-        {"id": "a", "status": "finished", "overrides": ["agent=greedy", "+variant=x"],
+        {"id": "a", "status": "finished", "overrides": ["agent=greedy", "+agent_run=x"],
          "config": {"env": {"tol": 1}, "agent": {"_target_": "G"}}, "metrics": {"final_s_com": 0.91, "stable": True}},
         {"id": "b", "status": "failed", "overrides": ["agent=random"], "config": {"env": {"tol": 2}},
          "metrics": {"final_s_com": 0.5, "stable": False}},
@@ -151,7 +151,7 @@ def test_where_conditions():
         return [r["id"] for r in select(recs, [parse_where(c) for c in conds])]
 
     assert ids("status=failed") == ["b"]
-    assert ids("agent=greedy") == ["a"] and ids("variant=x") == ["a"]  # short names: the overrides first
+    assert ids("agent=greedy") == ["a"] and ids("agent_run=x") == ["a"]  # short names: the overrides first
     assert ids("env.tol=2") == ["b"] and ids("config.env.tol>=1") == ["a", "b"]
     assert ids("final_s_com>0.9") == ["a"] and ids("metrics.final_s_com<=0.5") == ["b"]
     assert ids("stable=true") == ["a"] and ids("status!=failed") == ["a"]

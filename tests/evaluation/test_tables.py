@@ -191,7 +191,7 @@ def test_revision_from_the_jobs_or_the_tree(tmp_path):
     out = write_table(TABLES["table2"], tmp_path, tmp_path / "a")
     assert "Provenance: revision `feedbeef`" in out.markdown
     assert "seconds" not in (tmp_path / "a.csv").read_text().splitlines()[0]  # wall times stay out of the csv
-    from assemblycomplete.geometry.provenance import git_revision
+    from assemblycomplete.core.provenance import git_revision
 
     rev = git_revision()
     assert re.fullmatch(r"[0-9a-f]{40}(\+dirty)?", rev), rev

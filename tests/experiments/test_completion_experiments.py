@@ -15,10 +15,9 @@ import pytest
 from assemblycomplete.agents import Agent
 from assemblycomplete.env import EnvConfig
 from assemblycomplete.evaluation.episode_log import read_episode
-from assemblycomplete.evaluation.metrics import log_metrics
+from assemblycomplete.evaluation.metrics import JOB_KEYS, log_metrics
 from assemblycomplete.evaluation.tables import get_table
-from assemblycomplete.evaluation.tables.completion import JOB_KEYS
-from assemblycomplete.inference.library import find
+from assemblycomplete.library import find
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -27,7 +26,6 @@ from omegaconf import OmegaConf, open_dict
 
 REPO = Path(__file__).resolve().parents[2]
 CONF = REPO / "conf"
-sys.path.insert(0, str(REPO / "experiments"))
 
 PRESETS = {  # preset: (table, jobs)
     "table1": ("table1", 15),
@@ -62,7 +60,7 @@ def test_completion_presets_compose_and_build_every_job(name):
     cfg = _compose([f"experiment={name}"], hydra=True)
     assert cfg.hydra.mode.name == "MULTIRUN" and "joblib" in cfg.hydra.launcher._target_.lower()
     cb = cfg.hydra.callbacks.collect
-    assert cb._target_ == "collect.CollectCallback" and cb.name == table
+    assert cb._target_ == "assemblycomplete.protocols.collect.CollectCallback" and cb.name == table
     get_table(table)
     assert OmegaConf.to_container(cfg.complete)["match_cache"] == "${hydra:sweep.dir}/match_cache"
     assert cfg.complete.jobs == 1

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import assemblycomplete.env  # noqa: F401 - registers the env's defaults (env/base) with Hydra
 import pytest
 from assemblycomplete.inference.alignment import Aligner
 from assemblycomplete.inference.matching import Matcher
@@ -21,7 +22,6 @@ EXPERIMENTS = sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
 SINGLE_RUNS = {"complete", "train_ppo"}
 """Presets of one run (the main job, training); every other preset is a table's multirun."""
 MULTIRUNS = [e for e in EXPERIMENTS if e not in SINGLE_RUNS]
-sys.path.insert(0, str(REPO / "experiments"))
 
 
 def _compose(overrides, hydra=False):
@@ -36,7 +36,7 @@ def test_experiments_exist():
 
 @pytest.mark.parametrize("name", sorted(SINGLE_RUNS))
 def test_single_run_presets_compose_and_build(name):
-    from assemblycomplete.agents.training import PPOConfig
+    from assemblycomplete.agents.configs import PPOConfig
     from assemblycomplete.env import EnvConfig
     from omegaconf import OmegaConf
 
@@ -63,7 +63,7 @@ def test_every_experiment_composes_and_builds(name):
     assert isinstance(aligner, Aligner)
     assert isinstance(aligner.scaling, PCAScaler) and isinstance(aligner.registration, Registration)
     assert isinstance(instantiate(cfg.matcher), Matcher)
-    assert cfg.hydra.callbacks.collect._target_ == "collect.CollectCallback"
+    assert cfg.hydra.callbacks.collect._target_ == "assemblycomplete.protocols.collect.CollectCallback"
 
 
 def test_table2_sweeps_methods_and_objects():
@@ -74,6 +74,10 @@ def test_table2_sweeps_methods_and_objects():
     assert params["trial.category"].split(",") == ["chair", "house", "bench", "plane"]
     assert cfg.trial.count == 20 and cfg.trial.iou_threshold == 0.6
     assert [list(r) for r in cfg.trial.factor_ranges] == [[0.55, 0.8], [1.25, 1.8]]
+    from hydra.utils import get_class
+
+    trials = cfg.hydra.callbacks.trials._target_
+    assert trials == "assemblycomplete.protocols.table2_trials.TrialsCallback" and get_class(trials)
 
 
 @pytest.mark.parametrize(
@@ -91,7 +95,7 @@ def test_method_presets(method, scaling, registration):
 
 def test_matching_presets():
     cfg = _compose(["experiment=matching"], hydra=True)
-    assert list(cfg.matching.variants) == ["family_out", "cuts", "foreign"]
+    assert list(cfg.matching.query_sets) == ["family_out", "cuts", "foreign"]
     assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["blend", "s_com"]
     assert instantiate(cfg.matcher).shortlist == 8
     full = _compose(["experiment=matching_full"], hydra=True)

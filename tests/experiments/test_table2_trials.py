@@ -64,7 +64,7 @@ def _pick(by_job: dict[str, list[dict]]) -> list[str]:
 
 
 def _blas_core() -> str:
-    code = "import assemblycomplete.geometry.blas as b; print(b.blas_core())"
+    code = "import assemblycomplete.core.blas as b; print(b.blas_core())"
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
 
 

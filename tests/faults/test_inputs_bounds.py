@@ -9,9 +9,9 @@ import re
 from pathlib import Path
 
 import pytest
+from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.bounds import CELL_BOUND, MAX_PART_MASS, ldu_bound
-from assemblycomplete.geometry.errors import AssemblyError
 
 from assemblycomplete.cli.main import main
 from tests.conftest import LDRAW_DATA

@@ -1,6 +1,6 @@
 """LDraw sub-models and part sub-files are resolved without recursion limits: a long chain of
 sub-models loads, deep nesting, too many sections, an exponential expansion and a cycle are
-each a clear FormatError naming the file and the line (formats.ldraw_mpd, parts.mesh)."""
+each a clear FormatError naming the file and the line (formats.ldraw.mpd, parts.mesh)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import shutil
 import time
 
 import pytest
+from assemblycomplete.core.errors import FormatError
 from assemblycomplete.geometry import formats
-from assemblycomplete.geometry.errors import FormatError
-from assemblycomplete.geometry.formats.ldraw_mpd import MAX_NESTING, MAX_SECTIONS
+from assemblycomplete.geometry.formats.ldraw.mpd import MAX_NESTING, MAX_SECTIONS
 from assemblycomplete.geometry.parts.mesh import MAX_TRIANGLES
 
 from assemblycomplete.cli.main import main

@@ -2,7 +2,7 @@
 before anything is read, with an error naming the file, by every command and every kind of file
 (models, targets, library files, episode logs, checkpoints, run records, the run index); and
 every file is read with a size limit (a sparse file above it is refused without being read).
-``geometry.limits.open_input`` / ``read_bytes`` / ``check_regular`` are the one way in."""
+``core.limits.open_input`` / ``read_bytes`` / ``check_regular`` are the one way in."""
 
 from __future__ import annotations
 
@@ -15,10 +15,10 @@ import stat
 from pathlib import Path
 
 import pytest
+from assemblycomplete.core.errors import FileAccessError
+from assemblycomplete.core.limits import check_regular, open_input, read_bytes
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
-from assemblycomplete.geometry.errors import FileAccessError
-from assemblycomplete.geometry.limits import check_regular, open_input, read_bytes
 
 from assemblycomplete.cli.main import main
 
@@ -105,7 +105,7 @@ def test_devices_sockets_and_folders_are_refused(capsys, tmp_path, model):
 
 
 def test_library_files_that_are_fifos(capsys, tmp_path):
-    from assemblycomplete.inference.library import DATA_DIR
+    from assemblycomplete.library import DATA_DIR
 
     copy = tmp_path / "lib"
     copy.mkdir()

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.core.errors import SettingError
 
 from assemblycomplete.cli.main import CLOSED_STDOUT, build_parser, main
 from assemblycomplete.pipeline.config_checks import MAX_SEED, check_config, check_device

@@ -1,7 +1,7 @@
 """Outputs all or none, in-process: a failed run or a failed publish leaves the output folder
 byte for byte as it was; a full disk leaves nothing; a mount point works; one run per folder.
 
-See ``assemblycomplete.geometry.staging`` and docs/architecture.md ("Errors and interrupts").
+See ``assemblycomplete.core.staging`` and docs/architecture.md ("Errors and interrupts").
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from assemblycomplete.geometry import atomic, staging
-from assemblycomplete.geometry.errors import FileAccessError
+from assemblycomplete.core import atomic, staging
+from assemblycomplete.core.errors import FileAccessError
 
 from assemblycomplete.cli.main import main
 
@@ -140,7 +140,7 @@ def test_a_rename_failing_midway_is_rolled_back(earlier, monkeypatch, fail_at):
         return real(src, dst)
 
     with pytest.raises(FileAccessError, match="cannot write") as exc:
-        with atomic.staged_folder(out, replace=["steps"]) as stage:
+        with staging.staged_folder(out, replace=["steps"]) as stage:
             for name in ("before_after.png", "completed.json", "completed.ldr", "episode.mcap", "metrics.json"):
                 (stage / name).write_text(f"new {name}\n")
             (stage / "steps").mkdir()
@@ -220,7 +220,7 @@ def test_a_folder_in_use_is_refused_at_once(earlier, capsys, monkeypatch):
     out, before = earlier
     holder = subprocess.Popen(
         [sys.executable, "-c", "import sys, time; from pathlib import Path; "
-         "from assemblycomplete.geometry.staging import FolderLock; "
+         "from assemblycomplete.core.staging import FolderLock; "
          f"FolderLock(Path({str(out)!r}), 'out'); print('locked', flush=True); time.sleep(120)"],
         stdout=subprocess.PIPE, text=True)
     try:
@@ -305,7 +305,7 @@ def test_a_file_system_without_locks_still_publishes(tmp_path, monkeypatch):
     elsewhere.mkdir(parents=True)
     (elsewhere.parent / "host").write_text("another-machine\n")
     monkeypatch.setattr(fcntl, "flock", no_locks)
-    with atomic.staged_folder(out) as stage:
+    with staging.staged_folder(out) as stage:
         (stage / "a.txt").write_text("a\n")
         assert (stage.parent / "host").read_text().strip() == socket.gethostname()
     assert (out / "a.txt").read_text() == "a\n"
@@ -317,7 +317,7 @@ def test_the_staging_folder_is_inside_the_output_folder(tmp_path):
     """Where no tmpfs can be mounted: the staging folder (so every rename) is on the output
     folder's own file system, its lock held meanwhile; a folder the block created goes again."""
     out = tmp_path / "new" / "out"
-    with pytest.raises(RuntimeError), atomic.staged_folder(out) as stage:
+    with pytest.raises(RuntimeError), staging.staged_folder(out) as stage:
         assert stage.parent.parent == out and stage.parent.name.startswith(f"{staging.STAGING_PREFIX}{os.getpid()}.")
         assert (out / staging.LOCK_NAME).read_text() == f"{os.getpid()}\n"
         assert os.stat(stage).st_dev == os.stat(out).st_dev
@@ -338,7 +338,7 @@ def test_a_signal_right_after_the_publish_undoes_it(earlier, monkeypatch):
         real_finish(self)
 
     monkeypatch.setattr(staging.Stage, "finish", finish)
-    with atomic.staged_folder(out, keep=["episode.mcap"]) as stage:
+    with staging.staged_folder(out, keep=["episode.mcap"]) as stage:
         for name in ("completed.ldr", "metrics.json", "episode.mcap", "extra.txt"):
             (stage / name).write_text("new log\n" if name == "episode.mcap" else f"new {name}\n")
     assert visible(out) == before

@@ -2,7 +2,7 @@
 earlier completion byte for byte as it was and keeps the new run's log apart; SIGKILL leaves a
 staging folder that the next run in the folder cleans.
 
-See ``assemblycomplete.geometry.staging`` and docs/architecture.md ("Errors and interrupts").
+See ``assemblycomplete.core.staging`` and docs/architecture.md ("Errors and interrupts").
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from assemblycomplete.geometry import staging
+from assemblycomplete.core import staging
 
 from assemblycomplete.cli.main import main
 

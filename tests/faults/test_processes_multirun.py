@@ -51,7 +51,7 @@ def _start(tmp_path: Path) -> tuple[subprocess.Popen, Path, Path, set[int]]:
     workers; returns the driver, the store, the sweep folder and the driver's descendants."""
     store, sweep = tmp_path / "runs", tmp_path / "sweep"
     env = dict(os.environ, ASSEMBLYCOMPLETE_RUNS=str(store), MPLBACKEND="Agg")
-    # the chair with four features missing, under the lazy stability rule: jobs of several
+    # the chair with four features missing, under the lazy stability mode: jobs of several
     # seconds, so both are still running when the signal comes, even where the driver is slow to
     # handle it on a loaded machine (the tiny chair's one-brick jobs could finish first)
     proc = subprocess.Popen([sys.executable, "experiments/complete.py", "experiment=complete_smoke",

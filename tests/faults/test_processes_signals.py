@@ -16,8 +16,8 @@ import time
 from pathlib import Path
 
 import pytest
-from assemblycomplete.geometry import formats, processes
-from assemblycomplete.inference.library import find, generate, make_incomplete
+from assemblycomplete.core import processes
+from assemblycomplete.library import find
 from proc_tree import alive as _alive
 from proc_tree import children as _children
 from proc_tree import descendants as _descendants
@@ -58,15 +58,8 @@ def _workers(pid: int) -> set[int]:
 
 
 @pytest.fixture(scope="module")
-def library(tmp_path_factory) -> tuple[Path, Path]:
-    root = tmp_path_factory.mktemp("procs")
-    lib = root / "lib"
-    lib.mkdir()
-    for cat in ("chair", "table", "bench", "plane"):
-        formats.save(generate(cat), lib / f"{cat}.json")
-    query = root / "query.json"
-    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
-    return lib, query
+def library(match_library) -> tuple[Path, Path]:
+    return match_library  # tests/conftest.py
 
 
 TWO_CPUS = pytest.mark.skipif(processes.available_cpus() < 2, reason="--jobs 2 is capped to one worker on one CPU")
@@ -276,7 +269,10 @@ def test_a_stopped_complete_run(tmp_path, sig):
         assert [r["status"] for r in RunStore(store).records()] == ["interrupted"]  # its process is gone
     else:
         assert proc.returncode == 129, err
-        assert err == "error: interrupted by SIGHUP; worker processes stopped, outputs left as they were\n"
+        *notes, last = err.splitlines()
+        assert last == "error: interrupted by SIGHUP; worker processes stopped, outputs left as they were"
+        # a signal that comes while the outputs are staged keeps the cut-off episode log apart, and says where
+        assert all(n.startswith(f"note: {out}: this run did not finish; its episode.mcap is kept in ") for n in notes), err
         assert record["status"] == "interrupted" and record["error"]["message"] == "interrupted by SIGHUP"
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import AssemblyError, FormatError, SettingError
 from assemblycomplete.geometry import Assembly, Brick, formats
-from assemblycomplete.geometry.errors import AssemblyError, FormatError, SettingError
 from assemblycomplete.geometry.fixed import FixedPart
 from assemblycomplete.geometry.formats import brickgpt, ldraw, native, stablelego
 from assemblycomplete.geometry.parts import DENSITY, locate, mass_of, part_triangles, voxelize

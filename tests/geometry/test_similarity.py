@@ -7,14 +7,6 @@ import math
 import numpy as np
 import pytest
 from assemblycomplete.geometry.assembly import Assembly
-from assemblycomplete.geometry.bench_similarity import (
-    brute_force_chamfer,
-    brute_force_components,
-    brute_force_density,
-    brute_force_s_com,
-    build_structure,
-    hooking_candidates,
-)
 from assemblycomplete.geometry.similarity import (
     REPORT_KEYS,
     IncrementalSimilarity,
@@ -32,6 +24,14 @@ from assemblycomplete.geometry.similarity import (
     s_feat,
     similarity_report,
 )
+from assemblycomplete.geometry.similarity.oracle import (
+    oracle_chamfer,
+    oracle_components,
+    oracle_density,
+    oracle_s_com,
+)
+
+from assemblycomplete.benchmarks.similarity import build_structure, hooking_candidates
 
 
 def grid(*cells, shape=(8, 8, 8)) -> np.ndarray:
@@ -206,16 +206,16 @@ def test_fast_path_equals_brute_force(seed):
     b = rng.random(shape) < rng.uniform(0.02, 0.4)
     if not a.any() or not b.any():
         a.flat[0] = b.flat[-1] = True
-    assert chamfer_distance(a, b) == pytest.approx(brute_force_chamfer(a, b), abs=1e-9)
-    assert connected_components(a) == brute_force_components(a)
-    assert density(b) == pytest.approx(brute_force_density(b), abs=1e-12)
-    assert s_com(a, b) == pytest.approx(brute_force_s_com(a, b), abs=1e-9)
+    assert chamfer_distance(a, b) == pytest.approx(oracle_chamfer(a, b), abs=1e-9)
+    assert connected_components(a) == oracle_components(a)
+    assert density(b) == pytest.approx(oracle_density(b), abs=1e-12)
+    assert s_com(a, b) == pytest.approx(oracle_s_com(a, b), abs=1e-9)
 
 
 def test_fast_path_equals_brute_force_on_brick_structures():
     a = build_structure("house", 0, bricks=120, grid=(32, 32, 24)).occupancy
     b = build_structure("tower", 1, bricks=120, grid=(32, 32, 24)).occupancy
-    assert s_com(a, b) == pytest.approx(brute_force_s_com(a, b), abs=1e-9)
+    assert s_com(a, b) == pytest.approx(oracle_s_com(a, b), abs=1e-9)
 
 
 # --------------------------------------------------------------------------------------
@@ -341,28 +341,6 @@ def test_invalid_candidates_are_named():
         inc.score_candidates(brick_cells((2, 2), [[7, 7, 0]]))
     with pytest.raises(ValueError, match=r"\(n, k, 3\)"):
         inc.score_candidates(np.zeros((3, 3)))
-
-
-def test_structures_are_deterministic_and_realistic():
-    a = build_structure("house", 5, bricks=200)
-    assert a == build_structure("house", 5, bricks=200)
-    assert a != build_structure("house", 6, bricks=200)
-    assert 200 <= len(a) < 260
-    assert connected_components(a.occupancy) == 1  # solid walls on a floor: one piece
-    assert density(a.occupancy) > 0.15
-
-
-def test_benchmark_runs_and_agrees():
-    from assemblycomplete.geometry.bench_similarity import run
-
-    figures = run(repeats=1, reference_repeats=1, reference_candidates=3)
-    for key in ("median_ms", "reference_median_ms", "ratio", "same_answer", "bricks", "voxels", "repeats"):
-        assert key in figures
-    assert figures["same_answer"] is True and figures["candidates_same_answer"] is True
-    assert all(700 <= n <= 900 for n in figures["bricks"])
-    assert figures["bricks"][0] != figures["bricks"][1] or figures["voxels"][0] != figures["voxels"][1]
-    assert figures["candidates"] > 1000 and figures["state_bricks"] == 600
-    assert 0.0 < figures["s_com"] < 1.0
 
 
 def test_cached_sums_follow_a_build_exactly():

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.geometry.assembly import Assembly, Brick
-from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.stability import T_LIMIT, PointLoad, analyze
 from assemblycomplete.geometry.stability.certificate import compression_forces
 from assemblycomplete.geometry.stability.model import BrickArrays, build_lp, geometry
-from assemblycomplete.geometry.stability.reference import reference_analyze
+from assemblycomplete.geometry.stability.oracle import oracle_analyze
 
 EXPECTED = {
     "stair_19": None,
@@ -68,7 +68,7 @@ def test_lower_bound_rule_agrees_with_stablelego_verdicts(stablelego_dir, name):
     asm = load_stablelego(stablelego_dir / f"{name}.json")
     res = analyze(asm, rule="lower_bound", shortcuts=False)
     assert [asm[i].key for i in res.collapsing] == ([] if EXPECTED[name] is None else [EXPECTED[name]])
-    assert reference_analyze(asm, rule="lower_bound").stable == res.stable
+    assert oracle_analyze(asm, rule="lower_bound").stable == res.stable
     if res.stable:  # the margin: smallest achievable largest pull, at most StableLego's
         assert 0.0 < res.max_score <= analyze(asm).max_score + 1e-3
 
@@ -77,7 +77,7 @@ def test_lower_bound_rule_agrees_with_stablelego_verdicts(stablelego_dir, name):
 def test_vectorized_model_matches_loop_reference(stablelego_dir, name):
     asm = load_stablelego(stablelego_dir / f"{name}.json")
     res = analyze(asm, shortcuts=False)
-    ref = reference_analyze(asm)
+    ref = oracle_analyze(asm)
     assert res.stable == ref.stable
     np.testing.assert_allclose([b.pull for b in res.bricks], ref.pull, atol=1e-9)
     assert [b.collapses for b in res.bricks] == list(ref.collapses)
@@ -206,13 +206,13 @@ SMALL_CHAIR = dict(width=12, depth=8, leg_height=2, seat=2, back=3, inset=1)
 
 
 def test_bench_chair_needs_clutch_and_matches_reference():
-    from assemblycomplete.geometry.stability.bench import chair
+    from assemblycomplete.benchmarks.stability import chair
 
     asm = chair(**SMALL_CHAIR)
     ba = BrickArrays.from_bricks(asm.bricks)
     assert compression_forces(ba, geometry(ba, asm.index)) is None  # no certificate: LP path
     res = analyze(asm)
-    ref = reference_analyze(asm)
+    ref = oracle_analyze(asm)
     assert res.stable and ref.stable
     assert 0.0 < res.max_score < 1.0
     # the sum of largest pulls is the objective's main term; optimal vertices may trade it
@@ -223,8 +223,9 @@ def test_bench_chair_needs_clutch_and_matches_reference():
 def test_lp_objective_is_the_optimum_independent_ipm():
     """The LP path's objective (HiGHS simplex on the cost-scaled model) is the optimum: an
     interior-point solve of the same LP, unscaled, through scipy, gives the same value."""
-    from assemblycomplete.geometry.stability.bench import chair
     from scipy.optimize import linprog
+
+    from assemblycomplete.benchmarks.stability import chair
 
     asm = chair(**SMALL_CHAIR)
     res = analyze(asm, shortcuts=False)
@@ -243,20 +244,3 @@ def test_lp_objective_is_the_optimum_independent_ipm():
     assert ipm.status == 0
     assert res.objective == pytest.approx(ipm.fun, rel=1e-7)
 
-
-def test_bench_table_and_shelf_need_clutch_and_cases_agree_with_reference():
-    """The benchmark's other clutch cases at small size: no certificate, stable under both
-    rules, and its case helpers report the fast path beside the reference with the same answer."""
-    from assemblycomplete.geometry.stability.bench import clutch_case, shelf, table
-
-    small_table = table(width=12, depth=8, leg_height=2, top=2)
-    small_shelf = shelf(length=8, depth=6, height=10, shelves=(4,))
-    for asm in (small_table, small_shelf):
-        ba = BrickArrays.from_bricks(asm.bricks)
-        assert compression_forces(ba, geometry(ba, asm.index)) is None
-    figures = clutch_case("t_", small_table, small_table) | clutch_case("s_", small_shelf, small_shelf)
-    same = {k: v for k, v in figures.items() if k.endswith("same_answer")}
-    assert len(same) == 8 and all(same.values())
-    assert figures["t_oneshot_stable"] and figures["s_lower_bound_oneshot_stable"]
-    assert figures["t_incremental_pushes"] == min(20, len(small_table) - 1)
-    assert len(table()) == 642 and len(shelf()) == 547

@@ -1,5 +1,5 @@
 """Collapse flags, "would anything else collapse?", canonical scores and bulk loading of the
-incremental analyzer, against fresh one-shot answers, under both stability rules."""
+incremental analyzer, against fresh one-shot answers, under both verdict rules."""
 
 from __future__ import annotations
 
@@ -116,7 +116,7 @@ def test_lower_bound_margin_matches_stablelego_where_stablelego_holds(stablelego
 
 
 def test_extend_defers_every_check_to_the_first_question():
-    from assemblycomplete.geometry.stability.bench import chair
+    from assemblycomplete.benchmarks.stability import chair
 
     asm = chair(width=12, depth=8, leg_height=2, seat=2, back=3, inset=1)
     for rule in RULES:

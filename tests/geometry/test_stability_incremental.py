@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.geometry.assembly import Assembly, Brick
-from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.stability import IncrementalStability, analyze
 from stability_builds import GENERATORS, GRID, TWO_BEAMS, build_order
 
@@ -104,7 +104,7 @@ def test_bad_brick_is_refused_and_state_kept():
 
 
 def test_extend_loads_without_solving_and_then_matches_one_shot():
-    from assemblycomplete.geometry.stability.bench import chair
+    from assemblycomplete.benchmarks.stability import chair
 
     asm = chair(width=12, depth=8, leg_height=2, seat=2, back=3, inset=1)  # needs clutch
     bricks = asm.bricks

@@ -5,11 +5,11 @@ import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.similarity import iou
 from assemblycomplete.inference.alignment import Aligner
-from assemblycomplete.inference.library import generate, incomplete_pair
 from assemblycomplete.inference.matching import Matcher
 from assemblycomplete.inference.pointcloud import InferenceError
 from assemblycomplete.inference.registration import Registration
 from assemblycomplete.inference.scaling import PCAScaler
+from assemblycomplete.library import generate, incomplete_pair
 
 
 @pytest.fixture(scope="module")
@@ -93,27 +93,24 @@ def test_unknown_ranking_and_bad_jobs():
         Matcher(n_jobs=0)
 
 
-def test_cli_rankings_are_the_matchers():
-    from assemblycomplete.inference.matching import RANKINGS
-
-    from assemblycomplete.cli import match as cli_match
-
-    assert set(cli_match.RANKINGS) == set(RANKINGS) and cli_match.RANKINGS[0] == "blend"
-    from assemblycomplete.inference.registration import METHODS
-
-    assert set(cli_match.REGISTRATIONS) == set(METHODS)
-    from assemblycomplete.inference.matching import SHORTLIST
+def test_cli_choices_are_the_packages():
+    from assemblycomplete.inference.choices import CHAINS, METHODS, RANKINGS
     from assemblycomplete.inference.registration import PRESETS
 
-    assert set(cli_match.CHAINS) == set(PRESETS) and cli_match.CHAINS[0] == "ours"
-    assert cli_match.SHORTLIST == SHORTLIST
+    from assemblycomplete.cli.main import build_parser
+
+    assert tuple(PRESETS) == CHAINS and RANKINGS[0] == "blend" and CHAINS[0] == "ours"
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    options = {a.dest: a for a in sub.choices["match"]._actions}
+    assert tuple(options["ranking"].choices) == RANKINGS and tuple(options["chain"].choices) == CHAINS
+    assert tuple(options["registration"].choices) == METHODS
 
 
 def test_alignment_recovers_size_and_pose(chair_query):
     inc, truth = chair_query
     ref = generate("chair").occupancy
     from assemblycomplete.inference.pointcloud import voxel_centres
-    from assemblycomplete.inference.registration import about, yaw_matrix
+    from assemblycomplete.inference.registration.poses import about, yaw_matrix
 
     rng = np.random.default_rng(5)  # the draws of the Table 2 protocol's random start pose
     theta = rng.uniform(0.0, 2.0 * np.pi)
@@ -184,3 +181,11 @@ def test_matching_reexports_the_aligner():
 
     assert matching.Aligner is alignment.Aligner and matching.Alignment is alignment.Alignment
 
+
+
+def test_spread_threads_for_a_shortlist_processes_for_a_full_search():
+    assert (lambda m: (m.n_jobs, m.threads))(Matcher(shortlist=8).spread(4, 20)) == (1, 4)
+    assert (lambda m: (m.n_jobs, m.threads))(Matcher(shortlist=8).spread(4, 8)) == (4, 1)
+    assert (lambda m: (m.n_jobs, m.threads))(Matcher(shortlist=0).spread(3, 20)) == (3, 1)
+    with pytest.raises(ValueError, match="jobs must be at least 1"):
+        Matcher().spread(0, 5)

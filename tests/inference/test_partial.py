@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.geometry.similarity import s_com
-from assemblycomplete.inference.library import generate, incomplete_pair
 from assemblycomplete.inference.partial import (
     PartialScorer,
     ReferenceFeatures,
@@ -13,8 +12,9 @@ from assemblycomplete.inference.partial import (
     partial_s_com,
 )
 from assemblycomplete.inference.pointcloud import InferenceError
-from assemblycomplete.inference.registration import yaw_matrix
+from assemblycomplete.inference.registration.poses import yaw_matrix
 from assemblycomplete.inference.target import target_grid
+from assemblycomplete.library import generate, incomplete_pair
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from assemblycomplete.inference.library import generate, make_incomplete, rotate
 from assemblycomplete.inference.pointcloud import InferenceError
 from assemblycomplete.inference.prefilter import Prefilter, QueryField, ReferenceShape
 from assemblycomplete.inference.target import target_grid
+from assemblycomplete.library import generate, make_incomplete, rotate
 
 
 @pytest.fixture(scope="module")

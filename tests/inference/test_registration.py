@@ -2,13 +2,10 @@ import numpy as np
 import pytest
 from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.inference.pointcloud import InferenceError, transform_points, voxel_centres
-from assemblycomplete.inference.registration import (
-    Registration,
-    downsample,
-    fit_yaw,
-    two_sided_fitness,
-    yaw_matrix,
-)
+from assemblycomplete.inference.registration import Registration
+from assemblycomplete.inference.registration.poses import fit_yaw, yaw_matrix
+from assemblycomplete.inference.registration.ransac import downsample
+from assemblycomplete.inference.registration.scores import two_sided_fitness
 
 
 def _chair(ox=20, oy=20):
@@ -121,7 +118,7 @@ def test_bad_config_is_rejected():
 
 
 def test_fitness_selection_sums_the_inlier_share_over_the_fine_thresholds(clouds, monkeypatch):
-    from assemblycomplete.inference import registration as reg_mod
+    from assemblycomplete.inference.registration import selection as reg_mod
 
     source, target, truth = clouds
     seen: list[float] = []
@@ -167,7 +164,7 @@ def test_helpers():
 
 
 def test_upright_projection_and_yaw_flip_hypotheses(clouds):
-    from assemblycomplete.inference.registration import about, upright_projection
+    from assemblycomplete.inference.registration.poses import about, upright_projection
 
     source, _, truth = clouds
     c = source.mean(0)
@@ -228,16 +225,11 @@ def test_typed_config_and_the_two_chains(clouds):
     assert _error(res.transform, truth, source) < 1e-2 and "scale_search" not in res.seconds
 
 
-def test_yaml_presets_build_the_same_configs():
-    from pathlib import Path
-
+def test_hydra_options_are_built_from_the_presets():
     from assemblycomplete.inference.registration import PRESETS
     from hydra.utils import instantiate
-    from omegaconf import OmegaConf
 
-    conf = Path(__file__).resolve().parents[2] / "conf" / "registration"
-    ours = OmegaConf.load(conf / "ours.yaml")
-    ours.config.seed = 0
+    from assemblycomplete.pipeline.hydra_config import compose
+
     for name, preset in PRESETS.items():
-        node = ours if name == "ours" else OmegaConf.merge(ours, {k: v for k, v in OmegaConf.load(conf / f"{name}.yaml").items() if k != "defaults"})
-        assert instantiate(node).config == preset, name
+        assert instantiate(compose([f"registration={name}"]).registration).config == preset, name

@@ -3,7 +3,7 @@ import warnings
 import numpy as np
 import pytest
 from assemblycomplete.inference.pointcloud import InferenceError
-from assemblycomplete.inference.registration import yaw_matrix
+from assemblycomplete.inference.registration.poses import yaw_matrix
 from assemblycomplete.inference.target import (
     TargetClippedWarning,
     ground_layer,

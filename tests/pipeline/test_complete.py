@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from assemblycomplete.geometry import Assembly, Brick, formats
-from assemblycomplete.inference.library import find
+from assemblycomplete.library import find
 
 from assemblycomplete.cli.main import main
 

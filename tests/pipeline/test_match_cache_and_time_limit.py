@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from assemblycomplete.inference.library import find, load_library
+from assemblycomplete.library import find, load_library
 
-from assemblycomplete.pipeline.complete import CompletionError, run_completion
+from assemblycomplete.pipeline.complete import run_completion
+from assemblycomplete.pipeline.complete_config import CompletionError
 from assemblycomplete.pipeline.hydra_config import compose
 from assemblycomplete.pipeline.match_cache import MatchCache, match_key
 from assemblycomplete.pipeline.run import LOG_NAME, complete_and_write

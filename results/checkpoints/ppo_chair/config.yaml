@@ -86,7 +86,7 @@ registration:
   min_points: 10
   seed: ${seed}
 library:
-  _target_: assemblycomplete.inference.library.load_library
+  _target_: assemblycomplete.library.load_library
   include_incomplete: false
 trial:
   category: chair

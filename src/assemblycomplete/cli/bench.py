@@ -1,6 +1,6 @@
-"""``assemblycomplete bench <name>``: benchmarks that run the fast path beside a plain reference.
+"""``assemblycomplete bench <name>``: benchmarks that run the fast path beside its plain oracle.
 
-Each benchmark prints medians, the ratio reference/fast, and whether both gave the same
+Each benchmark prints medians, the ratio oracle/fast (the figures named ``reference_*``), and whether both gave the same
 answer. The figures are medians over repeats because shared machines are noisy.
 """
 
@@ -12,21 +12,21 @@ import importlib
 from .common import integer, print_json
 
 BENCHMARKS = {
-    "similarity": ("assemblycomplete.geometry.bench_similarity:run", "S_com of two ~800-brick structures on 48^3"),
+    "similarity": ("assemblycomplete.benchmarks.similarity:run", "S_com of two ~800-brick structures on 48^3"),
     "stability": (
-        "assemblycomplete.geometry.stability.bench:run",
-        "clutch chair / table / shelf (both rules) and compression blocks: one-shot and incremental, beside the reference",
+        "assemblycomplete.benchmarks.stability:run",
+        "clutch chair / table / shelf (both rules) and compression blocks: one-shot and incremental, beside the oracle",
     ),
     "masks": (
-        "assemblycomplete.pipeline.bench:run_masks",
+        "assemblycomplete.benchmarks.masks:run_masks",
         "action masks 1-5 over the 48^3 action space and the exact similarity mask, ~560-brick chair",
     ),
     "policy": (
-        "assemblycomplete.pipeline.bench:run_policy",
+        "assemblycomplete.benchmarks.policy:run_policy",
         "PPO policy on the paper's chair at 48^3: rollout forward, minibatch, memory, episode time",
     ),
     "complete": (
-        "assemblycomplete.pipeline.bench:run_complete",
+        "assemblycomplete.benchmarks.complete:run_complete",
         "greedy completions end to end (tiny chair, temple, big chair; stability off and lazy)",
     ),
 }
@@ -34,7 +34,7 @@ BENCHMARKS = {
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("bench", help="run a benchmark (fast path beside a reference)")
+    parser = sub.add_parser("bench", help="run a benchmark (fast path beside its oracle)")
     bench_sub = parser.add_subparsers(dest="benchmark", metavar="BENCHMARK")
     bench_sub.required = True
     for name, (_, help_text) in BENCHMARKS.items():

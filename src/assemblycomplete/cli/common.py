@@ -24,13 +24,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from assemblycomplete.geometry import jsonio
-from assemblycomplete.geometry.atomic import (
+from assemblycomplete.core import jsonio
+from assemblycomplete.core.atomic import (
     atomic_write,
     atomic_write_text,
-    staged_folder,
 )
-from assemblycomplete.geometry.atomic import check_output as _check_output
+from assemblycomplete.core.atomic import check_output as _check_output
+from assemblycomplete.core.staging import staged_folder
 from assemblycomplete.geometry.render import check_figure_path
 
 from .signals import STOP_SIGNALS, install_signal_watcher

@@ -20,11 +20,10 @@ from pathlib import Path
 
 from .common import CliError, add_ldraw_library, integer, print_json
 
-AGENTS = ("greedy", "random", "ppo")
-STABILITY = ("off", "lazy", "exact")
-
 
 def register(subparsers) -> None:
+    from assemblycomplete.agents import AGENTS
+    from assemblycomplete.env.config import STABILITY_MODES
     from assemblycomplete.evaluation.instructions import RENDERERS
 
     p = subparsers.add_parser(
@@ -43,8 +42,8 @@ def register(subparsers) -> None:
                    help="the complete original in IN's frame, for IoU and S_com against it "
                         "(default: from a library variant's metadata)")
     p.add_argument("--agent", choices=AGENTS, default=None, help="completion agent (default: the config's, greedy)")
-    p.add_argument("--stability", choices=STABILITY, default=None,
-                   help="stability rule: off, lazy (check the chosen brick) or exact (check every candidate); "
+    p.add_argument("--stability", choices=STABILITY_MODES, default=None,
+                   help="stability mode: off, lazy (check the chosen brick) or exact (check every candidate); "
                         "default lazy")
     p.add_argument("--out", metavar="DIR", default=None, help="output folder (default outputs/complete/<IN name>)")
     p.add_argument("--instructions", action="store_true",

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from assemblycomplete.geometry import formats
-from assemblycomplete.geometry.formats._common import NO_FIXED
+from assemblycomplete.geometry.formats.common import NO_FIXED
 
 from .common import CliError, add_ldraw_library, check_output, print_json
 

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
+from assemblycomplete.core.errors import AssemblyError, FileAccessError
 
 from .common import CliError, check_figure, print_json, staged_folder
 
@@ -50,7 +50,7 @@ def register(subparsers) -> None:
 
 
 def _lib():
-    from assemblycomplete.inference import library
+    from assemblycomplete import library
 
     return library
 
@@ -88,7 +88,7 @@ def _build(args: argparse.Namespace) -> int:
 def _check_folder(out: Path) -> None:
     """The folder ``library build`` writes: an existing writable folder, or one that can be
     created; checked before the minute of building."""
-    from assemblycomplete.geometry.atomic import check_output as check
+    from assemblycomplete.core.atomic import check_output as check
 
     if out.exists() and not out.is_dir():
         raise FileAccessError("exists and is not a folder", file=str(out))

@@ -55,8 +55,8 @@ def _error(message: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; its exit code (0 done, 1 a benchmark whose paths disagree, 2 bad input)."""
-    from assemblycomplete.geometry.errors import AssemblyError, os_reason
-    from assemblycomplete.geometry.limits import current_limits
+    from assemblycomplete.core.errors import AssemblyError, os_reason
+    from assemblycomplete.core.limits import current_limits
 
     from .common import CliError
 

@@ -18,25 +18,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
+from assemblycomplete.core.errors import AssemblyError, FileAccessError
 from assemblycomplete.geometry import formats
-from assemblycomplete.geometry.errors import AssemblyError, FileAccessError
-from assemblycomplete.geometry.processes import available_cpus, cap_jobs
-from assemblycomplete.geometry.render import HEIGHT_RATIO, save_figure
+from assemblycomplete.inference.choices import CHAINS, METHODS, RANKING_LABELS, RANKINGS, SHORTLIST
 
 from .common import CliError, add_ldraw_library, check_figure, integer, print_json
 
-REGISTRATIONS = ("none", "ransac", "icp", "ransac_icp")
 MAX_SEED = 2**30 - 1
 """Largest ``--seed``: RANSAC restart ``r`` of seed ``s`` seeds Open3D with ``2 s + r``, a C ``int``."""
-RANKINGS = ("blend", "partial", "s_com")
-"""``matching.RANKINGS``, default first (kept here so the CLI parses without importing inference; a test checks)."""
-LABELS = {"blend": "sqrt(S_com x partial S_com)", "partial": "partial S_com", "s_com": "S_com"}
-"""What each ranking sorts by, as the output names it."""
-CHAINS = ("ours", "paper")
-"""``registration.PRESETS``, default first (a test checks)."""
-SHORTLIST = 8
-"""``matching.SHORTLIST`` (a test checks)."""
 
 
 def register(subparsers) -> None:
@@ -59,13 +48,13 @@ def register(subparsers) -> None:
         default=None,
         help="match against the model files in DIR (default: the built-in object library)",
     )
-    p.add_argument("--registration", choices=REGISTRATIONS, default="ransac_icp", help="registration stages")
+    p.add_argument("--registration", choices=METHODS, default="ransac_icp", help="registration stages")
     p.add_argument(
         "--chain", choices=CHAINS, default=CHAINS[0],
         help="registration chain: ours (default) or the paper's literal one (which also ranks by S_com unless --ranking)",
     )
     p.add_argument(
-        "--shortlist", type=integer(lo=0), default=SHORTLIST, metavar="K",
+        "--shortlist", type=integer(lo=0), default=None, metavar="K",
         help=f"objects the coarse pass keeps for full registration (default {SHORTLIST}; 0: register every object)",
     )
     p.add_argument("--no-scaling", action="store_true", help="skip PCA scaling of the references")
@@ -106,7 +95,7 @@ class _FileRef:
 
 def load_library_arg(library: str | None) -> list:
     if library is None:
-        from assemblycomplete.inference.library import load_library
+        from assemblycomplete.library import load_library
 
         return list(load_library(include_incomplete=False))
     root = Path(library)
@@ -138,66 +127,38 @@ def check_exclude(library: list, exclude: list[str]) -> None:
         raise CliError(f"--exclude {', '.join(map(repr, unknown))}: no such library object (known: {shown})")
 
 
-def render_overlay(ax, query: np.ndarray, target: np.ndarray, *, title: str | None = None) -> None:
-    """3-D overlay on a matplotlib 3-D axis: the structure (blue) and the aligned reference (orange)."""
-    both = query | target
-    if both.any():
-        lo = np.argwhere(both).min(axis=0)
-        hi = np.argwhere(both).max(axis=0) + 1
-    else:
-        lo, hi = np.zeros(3, int), np.ones(3, int)
-    sl = tuple(slice(a, b) for a, b in zip(lo, hi))
-    q, t = query[sl], target[sl] & ~query[sl]
-    ax.voxels(t, facecolors=(1.0, 0.55, 0.1, 0.25), edgecolors=(0.8, 0.4, 0.0, 0.15))
-    ax.voxels(q, facecolors=(0.15, 0.35, 0.85, 0.9), edgecolors=(0.05, 0.1, 0.3, 0.5))
-    ext = hi - lo
-    ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))  # a brick is 9.6 mm tall, a stud pitch 7.8 mm
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
-    if title:
-        ax.set_title(title, fontsize=9)
+def overrides_of(args: argparse.Namespace) -> list[str]:
+    """The Hydra overrides the flags stand for: the same ``matcher`` as ``assemblycomplete complete``
+    composes, with the chain, stages, scaling, seed, ranking and shortlist the flags set (the paper's
+    chain also ranks by the paper's ``S_com`` unless ``--ranking``, and starts from the PCA scaling)."""
+    ov = [f"registration={args.chain}"] if args.chain != CHAINS[0] else []
+    ov += [f"registration.config.method={args.registration}", f"seed={args.seed}"]
+    if args.upright:
+        ov.append("registration.config.upright=true")
+    if args.no_scaling:
+        ov.append("scaling=none")
+    if args.ranking or args.chain == "paper":
+        ov.append(f"matcher.ranking={args.ranking or 's_com'}")
+    if args.shortlist is not None:
+        ov.append(f"matcher.shortlist={args.shortlist}")
+    if args.chain == "paper":
+        ov.append("matcher.from_coarse=false")
+    return ov
 
 
-def write_png(path: str, query: np.ndarray, result, *, file_label: str) -> None:
-    import matplotlib
+def build_matcher(args: argparse.Namespace, library_size: int):
+    """The composed ``cfg.matcher``, its objects aligned side by side by ``--jobs`` (default: the
+    CPU count, at most 8) the way the matcher chooses (:meth:`~assemblycomplete.inference.matching.Matcher.spread`)."""
+    from hydra.utils import instantiate
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from assemblycomplete.pipeline.hydra_config import compose
 
-    fig = plt.figure(figsize=(11, 5))
-    ax = fig.add_subplot(1, 2, 1, projection="3d")
-    best = result.best
-    render_overlay(
-        ax,
-        query,
-        best.target,
-        title=f"{file_label} (blue) + aligned {best.name} (orange)\nS_com {best.s_com:.3f}"
-        + (f", partial S_com {best.s_com_partial:.3f}" if best.s_com_partial is not None else "")
-        + f", scale {best.scale:.2f}",
-    )
-    bx = fig.add_subplot(1, 2, 2)
-    top = result.ranking[:15]
-    labels = [f"{a.name} ({a.category})" for a in top][::-1]
-    vals = [a.score(result.ranked_by) for a in top][::-1]
-    colors = ["tab:orange" if a is best else "tab:gray" for a in top][::-1]
-    bx.barh(labels, vals, color=colors)
-    bx.set_xlim(0, 1)
-    bx.set_xlabel(LABELS[result.ranked_by])
-    bx.set_title("ranking", fontsize=9)
-    bx.tick_params(axis="y", labelsize=7)
-    fig.tight_layout()
-    try:
-        save_figure(fig, path, dpi=110)
-    finally:
-        plt.close(fig)
+    matcher = instantiate(compose(overrides_of(args)).matcher)
+    return matcher.spread(matcher.worker_count(args.jobs), library_size)
 
 
 def run(args: argparse.Namespace) -> int:
-    from assemblycomplete.inference.alignment import Aligner
-    from assemblycomplete.inference.matching import Matcher
-    from assemblycomplete.inference.registration import PRESETS, Registration
-    from assemblycomplete.inference.scaling import PCAScaler
+    from assemblycomplete.evaluation.match_figure import write_match_figure
 
     src = Path(args.file)
     if args.png:
@@ -206,20 +167,14 @@ def run(args: argparse.Namespace) -> int:
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
     check_exclude(library, args.exclude)
-    config = PRESETS[args.chain].replace(method=args.registration, upright=args.upright, seed=args.seed)
-    aligner = Aligner(PCAScaler(enabled=not args.no_scaling), Registration(config))
-    ranking = args.ranking or ("s_com" if args.chain == "paper" else RANKINGS[0])
-    full = args.shortlist == 0 or args.shortlist >= len(library)
-    jobs = cap_jobs(args.jobs) if args.jobs is not None else min(8, available_cpus())
-    # a shortlist is registered by threads of this process (no worker start-up), a full search by processes
-    matcher = Matcher(aligner, ranking=ranking, shortlist=args.shortlist, n_jobs=jobs if full else 1,
-                      threads=1 if full else jobs, from_coarse=args.chain != "paper")
+    matcher = build_matcher(args, len(library))
     try:
         result = matcher.match(query, library, exclude=args.exclude)
     except AssemblyError as exc:
         raise exc.located(file=str(src)) from None
     if args.png:
-        write_png(args.png, query.occupancy, result, file_label=src.name)
+        write_match_figure(args.png, query.occupancy, result, file_label=src.name,
+                           score_label=RANKING_LABELS[result.ranked_by])
     if args.json:
         print_json(result.to_json())
         return 0
@@ -230,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))
-    print(f"ranking (by {LABELS[result.ranked_by]}):")
+    print(f"ranking (by {RANKING_LABELS[result.ranked_by]}):")
     for i, a in enumerate(result.ranking[: max(0, args.top)], 1):
         extra = f"  (S_com {a.s_com:.4f}; kept {', '.join(a.kept or [])})" if a.s_com_partial is not None else ""
         print(f"  {i:3d}. {a.score(result.ranked_by):.4f}  {a.name} ({a.category}){extra}")

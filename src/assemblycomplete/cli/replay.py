@@ -30,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from assemblycomplete.evaluation.episode_log import read_episode
-    from assemblycomplete.evaluation.recording import record_episode
+    from assemblycomplete.evaluation.rerun_recording import record_episode
 
     path = Path(args.log)
     if path.is_dir():

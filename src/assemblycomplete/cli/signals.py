@@ -128,14 +128,14 @@ def _call(module: str, function: str, *args) -> None:
 
 
 def _remove_pending() -> None:
-    """``geometry.atomic.remove_pending``, twice: the main thread may still be writing into a
+    """``core.atomic.remove_pending``, twice: the main thread may still be writing into a
     staging folder while the first pass removes it (its next write fails and it waits, see
     :func:`wait_if_stopping`); the second pass removes what it made meanwhile."""
     import time
 
-    atomic = sys.modules.get("assemblycomplete.geometry.atomic")
+    atomic = sys.modules.get("assemblycomplete.core.atomic")
     paths = list(getattr(atomic, "_PENDING", ()))
-    _call("assemblycomplete.geometry.atomic", "remove_pending")
+    _call("assemblycomplete.core.atomic", "remove_pending")
     if not paths:
         return
     time.sleep(0.05)
@@ -168,10 +168,10 @@ def _silence_stderr() -> int:
 def _stop(signum: int, message: str = "worker processes stopped, outputs left as they were") -> None:
     _STOPPING.set()
     err = _silence_stderr()
-    _call("assemblycomplete.geometry.processes", "set_notes_fd", err)  # notes of the clean-up still shown
+    _call("assemblycomplete.core.processes", "set_notes_fd", err)  # notes of the clean-up still shown
     try:
         name = signal.Signals(signum).name
-        _call("assemblycomplete.geometry.processes", "stop_children")
+        _call("assemblycomplete.core.processes", "stop_children")
         _remove_pending()
         # the run in progress is recorded interrupted (docs/tracking.md)
         _call("assemblycomplete.pipeline.tracking", "interrupt_active", f"interrupted by {name}")

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from assemblycomplete.geometry.stability.verdicts import RULES, verdict_rule
+
 from .common import CliError, add_ldraw_library, check_figure, print_json
 
 
@@ -31,8 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--rule",
-        choices=("stablelego", "lower_bound"),
-        default="stablelego",
+        choices=RULES,
+        default=RULES[0],
         help="verdict rule: StableLego's optimum (default) or 'some equilibrium holds' (lower bound)",
     )
     p.add_argument(
@@ -58,10 +60,11 @@ def run(args: argparse.Namespace) -> int:
         check_figure(args.png)
     asm = load(path, ldraw_library=args.ldraw_library)
     asm.require_nonempty(file=str(path))
-    if args.canonical and args.rule != "stablelego":
+    rule = verdict_rule(args.rule)
+    if args.canonical and rule.canonical_default:
         raise CliError("--canonical applies to the StableLego rule (the lower-bound scores are always canonical)")
     try:
-        canonical = True if args.rule == "lower_bound" else args.canonical
+        canonical = rule.canonical_default or args.canonical
         res = analyze(asm, shortcuts=not args.no_shortcuts, rule=args.rule, canonical=canonical)
     except StabilityError as exc:
         raise CliError(f"{path}: {exc}") from None

@@ -29,15 +29,17 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline.config_checks import check_config
-    from assemblycomplete.pipeline.hydra_config import ConfigError, compose
+    from assemblycomplete.pipeline.hydra_config import (
+        ConfigError,
+        compose,
+        quote,  # a user path held literally
+    )
     from assemblycomplete.pipeline.tracking import tracked
     from assemblycomplete.pipeline.train import run_training
 
-    from .complete import _quote
-
     ov = ["experiment=train_ppo"]
     if args.out:
-        ov.append(f"train.out={_quote(args.out)}")
+        ov.append(f"train.out={quote(args.out)}")
     if args.timesteps is not None:
         ov.append(f"ppo.total_timesteps={args.timesteps}")
     if args.no_publish:

@@ -70,7 +70,3 @@ def analysed(assembly, rule: str, remaining: Callable[[], float | None], limit: 
     except (TimeLimitExceeded, SolveTimeLimit):
         return NotAnalysed(why)
 
-
-def verdict(stability) -> bool | None:
-    """``stability.stable`` as a bool, None where it was not analysed (:class:`NotAnalysed`)."""
-    return None if stability.stable is None else bool(stability.stable)

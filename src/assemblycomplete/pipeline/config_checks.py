@@ -11,7 +11,7 @@ and interrupts"): one place per concept, each failure a :class:`SettingError` na
 * the ``S_com`` weights (``aligner.alpha``/``beta``, ``env.alpha``/``beta``) are within [0, 1];
 * a path or name of the job (``complete.reference``, ``complete.out``, ``train.out``, ...) is
   null or a non-empty string (an empty one used to mean "the default" silently);
-* ``complete.time_limit`` is null or a positive number of seconds (``complete._time_limit``).
+* ``complete.time_limit`` is null or a positive number of seconds (``complete_config.time_limit``).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import math
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.core.errors import SettingError
 from omegaconf import DictConfig, OmegaConf
 
 MAX_SEED = 2**30 - 1
@@ -182,9 +182,9 @@ def _check_paths(resolved: dict[str, Any], job: str) -> None:
 
 
 def _check_time_limit(cfg: DictConfig) -> None:
-    from .complete import _time_limit  # (the one reader of complete.time_limit)
+    from .complete_config import time_limit  # (the one reader of complete.time_limit)
 
-    _time_limit(cfg.complete)
+    time_limit(cfg.complete)
 
 
 def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> None:

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.limits import read_bytes
+from assemblycomplete.core.limits import read_bytes
 
 VERSION = 1
 """Bumped when what a match produces changes shape (old entries then miss)."""
@@ -86,7 +86,7 @@ class MatchCache:
     def put(self, key: str, record: dict[str, Any], target: np.ndarray) -> None:
         """Store ``record`` (JSON-able) and ``target`` under ``key`` (atomically; grid first, so a
         reader that sees the record sees the grid)."""
-        from assemblycomplete.geometry.atomic import atomic_write, atomic_write_text
+        from assemblycomplete.core.atomic import atomic_write, atomic_write_text
 
         self.directory.mkdir(parents=True, exist_ok=True)
         grid_path, meta_path = self._paths(key)

@@ -16,7 +16,7 @@ Into ``DIR`` (default ``outputs/complete/<input name>/``):
   ``steps.csv``; see :mod:`assemblycomplete.evaluation.instructions`).
 
 Everything is written into a staging folder inside ``DIR`` first; only when every file is
-complete are they moved into place, all or none (:mod:`assemblycomplete.geometry.staging`: one
+complete are they moved into place, all or none (:mod:`assemblycomplete.core.staging`: one
 run at a time per folder, a failed move undone, what a killed run left cleaned by the next). An
 error, Ctrl-C or SIGTERM before that leaves ``DIR`` as it was and removes the staging folder.
 """
@@ -29,10 +29,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.core import jsonio
 from assemblycomplete.evaluation.instructions import Instructions, write_instructions
 from assemblycomplete.evaluation.instructions import parts_csv as _parts_csv
 from assemblycomplete.evaluation.instructions import wanted_xml as _wanted_xml
-from assemblycomplete.geometry import jsonio
+from assemblycomplete.evaluation.metrics import verdict
 from assemblycomplete.geometry.formats import ldraw, native
 
 FILES = ("completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json", "before_after.png")
@@ -70,7 +71,7 @@ def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
             "ranking": result.reference.ranking,
         },
         stability={
-            "stable": None if result.stability.stable is None else bool(result.stability.stable),
+            "stable": verdict(result.stability),
             "max_score": float(result.stability.max_score),
             "scores": [float(v) for v in result.stability.scores],
             "collapsing": list(result.stability.collapsing),
@@ -81,51 +82,13 @@ def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
 
 
 def draw_before_after(result, path: Path) -> None:
-    import matplotlib
+    """``before_after.png`` of ``result`` (:func:`assemblycomplete.evaluation.figures.before_after`)."""
+    from assemblycomplete.evaluation.figures import before_after
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-    from assemblycomplete.geometry.render import HEIGHT_RATIO, draw_assembly
-    from assemblycomplete.geometry.render_cells import draw_cells
-
-    final = result.final
-    n_given = len(result.input)
-    grey = (0.62, 0.62, 0.64)
-    palette = plt.get_cmap("tab10")
-    colours = [grey] * n_given + [palette(i % 10)[:3] for i in range(len(final) - n_given)]
-    fig = plt.figure(figsize=(13.5, 4.8))
-    ax = fig.add_subplot(1, 3, 1, projection="3d")
-    draw_assembly(ax, result.input, colors=[grey] * n_given, box=final,
-                  title=f"input: {Path(result.input_file).name} ({n_given} bricks)")
-    ax = fig.add_subplot(1, 3, 2, projection="3d")
-    t = result.target
-    both = t | final.occupancy
-    lo = np.argwhere(both).min(axis=0)
-    hi = np.argwhere(both).max(axis=0) + 1
-    sub = t[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
-    # the target's outer surface within a face budget (ax.voxels took minutes on large targets)
-    k = draw_cells(ax, np.where(sub, 0, -1), [(1.0, 0.55, 0.1)], alpha=0.35, edge=(0.7, 0.35, 0.0, 0.25))
-    ext = (hi - lo).astype(float)
-    ax.set_xlim(0, ext[0])
-    ax.set_ylim(0, ext[1])
-    ax.set_zlim(0, ext[2])
-    ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))
-    ax.view_init(elev=28, azim=-58)
-    ax.set_axis_off()
-    m = result.metrics
-    note = f"\n(drawn simplified: blocks of {k}x{k}x{k} cells)" if k > 1 else ""
-    ax.set_title(f"reference: {result.reference.name} ({result.reference.source}), aligned{note}", fontsize=8, pad=0)
-    ax = fig.add_subplot(1, 3, 3, projection="3d")
-    stable = {True: "stable", False: "NOT stable", None: "stability not analysed (time limit)"}[
-        None if result.stability.stable is None else bool(result.stability.stable)]
-    draw_assembly(ax, final, colors=colours, box=final,
-                  title=f"result: +{len(final) - n_given} bricks, S_com {m['initial_s_com']:.3f} -> "
-                        f"{m['final_s_com']:.3f}, {stable}")
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.93, wspace=0.02)
-    try:
-        fig.savefig(path, format="png", dpi=110)
-    finally:
-        plt.close(fig)
+    before_after(path, given=result.input, final=result.final, target=result.target,
+                 input_name=Path(result.input_file).name, reference=result.reference.name,
+                 reference_source=result.reference.source, initial_s_com=result.metrics["initial_s_com"],
+                 final_s_com=result.metrics["final_s_com"], stable=verdict(result.stability))
 
 
 def write_outputs(result, out_dir: str | os.PathLike, *,
@@ -139,7 +102,7 @@ def write_outputs(result, out_dir: str | os.PathLike, *,
     the building instructions, ``{"renderer": "auto"|"leocad"|"builtin", "bricks_per_step": N or
     None}`` (``progress(done, total)`` as their pictures are drawn). Returns ``name -> final path``
     (the instructions' pictures are listed as one entry, ``steps/``)."""
-    from assemblycomplete.geometry.atomic import staged_folder
+    from assemblycomplete.core.staging import staged_folder
 
     with staged_folder(out_dir, replace=["steps"] if instructions is not None else []) as stage:
         return write_staged(result, stage, out_dir, extra=extra, listed=listed, instructions=instructions,

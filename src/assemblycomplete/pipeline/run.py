@@ -3,7 +3,7 @@
 The MCAP episode log (``episode.mcap`` in the output folder, unless ``complete.log`` is off) is
 a log: it is written while the episode runs, one ``/step`` record per placed brick, so that a
 run stopped mid-episode still leaves every step it took. It is written in the run's staging
-folder (:mod:`assemblycomplete.geometry.staging`; the output folder is locked from before the
+folder (:mod:`assemblycomplete.core.staging`; the output folder is locked from before the
 matching to after publishing) and published with the other outputs, so it never replaces or
 mixes with an earlier run's files. A finished run writes every output
 (:func:`.outputs.write_staged`), then the log's ``/result``, then publishes them all. A run
@@ -23,7 +23,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.errors import SettingError
+from assemblycomplete.core.errors import SettingError
+from assemblycomplete.evaluation.log_records import EPISODE_SCHEMA_ID, brick_record
+from assemblycomplete.evaluation.metrics import verdict
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
@@ -33,26 +35,22 @@ from .outputs import write_staged
 LOG_NAME = "episode.mcap"
 
 
-def _brick(b) -> dict[str, Any]:
-    return {"type": b.type, "x": int(b.x), "y": int(b.y), "z": int(b.z), "ori": int(b.ori)}
-
-
 def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
     """The ``/episode`` record of a run about to start (``start``: what ``run_completion`` hands
     its ``on_start`` hook)."""
-    from assemblycomplete.geometry.provenance import git_revision
+    from assemblycomplete.core.provenance import git_revision
 
     env, ref, task = start["env"], start["reference"], start["task"]
     inp: dict[str, Any] = {
         "file": str(cfg.complete.input),
         "name": task.initial.name,
-        "bricks": [_brick(b) for b in task.initial],
+        "bricks": [brick_record(b) for b in task.initial],
         "stable": env.input_stable,
     }
     if task.initial.fixed:
         inp["fixed_cells"] = np.argwhere(task.initial.fixed_occupancy).tolist()
     return {
-        "schema": "assemblycomplete.episode/1",
+        "schema": EPISODE_SCHEMA_ID,
         "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "git_revision": git_revision(),
         "hydra_overrides": list(overrides),
@@ -72,7 +70,7 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
 def result_record(result: CompletionResult) -> dict[str, Any]:
     """The ``/result`` record of a finished run."""
     return {
-        "bricks": [_brick(b) for b in result.final],
+        "bricks": [brick_record(b) for b in result.final],
         "bricks_given": result.bricks_given,
         "bricks_added": result.bricks_added,
         "terminated": bool(result.episode.terminated),
@@ -80,10 +78,10 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
         "interrupted": False,
         "metrics": {k: v for k, v in result.metrics.items() if not isinstance(v, (list, dict))},
         "stability": {
-            "stable": None if result.stability.stable is None else bool(result.stability.stable),
+            "stable": verdict(result.stability),
             "max_score": float(result.stability.max_score),
             "scores": [float(v) for v in result.stability.scores],
-            "input_stable": None if result.input_stability.stable is None else bool(result.input_stability.stable),
+            "input_stable": verdict(result.input_stability),
         },
         "seconds": dict(result.seconds),
     }
@@ -126,7 +124,7 @@ def complete_and_write(cfg: DictConfig, out_dir: str | Path, *, progress: bool =
                        overrides: Sequence[str] = ()) -> tuple[CompletionResult, dict[str, str]]:
     """Run the completion of ``cfg``, logging the episode, and write its outputs into ``out_dir``
     (locked for the whole run, the log staged and published with the rest; module docstring)."""
-    from assemblycomplete.geometry.atomic import staged_folder
+    from assemblycomplete.core.staging import staged_folder
 
     instructions = instructions_options(cfg)
     with staged_folder(out_dir, keep=[LOG_NAME] if cfg.complete.log else [],
@@ -192,7 +190,7 @@ def _naming(path: Path) -> Iterator[None]:
 
 def _close_interrupted(writer, env) -> None:
     """End the log of a run that failed with a ``/result`` marked ``interrupted``."""
-    bricks = [_brick(b) for b in env.assembly] if env is not None else []
+    bricks = [brick_record(b) for b in env.assembly] if env is not None else []
     given = env.n_given if env is not None else 0
     try:
         writer.result({"bricks": bricks, "bricks_given": given, "bricks_added": len(bricks) - given,

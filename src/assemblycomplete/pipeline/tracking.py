@@ -106,7 +106,7 @@ def interrupt_active(reason: str) -> None:
 
 
 def _interrupt_sweep(reason: str) -> None:
-    from assemblycomplete.evaluation.runs.record import now_iso
+    from assemblycomplete.evaluation.runs.run_record import now_iso
 
     store = _SWEEP["store"]
     for r in store.records(sweep_dir=_SWEEP["dir"]):
@@ -125,7 +125,7 @@ def _join_sweep() -> None:
     driver = os.environ.get(DRIVER_ENV)
     if not driver or not driver.isdigit() or os.getppid() != int(driver):  # the driver itself, or a
         return  # job started some other way (a launcher's own process in between)
-    from assemblycomplete.geometry.processes import prepare_worker
+    from assemblycomplete.core.processes import prepare_worker
 
     prepare_worker()
     if os.getppid() != int(driver):  # the driver ended before the parent-death signal was set
@@ -245,7 +245,7 @@ def _experiment_of(overrides: Sequence[str]) -> str | None:
 
 def _job_metrics(run: Run, output_dir: Path) -> None:
     """The figures and artifacts of the ``metrics.json`` a job wrote into ``output_dir``."""
-    from assemblycomplete.geometry.jsonio import read_object
+    from assemblycomplete.core.jsonio import read_object
 
     path = output_dir / "metrics.json"
     if not path.is_file():
@@ -309,7 +309,7 @@ class SweepStatus(Callback):
         self.store = store
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
-        from assemblycomplete.evaluation.runs.record import new_run_id
+        from assemblycomplete.evaluation.runs.run_record import new_run_id
 
         os.environ[SWEEP_ENV] = new_run_id()
         os.environ[DRIVER_ENV] = str(os.getpid())

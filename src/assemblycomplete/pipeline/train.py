@@ -7,7 +7,7 @@
    folder's ``match_cache``, keyed on the input, the matcher and the library's bytes, so a
    resumed run trains on the same targets and a rebuilt library matches again);
 2. :func:`assemblycomplete.agents.training.train` on ``ppo.n_envs`` parallel environments of
-   those tasks (``env`` config; the experiment sets the stability rule off during training:
+   those tasks (``env`` config; the experiment sets the stability mode off during training:
    one LP per step would dominate the hour, and an agent that tries an unstable brick at test
    time is refused it by the lazy rule anyway);
 3. every ``train.eval_every`` steps one greedy-deterministic episode of the current policy on
@@ -27,11 +27,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.limits import read_bytes
+from assemblycomplete.core.limits import read_bytes
 from omegaconf import DictConfig, OmegaConf
 
-from .complete import CompletionError, resolve_target
+from .complete_config import CompletionError
 from .config_checks import check_config
+from .target import resolve_target
 from .workspace import load_input, place_input
 
 
@@ -39,7 +40,7 @@ def _library_path(name_or_path: str) -> str:
     p = Path(name_or_path)
     if p.exists():
         return str(p)
-    from assemblycomplete.inference.library import find
+    from assemblycomplete.library import find
 
     try:
         return str(find(name_or_path).path)
@@ -73,7 +74,7 @@ def build_tasks(cfg: DictConfig, inputs, cache: Path | None = None):
     return tasks
 
 
-class _EnvFactory:
+class EnvFactory:
     """A picklable ``lambda: AssemblyCompleteEnv(tasks=..., config=...)`` for the subprocesses."""
 
     def __init__(self, tasks, env_config) -> None:
@@ -81,8 +82,8 @@ class _EnvFactory:
         self.env_config = env_config
 
     def __call__(self):
+        from assemblycomplete.core.processes import prepare_worker
         from assemblycomplete.env import AssemblyCompleteEnv
-        from assemblycomplete.geometry.processes import prepare_worker
 
         prepare_worker()  # (in a SubprocVecEnv worker: dies with the trainer, leaves signals to it)
         return AssemblyCompleteEnv(tasks=self.tasks, config=self.env_config)
@@ -91,12 +92,11 @@ class _EnvFactory:
 def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
     from assemblycomplete.agents import run_episode
     from assemblycomplete.agents.ppo import PPOAgent
+    from assemblycomplete.core.provenance import git_revision
     from assemblycomplete.env import AssemblyCompleteEnv
     from assemblycomplete.evaluation.episode_log import EpisodeWriter
-    from assemblycomplete.geometry.provenance import git_revision
+    from assemblycomplete.evaluation.log_records import EPISODE_SCHEMA_ID, brick_record
     from stable_baselines3.common.callbacks import BaseCallback
-
-    from .run import _brick
 
     class EvalEpisodes(BaseCallback):
         def __init__(self) -> None:
@@ -121,7 +121,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
             for task in tasks:
                 env = AssemblyCompleteEnv(task, config=env_config)
                 record = {
-                    "schema": "assemblycomplete.episode/1",
+                    "schema": EPISODE_SCHEMA_ID,
                     "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                     "git_revision": git_revision(),
                     "hydra_overrides": [],
@@ -129,7 +129,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                     "agent": "ppo",
                     "stability_mode": env_config.stability,
                     "grid_size": list(env_config.grid_size),
-                    "input": {"file": task.name, "name": task.name, "bricks": [_brick(b) for b in task.initial],
+                    "input": {"file": task.name, "name": task.name, "bricks": [brick_record(b) for b in task.initial],
                               "stable": None},
                     "reference": None,
                     "transform": None,
@@ -139,7 +139,7 @@ def _eval_callback(tasks, env_config, every: int, out: Path, cfg: DictConfig):
                 }
                 with EpisodeWriter(step_dir / f"{task.name}.mcap", record, scene=False) as log:
                     res = run_episode(env, agent, on_step=lambda rec: log.step(rec.as_dict()))
-                    bricks = [_brick(b) for b in env.assembly]
+                    bricks = [brick_record(b) for b in env.assembly]
                     log.result({"bricks": bricks, "bricks_given": env.n_given, "bricks_added": len(res.steps),
                                 "terminated": res.terminated, "truncated": res.truncated, "interrupted": False,
                                 "metrics": {"final_s_com": env.s_com, "coverage": env.overlap}, "stability": None,
@@ -209,7 +209,7 @@ PUBLISHED = ("model.zip", "config.yaml", "progress.csv", "training_curve.png")
 def publish(out: Path, dest: Path) -> str:
     """Copy what the repository commits of a training run (the final model, its exact config, the
     training log and curve) from ``out`` to ``dest``, each file atomically."""
-    from assemblycomplete.geometry.atomic import atomic_write
+    from assemblycomplete.core.atomic import atomic_write
 
     merged = merged_progress(out)
     for name in PUBLISHED:
@@ -225,7 +225,8 @@ def publish(out: Path, dest: Path) -> str:
 def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, resume: bool = False,
                  progress: bool = True) -> dict[str, Any]:
     """Train the PPO agent as ``cfg`` says (see the module docstring); returns a summary."""
-    from assemblycomplete.agents.training import PPOConfig, latest_checkpoint, train
+    from assemblycomplete.agents.configs import PPOConfig
+    from assemblycomplete.agents.training import latest_checkpoint, train
     from assemblycomplete.env import EnvConfig
 
     t0 = time.perf_counter()
@@ -248,7 +249,7 @@ def run_training(cfg: DictConfig, *, out_dir: str | os.PathLike | None = None, r
     log_dir = out if checkpoint is None else out / f"resumed_{checkpoint.stem.split('_')[1]}"
     OmegaConf.save(cfg, out / ("config.yaml" if checkpoint is None else f"config_resumed_{checkpoint.stem}.yaml"))
     callbacks = [_eval_callback(eval_tasks, env_config, int(cfg.train.eval_every), out, cfg)] if cfg.train.eval_every else []
-    model = train(_EnvFactory(tasks, env_config), ppo, log_dir, resume=checkpoint, callbacks=callbacks,
+    model = train(EnvFactory(tasks, env_config), ppo, log_dir, resume=checkpoint, callbacks=callbacks,
                   progress=progress)
     model.save(out / "model.zip")
     training_curve(out, out / "training_curve.png")

@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.geometry import Assembly, Brick, formats
-from assemblycomplete.geometry.errors import AssemblyError
 
 
 def _fmt(v) -> str:

@@ -18,7 +18,7 @@ _LAZY = {
     "PPOAgent": ".ppo",
     "CheckpointError": ".ppo",
     "load_model": ".ppo",
-    "PPOConfig": ".training",
+    "PPOConfig": ".configs",
     "train": ".training",
     "VoxelMaskablePolicy": ".policy",
     "CompactMaskableDictRolloutBuffer": ".buffer",

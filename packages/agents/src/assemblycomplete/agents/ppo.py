@@ -17,9 +17,10 @@ from typing import Any
 
 import numpy as np
 import torch as th
-from assemblycomplete.geometry.limits import read_bytes
+from assemblycomplete.core.limits import read_bytes
 
 from .base import valid_indices
+from .configs import PPO_AGENT
 from .distribution import ValidSets
 
 
@@ -37,7 +38,7 @@ def load_model(path: str | os.PathLike, *, device: str = "auto", env=None):
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(2, "no such checkpoint", str(p))
-    data = io.BytesIO(read_bytes(p))  # a regular file within the size limit (geometry.limits)
+    data = io.BytesIO(read_bytes(p))  # a regular file within the size limit (core.limits)
     if not zipfile.is_zipfile(data):
         raise CheckpointError(f"{p}: not a checkpoint (MaskablePPO.save writes a .zip archive)")
     try:
@@ -66,8 +67,9 @@ def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
 class PPOAgent:
     """The trained policy as an agent (see the module docstring)."""
 
-    def __init__(self, checkpoint: str | os.PathLike | None, *, deterministic: bool = True, device: str = "auto",
-                 seed: int | None = 0, torch_threads: int | None = 1, policy: Any = None) -> None:
+    def __init__(self, checkpoint: str | os.PathLike | None, *, deterministic: bool = PPO_AGENT.deterministic,
+                 device: str = PPO_AGENT.device, seed: int | None = PPO_AGENT.seed,
+                 torch_threads: int | None = PPO_AGENT.torch_threads, policy: Any = None) -> None:
         if torch_threads:
             th.set_num_threads(int(torch_threads))
         self.checkpoint = None if checkpoint is None else str(checkpoint)

@@ -75,7 +75,7 @@ def run_episode(
 ) -> EpisodeResult:
     """Let ``agent`` complete ``env``'s task until the episode ends.
 
-    A refused step (the lazy stability rule found the chosen placement would not stand) leaves
+    A refused step (the lazy stability mode found the chosen placement would not stand) leaves
     the state unchanged and masks that action, so the agent simply chooses again: that makes
     the lazy rule exact for argmax and sampling agents. ``on_step`` is called after every placed
     brick (logging, progress).

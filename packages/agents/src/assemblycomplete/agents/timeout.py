@@ -1,5 +1,5 @@
 """A wall-clock limit for long computations (an episode, or building an environment whose first
-mask takes long, e.g. the exact stability rule on a large structure).
+mask takes long, e.g. the exact stability mode on a large structure).
 
 :func:`time_limit` raises :class:`TimeLimitExceeded` when the limit passes, even in the middle
 of a long step: on Unix, in the main thread, it arms a ``SIGALRM`` timer (the exception is

@@ -3,81 +3,20 @@
 :func:`train` builds (or resumes) the model on parallel copies of the completion environment,
 logs SB3's figures to CSV and TensorBoard, saves checkpoints, and shows a progress bar.
 Resuming from a checkpoint continues its step count (``model.num_timesteps``) up to
-``total_timesteps``. Every hyper-parameter is a field of :class:`PPOConfig`.
+``total_timesteps``. Every hyper-parameter is a field of :class:`~.configs.PPOConfig`.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 
-
-@dataclass(frozen=True)
-class PPOConfig:
-    total_timesteps: int = 60_000
-    """Environment steps to train for (all environments together)."""
-    n_envs: int = 4
-    """Parallel environments."""
-    vec_env: str = "subproc"
-    """``subproc`` (one process per environment, SubprocVecEnv) or ``dummy`` (all in this process)."""
-    n_steps: int = 256
-    """Steps per environment per rollout (the buffer holds ``n_steps * n_envs``)."""
-    batch_size: int = 128
-    """PPO minibatch size."""
-    n_epochs: int = 4
-    """Passes over each rollout."""
-    learning_rate: float = 3e-4
-    gamma: float = 0.95
-    """Discount (episodes are short: tens of bricks)."""
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.01
-    """Entropy bonus; the valid sets hold thousands of actions, so the entropy is ~8 nats and 0.1
-    would outweigh the rewards (~0.01-0.1 per step)."""
-    vf_coef: float = 1.0
-    max_grad_norm: float = 0.5
-    width: int = 8
-    """Full-resolution feature channels of the network (8: a PPO minibatch of 64 on the chair
-    takes 0.30 s on one CPU thread, ``assemblycomplete bench policy``)."""
-    context: int = 16
-    """Half-resolution feature channels."""
-    pad: int = 2
-    """Cells of context around the allowed region's box. 5 (the network's receptive radius)
-    makes the crop's logits exactly the whole grid's, on twice the cells on the chair; one
-    training task needs no more than 2 (every state of a batch shares one box)."""
-    seed: int = 0
-    device: str = "auto"
-    """``auto``: CUDA when present, else the CPU."""
-    torch_threads: int = 1
-    """Threads for torch in the learner (the environments take the other cores)."""
-    checkpoint_every: int = 5_000
-    """Save a checkpoint every this many steps."""
-    max_minutes: float | None = None
-    """Stop training after this many minutes of wall time (whatever ``total_timesteps`` says);
-    the model is saved as usual, and a resumed run gets a budget of its own."""
-
-    @classmethod
-    def from_any(cls, value: Any = None, **overrides: Any) -> PPOConfig:
-        data = {} if value is None else {k: v for k, v in dict(value).items() if not str(k).startswith("_")}
-        data.update(overrides)
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ValueError(f"unknown PPO option(s): {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-        cfg = cls(**data)
-        if cfg.vec_env not in ("subproc", "dummy"):
-            raise ValueError(f"ppo.vec_env must be subproc or dummy, got {cfg.vec_env!r}")
-        for name in ("total_timesteps", "n_envs", "n_steps", "batch_size", "n_epochs", "checkpoint_every"):
-            if int(getattr(cfg, name)) < 1:
-                raise ValueError(f"ppo.{name} must be at least 1, got {getattr(cfg, name)!r}")
-        return cfg
+from .configs import PPOConfig
 
 
 class TimeBudget(BaseCallback):

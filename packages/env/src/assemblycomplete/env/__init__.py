@@ -7,10 +7,11 @@ the same through the registry. See ``docs/environment.md``.
 
 import gymnasium as gym
 
+from .action_space import InvalidActionError
 from .actions import N_BRICKS, N_CHANNELS, N_ORI, ActionSpace, Placement
-from .config import EnvConfig, inventory_counts
-from .environment import AssemblyCompleteEnv, InvalidActionError
-from .masks import RULES
+from .config import STABILITY_MODES, EnvConfig, inventory_counts, register_configs
+from .environment import AssemblyCompleteEnv
+from .masks import MASK_RULES
 from .reward import Reward
 from .task import CompletionTask, default_task
 
@@ -24,7 +25,8 @@ __all__ = [
     "N_BRICKS",
     "N_CHANNELS",
     "N_ORI",
-    "RULES",
+    "MASK_RULES",
+    "STABILITY_MODES",
     "ActionSpace",
     "AssemblyCompleteEnv",
     "CompletionTask",
@@ -34,4 +36,5 @@ __all__ = [
     "Reward",
     "default_task",
     "inventory_counts",
+    "register_configs",
 ]

@@ -1,7 +1,14 @@
-"""The environment's configuration: one typed field per rule, each with a line of explanation.
+"""The environment's configuration: one typed field per mask rule and setting, each with a line of explanation.
 
-Hydra builds it from ``conf/env/*.yaml`` (``_target_: assemblycomplete.env.EnvConfig``);
-code builds it directly or with :meth:`EnvConfig.from_any` from a dict.
+The defaults are written once, here. :func:`register_configs` stores them in Hydra's ConfigStore
+as ``env/base`` (with ``_target_: assemblycomplete.env.EnvConfig``); ``conf/env/default.yaml``
+starts from it and holds only what differs (the ``S_com`` weights shared with inference). Code
+builds an ``EnvConfig`` directly or with :meth:`EnvConfig.from_any` from a dict.
+
+Names: a *mask rule* is one of the env's action masks (:data:`.masks.MASK_RULES`); the
+*stability mode* (``stability``: :data:`STABILITY_MODES`) says when the stability mask rule asks
+for a verdict; the *verdict rule* (``stability_rule``: :data:`VERDICT_RULES`, the registry of
+:mod:`assemblycomplete.geometry.stability.verdicts`) says what "stands" means.
 """
 
 from __future__ import annotations
@@ -11,11 +18,11 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 from assemblycomplete.geometry.bricks import CATALOGUE
+from assemblycomplete.geometry.stability.verdicts import VERDICT_RULES
 
 STABILITY_MODES = ("off", "lazy", "exact")
-STABILITY_RULES = ("stablelego", "lower_bound")
-"""Verdicts the stability rule can use: StableLego's force model, or the lower-bound theorem of
-limit analysis (stable if some equilibrium keeps every pull below the limit; see stability.md)."""
+"""The stability modes: when the stability mask rule asks the verdict rule (never, for the
+action taken, for every candidate)."""
 REWARDS = ("potential", "paper")
 
 
@@ -24,16 +31,16 @@ class EnvConfig:
     grid_size: tuple[int, int, int] = (48, 48, 48)
     """Workspace ``(X, Y, Z)`` in cells (studs x studs x brick heights); the action space covers all of it."""
     tol: int = 1
-    """Boundary rule: every footprint cell within ``tol`` cells (Chebyshev) of the target."""
+    """Boundary mask rule: every footprint cell within ``tol`` cells (Chebyshev) of the target."""
     similarity_mask: bool = True
-    """Similarity rule on: a placement must raise ``S_com`` to the target by more than ``epsilon``."""
+    """Similarity mask rule on: a placement must raise ``S_com`` to the target by more than ``epsilon``."""
     epsilon: float = 0.0
-    """Similarity rule's margin (the paper's tolerance threshold)."""
-    stability: str = "off"
-    """Stability rule: ``off``; ``lazy`` (check the chosen action, refuse it if the structure would not
+    """Similarity mask rule's margin (the paper's tolerance threshold)."""
+    stability: str = "lazy"
+    """Stability mode: ``off``; ``lazy`` (check the chosen action, refuse it if the structure would not
     stand: the agent re-picks; exact for argmax and sampling); ``exact`` (check every candidate)."""
     stability_rule: str = "stablelego"
-    """The verdict the stability rule uses: ``stablelego`` (the StableLego force model) or
+    """The verdict rule the stability mode asks: ``stablelego`` (the StableLego force model) or
     ``lower_bound`` (some equilibrium keeps every pull below the limit; faster, admits a few more
     structures)."""
     reward: str = "potential"
@@ -72,8 +79,8 @@ class EnvConfig:
                 raise ValueError(f"env.{name} must be true or false, got {getattr(self, name)!r}")
         if self.stability not in STABILITY_MODES:
             raise ValueError(f"env.stability must be one of {', '.join(STABILITY_MODES)}, got {self.stability!r}")
-        if self.stability_rule not in STABILITY_RULES:
-            raise ValueError(f"env.stability_rule must be one of {', '.join(STABILITY_RULES)}, got {self.stability_rule!r}")
+        if self.stability_rule not in VERDICT_RULES:
+            raise ValueError(f"env.stability_rule must be one of {', '.join(VERDICT_RULES)}, got {self.stability_rule!r}")
         if self.reward not in REWARDS:
             raise ValueError(f"env.reward must be one of {', '.join(REWARDS)}, got {self.reward!r}")
         inventory_counts(self.inventory)  # validates
@@ -109,6 +116,20 @@ class EnvConfig:
         if isinstance(self.inventory, Mapping):
             d["inventory"] = dict(self.inventory)
         return d
+
+
+CONFIG_NAME = "base"
+"""The name of :func:`register_configs`' node in Hydra's ``env`` group."""
+
+
+def register_configs() -> None:
+    """Store ``EnvConfig``'s defaults in Hydra's ConfigStore as ``env/base`` (done by the
+    plugin module ``hydra_plugins.assemblycomplete_env``, which Hydra imports when it composes). The node is untyped, so that every value is checked
+    by ``EnvConfig`` itself, with its messages, when Hydra instantiates it."""
+    from hydra.core.config_store import ConfigStore
+
+    node = {"_target_": "assemblycomplete.env.EnvConfig", "_convert_": "all", **EnvConfig().as_dict()}
+    ConfigStore.instance().store(group="env", name=CONFIG_NAME, node=node)
 
 
 def _integer(name: str, value: Any, minimum: int) -> int:

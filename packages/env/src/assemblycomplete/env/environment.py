@@ -8,25 +8,30 @@ action = one placement; transition = add the brick, take it from the inventory):
   by the boundary tolerance), each 0/1; the inventory counts the bricks left per type.
 - **Action** one flat index over ``(brick, ori, x, y, z)`` (:mod:`.actions`), the whole grid
   included (``Discrete(16 * X * Y * Z)``). :meth:`AssemblyCompleteEnv.action_masks` gives the
-  valid ones (rules of :mod:`.masks`, then the stability rule); ``action_space.sample()``
+  valid ones (mask rules of :mod:`.masks`, then the stability mask rule); ``action_space.sample()``
   draws uniformly among them (with an explicit ``mask=`` it is plain ``Discrete.sample``).
-  ``step`` with a masked action raises :class:`InvalidActionError` naming the first rule it
-  breaks, and changes nothing.
+  ``step`` with a masked action raises :class:`InvalidActionError` naming the first mask rule
+  it breaks, and changes nothing.
 - **Reward** (:mod:`.reward`) potential-based by default, the paper's literal form by config.
 - **Episode** terminated when no action is valid or every target cell is filled; truncated
   after ``max_steps`` placed bricks.
 
-Stability (``EnvConfig.stability``): ``off``; ``exact`` masks every candidate whose placement
-would not stand (one incremental LP check per candidate); ``lazy`` checks only the action
-taken: if the structure would not stand, the step is *refused* (state unchanged, reward 0,
-``info["refused"] = True``) and that action is masked until the structure changes, so the
-agent picks again. Because the refused actions are exactly the unstable ones it tried, an
-argmax agent ends on the argmax over the stable actions, and a sampling agent on the
-distribution restricted to them: the same as ``exact``, at one LP check per try. When a
-placement is accepted the refusals are forgotten (a brick that cannot stand now may stand
-once another supports it). If the input itself does not stand, the rule is "no brick
-collapses that did not collapse before", so that supports can be added; ``info`` and the
-outputs then say the input was unstable.
+Stability (``EnvConfig.stability``, the *stability mode*, :mod:`.stability_protocol`; ``lazy``
+by default, in code as in ``conf/env/default.yaml`` and the CLI): ``off``; ``exact`` masks every candidate whose placement would not stand (one incremental LP check per candidate);
+``lazy`` checks only the action taken: if the structure would not stand, the step is *refused*
+(state unchanged, reward 0, ``info["refused"] = True``) and that action is masked until the
+structure changes, so the agent picks again. Because the refused actions are exactly the
+unstable ones it tried, an argmax agent ends on the argmax over the stable actions, and a
+sampling agent on the distribution restricted to them: the same as ``exact``, at one LP check
+per try. When a placement is accepted the refusals are forgotten (a brick that cannot stand now
+may stand once another supports it). If the input itself does not stand, the mask rule is "no
+brick collapses that did not collapse before", so that supports can be added; ``info`` and the
+outputs then say the input was unstable. What "stands" means is the *verdict rule*
+(``EnvConfig.stability_rule``).
+
+The pieces: the action space and its error in :mod:`.action_space`, mask rules 1-6 in
+:mod:`.masks` (the env asks :meth:`.masks.GeometricMasks.broken` which of rules 1-5 an action
+breaks), the stability mask rule in :mod:`.stability_protocol`.
 """
 
 from __future__ import annotations
@@ -42,67 +47,14 @@ from assemblycomplete.geometry.bricks import CATALOGUE
 from assemblycomplete.geometry.similarity import IncrementalSimilarity, brick_cells
 from gymnasium import spaces
 
-from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, N_ORI, ActionSpace
+from .action_space import Candidates, InvalidActionError, ValidActionSpace
+from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, ActionSpace
 from .config import EnvConfig, inventory_counts
-from .masks import RULES, GeometricMasks, allowed_region, candidate_cells, similarity_mask
+from .masks import GeometricMasks, allowed_region, candidate_cells, similarity_mask
 from .reward import Reward
+from .stability_protocol import StabilityProtocol
 from .task import CompletionTask, default_task
 from .timing import StageSeconds
-
-
-class InvalidActionError(ValueError):
-    """``step`` was given an action that the mask rules out; ``rule`` names the first rule it breaks."""
-
-    def __init__(self, action: int, rule: str, detail: str) -> None:
-        self.action = action
-        self.rule = rule
-        super().__init__(f"action {action} breaks the {rule} rule: {detail}")
-
-
-class ValidActionSpace(spaces.Discrete):
-    """``Discrete(n)`` whose ``sample()`` without a mask draws a valid action of the environment
-    it belongs to: uniformly among the actions valid now that were also valid when the episode
-    began, or, if there are none, among all actions valid now.
-
-    Preferring actions valid at the episode's start makes a sample drawn before a seeded
-    ``reset`` still valid after it, which gymnasium's step-determinism check relies on (it
-    samples, resets, steps). With an explicit ``mask`` or ``probability`` it is plain
-    ``Discrete.sample``; pickled or copied on its own it forgets the environment and behaves
-    as ``Discrete``. Agents draw from ``env.action_masks()`` directly."""
-
-    def __init__(self, n: int, env: AssemblyCompleteEnv | None = None, seed: int | None = None) -> None:
-        super().__init__(n, seed=seed)
-        self._env = env
-
-    def sample(self, mask: np.ndarray | None = None, probability: np.ndarray | None = None) -> np.int64:
-        if mask is None and probability is None and self._env is not None:
-            valid = self._env.action_masks()
-            if valid.any():
-                both = valid & self._env.start_mask()
-                return super().sample(mask=(both if both.any() else valid).astype(np.int8))
-        return super().sample(mask=mask, probability=probability)
-
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["_env"] = None
-        return state
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, spaces.Discrete) and self.n == other.n and self.start == other.start
-
-
-class _Candidates:
-    """The actions that pass rules 1-5 in the current state, with their exact ``S_com`` and
-    target overlap after placement (ascending action order)."""
-
-    __slots__ = ("actions", "s_com", "intersection", "ok")
-
-    def __init__(self, actions: np.ndarray, s_com: np.ndarray, intersection: np.ndarray) -> None:
-        self.actions = actions
-        self.s_com = s_com
-        self.intersection = intersection
-        self.ok = np.ones(len(actions), dtype=bool)
-        """Passes every rule that is applied (similarity, stability, refusals)."""
 
 
 class AssemblyCompleteEnv(gym.Env):
@@ -149,6 +101,7 @@ class AssemblyCompleteEnv(gym.Env):
         )
         self.action_space = ValidActionSpace(self.layout.n, self)
         self.reward_fn = Reward(self.config.reward, self.config.c, self.config.d)
+        self.stability_protocol = StabilityProtocol(self.config.stability, self.config.stability_rule, self.layout)
         self._start(self.tasks[0])
 
     # ------------------------------------------------------------------ gymnasium API
@@ -175,21 +128,22 @@ class AssemblyCompleteEnv(gym.Env):
         self._touched = True
         a = self._as_action(action)
         cand = self._candidates()
-        pos = int(np.searchsorted(cand.actions, a))
-        if pos >= len(cand.actions) or cand.actions[pos] != a or not cand.ok[pos]:
+        pos = cand.position(a)
+        if pos is None or not cand.ok[pos]:
             rule, detail = self.broken_rule(a)
             raise InvalidActionError(a, rule, detail)
         p = self.layout.decode(a)
         brick = p.as_brick()
         seconds: dict[str, float] = {}
         valid_before = int(cand.ok.sum())
-        if self.config.stability == "lazy":
+        protocol = self.stability_protocol
+        if protocol.lazy:
             t0 = time.perf_counter()
-            stands = self._check_stable(a, keep=True)
+            stands = protocol.check(a, keep=True)
             seconds["stability"] = time.perf_counter() - t0
             if not stands:
                 cand.ok[pos] = False
-                self._refused.add(a)
+                protocol.refuse(a)
                 self.refusals += 1
                 self._mask = None
                 seconds["step"] = time.perf_counter() - t_step
@@ -210,16 +164,11 @@ class AssemblyCompleteEnv(gym.Env):
         self._s_com = self._sim.s_com()
         self._inter = int(self._sim.intersection)
         seconds["similarity"] = time.perf_counter() - t0
-        if self._stab is not None:
-            t0 = time.perf_counter()
-            if self._pushed != a:
-                self._stab.push(brick)
-            self._pushed = None
-            self._stability_state()
+        t0 = time.perf_counter()
+        protocol.placed(a, brick)
+        if protocol.model is not None:
             seconds["stability"] = seconds.get("stability", 0.0) + time.perf_counter() - t0
         self.placed += 1
-        self._refused = set()
-        self._verdicts = {}
         self._cand = None
         self._mask = None
         reward = self.reward_fn(s_before, inter_before, s_after, inter_after, self.target_count)
@@ -241,7 +190,7 @@ class AssemblyCompleteEnv(gym.Env):
         return self._mask.copy()
 
     def close(self) -> None:
-        self._stab = None
+        self.stability_protocol.close()
         self._touched = True  # a closed env's next reset starts afresh
 
     # ------------------------------------------------------------------ beyond gymnasium
@@ -267,41 +216,43 @@ class AssemblyCompleteEnv(gym.Env):
         return cand.actions[ok].copy(), r
 
     def broken_rule(self, action) -> tuple[str, str]:
-        """The first rule ``action`` breaks in the current state, and why; ``("none", ...)`` if valid."""
+        """The first mask rule ``action`` breaks in the current state, and why; ``("none", ...)``
+        if valid. Rules 1-5 are asked of :meth:`.masks.GeometricMasks.broken`."""
         a = self._as_action(action)
         p = self.layout.decode(a)
-        X, Y, Z = self.config.grid_size
-        bt = CATALOGUE[p.brick]
-        fx, fy = p.footprint
+        rule = self._geo.broken(p.channel, p.x, p.y, p.z)
         what = p.describe()
-        if bt.square and p.ori == 1:
-            return "in_grid", f"{what}: a square brick has only orientation 0"
-        if p.x + fx > X or p.y + fy > Y:
-            return "in_grid", f"{what} leaves the {X}x{Y}x{Z} grid"
-        sl = (slice(p.x, p.x + fx), slice(p.y, p.y + fy), p.z)
-        if not self.allowed[sl].all():
-            return "boundary", f"{what} has cells more than {self.config.tol} cell(s) away from the target"
-        if self.assembly.occupancy[sl].any():
-            return "collision", f"{what} overlaps a brick already placed"
-        if self.inventory[p.brick] <= 0:
-            return "inventory", f"no {bt.name} brick left"
-        below = p.z > 0 and self.assembly.occupancy[sl[0], sl[1], p.z - 1].any()
-        above = p.z + 1 < Z and self.assembly.occupancy[sl[0], sl[1], p.z + 1].any()
-        if not (p.z == 0 or below or above):
-            return "hooking", f"{what} has no brick directly below or above it"
+        if rule is not None:
+            return rule, self._why(rule, p)
         cand = self._candidates()
-        pos = int(np.searchsorted(cand.actions, a))
-        if pos < len(cand.actions) and cand.actions[pos] == a:
+        pos = cand.position(a)
+        if pos is not None:
             if self.config.similarity_mask and not similarity_mask(cand.s_com[pos : pos + 1], self._s_com,
                                                                    self.config.epsilon)[0]:
                 return "similarity", (
                     f"{what} gives S_com {cand.s_com[pos]:.6f}, not above {self._s_com:.6f} + {self.config.epsilon:g}"
                 )
             if not cand.ok[pos]:
-                how = "refused earlier in this state" if a in self._refused else "would not stand"
+                refused = a in self.stability_protocol.refused
+                how = "refused earlier in this state" if refused else "would not stand"
                 return "stability", f"{what}: the structure {how}"
-            return "none", f"{what} is valid"
-        return "none", f"{what} is valid"  # pragma: no cover - every rule above covers rules 1-5
+        return "none", f"{what} is valid"
+
+    def _why(self, rule: str, p) -> str:
+        """The explanation of why placement ``p`` breaks mask rule ``rule`` (one of rules 1-5)."""
+        what = p.describe()
+        if rule == "in_grid":
+            if CATALOGUE[p.brick].square and p.ori == 1:
+                return f"{what}: a square brick has only orientation 0"
+            X, Y, Z = self.config.grid_size
+            return f"{what} leaves the {X}x{Y}x{Z} grid"
+        if rule == "boundary":
+            return f"{what} has cells more than {self.config.tol} cell(s) away from the target"
+        if rule == "collision":
+            return f"{what} overlaps a brick already placed"
+        if rule == "inventory":
+            return f"no {CATALOGUE[p.brick].name} brick left"
+        return f"{what} has no brick directly below or above it"
 
     def decode(self, action):
         """The :class:`~.actions.Placement` of a flat index."""
@@ -316,6 +267,16 @@ class AssemblyCompleteEnv(gym.Env):
     def overlap(self) -> float:
         """``|current ∩ target| / |target|``."""
         return self._inter / self.target_count
+
+    @property
+    def input_stable(self) -> bool | None:
+        """Whether the episode's input stands under the verdict rule (None in stability mode ``off``)."""
+        return self.stability_protocol.input_stable
+
+    @property
+    def stability_max_score(self) -> float | None:
+        """The current structure's largest stability score (None in stability mode ``off``)."""
+        return self.stability_protocol.max_score
 
     @property
     def added(self) -> list:
@@ -340,73 +301,20 @@ class AssemblyCompleteEnv(gym.Env):
         self.placed = 0
         self.refusals = 0
         self._touched = False
-        self._refused: set[int] = set()
-        self._verdicts: dict[int, bool] = {}
-        self._pushed: int | None = None
-        self._cand: _Candidates | None = None
+        self._cand: Candidates | None = None
         self._mask: np.ndarray | None = None
-        self._stab = None
-        self.input_stable: bool | None = None
-        self._collapsed0 = np.zeros(0, dtype=np.int64)
-        self.stability_max_score: float | None = None
-        if self.config.stability != "off":
-            self._stab = self._new_stability(self.assembly)
-            self.input_stable = bool(self._stab.stable)
-            self._collapsed0 = np.flatnonzero(self._stab.collapsing())
-            self.stability_max_score = float(self._stab.result().max_score)
+        self.stability_protocol.start(self.assembly)
         self._mask0 = self.action_masks()
         self._mask0.flags.writeable = False
 
-    def _new_stability(self, assembly: Assembly):
-        from assemblycomplete.geometry.stability import IncrementalStability
-        from assemblycomplete.geometry.stability.solve import fixed_loads
-
-        # fixed parts (foreign LDraw parts of the input) weigh on the bricks they rest on
-        return IncrementalStability(assembly.grid_size, assembly.bricks, rule=self.config.stability_rule,
-                                    loads=fixed_loads(assembly))
-
-    def _stability_state(self) -> None:
-        self.stability_max_score = float(self._stab.result().max_score)
-        if not self.input_stable:
-            # the unstable-input rule ratchets: a brick that a placement saved stays saved (no
-            # later brick may make it collapse again)
-            self._collapsed0 = np.flatnonzero(self._stab.collapsing())
-
-    def _check_stable(self, action: int, *, keep: bool) -> bool:
-        """Would the structure stand with ``action`` placed? (Cached per state.) With ``keep``
-        and a yes, the brick stays pushed on the stability model for the step to use."""
-        if action in self._verdicts and not (keep and self._verdicts[action]):
-            return self._verdicts[action]
-        brick = self.layout.decode(action).as_brick()
-        stab = self._stab
-        if self.input_stable:
-            stab.push(brick)
-            try:
-                ok = bool(stab.stable)
-            except BaseException:
-                stab.pop()
-                raise
-            if ok and keep:
-                self._pushed = action
-            else:
-                stab.pop()
-        else:  # the input does not stand: no brick may collapse that did not collapse before
-            ok = not stab.would_collapse_outside(brick, self._collapsed0)
-            if ok and keep:
-                stab.push(brick)
-                self._pushed = action
-        self._verdicts[action] = ok
-        return ok
-
-    def _candidates(self, seconds: dict[str, float] | None = None) -> _Candidates:
+    def _candidates(self, seconds: dict[str, float] | None = None) -> Candidates:
         """Rules 1-5 (kept incrementally), then the exact ``S_com`` of every survivor (rule 6),
         then stability in ``exact`` mode; cached until the next placement."""
         if self._cand is not None:
             return self._cand
         if self.config.stop_when_covered and self._inter == self.target_count:
             # the target is covered: the episode is over (even in its first state); nothing to score
-            empty = np.zeros(0, dtype=np.int64)
-            self._cand = _Candidates(empty, np.zeros(0), empty.copy())
+            self._cand = Candidates.none()
             return self._cand
         t0 = time.perf_counter()
         (x0, y0, z0), (x1, y1, z1) = self._box
@@ -421,20 +329,16 @@ class AssemblyCompleteEnv(gym.Env):
             s_new, inter_new = parts["s_com"], parts["intersection"].astype(np.int64)
         else:
             s_new, inter_new = np.zeros(0), np.zeros(0, np.int64)
-        cand = _Candidates(actions, s_new, inter_new)
+        cand = Candidates(actions, s_new, inter_new)
         if self.config.similarity_mask:
             cand.ok &= similarity_mask(s_new, self._s_com, self.config.epsilon)
         t2 = time.perf_counter()
-        if self._refused:
-            cand.ok &= ~np.isin(actions, np.fromiter(self._refused, np.int64))
-        if self.config.stability == "exact":
-            for i in np.flatnonzero(cand.ok):
-                cand.ok[i] = self._check_stable(int(actions[i]), keep=False)
+        self.stability_protocol.filter(cand)
         t3 = time.perf_counter()
         if seconds is not None:
             seconds["masks"] = seconds.get("masks", 0.0) + (t1 - t0)
             seconds["similarity"] = seconds.get("similarity", 0.0) + (t2 - t1)
-            if self.config.stability == "exact":
+            if self.stability_protocol.exact:
                 seconds["stability"] = seconds.get("stability", 0.0) + (t3 - t2)
         self._cand = cand
         return cand
@@ -472,17 +376,12 @@ class AssemblyCompleteEnv(gym.Env):
 
     # ------------------------------------------------------------------ pickling
     def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["_stab"] = None  # a HiGHS model: rebuilt on unpickling
-        state["_pushed"] = None
-        state["_verdicts"] = {}
-        return state
+        return dict(self.__dict__)  # (the stability protocol drops its HiGHS model)
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self.action_space._env = self
-        if self.config.stability != "off":
-            self._stab = self._new_stability(self.assembly)
+        self.action_space.attach(self)
+        self.stability_protocol.rebuild(self.assembly)
 
 
 def _bbox(grid: np.ndarray) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
@@ -493,4 +392,4 @@ def _bbox(grid: np.ndarray) -> tuple[tuple[int, int, int], tuple[int, int, int]]
     return tuple(int(v) for v in lo), tuple(int(v) for v in hi)  # type: ignore[return-value]
 
 
-__all__ = ["AssemblyCompleteEnv", "InvalidActionError", "ValidActionSpace", "RULES", "N_ORI"]
+__all__ = ["AssemblyCompleteEnv"]

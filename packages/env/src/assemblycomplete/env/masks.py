@@ -1,6 +1,6 @@
-"""The action masks, each a named rule, vectorized over the whole action space.
+"""The action masks, each a named *mask rule*, vectorized over the whole action space.
 
-Every rule returns a boolean array ``(16, X, Y, Z)`` over the channels ``2 * brick + ori``
+Every mask rule returns a boolean array ``(16, X, Y, Z)`` over the channels ``2 * brick + ori``
 and the minimum corners ``(x, y, z)`` (C-order flattening = the action index, see
 :mod:`.actions`). True means "allowed by this rule". The rules, composed in this order:
 
@@ -14,13 +14,16 @@ and the minimum corners ``(x, y, z)`` (C-order flattening = the action index, se
    below or directly above it;
 6. :func:`similarity_mask` — ``S_com(V ∪ brick, target) > S_com(V, target) + epsilon``,
    exact for every candidate that survives 1-5 (:class:`~assemblycomplete.geometry.similarity.IncrementalSimilarity`);
-7. stability (optional, in :mod:`.environment`) — the structure after the placement stands.
+7. stability (optional, :mod:`.stability_protocol`; the *stability mode* says when it is
+   asked) — the structure after the placement stands under the *verdict rule*
+   (:mod:`assemblycomplete.geometry.stability.verdicts`).
 
 Rules 1-5 are box sums over the occupancy: a summed-area table per layer gives, for every
 corner at once, how many filled (or disallowed) cells a footprint covers; no loop runs over
 actions. :class:`GeometricMasks` keeps rules 1-5 up to date after each placement by
 rewriting only the corners whose footprint can touch the new brick (the brick's layer and
-the layers above and below it).
+the layers above and below it), and names the first of them a placement breaks
+(:meth:`GeometricMasks.broken`).
 """
 
 from __future__ import annotations
@@ -30,8 +33,8 @@ from scipy import ndimage
 
 from .actions import CHANNEL_FOOTPRINTS, DUPLICATE_CHANNELS, N_CHANNELS, N_ORI
 
-RULES: tuple[str, ...] = ("in_grid", "boundary", "collision", "inventory", "hooking", "similarity", "stability")
-"""The rules in the order they are composed (and reported when a masked action is taken)."""
+MASK_RULES: tuple[str, ...] = ("in_grid", "boundary", "collision", "inventory", "hooking", "similarity", "stability")
+"""The mask rules in the order they are composed (and reported when a masked action is taken)."""
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -157,6 +160,28 @@ class GeometricMasks:
         """Rule 3."""
         self.inventory = np.asarray(inventory, dtype=np.int64).copy()
         self.valid = self.static & self.free & inventory_mask(self.inventory, self.shape) & hooking_mask(occ)
+        self._in_grid: np.ndarray | None = None
+        """Rule 1, made when :meth:`broken` first needs it."""
+
+    def broken(self, channel: int, x: int, y: int, z: int) -> str | None:
+        """The first of rules 1-5 that the placement ``(channel, x, y, z)`` breaks in the current
+        state, by name (:data:`MASK_RULES`), or None if it passes them; read from the masks kept
+        (``valid`` is rules 1-5 composed, so a placement that passes 1-4 but is not valid is
+        not hooked)."""
+        at = (channel, x, y, z)
+        if self._in_grid is None:
+            self._in_grid = in_grid_mask(self.shape)
+        if not self._in_grid[at]:
+            return "in_grid"
+        if not self.static[at]:
+            return "boundary"
+        if not self.free[at]:
+            return "collision"
+        if self.inventory[channel // N_ORI] <= 0:
+            return "inventory"
+        if not self.valid[at]:
+            return "hooking"
+        return None
 
     def place(self, channel: int, x: int, y: int, z: int, inventory_left: int) -> None:
         """Account for a brick of ``channel`` placed at ``(x, y, z)`` (its type now has

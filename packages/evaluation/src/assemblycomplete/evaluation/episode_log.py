@@ -37,15 +37,15 @@ from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
+from assemblycomplete.core.errors import FormatError
+from assemblycomplete.core.jsonio import plain
+from assemblycomplete.core.limits import open_input
 from assemblycomplete.geometry import Brick
-from assemblycomplete.geometry.errors import FormatError
-from assemblycomplete.geometry.jsonio import plain
-from assemblycomplete.geometry.limits import open_input
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader
 from mcap.writer import Writer
 
-from .records import RECORD_SCHEMAS, brick_record, check_record, decode_brick, decode_bricks
+from .log_records import RECORD_SCHEMAS, brick_record, check_record, decode_brick, decode_bricks
 from .scene import (
     FIXED_RGBA,
     SCENE_UPDATE_SCHEMA,
@@ -67,7 +67,7 @@ def _brick(obj: Any) -> Any:
 
 
 def to_json(obj: Any) -> Any:
-    """``obj`` as plain JSON values (:func:`assemblycomplete.geometry.jsonio.plain`; bricks as
+    """``obj`` as plain JSON values (:func:`assemblycomplete.core.jsonio.plain`; bricks as
     brick records)."""
     return plain(obj, _brick)
 
@@ -294,7 +294,7 @@ def read_episode(path: str | os.PathLike) -> EpisodeLog:
     p = Path(path)
     if not os.path.lexists(p):
         raise FileNotFoundError(2, "no such file", str(p))
-    with open_input(p) as fh:  # a regular file within the size limit (geometry.limits)
+    with open_input(p) as fh:  # a regular file within the size limit (core.limits)
         magic = fh.read(len(MCAP_MAGIC))
         if magic != MCAP_MAGIC:
             what = "an empty file" if not magic else "no MCAP magic at the start"

@@ -8,7 +8,9 @@ logs alone.
 - :func:`completion_grid`: the paper's Fig. 4 — one column per episode, rows input / matched
   reference (aligned onto the input, as voxels) / completed model (added bricks coloured);
 - :func:`before_after_sheet`: the paper's Fig. 5 layout — inputs above, results below;
-- :func:`similarity_bars`: final similarity per case (bars per agent), from table rows.
+- :func:`similarity_bars`: final similarity per case (bars per agent), from table rows;
+- :func:`before_after`: one completion's ``before_after.png`` (input, aligned reference,
+  result), drawn from the run itself as ``assemblycomplete complete`` writes it.
 """
 
 from __future__ import annotations
@@ -19,13 +21,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from assemblycomplete.core.atomic import atomic_write
 from assemblycomplete.geometry import Assembly, Brick
-from assemblycomplete.geometry.atomic import atomic_write
-from assemblycomplete.geometry.render import draw_assembly
+from assemblycomplete.geometry.render import HEIGHT_RATIO, draw_assembly
 
 from .episode_log import EpisodeLog, read_episode
 
-__all__ = ["before_after_sheet", "completion_grid", "similarity_bars"]
+__all__ = ["before_after", "before_after_sheet", "completion_grid", "similarity_bars"]
 
 GREY = (0.62, 0.62, 0.64)
 REFERENCE = (1.0, 0.55, 0.1)
@@ -194,3 +196,50 @@ def similarity_bars(rows: pd.DataFrame, path: str | os.PathLike, *, x: str, xlab
     finally:
         plt.close(fig)
     return Path(path)
+
+
+def _target_panel(ax, target: np.ndarray, final: Assembly) -> int:
+    """The target grid's outer surface within a face budget, framed on target and result (ax.voxels
+    took minutes on large targets); returns the block size it was drawn in (1: every cell)."""
+    from assemblycomplete.geometry.render_cells import draw_cells
+
+    both = target | final.occupancy
+    lo = np.argwhere(both).min(axis=0)
+    hi = np.argwhere(both).max(axis=0) + 1
+    sub = target[lo[0] : hi[0], lo[1] : hi[1], lo[2] : hi[2]]
+    k = draw_cells(ax, np.where(sub, 0, -1), [REFERENCE], alpha=0.35, edge=(0.7, 0.35, 0.0, 0.25))
+    ext = (hi - lo).astype(float)
+    ax.set_xlim(0, ext[0])
+    ax.set_ylim(0, ext[1])
+    ax.set_zlim(0, ext[2])
+    ax.set_box_aspect((ext[0], ext[1], ext[2] * HEIGHT_RATIO))
+    ax.view_init(elev=28, azim=-58)
+    ax.set_axis_off()
+    return k
+
+
+def before_after(path: str | os.PathLike, *, given: Assembly, final: Assembly, target: np.ndarray, input_name: str,
+                 reference: str, reference_source: str, initial_s_com: float, final_s_com: float,
+                 stable: bool | None) -> None:
+    """A completion's input (``given``), the aligned reference's ``target`` grid and the result
+    (``final``, its added bricks coloured) side by side, written as PNG to ``path`` (``stable``
+    None: the result's stability was not analysed)."""
+    plt = _pyplot()
+    n_given = len(given)
+    fig = plt.figure(figsize=(13.5, 4.8))
+    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    draw_assembly(ax, given, colors=[GREY] * n_given, box=final, title=f"input: {input_name} ({n_given} bricks)")
+    ax = fig.add_subplot(1, 3, 2, projection="3d")
+    k = _target_panel(ax, target, final)
+    note = f"\n(drawn simplified: blocks of {k}x{k}x{k} cells)" if k > 1 else ""
+    ax.set_title(f"reference: {reference} ({reference_source}), aligned{note}", fontsize=8, pad=0)
+    ax = fig.add_subplot(1, 3, 3, projection="3d")
+    verdict = {True: "stable", False: "NOT stable", None: "stability not analysed (time limit)"}[stable]
+    draw_assembly(ax, final, colors=_colours(final, n_given), box=final,
+                  title=f"result: +{len(final) - n_given} bricks, S_com {initial_s_com:.3f} -> "
+                        f"{final_s_com:.3f}, {verdict}")
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.93, wspace=0.02)
+    try:
+        fig.savefig(path, format="png", dpi=110)
+    finally:
+        plt.close(fig)

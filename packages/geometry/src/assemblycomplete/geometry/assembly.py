@@ -20,12 +20,12 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from assemblycomplete.core.errors import AssemblyError
+from assemblycomplete.core.limits import max_bricks, max_grid
 
 from .bounds import check_fixed
 from .bricks import BY_NAME, BrickType
-from .errors import AssemblyError
 from .fixed import FixedPart, support_cells
-from .limits import max_bricks, max_grid
 
 DEFAULT_GRID: tuple[int, int, int] = (48, 48, 48)
 

@@ -25,8 +25,8 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from .errors import AssemblyError
-from .limits import max_grid
+from assemblycomplete.core.errors import AssemblyError
+from assemblycomplete.core.limits import max_grid
 
 if TYPE_CHECKING:
     from .fixed import FixedPart

@@ -15,10 +15,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+from assemblycomplete.core.atomic import atomic_write, check_output
+from assemblycomplete.core.errors import FormatError
 
 from .assembly import Assembly
-from .atomic import atomic_write, check_output
-from .errors import FormatError
+from .render_cells import FACES, MAX_FACES, SHADE, draw_cells
 
 HEIGHT_RATIO = 9.6 / 7.8
 """Brick height over stud pitch."""
@@ -51,16 +52,6 @@ TYPE_COLOURS = {
     "load2x2": "#05131d",
 }
 
-# the six faces of a unit box: (normal axis, side 0/1) -> corner offsets
-_FACES = {
-    (0, 0): [(0, 0, 0), (0, 1, 0), (0, 1, 1), (0, 0, 1)],
-    (0, 1): [(1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1)],
-    (1, 0): [(0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)],
-    (1, 1): [(0, 1, 0), (1, 1, 0), (1, 1, 1), (0, 1, 1)],
-    (2, 0): [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)],
-    (2, 1): [(0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
-}
-_SHADE = {(0, 0): 0.72, (0, 1): 0.80, (1, 0): 0.88, (1, 1): 0.66, (2, 0): 0.55, (2, 1): 1.0}
 
 
 def brick_colours(assembly: Assembly, colors=None) -> list:
@@ -95,7 +86,10 @@ FIXED_COLOUR = (0.80, 0.76, 0.62)
 """Cells of fixed parts (foreign LDraw parts) are drawn as unit cells in this colour."""
 
 
-def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
+def brick_polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
+    """``(polygons, face colours)``: the faces of every brick (one colour per brick, any
+    matplotlib colour) and of every fixed-part cell that no neighbouring cell covers, shaded by
+    direction (:data:`~.render_cells.SHADE`); bottoms on the baseplate are left out."""
     from matplotlib.colors import to_rgba
 
     occ = np.pad(assembly.occupancy, 1)
@@ -108,7 +102,7 @@ def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
         rgba = np.array(to_rgba(col))
         lo = np.array([x0, y0, z0], dtype=float)
         ext = np.array([sx, sy, 1], dtype=float)
-        for (axis, side), corners in _FACES.items():
+        for (axis, side), corners in FACES.items():
             # cells just beyond this face (padded coordinates: +1)
             sl = [slice(x0 + 1, x0 + 1 + sx), slice(y0 + 1, y0 + 1 + sy), slice(z0 + 1, z0 + 2)]
             pos = (x0, y0, z0)[axis] + 1 + (-1 if side == 0 else (sx, sy, 1)[axis])
@@ -120,7 +114,7 @@ def _polygons(assembly: Assembly, colours: list) -> tuple[list, list]:
             pts = lo + np.array(corners, dtype=float) * ext
             pts[:, 2] *= HEIGHT_RATIO
             polys.append(pts)
-            shade = _SHADE[(axis, side)]
+            shade = SHADE[(axis, side)]
             faces.append((rgba[0] * shade, rgba[1] * shade, rgba[2] * shade, rgba[3]))
     return polys, faces
 
@@ -136,8 +130,6 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
     (0: every brick drawn as a box)."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .render_cells import MAX_FACES, draw_cells
-
     colours = brick_colours(assembly, colors)
     k = 0
     if 6 * (len(assembly) + int(assembly.fixed_occupancy.sum())) > MAX_FACES:
@@ -149,7 +141,7 @@ def draw_assembly(ax, assembly: Assembly, *, colors=None, title: str | None = No
         title = f"{title}\n(drawn simplified: {note})" if title else f"(drawn simplified: {note})"
         polys = []
     else:
-        polys, faces = _polygons(assembly, colours)
+        polys, faces = brick_polygons(assembly, colours)
     if polys:
         if alpha is not None:
             faces = [(r, g, b, alpha) for r, g, b, _ in faces]
@@ -197,7 +189,7 @@ def save_figure(fig, path: str | os.PathLike, *, dpi: int, bbox_inches: str | No
                 create_parents: bool = True) -> None:
     """Write ``fig`` to ``path`` atomically, in the format its extension names, with the
     provenance (revision, versions) as metadata where the format keeps it."""
-    from .provenance import figure_metadata
+    from assemblycomplete.core.provenance import figure_metadata
 
     fmt = figure_format(path)
     meta = figure_metadata(fmt)

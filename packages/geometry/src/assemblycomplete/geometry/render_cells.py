@@ -19,6 +19,18 @@ import numpy as np
 MAX_FACES = 6000
 """Faces drawn per 3-D panel at most (about half a second with matplotlib's Agg backend)."""
 
+FACES = {
+    (0, 0): [(0, 0, 0), (0, 1, 0), (0, 1, 1), (0, 0, 1)],
+    (0, 1): [(1, 0, 0), (1, 1, 0), (1, 1, 1), (1, 0, 1)],
+    (1, 0): [(0, 0, 0), (1, 0, 0), (1, 0, 1), (0, 0, 1)],
+    (1, 1): [(0, 1, 0), (1, 1, 0), (1, 1, 1), (0, 1, 1)],
+    (2, 0): [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)],
+    (2, 1): [(0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)],
+}
+"""The six faces of a unit box: ``(normal axis, side 0/1) -> corner offsets``."""
+SHADE = {(0, 0): 0.72, (0, 1): 0.80, (1, 0): 0.88, (1, 1): 0.66, (2, 0): 0.55, (2, 1): 1.0}
+"""The brightness factor of each face direction (``(normal axis, side)``), the same in both renderers."""
+
 _DIRS = ((0, 0), (0, 1), (1, 0), (1, 1), (2, 0), (2, 1))
 
 
@@ -65,15 +77,13 @@ def block_size(filled: np.ndarray, budget: int = MAX_FACES) -> int:
 def cell_faces(labels: np.ndarray, k: int = 1, height: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The exposed faces of ``labels`` in blocks of ``k``: ``(polygons (n, 4, 3), label (n,),
     direction index into the shading (n,))``, in the fine grid's coordinates (z times ``height``)."""
-    from .render import _FACES
-
     coarse = coarsen(labels, k)
     polys, labs, dirs = [], [], []
     for d, face in enumerate(_exposed(coarse >= 0)):
         cells = np.argwhere(face)
         if not len(cells):
             continue
-        corners = np.asarray(_FACES[_DIRS[d]], dtype=float)
+        corners = np.asarray(FACES[_DIRS[d]], dtype=float)
         pts = (cells[:, None, :] + corners[None, :, :]) * k
         pts[:, :, 2] *= height
         polys.append(pts)
@@ -92,13 +102,11 @@ def draw_cells(ax, labels: np.ndarray, colours, *, budget: int = MAX_FACES, heig
     from matplotlib.colors import to_rgba
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from .render import _FACES, _SHADE
-
     k = block_size(labels >= 0, budget)
     polys, labs, dirs = cell_faces(labels, k, height)
     if len(polys):
         rgba = np.array([to_rgba(c) for c in colours], dtype=float)[labs]
-        shade = np.array([_SHADE[_DIRS[d]] for d in range(len(_FACES))])[dirs]
+        shade = np.array([SHADE[_DIRS[d]] for d in range(len(FACES))])[dirs]
         rgba[:, :3] *= shade[:, None]
         if alpha is not None:
             rgba[:, 3] = alpha

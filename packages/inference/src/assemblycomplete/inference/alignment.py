@@ -117,6 +117,45 @@ class Aligner:
     def __repr__(self) -> str:
         return f"Aligner({self.scaling!r}, {self.registration!r}, resample={self.resample}, ground={self.ground})"
 
+    def _clouds(self, ref_grid: np.ndarray, q_grid: np.ndarray, q_pts: np.ndarray, t_init: np.ndarray,
+                prescaled: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(source, target, t_pre)``: the reference's cloud moved by ``t_init`` and PCA-scaled
+        (resampled to one point per unit cell), the query's cloud, and the pose ``t_pre`` applied
+        to the reference before registration."""
+        ref_pts = transform_points(voxel_centres(ref_grid), t_init)
+        scaled = PCAScaler(enabled=False)(ref_pts, q_pts) if prescaled else self.scaling(ref_pts, q_pts)
+        t_pre = scaled.transform @ t_init
+        # small structures: register denser clouds (dense_per_axis^3 points per voxel)
+        d = self.dense_per_axis if len(q_pts) < self.dense_below else 1
+        tgt = sample_voxels(q_grid, d) if d > 1 else q_pts
+        if (self.resample and abs(scaled.factor - 1.0) > 1e-9) or d > 1:
+            k = max(1, int(np.ceil(scaled.factor * d)))
+            src = resample_unit(transform_points(sample_voxels(ref_grid, k), t_pre) * d) / d
+        else:
+            src = transform_points(ref_pts, scaled.transform)
+        return src, tgt, t_pre
+
+    def _scorer(self, ref_grid: np.ndarray, q_grid: np.ndarray, t_pre: np.ndarray, ground,
+                feats: ReferenceFeatures | None):
+        """The registration's scorer: a candidate 4x4 -> the ``S_com`` (partial with ``feats``) of the
+        target grid it gives (how the library is ranked), less 1 below the coverage floor."""
+
+        def scorer(t: np.ndarray) -> float:
+            if feats is None:
+                g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
+                sc = _s_com(q_grid, g, self.alpha, self.beta)
+            else:
+                grids, placed = feats.place(t @ t_pre, q_grid.shape, ground=ground)
+                g = placed.grid
+                sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, standing=self.standing).s_com
+            if self.coverage_floor > 0:
+                cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
+                if cov < self.coverage_floor:
+                    sc -= 1.0
+            return sc
+
+        return scorer
+
     def align(
         self,
         reference,
@@ -150,38 +189,13 @@ class Aligner:
         t_init = np.eye(4) if initial is None else np.asarray(initial, dtype=np.float64)
 
         t0 = time.perf_counter()
-        ref_pts = transform_points(voxel_centres(ref_grid), t_init)
-        scaled = PCAScaler(enabled=False)(ref_pts, q_pts) if prescaled else self.scaling(ref_pts, q_pts)
-        t_pre = scaled.transform @ t_init
-        # small structures: register denser clouds (dense_per_axis^3 points per voxel)
-        d = self.dense_per_axis if len(q_pts) < self.dense_below else 1
-        tgt = sample_voxels(q_grid, d) if d > 1 else q_pts
-        if (self.resample and abs(scaled.factor - 1.0) > 1e-9) or d > 1:
-            k = max(1, int(np.ceil(scaled.factor * d)))
-            src = resample_unit(transform_points(sample_voxels(ref_grid, k), t_pre) * d) / d
-        else:
-            src = transform_points(ref_pts, scaled.transform)
+        src, tgt, t_pre = self._clouds(ref_grid, q_grid, q_pts, t_init, prescaled)
         seconds["scaling"] = time.perf_counter() - t0
 
         ground = ground_layer(q_grid) if self.ground else None
 
         feats = ReferenceFeatures.of(reference) if partial else None
-
-        def scorer(t: np.ndarray) -> float:
-            # the score of the target grid a candidate registration gives (how the library is ranked)
-            if feats is None:
-                g = target_grid(ref_grid, t @ t_pre, q_grid.shape, ground=ground, warn=False).grid
-                sc = _s_com(q_grid, g, self.alpha, self.beta)
-            else:
-                grids, placed = feats.place(t @ t_pre, q_grid.shape, ground=ground)
-                g = placed.grid
-                sc = score_placed(q_grid, grids, alpha=self.alpha, beta=self.beta, standing=self.standing).s_com
-            if self.coverage_floor > 0:
-                cov = np.count_nonzero(g & q_grid) / max(1, np.count_nonzero(q_grid))
-                if cov < self.coverage_floor:
-                    sc -= 1.0
-            return sc
-
+        scorer = self._scorer(ref_grid, q_grid, t_pre, ground, feats)
         reg = self.registration(src, tgt, seed=seed, scorer=scorer)
         for stage, sec in reg.seconds.items():
             seconds[stage] = seconds.get(stage, 0.0) + sec

@@ -20,26 +20,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from assemblycomplete.core.processes import available_cpus, cap_jobs
 
 from .alignment import STAGES, Aligner, Alignment
+from .choices import PARTIAL_RANKINGS, RANKINGS, SHORTLIST
 from .pointcloud import InferenceError, as_grid
 from .prefilter import CoarsePose, Prefilter, QueryField
 
-__all__ = ["PARTIAL_RANKINGS", "RANKINGS", "SHORTLIST", "Aligner", "Alignment", "MatchResult", "Matcher"]
-
-RANKINGS = ("s_com", "partial", "blend")
-"""What :class:`Matcher` ranks by: the paper's ``S_com`` with the whole aligned reference, the
-partial ``S_com`` with its closest partial build (:mod:`.partial`, beyond the paper), or their
-geometric mean (``blend``, the default: the partial build must fit, and the whole reference must
-not be far from the query either; docs/inference.md, "Ranking")."""
-
-PARTIAL_RANKINGS = ("partial", "blend")
-"""The rankings that need the partial ``S_com`` (their alignments are the same: the scale search
-maximises the partial score)."""
-
-SHORTLIST = 8
-"""Library objects the coarse pass keeps for full registration by default."""
-
+__all__ = ["Aligner", "Alignment", "MatchResult", "Matcher"]
 
 @dataclass
 class Candidate:
@@ -167,7 +155,7 @@ _WORKER: dict[str, Any] = {}
 
 
 def _worker_init(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None) -> None:
-    from assemblycomplete.geometry.processes import prepare_worker
+    from assemblycomplete.core.processes import prepare_worker
 
     prepare_worker()  # ignore Ctrl-C (the parent stops us), die with the parent
     _WORKER.update(aligner=aligner, ranking=ranking, q_grid=q_grid, seed=seed)
@@ -191,7 +179,7 @@ class Matcher:
     """
 
     def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None, *,
-                 ranking: str = "blend", n_jobs: int = 1, shortlist: int | None = SHORTLIST,
+                 ranking: str = RANKINGS[0], n_jobs: int = 1, shortlist: int | None = SHORTLIST,
                  prefilter: Prefilter | None = None, threads: int = 1, from_coarse: bool = True) -> None:
         if ranking not in RANKINGS:
             raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
@@ -216,6 +204,29 @@ class Matcher:
         self.threads = int(threads)
         """Threads registering the objects side by side in this process (Open3D single-threaded
         meanwhile; the result does not depend on it); ``n_jobs > 1`` uses worker processes instead."""
+
+    DEFAULT_JOBS_CAP = 8
+    """The most side-by-side alignments a run starts when it is not told how many."""
+
+    @classmethod
+    def worker_count(cls, jobs: int | None = None, what: str = "--jobs") -> int:
+        """How many library objects a run aligns side by side: ``jobs`` (reduced to the CPUs
+        available, with a warning naming ``what``; ``--jobs``, ``complete.jobs``), or, for
+        ``None``, the CPU count, at most :attr:`DEFAULT_JOBS_CAP`."""
+        if jobs is None:
+            return min(cls.DEFAULT_JOBS_CAP, available_cpus())
+        return cap_jobs(int(jobs), what)
+
+    def spread(self, jobs: int, library_size: int) -> Matcher:
+        """Align up to ``jobs`` library objects side by side, the way that pays off (this matcher,
+        changed): a shortlist is registered by ``jobs`` threads of this process (no worker start-up),
+        a full search (no shortlist, or one at least ``library_size``) by ``jobs`` worker processes.
+        The result does not depend on it."""
+        if int(jobs) < 1:
+            raise ValueError(f"jobs must be at least 1, got {jobs}")
+        full = not self.shortlist or self.shortlist >= library_size
+        self.n_jobs, self.threads = (int(jobs), 1) if full else (1, int(jobs))
+        return self
 
     @property
     def partial(self) -> bool:
@@ -286,7 +297,7 @@ class Matcher:
         if jobs <= 1 and threads > 1:
             from concurrent.futures import ThreadPoolExecutor
 
-            from .registration import single_threaded_open3d
+            from .registration.ransac import single_threaded_open3d
 
             # largest first, so the threads finish together; the results in the entries' order
             order = sorted(range(len(entries)), key=lambda i: -int(as_grid(_assembly(entries[i][2])).sum()))
@@ -300,7 +311,7 @@ class Matcher:
         from concurrent.futures import ProcessPoolExecutor
         from concurrent.futures.process import BrokenProcessPool
 
-        from assemblycomplete.geometry.processes import worker_died
+        from assemblycomplete.core.processes import worker_died
 
         # spawn: Open3D runs TBB threads, which a fork would copy mid-flight
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_worker_init,

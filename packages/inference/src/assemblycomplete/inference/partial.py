@@ -29,12 +29,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from assemblycomplete.geometry.similarity import s_com_from_terms
+from assemblycomplete.geometry.similarity.grids import SIX
 from scipy import ndimage
 
 from .pointcloud import InferenceError, as_grid, points_to_grid
 from .target import TargetGrid, placed_samples
 
-_SIX = ndimage.generate_binary_structure(3, 1)
 MAX_FEATURES = 63
 """Features per reference the subset masks can hold (one bit each in an int64)."""
 
@@ -159,7 +159,7 @@ class PartialScorer:
             mask |= g[sl][uc[:, 0], uc[:, 1], uc[:, 2]].astype(np.int64) << i
         self._mask = mask
         self._d_query = ndimage.distance_transform_edt(~qc)[uc[:, 0], uc[:, 1], uc[:, 2]]
-        _, self._cc_q = ndimage.label(qc, structure=_SIX)
+        _, self._cc_q = ndimage.label(qc, structure=SIX)
         qcells = np.argwhere(qc)
         self._ground = int(qcells[:, 2].min())  # the query's lowest layer in the crop
         ext = qcells.max(axis=0) - qcells.min(axis=0) + 1
@@ -190,7 +190,7 @@ class PartialScorer:
                 cells = self._cells[sel]
                 grid = np.zeros(self._shape, dtype=bool)
                 grid[cells[:, 0], cells[:, 1], cells[:, 2]] = True
-                labels, cc = ndimage.label(grid, structure=_SIX)
+                labels, cc = ndimage.label(grid, structure=SIX)
                 ext = cells.max(axis=0) - cells.min(axis=0) + 1
                 rho = n / float(np.prod(ext))
                 value = s_com_from_terms(0.5 * (d_qu + d_uq), self._cc_q, cc, self._rho_q, rho, self.alpha, self.beta)

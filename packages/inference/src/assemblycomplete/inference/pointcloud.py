@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from assemblycomplete.geometry.errors import AssemblyError
+from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.geometry.similarity import as_grid
 
 __all__ = ["InferenceError", "as_grid", "cell_groups", "points_to_grid", "sample_voxels", "to_o3d",

@@ -29,10 +29,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from assemblycomplete.core.errors import AssemblyError
+from assemblycomplete.core.limits import read_bytes
 from assemblycomplete.geometry import Assembly, formats
-from assemblycomplete.geometry.errors import AssemblyError
 from assemblycomplete.geometry.formats import ldraw
-from assemblycomplete.geometry.limits import read_bytes
 
 from .builtin import render_builtin_steps
 from .colours import colour

@@ -25,9 +25,9 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from assemblycomplete.geometry.atomic import track_pending
-from assemblycomplete.geometry.errors import AssemblyError
-from assemblycomplete.geometry.processes import guarded, track_group
+from assemblycomplete.core.atomic import track_pending
+from assemblycomplete.core.errors import AssemblyError
+from assemblycomplete.core.processes import guarded, track_group
 
 __all__ = ["RenderError", "find_leocad", "leocad_available", "picture_has_content", "render_ldraw_steps"]
 

@@ -17,7 +17,7 @@ points (the pipeline, the CLI, ``experiments/``) and the table builders can use 
 """
 
 from .query import compare, flatten, frame, parse_where, select
-from .record import SCHEMA, STATUSES, Run
+from .run_record import SCHEMA, STATUSES, Run
 from .selection import RunSelection, select_runs
 from .store import INDEX_ENV, STORE_ENV, RunNotFound, RunStore, default_store_path
 

@@ -24,8 +24,8 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from assemblycomplete.geometry import jsonio
-from assemblycomplete.geometry.atomic import atomic_write_text
+from assemblycomplete.core import jsonio
+from assemblycomplete.core.atomic import atomic_write_text
 
 from .validate import RecordError, record_from_bytes
 
@@ -151,7 +151,7 @@ class CommittedRuns:
     def read(self, run_id: str) -> dict[str, Any]:
         """The committed record of ``run_id``; a :class:`RecordError` naming the file for a
         damaged one."""
-        from assemblycomplete.geometry.limits import read_bytes
+        from assemblycomplete.core.limits import read_bytes
 
         path = self.path(run_id)
         return record_from_bytes(read_bytes(path), where=str(path), run_id=run_id)

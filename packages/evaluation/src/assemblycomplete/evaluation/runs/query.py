@@ -40,7 +40,7 @@ def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
 
 
 def override_map(overrides: Iterable[str]) -> dict[str, str]:
-    """``["agent=greedy", "+variant=ppo"]`` as ``{"agent": "greedy", "variant": "ppo"}``."""
+    """``["agent=greedy", "+agent_run=ppo"]`` as ``{"agent": "greedy", "variant": "ppo"}``."""
     out = {}
     for ov in overrides:
         key, sep, value = str(ov).partition("=")
@@ -199,7 +199,7 @@ def row(record: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _json(v: Any) -> str:
-    from assemblycomplete.geometry import jsonio
+    from assemblycomplete.core import jsonio
 
     return jsonio.dumps(v, indent=None)
 

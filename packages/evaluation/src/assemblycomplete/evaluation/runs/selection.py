@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from assemblycomplete.geometry.jsonio import read_object
+from assemblycomplete.core.jsonio import read_object
 
 from .committed import shown_path
 from .store import RunStore

@@ -32,12 +32,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from assemblycomplete.geometry import jsonio
-from assemblycomplete.geometry.atomic import atomic_write_text
-from assemblycomplete.geometry.errors import FileAccessError, SettingError
-from assemblycomplete.geometry.limits import check_regular, read_bytes
+from assemblycomplete.core import jsonio
+from assemblycomplete.core.atomic import atomic_write_text
+from assemblycomplete.core.errors import FileAccessError, SettingError
+from assemblycomplete.core.limits import check_regular, read_bytes
 
-from .record import new_run_id
+from .run_record import new_run_id
 from .validate import RecordError, record_from_bytes
 
 STORE_ENV = "ASSEMBLYCOMPLETE_RUNS"
@@ -178,6 +178,8 @@ class RunStore:
                 try:
                     check_regular(path, INDEX_MAX_BYTES)
                 except FileAccessError as exc:  # an index SQLite cannot use, like any other
+                    if not os.path.lexists(path):  # a -wal/-shm that another connection's close removed
+                        continue
                     where = "" if path == self.index_path else f"its file {path.name}: "
                     raise sqlite3.OperationalError(where + exc.reason) from None
         conn = sqlite3.connect(self.index_path, timeout=BUSY_TIMEOUT_MS / 1000, isolation_level=None)

@@ -18,9 +18,9 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from assemblycomplete.geometry.errors import FormatError
+from assemblycomplete.core.errors import FormatError
 
-from .record import STATUSES
+from .run_record import STATUSES
 
 __all__ = ["FIELDS", "RecordError", "check_record", "record_from_bytes"]
 

@@ -4,7 +4,7 @@
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
 ``table3``, ``missing_features``, ``ablation``, ``agents``). :data:`TABLES` names
-every table that ``experiments/collect.py`` and its Hydra callback can build;
+every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
 

@@ -1,7 +1,7 @@
 """The agents compared: PPO (argmax and sampled) vs greedy vs random (beyond the paper).
 
 Each job of the multirun (``experiments/complete.py experiment=agents``) completes one input
-with one agent run (the lazy stability rule). Deterministic agents run once; the random agent
+with one agent run (the lazy stability mode). Deterministic agents run once; the random agent
 and the sampling PPO policy run with three seeds, shown as mean ± standard deviation (over the
 seeds, population). The inputs are the paper's five objects (the chair is the one the policy
 was trained on) and five categories it never saw.

@@ -23,9 +23,9 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from assemblycomplete.core.atomic import atomic_write_text
+from assemblycomplete.core.jsonio import read_object
 from assemblycomplete.evaluation.runs.committed import shown_path
-from assemblycomplete.geometry.atomic import atomic_write_text
-from assemblycomplete.geometry.jsonio import read_object
 
 __all__ = [
     "Column",
@@ -178,9 +178,9 @@ def provenance(command: str | None, sweep_dir: str | os.PathLike | None, detail:
                revision: str | None = None, packages: Iterable[str] = ()) -> list[str]:
     """The closing lines of a generated table: the command, the multirun directory, and what
     shaped the numbers (git revision, lock digest, BLAS kernels, package versions:
-    :mod:`assemblycomplete.geometry.provenance`)."""
-    from assemblycomplete.geometry.provenance import package_versions, summary
-    from assemblycomplete.geometry.provenance import provenance as run_provenance
+    :mod:`assemblycomplete.core.provenance`)."""
+    from assemblycomplete.core.provenance import package_versions, summary
+    from assemblycomplete.core.provenance import provenance as run_provenance
 
     lines: list[str] = []
     if command:
@@ -201,7 +201,7 @@ class Table:
     """How to build one results table from a multirun directory."""
 
     name: str
-    """Registry name (``experiments/collect.py --table NAME``, the callback's ``name``)."""
+    """Registry name (``src/assemblycomplete/protocols/collect.py --table NAME``, the callback's ``name``)."""
     frame: Callable[[Path], pd.DataFrame]
     """The jobs -> the table's rows (what the ``.csv`` holds). It is handed a multirun directory
     or a run-store selection (``os.fspath`` of which is its sweep directory) and reads the jobs

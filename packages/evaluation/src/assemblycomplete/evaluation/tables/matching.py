@@ -1,13 +1,15 @@
 """The matching benchmark: is the category of an unfinished model named?
 
 Each job of the multirun (``experiments/match_accuracy.py``) matches a shard of the benchmark's
-queries (``experiments/matching_benchmark.py``: ``family_out``, ``cuts``, ``foreign``) with one
-ranking (a ``blend`` job also under ``partial``) and records one row per query and ranking in ``per_query``: ``query``, ``variant``, ``category``,
+queries (``src/assemblycomplete/protocols/matching.py``: ``family_out``, ``cuts``, ``foreign``) with one
+ranking (a ``blend`` job also under ``partial``) and records one row per query and ranking in ``per_query``: ``query``, ``query_set``, ``category``,
 ``how`` (what was taken away), ``ranked_by`` (``blend``, ``partial`` or ``s_com``), ``shortlist`` (0: full
 search), ``best``, ``best_category``, ``score``, ``s_com``, ``correct`` (top-1), ``top3``,
 ``rank_of_category``, ``coarse_rank_of_category``, ``registered``, ``candidates`` and
-``seconds``. The table gives top-1 and top-3 per variant and run (ranking, shortlist), the
-targets, the cut kinds, the categories, the coarse pass and every miss.
+``seconds``. The table gives top-1 and top-3 per query set and run (ranking, shortlist), the
+targets, the cut kinds, the categories, the coarse pass and every miss. Rows recorded before the
+query sets had their name say ``variant`` (the committed run records): the table reads them as
+``query_set``; the ``.csv`` keeps the column name the rows carry.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import pandas as pd
 
 from .builder import Table, collect_rows
 
-__all__ = ["MATCHING", "TARGETS", "VARIANT_TITLES", "matching_frame", "matching_markdown"]
+__all__ = ["MATCHING", "QUERY_SET_TITLES", "TARGETS", "matching_frame", "matching_markdown"]
 
 
 def matching_frame(sweep_dir: Path) -> pd.DataFrame:
@@ -35,9 +37,10 @@ _ORDER = tuple(_LABEL.values())
 def _run_order(run: str) -> tuple:
     first = next((i for i, label in enumerate(_ORDER) if run.startswith(label + ",")), len(_ORDER))
     return (first, "full" in run, run)
-VARIANT_TITLES = {"family_out": "family out (library variants, whole family left out)",
-                  "cuts": "label-free cuts of library objects (family left out)",
-                  "foreign": "foreign models, cut the label-free ways"}
+QUERY_SET_TITLES = {"family_out": "family out (library variants, whole family left out)",
+                    "cuts": "label-free cuts of library objects (family left out)",
+                    "foreign": "foreign models, cut the label-free ways"}
+"""How each query set is named in the table."""
 TARGETS = {"family_out": 85.0, "foreign": 75.0}
 """Top-1 targets in percent."""
 
@@ -46,63 +49,72 @@ def _pct(x: pd.Series) -> str:
     return f"{100.0 * x.astype(bool).mean():.1f} % ({int(x.astype(bool).sum())})" if len(x) else "-"
 
 
-def matching_markdown(q: pd.DataFrame) -> list[str]:
-    """The matching benchmark: top-1 / top-3 per variant and run (ranking, shortlist), the cut
-    kinds, the categories, the coarse pass, and every miss."""
+def _with_query_sets(q: pd.DataFrame) -> pd.DataFrame:
+    """A copy of the rows with their query set in ``query_set``: rows that name it ``variant``
+    (recorded before the rename) are read as such, rows with neither are ``family_out`` (the
+    benchmark's only set at first)."""
     q = q.copy()
-    if "variant" not in q.columns:
-        q["variant"] = "family_out"
+    legacy = q["variant"] if "variant" in q.columns else pd.Series("family_out", index=q.index)
+    q["query_set"] = q["query_set"].fillna(legacy) if "query_set" in q.columns else legacy
+    return q.drop(columns=["variant"], errors="ignore")
+
+
+def matching_markdown(q: pd.DataFrame) -> list[str]:
+    """The matching benchmark: top-1 / top-3 per query set and run (ranking, shortlist), the cut
+    kinds, the categories, the coarse pass, and every miss."""
+    q = _with_query_sets(q)
     q["shortlist"] = q["shortlist"].fillna(0).astype(int) if "shortlist" in q.columns else 0
     q["ranked_by"] = q["ranked_by"].fillna("s_com") if "ranked_by" in q.columns else "s_com"
     if "top3" not in q.columns:
         q["top3"] = q["correct"]
     q["run"] = [f"{_LABEL.get(r, r)}, " + (f"shortlist {k}" if k else "full search")
                 for r, k in zip(q["ranked_by"], q["shortlist"])]
-    q = q.drop_duplicates(subset=["run", "variant", "query"], keep="last")
+    q = q.drop_duplicates(subset=["run", "query_set", "query"], keep="last")
     order = sorted(set(q["run"]), key=_run_order)
-    variants = [v for v in VARIANT_TITLES if v in set(q["variant"])] + sorted(set(q["variant"]) - set(VARIANT_TITLES))
+    sets = set(q["query_set"])
+    query_sets = [v for v in QUERY_SET_TITLES if v in sets] + sorted(sets - set(QUERY_SET_TITLES))
     lines = ["# Library matching: is the unfinished model's category named?", "",
              "Top-1: the best-ranked library object has the query's category; top-3: one of the three",
-             "best-ranked objects has it. Queries and protocol: `experiments/matching_benchmark.py`,",
+             "best-ranked objects has it. Queries and protocol: `src/assemblycomplete/protocols/matching.py`,",
              "docs/inference.md (\"Matching benchmark\").", ""]
     lines += ["| Variant | Queries | " + " | ".join(f"{r}: top-1 | top-3" for r in order) + " |",
               "|---|---|" + "---|---|" * len(order)]
-    for v in variants:
+    for v in query_sets:
         cells = []
         for r in order:
-            g = q[(q["run"] == r) & (q["variant"] == v)]
+            g = q[(q["run"] == r) & (q["query_set"] == v)]
             cells.append(f"**{_pct(g['correct'])}** | {_pct(g['top3'])}")
-        count = max(int(((q["run"] == r) & (q["variant"] == v)).sum()) for r in order)
-        lines.append(f"| {VARIANT_TITLES.get(v, v)} | {count} | " + " | ".join(cells) + " |")
+        count = max(int(((q["run"] == r) & (q["query_set"] == v)).sum()) for r in order)
+        lines.append(f"| {QUERY_SET_TITLES.get(v, v)} | {count} | " + " | ".join(cells) + " |")
     lines += [""]
     for v, target in TARGETS.items():
         for r in order:
-            g = q[(q["run"] == r) & (q["variant"] == v)]
+            g = q[(q["run"] == r) & (q["query_set"] == v)]
             if len(g) and not r.startswith("S_com,"):
                 got = 100.0 * g["correct"].astype(bool).mean()
                 verdict = "met" if got >= target else f"missed by {target - got:.1f} points"
                 lines.append(f"- {v}, {r}: top-1 {got:.1f} % against the target {target:.0f} %: {verdict}.")
     lines += ["", "By cut kind (label-free cuts and foreign models), top-1:", "",
               "| Cut | " + " | ".join(f"{v}: " + " / ".join(r.split(",")[0] for r in order) for v in
-                                    [v for v in ("cuts", "foreign") if v in variants]) + " |",
-              "|---|" + "---|" * len([v for v in ("cuts", "foreign") if v in variants])]
+                                    [v for v in ("cuts", "foreign") if v in query_sets]) + " |",
+              "|---|" + "---|" * len([v for v in ("cuts", "foreign") if v in query_sets])]
     q["cut"] = q["how"].fillna("").str.split().str[0] if "how" in q.columns else ""
     for kind in ("top", "side", "oblique", "chunk"):
         cells = []
-        for v in (v for v in ("cuts", "foreign") if v in variants):
+        for v in (v for v in ("cuts", "foreign") if v in query_sets):
             parts = []
             for r in order:
-                g = q[(q["run"] == r) & (q["variant"] == v) & (q["cut"] == kind)]
+                g = q[(q["run"] == r) & (q["query_set"] == v) & (q["cut"] == kind)]
                 parts.append(_pct(g["correct"]))
             cells.append(" / ".join(parts))
         lines.append(f"| {kind} | " + " | ".join(cells) + " |")
     first = order[0]
     lines += ["", f"By category, top-1 ({first}):", "",
-              "| Category | " + " | ".join(variants) + " |", "|---|" + "---|" * len(variants)]
+              "| Category | " + " | ".join(query_sets) + " |", "|---|" + "---|" * len(query_sets)]
     for cat in sorted(set(q["category"])):
         cells = []
-        for v in variants:
-            g = q[(q["run"] == first) & (q["variant"] == v) & (q["category"] == cat)]
+        for v in query_sets:
+            g = q[(q["run"] == first) & (q["query_set"] == v) & (q["category"] == cat)]
             cells.append(f"{int(g['correct'].astype(bool).sum())} / {len(g)}" if len(g) else "-")
         lines.append(f"| {cat} | " + " | ".join(cells) + " |")
     lines += ["", "The coarse pass and the time per query (median over the queries of each run):", "",
@@ -120,9 +132,9 @@ def matching_markdown(q: pd.DataFrame) -> list[str]:
               "query's category among the fully registered objects (- : not among them):", "",
               "| Variant | Query | Taken away | Best | Score | Rank |", "|---|---|---|---|---|---|"]
     miss = q[(q["run"] == first) & ~q["correct"].astype(bool)]
-    for _, r in miss.sort_values(["variant", "query"]).iterrows():
+    for _, r in miss.sort_values(["query_set", "query"]).iterrows():
         rank = "-" if pd.isna(r.get("rank_of_category")) else int(r["rank_of_category"])
-        lines.append(f"| {r['variant']} | {r['query']} | {r.get('how', '')} | {r['best']} ({r['best_category']}) | "
+        lines.append(f"| {r['query_set']} | {r['query']} | {r.get('how', '')} | {r['best']} ({r['best_category']}) | "
                      f"{r['score']:.3f} | {rank} |")
     lines.append("")
     return lines

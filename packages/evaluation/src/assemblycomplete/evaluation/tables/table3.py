@@ -1,11 +1,11 @@
 """Paper Table 3: the stability mask against none — similarity and time, under a time limit.
 
 Each job of the multirun (``experiments/complete.py experiment=table3``) completes one input
-with one stability rule (``off``; ``lazy``: check the chosen brick; ``exact``: check every
+with one stability mode (``off``; ``lazy``: check the chosen brick; ``exact``: check every
 candidate, the paper's mask) under ``complete.time_limit`` seconds; a job past the limit is a
 timeout, shown with the limit (and the similarity reached by then). Time is the inference
 (matching) plus the completion, as the paper counts it; the completion alone beside it. The
-paper's "stability mask" figures stand beside both of our stability rules (``lazy`` and
+paper's "stability mask" figures stand beside both of our stability modes (``lazy`` and
 ``exact`` give the same structure for the greedy agent), its "no stability mask" figures
 beside ``off``.
 """

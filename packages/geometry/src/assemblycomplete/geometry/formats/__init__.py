@@ -20,13 +20,13 @@ from pathlib import Path
 from types import ModuleType
 
 import numpy as np
+from assemblycomplete.core.atomic import atomic_write_text
+from assemblycomplete.core.errors import AssemblyError, FormatError
+from assemblycomplete.core.limits import open_input, read_bytes
 
 from ..assembly import Assembly
-from ..atomic import atomic_write_text
-from ..errors import AssemblyError, FormatError
-from ..limits import open_input, read_bytes
 from . import ldraw, native, stablelego
-from ._common import parse_json
+from .common import parse_json
 from .voxels import NPY_MAGIC
 
 FORMATS = ("native", "ldraw", "stablelego", "brickgpt")

@@ -4,7 +4,7 @@
 and ``4x2 (0,0,0)`` the same brick at ``ori = 1``. ``(x, y, z)`` is the minimum corner.
 Blank lines are allowed; any other line that is not a brick is an error naming the line.
 The format has no grid size, keys, part labels or load blocks (writing a load block is an
-error); see :func:`._common.fit_grid` for the grid a file is placed on.
+error); see :func:`.common.fit_grid` for the grid a file is placed on.
 """
 
 from __future__ import annotations
@@ -12,10 +12,11 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
+from assemblycomplete.core.errors import FormatError
+
 from ..assembly import Assembly, Brick, check_brick_count
 from ..bricks import BY_NAME, CATALOGUE
-from ..errors import FormatError
-from ._common import build, fit_grid, refuse_fixed
+from .common import build, fit_grid, refuse_fixed
 
 _LINE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*\(\s*(-?\d+)\s*,\s*(-?\d+)\s*,\s*(-?\d+)\s*\)\s*$", re.ASCII)
 """One brick line; ``re.ASCII``: only ASCII digits are numbers."""

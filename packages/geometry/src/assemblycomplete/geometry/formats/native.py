@@ -25,11 +25,12 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
+from assemblycomplete.core.errors import AssemblyError, FormatError
+
 from ..assembly import Assembly, Brick, check_brick_count, check_grid_size
 from ..bounds import CELL_BOUND
-from ..errors import AssemblyError, FormatError
 from ..fixed import FixedPart, cells_tuple
-from ._common import build, is_int, parse_json, type_name
+from .common import build, is_int, parse_json, type_name
 
 FORMAT = "assemblycomplete"
 VERSION = 1

@@ -6,7 +6,7 @@ them in order). ``(x, y, z)`` is the minimum corner, z 0-based. ``ori = 0``: the
 ``ori = 1`` swaps them, as ours does. Brick id 1 is the 200 g 2x2 load block and imports as
 :data:`~assemblycomplete.geometry.bricks.LOAD_BLOCK`, in its place in build order.
 
-The files hold no grid size: see :func:`._common.fit_grid` for the rule.
+The files hold no grid size: see :func:`.common.fit_grid` for the rule.
 """
 
 from __future__ import annotations
@@ -14,10 +14,11 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 
+from assemblycomplete.core.errors import FormatError
+
 from ..assembly import Assembly, Brick, check_brick_count
 from ..bricks import BY_NAME, BY_STABLELEGO_ID
-from ..errors import FormatError
-from ._common import build, fit_grid, is_int, parse_json, refuse_fixed, type_name
+from .common import build, fit_grid, is_int, parse_json, refuse_fixed, type_name
 
 _FIELDS = ("brick_id", "x", "y", "z", "ori")
 

@@ -12,9 +12,8 @@ import os
 from pathlib import Path
 
 import numpy as np
-
-from ..errors import AssemblyError, FormatError
-from ..limits import current_limits, open_input
+from assemblycomplete.core.errors import AssemblyError, FormatError
+from assemblycomplete.core.limits import current_limits, open_input
 
 NPY_MAGIC = b"\x93NUMPY"
 """The first bytes of every ``.npy`` file."""

@@ -19,7 +19,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import SettingError
+from assemblycomplete.core.errors import SettingError
 
 DEFAULT_LOCATIONS: tuple[str, ...] = ("/usr/share/ldraw",)
 """Folders tried when neither an explicit library nor ``LDRAWDIR`` is given."""

@@ -11,7 +11,7 @@ pins underneath lie in the hollow that the voxelization rule fills anyway (:mod:
 :func:`part_triangles` returns the triangles of a part in its own frame, ``(n, 3, 3)`` float64
 LDU, cached per library and file. A missing sub-file, a malformed line, a reference cycle, nesting
 beyond :data:`MAX_DEPTH` or more than :data:`MAX_TRIANGLES` triangles is a
-:class:`~assemblycomplete.geometry.errors.FormatError` naming the sub-file and its line.
+:class:`~assemblycomplete.core.errors.FormatError` naming the sub-file and its line.
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ import re
 from pathlib import Path
 
 import numpy as np
+from assemblycomplete.core.errors import FormatError
+from assemblycomplete.core.limits import read_bytes
 
-from ..errors import FormatError
-from ..limits import read_bytes
 from .library import PartsLibrary, normal_name
 
 SKIPPED = re.compile(r"^(48/|8/)?stud\d*[a-z]?\.dat$")

@@ -1,5 +1,5 @@
 """HiGHS plumbing shared by the one-shot and incremental analyses: a silent solver, the
-model hand-over, checked runs, and the verdict constants both stability rules use."""
+model hand-over, checked runs, and the verdict constants both verdict rules use."""
 
 from __future__ import annotations
 

@@ -41,7 +41,6 @@ from ..assembly import DEFAULT_GRID, Assembly, Brick
 from ..bricks import BY_NAME
 from .certificate import compression_certificate
 from .highs import RESIDUAL_TOL
-from .lower_bound import LowerBoundLP
 from .lpmodel import Growing
 from .model import (
     T_LIMIT,
@@ -53,8 +52,8 @@ from .model import (
     geometry_of_new,
     grounded_bricks,
 )
-from .solve import StabilityResult, check_rule, checked_load, make_result
-from .stablelego import StableLegoLP
+from .solve import StabilityResult, checked_load, make_result
+from .verdicts import Optimum, VerdictRule, verdict_rule
 
 
 @dataclass
@@ -87,7 +86,8 @@ class _Frame:
 class IncrementalStability:
     """Stability of a structure built brick by brick, exact at every step.
 
-    ``rule`` is ``"stablelego"`` (default) or ``"lower_bound"`` (:mod:`.lower_bound`).
+    ``rule`` is ``"stablelego"`` (default) or ``"lower_bound"`` (:mod:`.lower_bound`), by name
+    or as a :class:`.verdicts.VerdictRule`; ``self.rule`` is the rule object.
     ``loads``: point loads (:class:`.model.PointLoad`), each applied to the brick that fills
     the cell under it when that brick is pushed (``fixed_loads(assembly)`` gives those of an
     assembly's fixed parts, as :func:`.solve.analyze` applies them)."""
@@ -98,10 +98,10 @@ class IncrementalStability:
         bricks: Iterable[Brick] = (),
         *,
         tol: float = RESIDUAL_TOL,
-        rule: str = "stablelego",
+        rule: str | VerdictRule = "stablelego",
         loads: Iterable[PointLoad] = (),
     ) -> None:
-        self.rule = check_rule(rule)
+        self.rule = verdict_rule(rule)
         self.tol = tol
         self._asm = Assembly(grid_size)
         self._pending: dict[tuple[int, int, int], float] = {}
@@ -113,7 +113,7 @@ class IncrementalStability:
         self._loads: list[tuple[int, float, float, float]] = []
         """``(brick, weight, x, y)`` of the loads on the bricks pushed so far."""
         self._load_counts: list[int] = []
-        self._lp = StableLegoLP() if rule == "stablelego" else LowerBoundLP()
+        self._lp = self.rule.new_lp()
         self._fields = {f: Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
         self._mass = Growing(np.float64)
         self._conn = {f: Growing(np.int64) for f in ("u", "l", "x", "y")}
@@ -234,10 +234,8 @@ class IncrementalStability:
             if quick:
                 return False
             ground = self._ground()
-            if self.rule == "stablelego":
-                x, z = self._optimum()
-                return not self._lp.holds_outside(x, z, ground, self.tol, mask)
-            return not self._lp.holds_outside(ground, mask)
+            opt = self._optimum()
+            return not self.rule.holds_outside(self._lp, opt, ground, self.tol, mask)
         finally:
             self.pop()
 
@@ -248,25 +246,20 @@ class IncrementalStability:
         :func:`.solve.analyze` (default: False for StableLego, True for the lower bound)."""
         t0 = time.perf_counter()
         if canonical is None:
-            canonical = self.rule == "lower_bound"
+            canonical = self.rule.canonical_default
         collapses = self.collapsing()
         a = self._answers
         ground = self._ground()
         if a.values is None:  # the answers came from a shortcut or a verdict that kept no forces
             if not a.stable:
                 self._collapse()
-            elif self.rule == "stablelego":
-                x, z = self._optimum()
-                a.values = self._lp.settle(x, z, ground, self.tol)[1]
             else:
-                a.values = self._lp.settle(ground, self.tol, read=True)[1]
+                opt = self._optimum()
+                a.values = self.rule.settle(self._lp, opt, ground, self.tol, read=True)[1]
         best = None
         if canonical and a.stable and a.z != 0.0:
-            if self.rule == "stablelego":
-                x, z = self._optimum()
-                t, a.values = self._lp.canonical_max(x, z, ground)
-            else:
-                t, a.values = self._lp.min_max(a.values)
+            opt = self._optimum()
+            t, a.values = self.rule.canonical_max(self._lp, opt, ground, a.values)
             best = t / T_LIMIT
         pull, resid = a.values
         return make_result(
@@ -386,34 +379,29 @@ class IncrementalStability:
             a.stable, a.values, a.collapses, a.z = True, (zero, zero), np.zeros(n, bool), 0.0
             self.certificates += 1
             return True
-        self._lp.cold_ipm = self.rule == "stablelego"  # a clutch LP (see GrowingLP.cold_ipm)
+        self._lp.cold_ipm = self.rule.cold_ipm  # a clutch LP (see GrowingLP.cold_ipm)
         return None
 
-    def _optimum(self):
-        """The StableLego optimum of the current model (warm: a re-solve from an optimal
-        basis costs no iterations)."""
-        x, z = self._lp.optimum()
-        self._answers.z = z
-        return x, z
+    def _optimum(self) -> Optimum | None:
+        """The optimum of the current model where the rule needs one (StableLego's; warm: a
+        re-solve from an optimal basis costs no iterations), remembered in the answers."""
+        opt = self.rule.optimum(self._lp)
+        if opt is not None:
+            self._answers.z = opt.z
+        return opt
 
     def _decide(self) -> None:
         a = self._answers
         if self._shortcut() is not None:
             return
         ground = self._ground()
-        if self.rule == "stablelego":
-            x, z = self._optimum()
-            a.stable, a.values = self._lp.settle(x, z, ground, self.tol)
-        else:
-            a.stable, a.values = self._lp.settle(ground, self.tol)
+        opt = self._optimum()
+        a.stable, a.values = self.rule.settle(self._lp, opt, ground, self.tol, read=False)
         if a.stable:
             a.collapses = np.zeros(len(self), dtype=bool)
 
     def _collapse(self) -> None:
         a = self._answers
         ground = self._ground()
-        if self.rule == "stablelego":
-            x, z = self._optimum()
-            a.collapses, a.values = self._lp.collapse(x, z, ground, self.tol)
-        else:
-            a.collapses, a.values = self._lp.collapse(ground, self.tol)
+        opt = self._optimum()
+        a.collapses, a.values = self.rule.collapse(self._lp, opt, ground, self.tol)

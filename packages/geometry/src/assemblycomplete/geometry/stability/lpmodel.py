@@ -4,7 +4,7 @@
 brick (the last brick's rows and columns are always the last ones, so taking it back is a
 deletion at the end), the bookkeeping arrays that say which column is which, and the solve
 policy (cold solves with presolve and dual simplex, warm re-solves from the previous basis).
-The two stability rules build on it: :mod:`.stablelego` and :mod:`.lower_bound`.
+The two verdict rules build on it: :mod:`.stablelego` and :mod:`.lower_bound`.
 
 :func:`greedy_collapse` is the canonical collapse set both rules report for a structure
 that does not stand (see its docstring).

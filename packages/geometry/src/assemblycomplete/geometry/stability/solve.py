@@ -1,6 +1,6 @@
 """One-shot stability analysis: build the LP of :mod:`.model`, solve it with HiGHS, report.
 
-Two verdict rules on the same force model (``rule=``):
+Two verdict rules on the same force model (``rule=``, :mod:`.verdicts`):
 
 * ``"stablelego"`` (default, the StableLego model): a brick **collapses** if one of its five balance
   residuals exceeds ``tol``, if its largest pull reaches the limit ``T`` (0.98 N), or if it
@@ -25,14 +25,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from assemblycomplete.core.errors import AssemblyError
 
 from ..assembly import Assembly
-from ..errors import AssemblyError
 from .certificate import compression_certificate
 from .highs import PULL_LIMIT, PULL_RTOL, RESIDUAL_TOL, StabilityError
-from .lower_bound import LowerBoundLP
-from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, PointLoad, geometry, grounded
-from .stablelego import StableLegoLP
+from .model import T_LIMIT, BrickArrays, Geometry, PointLoad, geometry, grounded
+from .verdicts import RULES, VerdictRule, verdict_rule
 
 __all__ = [
     "PULL_LIMIT",
@@ -43,23 +42,11 @@ __all__ = [
     "StabilityError",
     "StabilityResult",
     "analyze",
-    "check_rule",
     "make_result",
     "resolve_loads",
     "fixed_loads",
     "checked_load",
 ]
-
-RULES = ("stablelego", "lower_bound")
-"""The verdict rules: StableLego's (the default) and the lower-bound rule."""
-
-
-def check_rule(rule: str) -> str:
-    """``rule`` if it is one of :data:`RULES`, else ValueError naming them."""
-    if rule not in RULES:
-        raise ValueError(f"unknown stability rule {rule!r}; expected one of {', '.join(RULES)}")
-    return rule
-
 
 @dataclass(frozen=True)
 class BrickStability:
@@ -147,12 +134,9 @@ def resolve_loads(assembly: Assembly, loads: Sequence[PointLoad]) -> list[tuple[
     return out
 
 
-def lp_size(n_bricks: int, geo: Geometry, rule: str = "stablelego") -> tuple[int, int]:
+def lp_size(n_bricks: int, geo: Geometry, rule: str | VerdictRule = "stablelego") -> tuple[int, int]:
     """``(variables, constraints)`` of the LP of ``rule`` for a structure of ``geo``."""
-    if rule == "lower_bound":
-        return geo.n_pts + 2 * geo.n_conn + geo.n_side, N_EQ * n_bricks
-    n_var = (2 * N_EQ + 1) * n_bricks + 2 * geo.n_pts + 2 * geo.n_conn + geo.n_side
-    return n_var, N_EQ * n_bricks + geo.n_pts
+    return verdict_rule(rule).lp_size(n_bricks, geo)
 
 
 def analyze(
@@ -161,13 +145,14 @@ def analyze(
     loads: Sequence[PointLoad] = (),
     tol: float = RESIDUAL_TOL,
     shortcuts: bool = True,
-    rule: str = "stablelego",
+    rule: str | VerdictRule = "stablelego",
     canonical: bool | None = None,
 ) -> StabilityResult:
     """Stability of ``assembly`` (in its build order) under gravity and ``loads`` (and the
     weight of its fixed parts, :func:`fixed_loads`; fixed parts are never supports).
 
-    ``rule``: ``"stablelego"`` (default) or ``"lower_bound"`` (see the module docstring).
+    ``rule``: ``"stablelego"`` (default) or ``"lower_bound"``, by name or as a
+    :class:`.verdicts.VerdictRule` (see the module docstring).
     With ``shortcuts`` (default) a structure that provably stands in pure compression is
     answered without the LP (:mod:`.certificate`: same verdict under both rules, all scores
     exactly 0); ``shortcuts=False`` always solves the LP. With ``canonical`` (StableLego rule
@@ -179,9 +164,9 @@ def analyze(
     per-brick pulls are those of the equilibrium found, which sit at the limit by
     construction (a feasibility vertex), so they say nothing about the margin.
     ``canonical=None`` (default) is False for StableLego and True for the lower bound."""
-    check_rule(rule)
+    verdict = verdict_rule(rule)
     if canonical is None:
-        canonical = rule == "lower_bound"
+        canonical = verdict.canonical_default
     t0 = time.perf_counter()
     bricks = assembly.bricks
     n = len(bricks)
@@ -194,32 +179,22 @@ def analyze(
     certified = ground.all() and compression_certificate(ba, geo, resolved)
     if shortcuts and certified:
         zero = np.zeros(n)
-        n_var, n_con = lp_size(n, geo, rule)
+        n_var, n_con = verdict.lp_size(n, geo)
         return make_result(bricks, zero, zero, ground, np.zeros(n, bool), n_var, n_con, 0.0, t0, 0.0)
-    if rule == "stablelego":
-        lp = StableLegoLP()
+    lp = verdict.new_lp()
+    if verdict.cold_ipm:
         lp.cold_ipm = not certified
-        lp.load(ba, assembly.index, resolved)
-        x, z = lp.optimum()
-        stable, values = lp.settle(x, z, ground, tol)
-        collapses = np.zeros(n, dtype=bool)
-        best = None
-        if not stable:
-            collapses, values = lp.collapse(x, z, ground, tol)
-        elif canonical:
-            t, values = lp.canonical_max(x, z, ground)
-            best = t / T_LIMIT
-    else:
-        lp = LowerBoundLP()
-        lp.load(ba, assembly.index, resolved)
-        stable, values = lp.settle(ground, tol, read=True)
-        z, best = 0.0, None
-        collapses = np.zeros(n, dtype=bool)
-        if not stable:
-            collapses, values = lp.collapse(ground, tol)
-        elif canonical:
-            t, values = lp.min_max(values)
-            best = t / T_LIMIT
+    lp.load(ba, assembly.index, resolved)
+    opt = verdict.optimum(lp)
+    z = 0.0 if opt is None else opt.z
+    stable, values = verdict.settle(lp, opt, ground, tol, read=True)
+    collapses = np.zeros(n, dtype=bool)
+    best = None
+    if not stable:
+        collapses, values = verdict.collapse(lp, opt, ground, tol)
+    elif canonical:
+        t, values = verdict.canonical_max(lp, opt, ground, values)
+        best = t / T_LIMIT
     pull, resid = values
     return make_result(
         bricks, pull, resid, ground, collapses, lp.n_cols, lp.n_rows, lp.solve_seconds, t0, z, best_score=best

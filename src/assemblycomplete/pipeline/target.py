@@ -1,0 +1,128 @@
+"""The target of a completion: what the input is completed towards, and where it came from.
+
+:func:`resolve_target` gives the target grid on the workspace from one of three sources:
+a match of the input against the object library (the default), one named library object
+aligned onto the input (``complete.reference``), or a target model in the input's frame
+(``complete.target``). ``complete.match_cache`` (a directory, :mod:`.match_cache`) lets the
+jobs of a sweep share one match per input.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from assemblycomplete.geometry import Assembly
+from omegaconf import DictConfig
+
+from .complete_config import CompletionError, as_dict, instantiate, ldraw_library
+from .workspace import load_model, move
+
+__all__ = ["Reference", "resolve_target"]
+
+
+@dataclass
+class Reference:
+    name: str
+    category: str | None
+    source: str
+    """``match`` (best of the library), ``library`` (the named object, aligned) or ``file``."""
+    transform: np.ndarray | None
+    """4x4 from the reference's own voxel coordinates to the workspace (None for a target file)."""
+    s_com: float | None = None
+    """``S_com`` of the input to the aligned reference, as the matcher scored it."""
+    ranking: list[dict] | None = None
+    """The matcher's ranking (best first), when the library was matched."""
+    cached: bool = False
+    """Read from ``complete.match_cache`` (computed by an earlier run with the same key)."""
+
+
+def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) -> tuple[Reference, np.ndarray, float]:
+    """The target grid on the workspace and where it came from; seconds spent matching (for a
+    match read from ``complete.match_cache``: the seconds it took when it was computed)."""
+    cc = cfg.complete
+    grid = tuple(query.grid_size)
+    if cc.get("target") and cc.get("reference"):
+        raise CompletionError("give either a target model or a library reference, not both")
+    t0 = time.perf_counter()
+    if cc.get("target"):
+        path = str(cc.target)
+        model = move(load_model(path, ldraw_library=ldraw_library(cc)), offset, grid, file=path, what="target")
+        target = model.occupancy.copy()
+        if not (target & query.occupancy).any():
+            raise CompletionError(
+                f"the target does not overlap the input {input_file} (both are taken in the input file's frame)",
+                file=path,
+            )
+        ref = Reference(model.name or Path(path).stem, model.category, "file", None)
+        return ref, target, 0.0
+    matcher = instantiate(cfg.matcher, "matcher")
+    jobs = cc.get("jobs")
+    matcher.n_jobs = matcher.worker_count(jobs, "complete.jobs")
+    if cc.get("reference"):
+        from assemblycomplete.library import find
+
+        name = str(cc.reference)
+        try:
+            obj = find(name)
+        except KeyError as exc:
+            raise CompletionError(f"--reference {name}: {exc.args[0]}") from None
+        objects: list[Any] = [obj]
+
+        def compute() -> tuple[Reference, np.ndarray, float]:
+            alignment = matcher.aligner.align(
+                obj.assembly, query.occupancy, name=obj.name, category=obj.category,
+                partial=matcher.partial,
+            )
+            seconds = time.perf_counter() - t0
+            ref = Reference(obj.name, obj.category, "library", np.asarray(alignment.transform), float(alignment.s_com))
+            return ref, np.asarray(alignment.target, dtype=bool), seconds
+    else:
+        library = list(instantiate(cfg.library, "library"))
+        exclude = [str(v) for v in (cc.get("exclude") or [])]
+        skip = set(exclude)
+        objects = [o for o in library if getattr(o, "name", None) not in skip]
+
+        def compute() -> tuple[Reference, np.ndarray, float]:
+            result = matcher.match(query, library, exclude=exclude)
+            seconds = time.perf_counter() - t0
+            best = result.best
+            ranking = [a.summary() for a in result.ranking]
+            ref = Reference(str(best.name), best.category, "match", np.asarray(best.transform), float(best.s_com),
+                            ranking)
+            return ref, np.asarray(best.target, dtype=bool), seconds
+
+    if not cc.get("match_cache"):
+        return compute()
+    return _cached_match(cfg, query, objects, compute)
+
+
+def _cached_match(cfg: DictConfig, query: Assembly, objects: list[Any], compute) -> tuple[Reference, np.ndarray, float]:
+    """``compute()``'s match through the cache in ``complete.match_cache`` (:mod:`.match_cache`)."""
+    from .match_cache import MatchCache, match_key, object_digest
+
+    cc = cfg.complete
+    cache = MatchCache(str(cc.match_cache))
+    key = match_key(
+        query.occupancy, as_dict(cfg.matcher), None if cc.get("reference") else as_dict(cfg.library),
+        [object_digest(o) for o in objects], exclude=[str(v) for v in (cc.get("exclude") or [])],
+        reference=str(cc.reference) if cc.get("reference") else None,
+    )
+    with cache.lock(key):
+        hit = cache.get(key)
+        if hit is not None:
+            rec, target = hit
+            transform = None if rec["transform"] is None else np.asarray(rec["transform"], dtype=float)
+            ref = Reference(rec["name"], rec["category"], rec["source"], transform, rec["s_com"], rec["ranking"],
+                            cached=True)
+            return ref, target, float(rec["seconds"])
+        ref, target, seconds = compute()
+        cache.put(key, {
+            "name": ref.name, "category": ref.category, "source": ref.source,
+            "transform": None if ref.transform is None else np.asarray(ref.transform).tolist(),
+            "s_com": ref.s_com, "ranking": ref.ranking, "seconds": seconds,
+        }, target)
+    return ref, target, seconds

@@ -1,0 +1,9 @@
+"""Hydra imports every module of the ``hydra_plugins`` namespace when it first composes a config
+(its plugin scan): this one stores the measurement protocols' defaults (the Table 2 trial, the
+matching benchmark) and the object library's in the ``ConfigStore``
+(:func:`assemblycomplete.protocols.configs.register_configs`), so that ``conf/`` holds only what
+differs from them."""
+
+from assemblycomplete.protocols.configs import register_configs
+
+register_configs()
