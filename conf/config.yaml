@@ -46,6 +46,8 @@ complete:
   instructions: false     # also write building instructions (instructions.html, a picture per step) into `out`
   renderer: auto          # the instructions' pictures: auto (LeoCAD where installed), leocad, builtin (matplotlib)
   bricks_per_step: null   # added bricks per instruction step, in build order (null: a layer at a time)
+  target_source: library  # what the target is once the category and pose are chosen: library (the matched instance, aligned), fitted (its generator's parameters fitted to the input)
+  evidence: []            # extra evidence the completion builds on first: mirror (the input's own mirror planes), hypotheses (agreement of the best fitted matches)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:
