@@ -67,9 +67,10 @@ def pytest_sessionfinish(session, exitstatus):
 
 @pytest.fixture(scope="session")
 def match_library(tmp_path_factory) -> tuple[Path, Path]:
-    """A four-object library folder (chair, table, bench, plane) and a query (the chair without
-    half its backrest, 1.3 times larger): a ``match --jobs 2`` that runs long enough for a test
-    to see its worker processes and signal them."""
+    """A four-object library folder (chair, table, bench, plane, at 1.6 times their base size) and
+    a query (that chair without half its backrest, 1.3 times larger): a ``match --jobs 2`` that
+    runs long enough (about 5 s on 2 cores; at the base size it took 2.5 s, and its workers could
+    end before a test signalled them) for a test to see its worker processes and signal them."""
     from assemblycomplete.geometry import formats
     from assemblycomplete.library import generate, make_incomplete
 
@@ -77,7 +78,7 @@ def match_library(tmp_path_factory) -> tuple[Path, Path]:
     lib = root / "lib"
     lib.mkdir()
     for cat in ("chair", "table", "bench", "plane"):
-        formats.save(generate(cat), lib / f"{cat}.json")
+        formats.save(generate(cat, scale=1.6, trials=4), lib / f"{cat}.json")
     query = root / "query.json"
-    formats.save(make_incomplete(generate("chair"), ["backrest:0.5"], scale=1.3), query)
+    formats.save(make_incomplete(generate("chair", scale=1.6, trials=4), ["backrest:0.5"], scale=1.3), query)
     return lib, query

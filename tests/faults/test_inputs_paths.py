@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from assemblycomplete.cli.complete import overrides_of
@@ -94,6 +94,7 @@ SPECIAL = st.sampled_from(["$", "{", "}", "${", "\\", "'", '"', " ", "=", ",", "
 
 
 @given(st.lists(SPECIAL, min_size=1, max_size=12).map("".join))
+@example("\\\n")  # a backslash before a final newline (a regex "$" matches before that newline)
 def test_any_name_round_trips_through_hydra_and_omegaconf(name):
     """What ``compose`` does with an override's value: Hydra's override grammar, then OmegaConf
     (without composing the whole config, so many names are tried in little time)."""

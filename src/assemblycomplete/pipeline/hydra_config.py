@@ -40,7 +40,7 @@ def quote(value: str | Path) -> str:
     if text == "???":
         text = "./???"
     text = re.sub(r"(\\*)'", lambda m: m.group(1) * 2 + "\\'", literal(text))
-    text = re.sub(r"(\\+)$", lambda m: m.group(1) * 2, text)
+    text = re.sub(r"(\\+)\Z", lambda m: m.group(1) * 2, text)  # (\Z: "$" also matches before a final newline)
     return "'" + text + "'"
 
 

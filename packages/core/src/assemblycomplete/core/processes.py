@@ -106,9 +106,10 @@ def stop_children(timeout: float = 5.0) -> int:
     _stop_groups(list(_GROUPS))
     _GROUPS.clear()
     children = multiprocessing.active_children()
-    for p in children:
+    for p in children:  # by pid: a loky worker's process object has no working kill() (its Popen lacks one)
         try:
-            p.kill()
+            if p.pid is not None:
+                os.kill(p.pid, signal.SIGKILL)
         except (OSError, AttributeError, ValueError):
             pass
     deadline = time.monotonic() + timeout
