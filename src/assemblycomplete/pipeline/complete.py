@@ -41,6 +41,7 @@ from omegaconf import DictConfig
 from .budget import analysed, ended_by, grace
 from .complete_config import CompletionError, as_dict, ldraw_library, make_agent, time_limit
 from .target import Reference, resolve_target
+from .target_plan import TargetPlan, plan_target
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
 
 __all__ = ["CompletionResult", "run_completion"]
@@ -67,6 +68,8 @@ class CompletionResult:
     input_stability: Any
     seconds: dict[str, float]
     config: dict[str, Any] = field(default_factory=dict)
+    plan: TargetPlan | None = None
+    """What the target is and the stages the episode ran through (:mod:`.target_plan`)."""
 
     @property
     def bricks_given(self) -> int:
@@ -81,6 +84,8 @@ class CompletionResult:
         m = self.metrics
         return {
             "reference": self.reference.name,
+            "target_source": m.get("target_source"),
+            "fitted": None if not m.get("fit") else m["fit"].get("changed"),
             "initial_s_com": m["initial_s_com"],
             "final_s_com": m["final_s_com"],
             "iou": m["iou"],
@@ -200,7 +205,7 @@ def _open_env(query: Assembly, target: np.ndarray, truth: Assembly | None, input
     return task, env, time.perf_counter() - t0
 
 
-def _run_agent(cfg: DictConfig, env, agent, query: Assembly, task, clock: _Clock, on_step, progress):
+def _run_agent(cfg: DictConfig, env, agent, start: Assembly, task, clock: _Clock, on_step, progress):
     """The episode (a timed-out one when there is no environment), the final structure and the
     seconds the episode took."""
     from assemblycomplete.agents import EpisodeResult, run_episode
@@ -218,13 +223,41 @@ def _run_agent(cfg: DictConfig, env, agent, query: Assembly, task, clock: _Clock
         episode = EpisodeResult(timed_out=True, time_limit=0.0)
     episode_s = time.perf_counter() - t0
     if episode.timed_out:  # the steps are the record (a step cut by the limit is not among them)
-        final = query.copy()
+        final = start.copy()
         for rec in episode.steps:
             final.add(rec.brick)
     else:
         final = env.assembly.copy()
-    final.name = f"{query.name or task.name} completed"
     return episode, final, episode_s
+
+
+def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assembly | None, input_file: str,
+                env_cfg, agent, clock: _Clock, hooks) -> tuple[Any, Assembly, Any, float, float, list[dict]]:
+    """The episode towards each of the plan's stage targets in turn, each stage starting from
+    what the one before built (:mod:`.target_plan`); the episodes merged into one
+    (:func:`.stages.merge_episodes`), the final structure, the last stage's task, the seconds of
+    the set-ups and of the episodes, and a record per stage."""
+    from .stages import merge_episodes
+
+    on_start, on_step, progress = hooks
+    current, episodes, records, setup_s, episode_s, task = query, [], [], 0.0, 0.0, None
+    for i, stage_target in enumerate(plan.stages):
+        task, env, s = _open_env(current, stage_target, truth, input_file, env_cfg, clock)
+        setup_s += s
+        if i == 0 and on_start is not None and env is not None:
+            t0 = time.perf_counter()
+            on_start(env, task)
+            clock.hooks_s = time.perf_counter() - t0
+        episode, final, s = _run_agent(cfg, env, agent, current, task, clock, on_step, progress)
+        episode_s += s
+        episodes.append(episode)
+        records.append({"stage": plan.stage_names[i], "target_cells": int(stage_target.sum()),
+                        "bricks_added": len(final) - len(current)})
+        current = final
+        if episode.timed_out:
+            break
+    current.name = f"{query.name or task.name} completed"
+    return merge_episodes(episodes), current, task, setup_s, episode_s, records
 
 
 def _analyse(final: Assembly, query: Assembly, rule: str, clock: _Clock):
@@ -237,12 +270,12 @@ def _analyse(final: Assembly, query: Assembly, rule: str, clock: _Clock):
     return stability, input_stability, stability_s
 
 
-def _measure(query: Assembly, target: np.ndarray, task, final: Assembly, episode, reference: Reference, agent,
-             env_cfg, analyses, clock: _Clock, ended: str) -> dict[str, Any]:
+def _measure(query: Assembly, target: np.ndarray, truth: Assembly | None, final: Assembly, episode,
+             reference: Reference, agent, env_cfg, analyses, clock: _Clock, ended: str) -> dict[str, Any]:
     """The episode's metrics (:func:`assemblycomplete.evaluation.metrics.episode_metrics`)."""
     stability, input_stability = analyses
     return episode_metrics(
-        final, target, query, task.truth, alpha=env_cfg.alpha, beta=env_cfg.beta,
+        final, target, query, None if truth is None else truth.occupancy, alpha=env_cfg.alpha, beta=env_cfg.beta,
         steps=episode.steps, reference=reference, episode=episode, stability=stability,
         input_stability=input_stability, agent=_agent_name(agent), stability_mode=env_cfg.stability,
         time_limit=clock.limit, ended=ended,
@@ -266,21 +299,28 @@ def run_completion(
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     query, offset, truth = _load(cfg, input_file, env_cfg.grid_size)
     reference, target, match_s = _match(cfg, query, offset, input_file, clock)
-    task, env, target_s = _open_env(query, target, truth, input_file, env_cfg, clock)
-    if on_start is not None and env is not None:
-        t0 = time.perf_counter()
-        on_start({"env": env, "reference": reference, "task": task, "offset": offset, "agent": _agent_name(agent)})
-        clock.hooks_s = time.perf_counter() - t0
-    episode, final, episode_s = _run_agent(cfg, env, agent, query, task, clock, on_step, progress)
+    t0 = time.perf_counter()
+    plan = plan_target(cfg, query, reference, target)
+    plan_s = time.perf_counter() - t0
+
+    def started(env, task) -> None:
+        if on_start is not None:
+            on_start({"env": env, "reference": reference, "task": task, "offset": offset, "agent": _agent_name(agent)})
+
+    episode, final, task, target_s, episode_s, stages = _run_stages(
+        cfg, plan, query, truth, input_file, env_cfg, agent, clock, (started, on_step, progress))
+    target = plan.target
     ended = ended_by(episode, target, final.occupancy)
     # bricks_given: the first bricks are the input (what `assemblycomplete instructions` starts from)
     final.metadata = {"completed_from": input_file, "reference": reference.name, "bricks_given": len(query)}
     stability, input_stability, stability_s = _analyse(final, query, env_cfg.stability_rule, clock)
-    metrics = _measure(query, target, task, final, episode, reference, agent, env_cfg, (stability, input_stability), clock, ended)
-    seconds = {"match": match_s, "target": target_s, "episode": episode_s, "stability": stability_s,
+    metrics = _measure(query, target, truth, final, episode, reference, agent, env_cfg, (stability, input_stability),
+                       clock, ended)
+    metrics.update(plan.metrics(stages))
+    seconds = {"match": match_s, "fit": plan_s, "target": target_s, "episode": episode_s, "stability": stability_s,
                "total": clock.total()}
     return CompletionResult(
         input_file=input_file, input=query, offset=offset, reference=reference, target=target, truth=truth,
         final=final, episode=episode, agent=metrics["agent"], stability_mode=env_cfg.stability, metrics=metrics,
-        stability=stability, input_stability=input_stability, seconds=seconds, config=as_dict(cfg),
+        stability=stability, input_stability=input_stability, seconds=seconds, config=as_dict(cfg), plan=plan,
     )

@@ -90,7 +90,8 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
             result = matcher.match(query, library, exclude=exclude)
             seconds = time.perf_counter() - t0
             best = result.best
-            ranking = [a.summary() for a in result.ranking]
+            # each with its pose: the evidence of the other hypotheses places them (.target_plan)
+            ranking = [{**a.summary(), "transform": np.asarray(a.transform).tolist()} for a in result.ranking]
             ref = Reference(str(best.name), best.category, "match", np.asarray(best.transform), float(best.s_com),
                             ranking)
             return ref, np.asarray(best.target, dtype=bool), seconds

@@ -70,6 +70,10 @@ EPISODE_METRICS: dict[str, str] = {
     "ended": "why the episode ended: covered | no_valid_action | step_limit | time_limit",
     "match_cached": "the match was read from complete.match_cache",
     "stage_seconds": "seconds per step stage (masks, similarity, policy, stability, step), summed over the steps",
+    "target_source": "complete.target_source as carried out: library | fitted | file (a fit that fell back: library)",
+    "fit": "the fitted target's summary (category, parameters moved, scores, seconds), None unless fitted",
+    "evidence": "what the evidence stage built on (mirror planes, agreement), None without complete.evidence",
+    "stages": "the episode's stages in order: name, target cells, bricks added",
 }
 """The metrics of one episode, in the order ``metrics.json`` holds them, with what each holds."""
 
@@ -85,6 +89,7 @@ JOB_ROW: dict[str, str] = {
     "reference": EPISODE_METRICS["reference"],
     "reference_category": EPISODE_METRICS["reference_category"],
     "reference_source": EPISODE_METRICS["reference_source"],
+    "target_source": EPISODE_METRICS["target_source"],
     "reference_bricks": "bricks of the reference library object (None for a target file)",
     "truth_bricks": "bricks of the ground truth (None where unknown)",
     "match_cached": EPISODE_METRICS["match_cached"],
