@@ -20,6 +20,9 @@ held by the few bricks over its trunk), so a plane is moved back towards the mod
 ten steps down to a twentieth of the voxels, until the total taken away is at most the drawn
 share plus 0.15 (or as little as it gets). The result keeps the bricks' labels (they are never
 read) and is turned by a random quarter turn about z, so the query's orientation tells nothing.
+
+:func:`turned_like` gives the whole model turned and moved exactly as a cut's bricks were (the
+withheld original in the cut's frame), :func:`centring` the move :func:`centred` makes.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from assemblycomplete.geometry.assembly import Assembly
+from assemblycomplete.geometry.assembly import Assembly, Brick
 from assemblycomplete.library import rotate
 from assemblycomplete.library.legolize import grounded
 
@@ -47,6 +50,8 @@ class Cut:
     """The share of voxels actually gone (floating bricks included)."""
     turn: int
     """Quarter turns about z applied after the cut."""
+    kept: tuple[int, ...] = ()
+    """The model's bricks the cut kept (indices into its bricks), in the order of the cut's bricks."""
 
 
 def _voxel_weights(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
@@ -121,41 +126,61 @@ def cut(asm: Assembly, kind: str, rng: np.random.Generator, *, fraction: float |
         tilt = float(rng.uniform(np.radians(20.0), np.radians(70.0)))
         normal = np.array([np.sin(tilt) * np.cos(phi), np.sin(tilt) * np.sin(phi), np.cos(tilt)])
     if normal is None:
-        part = _standing(asm, _chunk_keep(asm, weights, f, rng))
+        part, kept = _standing(asm, _chunk_keep(asm, weights, f, rng))
     else:
         best = None
         for share in np.linspace(f, 0.05, 10):
-            candidate = _standing(asm, _plane_keep(centres, weights, normal, float(share)))
+            candidate, kept = _standing(asm, _plane_keep(centres, weights, normal, float(share)))
             gone = 1.0 - _voxels(candidate) / weights.sum()
             if best is None or gone < best[0]:
-                best = (gone, candidate)
+                best = (gone, candidate, kept)
             if gone <= f + 0.15:
                 break
-        part = best[1]
+        _, part, kept = best
     k = int(rng.integers(4)) if turn else 0
     if len(part):
         part = rotate(part, k)
-    return Cut(part, kind, f, 1.0 - _voxels(part) / weights.sum(), k)
+    return Cut(part, kind, f, 1.0 - _voxels(part) / weights.sum(), k, kept)
 
 
 def _voxels(asm: Assembly) -> float:
     return float(sum(len(b.cells()) for b in asm.bricks))
 
 
-def _standing(asm: Assembly, keep: np.ndarray) -> Assembly:
-    """The kept bricks less those left without a stud path to the baseplate."""
-    part = Assembly(asm.grid_size, [replace(asm.bricks[i]) for i in range(len(asm)) if keep[i]], name=asm.name,
-                    category=asm.category)
+def _standing(asm: Assembly, keep: np.ndarray) -> tuple[Assembly, tuple[int, ...]]:
+    """The kept bricks less those left without a stud path to the baseplate, and their indices in ``asm``."""
+    idx = [i for i in range(len(asm)) if keep[i]]
+    part = Assembly(asm.grid_size, [replace(asm.bricks[i]) for i in idx], name=asm.name, category=asm.category)
     if not len(part):
-        return part
+        return part, ()
     ok = grounded(part)
-    return Assembly(asm.grid_size, [b for b, g in zip(part.bricks, ok) if g], name=asm.name, category=asm.category)
+    kept = tuple(i for i, g in zip(idx, ok) if g)
+    return Assembly(asm.grid_size, [b for b, g in zip(part.bricks, ok) if g], name=asm.name,
+                    category=asm.category), kept
+
+
+def turned_like(asm: Assembly, c: Cut) -> list[Brick]:
+    """The bricks of ``asm`` (the model ``c`` was cut from) turned and moved exactly as the cut's
+    bricks were: the cut's bricks are among them, at the same places. They may reach beyond the
+    grid (a model cut near one side, then turned and re-centred), so they are bricks, not an
+    :class:`Assembly`."""
+    if not c.kept or len(c.kept) != len(c.assembly):
+        raise ValueError(f"{asm.name or 'the model'}: the cut records no kept bricks to place the model by")
+    full = rotate(asm, c.turn)  # the same turn, re-centred on the grid (brick order kept) ...
+    first, placed = c.assembly.bricks[0], full.bricks[c.kept[0]]
+    dx, dy = first.x - placed.x, first.y - placed.y  # ... then moved as the cut's bricks were
+    return [replace(b, x=b.x + dx, y=b.y + dy) for b in full.bricks]
+
+
+def centring(asm: Assembly, grid=(48, 48, 48)) -> tuple[int, int, int]:
+    """The whole-cell move ``(dx, dy, dz)`` that :func:`centred` makes."""
+    lo, hi = asm.bounding_box()
+    gx, gy, _ = grid
+    dx = (gx - int(hi[0] - lo[0])) // 2 - int(lo[0])
+    dy = (gy - int(hi[1] - lo[1])) // 2 - int(lo[1])
+    return dx, dy, -int(lo[2])
 
 
 def centred(asm: Assembly, grid=(48, 48, 48)) -> Assembly:
     """``asm`` moved (whole cells) so that its bounding box is centred in x and y on ``grid`` and stands on z = 0."""
-    lo, hi = asm.bounding_box()
-    gx, gy, gz = grid
-    dx = (gx - int(hi[0] - lo[0])) // 2 - int(lo[0])
-    dy = (gy - int(hi[1] - lo[1])) // 2 - int(lo[1])
-    return asm.translated(dx, dy, -int(lo[2]), grid_size=grid)
+    return asm.translated(*centring(asm, grid), grid_size=grid)

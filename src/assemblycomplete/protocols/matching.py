@@ -26,16 +26,16 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from assemblycomplete.core.limits import read_text
 from assemblycomplete.geometry import formats
-from assemblycomplete.geometry.assembly import Assembly
+from assemblycomplete.geometry.assembly import Assembly, Brick
 
-from assemblycomplete.protocols.cuts import KINDS, centred, cut
+from assemblycomplete.protocols.cuts import KINDS, Cut, centred, centring, cut, turned_like
 
 QUERY_SETS = ("family_out", "cuts", "foreign")
 """The query sets of the benchmark, in the order the table lists them."""
@@ -58,6 +58,10 @@ class Query:
     """The model the query was made from."""
     how: str = ""
     """What was taken away (removed features, or the cut kind and share)."""
+    original: tuple[Brick, ...] = ()
+    """The bricks of the complete model the query was made from, in the query's frame (the cut's
+    turn and centring applied to them too; they may reach beyond the workspace); empty where the
+    query does not say (a library variant without its removed bricks in its metadata)."""
 
 
 def family_key(asm: Assembly) -> str | None:
@@ -83,6 +87,8 @@ def families(library: Iterable[Any]) -> dict[str, list[str]]:
 
 def family_out_queries(library: Sequence[Any]) -> list[Query]:
     """The library's incomplete variants, each with its original's whole family left out."""
+    from assemblycomplete.pipeline.workspace import truth_from_metadata
+
     by_name = {o.name: o for o in library}
     fams = families(library)
     out = []
@@ -92,11 +98,13 @@ def family_out_queries(library: Sequence[Any]) -> list[Query]:
         original = by_name.get(o.original)
         key = family_key(original.assembly) if original is not None else None
         exclude = tuple(fams.get(key, [o.original])) if key else (o.original,)
-        out.append(Query(o.name, "family_out", o.category, o.assembly, exclude, o.original, ", ".join(o.removed)))
+        truth = truth_from_metadata(o.assembly, file=str(getattr(o, "path", None) or o.name))
+        out.append(Query(o.name, "family_out", o.category, o.assembly, exclude, o.original, ", ".join(o.removed),
+                         tuple(truth.bricks) if truth is not None else ()))
     return out
 
 
-def _cut_query(asm: Assembly, kind: str, seed: Sequence[int], name: str) -> tuple[Assembly, str]:
+def _chosen_cut(asm: Assembly, kind: str, seed: Sequence[int], name: str) -> Cut:
     """The first of up to 12 seeded cuts that keeps :data:`MIN_KEPT` of the model (else the one that keeps most)."""
     total = float(asm.occupancy.sum())
     best = None
@@ -105,12 +113,21 @@ def _cut_query(asm: Assembly, kind: str, seed: Sequence[int], name: str) -> tupl
         c = cut(asm, kind, rng)
         n = float(c.assembly.occupancy.sum()) if len(c.assembly) else 0.0
         if n >= max(10.0, MIN_KEPT * total):
-            return centred(c.assembly), f"{kind} {c.removed:.0%}"
+            return c
         if n >= 10.0 and (best is None or n > best[0]):
             best = (n, c)
     if best is None:
         raise ValueError(f"{name}: no {kind} cut leaves 10 voxels in 12 draws")
-    return centred(best[1].assembly), f"{kind} {best[1].removed:.0%}"
+    return best[1]
+
+
+def _cut_query(asm: Assembly, kind: str, seed: Sequence[int], name: str) -> tuple[Assembly, str, tuple[Brick, ...]]:
+    """The chosen cut (:func:`_chosen_cut`) centred, what it took away, and the bricks of ``asm``
+    in the centred cut's frame."""
+    c = _chosen_cut(asm, kind, seed, name)
+    dx, dy, dz = centring(c.assembly)
+    original = tuple(replace(b, x=b.x + dx, y=b.y + dy, z=b.z + dz) for b in turned_like(asm, c))
+    return centred(c.assembly), f"{kind} {c.removed:.0%}", original
 
 
 def cut_queries(library: Sequence[Any], *, seed: int = 0) -> list[Query]:
@@ -121,10 +138,10 @@ def cut_queries(library: Sequence[Any], *, seed: int = 0) -> list[Query]:
     complete = [o for o in library if o.kind == "complete"]
     for i, o in enumerate(complete):
         kind = KINDS[i % len(KINDS)]
-        asm, how = _cut_query(o.assembly, kind, (seed, i), o.name)
+        asm, how, original = _cut_query(o.assembly, kind, (seed, i), o.name)
         key = family_key(o.assembly)
         exclude = tuple(fams.get(key, [o.name])) if key else (o.name,)
-        out.append(Query(f"{o.name}/{kind}", "cuts", o.category, asm, exclude, o.name, how))
+        out.append(Query(f"{o.name}/{kind}", "cuts", o.category, asm, exclude, o.name, how, original))
     return out
 
 
@@ -145,8 +162,8 @@ def foreign_queries(directory: str | Path = FOREIGN_DIR, *, seed: int = 0) -> li
     out = []
     for i, (file, category, asm) in enumerate(foreign_models(directory)):
         for j, kind in enumerate(KINDS):
-            q, how = _cut_query(asm, kind, (seed, 1000 + i, j), file)
-            out.append(Query(f"{Path(file).stem}/{kind}", "foreign", category, q, (), file, how))
+            q, how, original = _cut_query(asm, kind, (seed, 1000 + i, j), file)
+            out.append(Query(f"{Path(file).stem}/{kind}", "foreign", category, q, (), file, how, original))
     return out
 
 
