@@ -11,7 +11,9 @@ files under ``conf/`` hold only the wiring and what differs:
   ``include_incomplete`` default; ``conf/library/*.yaml`` start from it;
 * ``protocols_defaults`` (in ``conf/config.yaml``'s defaults list, before the file itself): the
   ``matching`` section, the matching benchmark's query sets (:data:`.matching.QUERY_SETS`) and
-  :func:`.matching.run`'s ``shard`` / ``shards`` defaults.
+  :func:`.matching.run`'s ``shard`` / ``shards`` defaults; the ``completion_truth`` section, the
+  same query sets, :func:`.completion_truth_job.run_shard`'s ``shard`` / ``shards`` defaults, every
+  option in turn (``option: null``) and one option, ``default``, that overrides nothing.
 
 A Hydra plugin module registers them in every process that composes the config
 (``hydra_plugins/assemblycomplete_protocols``, in the root distribution).
@@ -50,6 +52,16 @@ def matching_node() -> dict[str, Any]:
     return {"query_sets": list(QUERY_SETS), **defaults_of(run, ("shard", "shards"))}
 
 
+def completion_truth_node() -> dict[str, Any]:
+    """The ``completion_truth`` section's defaults: every query set, all the queries (one shard),
+    every option in turn, and the one option of the defaults (``default``: no overrides)."""
+    from .completion_truth_job import run_shard
+    from .matching import QUERY_SETS
+
+    return {"query_sets": list(QUERY_SETS), **defaults_of(run_shard, ("shard", "shards")), "option": None,
+            "options": {"default": {}}}
+
+
 def register_configs() -> None:
     """Store the nodes above in Hydra's ``ConfigStore`` (again: the same nodes)."""
     from hydra.core.config_store import ConfigStore
@@ -57,4 +69,5 @@ def register_configs() -> None:
     store = ConfigStore.instance()
     store.store(group="trial", name="table2_protocol", node=trial_node(), provider="assemblycomplete")
     store.store(group="library", name="load_library", node=library_node(), provider="assemblycomplete")
-    store.store(name="protocols_defaults", node={"matching": matching_node()}, provider="assemblycomplete")
+    store.store(name="protocols_defaults", node={"matching": matching_node(), "completion_truth": completion_truth_node()},
+                provider="assemblycomplete")
