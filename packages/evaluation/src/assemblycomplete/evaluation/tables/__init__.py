@@ -3,7 +3,7 @@
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
-``table3``, ``missing_features``, ``ablation``, ``agents``). :data:`TABLES` names
+``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``). :data:`TABLES` names
 every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
@@ -14,6 +14,7 @@ from .ablation import ABLATION_MASKS
 from .agents import AGENTS_TABLE
 from .alignment import TABLE2
 from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, render_table, write_table
+from .completion_truth import COMPLETION_TRUTH
 from .matching import MATCHING
 from .missing_features import MISSING_FEATURES
 from .table1 import TABLE1
@@ -57,3 +58,4 @@ register(TABLE3)
 register(MISSING_FEATURES)
 register(ABLATION_MASKS)
 register(AGENTS_TABLE)
+register(COMPLETION_TRUTH)
