@@ -311,8 +311,12 @@ def completion_truth_figures(sweep_dir: Path, rows: pd.DataFrame, out_dir: Path)
     from assemblycomplete.geometry.render import save_figure
 
     options = _options(rows)
-    fig, axes = plt.subplots(1, len(options), figsize=(3.6 * len(options), 3.8), squeeze=False)
-    for ax, option in zip(axes[0], options):
+    cols = min(3, len(options))
+    nrows = -(-len(options) // cols)
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, 3.9 * nrows), squeeze=False)
+    for ax in axes.flat[len(options):]:
+        ax.set_axis_off()
+    for ax, option in zip(axes.flat, options):
         g = rows[(rows["option"] == option) & rows["error"].isna()]
         for s in _sets(rows):
             h = g[g["query_set"] == s]
@@ -320,11 +324,12 @@ def completion_truth_figures(sweep_dir: Path, rows: pd.DataFrame, out_dir: Path)
                        color=SET_COLOURS.get(s), label=f"{s} ({len(h)})")
         ax.plot([0, 1], [0, 1], color="black", lw=0.8)
         ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="IoU to the original, query")
-        ax.set_title(f"{option} (the defaults)" if _is_default(option, rows) else f"{option}: {_overrides(option, rows)}",
-                     fontsize=9)
+        ax.set_title(f"{option}\n(the defaults)" if _is_default(option, rows) else f"{option}\n{_overrides(option, rows)}",
+                     fontsize=8)
         ax.set_aspect("equal")
         ax.legend(fontsize=7, loc="lower right")
-    axes[0][0].set_ylabel("IoU to the original, completed")
+    for row in axes:
+        row[0].set_ylabel("IoU to the original, completed")
     fig.tight_layout()
     path = Path(out_dir) / "completion_truth.png"
     try:
