@@ -127,6 +127,18 @@ def test_a_quarter_turned_input_takes_the_fast_path():
     assert fit.changed == {} and fit.shift == (0, 0) and np.array_equal(fit.grid, query)
 
 
+def test_a_general_pose_takes_the_sampled_path():
+    obj = find("house_1")
+    t = np.eye(4)
+    a = 0.05
+    t[:3, :3] = 1.1 * np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    t[:3, 3] = [-2.3, 1.7, 0.0]
+    query = target_grid(obj.assembly.occupancy, t, (48, 48, 48), ground=0, warn=False).grid
+    fit = fit_target(obj, query, t, ground=0)
+    assert not fit.fast_path and fit.fallback is None
+    assert fit.changed == {} and fit.shift == (0, 0) and np.array_equal(fit.grid, query)
+
+
 def test_hidden_parts_stay_as_the_matched_object_has_them():
     """The paper's chair without its backrest, from its own complete chair: the backrest the input
     does not show keeps the matched object's values (its cells cost nothing while they stay)."""
