@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from assemblycomplete.geometry.stability import analyze
 from assemblycomplete.inference.target import target_grid
-from assemblycomplete.library import find, load_library, make_incomplete, rotate
+from assemblycomplete.library import find, generate, load_library, make_incomplete, rotate
 from assemblycomplete.library import fitting as fitting_module
 from assemblycomplete.library.fit_place import Placer, quarter_turn
 from assemblycomplete.library.fit_result import FittedTarget
@@ -137,6 +137,14 @@ def test_a_general_pose_takes_the_sampled_path():
     fit = fit_target(obj, query, t, ground=0)
     assert not fit.fast_path and fit.fallback is None
     assert fit.changed == {} and fit.shift == (0, 0) and np.array_equal(fit.grid, query)
+
+
+def test_the_scale_moves_only_when_the_config_lets_it():
+    query = generate("table", scale=1.2, trials=1).occupancy  # the base table, 1.2 times larger
+    fit = fit_target(find("table"), query, EYE, ground=0, config=FitConfig(scale_factors=(0.9, 1.0, 1.1, 1.2)))
+    assert fit.changed == {"scale": (1.0, 1.2)} and fit.scale == 1.2 and np.array_equal(fit.grid, query)
+    kept = fit_target(find("table"), query, EYE, ground=0)
+    assert kept.scale == 1.0 and "scale" not in kept.changed
 
 
 def test_hidden_parts_stay_as_the_matched_object_has_them():

@@ -102,8 +102,9 @@ class Search:
     def domain(self, site: Site) -> tuple:
         if site.kind != "real":
             return site.domain
-        start = float(self.space.start.get(site.name, site.domain[0]))
-        return tuple(sorted({round(start * f, 3) for f in self.scale_factors} | {start}))
+        lo, hi = site.domain
+        start = float(self.space.start.get(site.name, lo))
+        return tuple(sorted({v for v in (round(start * f, 3) for f in self.scale_factors) if lo <= v <= hi} | {start}))
 
     def _line(self, cur: Candidate, site: Site) -> Candidate:
         """The best candidate along ``site`` from ``cur`` (``cur`` itself unless one scores more)."""

@@ -66,8 +66,8 @@ class ScriptedDraw(Draw):
 
     ``values``: draw name -> value. A name without a value (a draw that only appears at this
     point) takes ``fallback[name]`` (the start's keyword of that name), else the range's low end,
-    the first option, ``False``, or the real range's low end. A value outside its domain is
-    clamped into it (an integer) or replaced as if missing. ``widen``: per name, a value the
+    the first option, ``False``, or the real range's low end. A number outside its range is
+    clamped into it; a value of the wrong kind is taken as missing. ``widen``: per name, a value the
     draw's domain is widened to hold (the matched object's own value)."""
 
     def __init__(self, values: Mapping[str, Any], *, fallback: Mapping[str, Any] | None = None,
@@ -119,8 +119,8 @@ class ScriptedDraw(Draw):
         if isinstance(w, (int, float)) and not isinstance(w, bool):
             lo, hi = min(lo, float(w)), max(hi, float(w))
         v = self._given(name)
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi
-        return self._record(name, "real", (float(lo), float(hi)), float(v) if ok else float(lo))
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+        return self._record(name, "real", (float(lo), float(hi)), min(hi, max(lo, float(v))) if ok else float(lo))
 
     def uniform(self, name: str, lo: float, hi: float) -> float:
         return self._real(name, lo, hi)
