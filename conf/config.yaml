@@ -3,6 +3,7 @@
 defaults:
   - inference_defaults    # the aligner's, matcher's and prefilter's defaults, from the code (inference/configs.py)
   - protocols_defaults    # the matching benchmark's defaults (`matching`), from the code (protocols/configs.py)
+  - completion_defaults   # the fitted target's (`fit`), the mirror planes' (`mirror`) and the evidence's (`agreement`) options, from the code (pipeline/configs.py)
   - _self_                # then this file, so that the groups and experiment/ presets below override it
   - scaling: pca          # PCAScaler's defaults (built in the code); scaling=none: no scaling
   - registration: ransac_icp   # our chain (option `ours`: RegistrationConfig's defaults); registration=paper: the paper's literal chain
@@ -46,8 +47,11 @@ complete:
   instructions: false     # also write building instructions (instructions.html, a picture per step) into `out`
   renderer: auto          # the instructions' pictures: auto (LeoCAD where installed), leocad, builtin (matplotlib)
   bricks_per_step: null   # added bricks per instruction step, in build order (null: a layer at a time)
-  target_source: library  # what the target is once the category and pose are chosen: library (the matched instance, aligned), fitted (its generator's parameters fitted to the input)
-  evidence: []            # extra evidence the completion builds on first: mirror (the input's own mirror planes), hypotheses (agreement of the best fitted matches)
+  target_source: fitted   # what the target is once the category and pose are chosen: library (the matched instance, aligned), fitted (its generator's parameters fitted to the input)
+  evidence: [mirror, hypotheses]  # what the completion builds first: mirror (the input's own mirror planes), hypotheses (what the best targets of the ranking agree on); docs/evidence.md
+  hypotheses: 3           # with evidence `hypotheses`: the best this many targets of the ranking (the best one included)
+  evidence_tol: 0         # with evidence: the boundary rule's tolerance while the agreed cells are built (0: a brick lies wholly on them)
+  beyond_evidence: false  # with evidence: after the agreed cells, go on towards the target while the similarity to it improves (false: stop at the evidence)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

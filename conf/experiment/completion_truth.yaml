@@ -28,14 +28,15 @@ complete:
   match_cache: ${hydra:sweep.dir}/match_cache    # each query is matched once, whatever the option
   progress: false
   log: false
-  time_limit: 300                                # seconds per completion (match + set-up + episode)
+  time_limit: 60                                 # seconds per completion (match + set-up + episode); a completion stopped there keeps what it built (timed out)
 
 completion_truth:
-  options:
-    fitted: {complete.target_source: fitted}
-    mirror: {complete.evidence: [mirror]}
-    hypotheses: {complete.evidence: [hypotheses]}
-    mirror_hypotheses: {complete.evidence: [mirror, hypotheses]}
+  options:                                       # beside `default` (the pipeline's defaults: fitted, mirror and hypotheses, the evidence only)
+    library: {complete.target_source: library, complete.evidence: [], complete.beyond_evidence: true}
+    fitted: {complete.target_source: fitted, complete.evidence: [], complete.beyond_evidence: true}
+    fitted_evidence_beyond: {complete.target_source: fitted, complete.evidence: [mirror, hypotheses], complete.beyond_evidence: true}
+    mirror_only: {complete.target_source: fitted, complete.evidence: [mirror], complete.beyond_evidence: false}
+    hypotheses_only: {complete.target_source: fitted, complete.evidence: [hypotheses], complete.beyond_evidence: false}
 
 table:
   name: completion_truth

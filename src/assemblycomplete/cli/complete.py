@@ -134,8 +134,11 @@ def run(args: argparse.Namespace) -> int:
     m = result.metrics
     stable = (f"stable (max score {summary['max_score']:.3f})" if summary["stable"] else "NOT stable"
               if summary["stable"] is not None else "stability not analysed (the time limit passed)")
-    print(f"{src}: completed towards {result.reference.name} ({result.reference.source}): "
-          f"{summary['bricks_given']} bricks given, {summary['bricks_added']} added")
+    print(f"{src}: completed towards {result.reference.name} ({result.reference.source}; target: "
+          f"{_target_words(m)}): {summary['bricks_given']} bricks given, {summary['bricks_added']} added")
+    for stage in m.get("stages") or []:
+        if len(m["stages"]) > 1:
+            print(f"  stage {stage['stage']}: {stage['bricks_added']} bricks towards {stage['target_cells']} target cells")
     print(f"  S_com to the reference {m['initial_s_com']:.4f} -> {m['final_s_com']:.4f}, IoU {m['iou']:.4f}; {stable}"
           + ("" if summary["input_stable"] is not False else "; the input itself did not stand"))
     if m.get("truth_s_com") is not None:
@@ -149,3 +152,15 @@ def run(args: argparse.Namespace) -> int:
     print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
     print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
     return 0
+
+
+def _target_words(m: dict) -> str:
+    """What the target was, for the summary: its source and the fitted parameters that moved."""
+    source, fit = m.get("target_source") or "library", m.get("fit") or {}
+    if source == "fitted":
+        changed = fit.get("changed") or {}
+        moved = ", ".join(f"{k} {a}->{b}" for k, (a, b) in changed.items()) or "the matched parameters kept"
+        return f"fitted ({moved})"
+    if fit.get("fallback"):
+        return f"the matched instance (the fit fell back: {fit['fallback']})"
+    return {"library": "the matched instance", "file": "the given model"}.get(source, source)

@@ -27,6 +27,7 @@ Every option is a Hydra config value (``conf/config.yaml``: ``complete``, ``env`
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -242,7 +243,10 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
     on_start, on_step, progress = hooks
     current, episodes, records, setup_s, episode_s, task = query, [], [], 0.0, 0.0, None
     for i, stage_target in enumerate(plan.stages):
-        task, env, s = _open_env(current, stage_target, truth, input_file, env_cfg, clock)
+        stage_cfg = env_cfg
+        if plan.stage_names[i] == "evidence":  # only bricks wholly on agreed cells (the boundary rule at 0)
+            stage_cfg = dataclasses.replace(env_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
+        task, env, s = _open_env(current, stage_target, truth, input_file, stage_cfg, clock)
         setup_s += s
         if i == 0 and on_start is not None and env is not None:
             t0 = time.perf_counter()

@@ -13,7 +13,7 @@ from typing import Any
 from assemblycomplete.core.errors import AssemblyError
 from omegaconf import DictConfig, OmegaConf
 
-__all__ = ["CompletionError", "as_dict", "instantiate", "ldraw_library", "make_agent", "time_limit"]
+__all__ = ["CompletionError", "as_dict", "config_section", "instantiate", "ldraw_library", "make_agent", "time_limit"]
 
 
 class CompletionError(AssemblyError):
@@ -60,6 +60,15 @@ def as_dict(cfg) -> dict[str, Any]:
     if isinstance(cfg, DictConfig):
         return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
     return dict(cfg)
+
+
+def config_section(cfg, name: str) -> dict[str, Any]:
+    """A config section as keyword arguments of its dataclass (``fit``, ``mirror``,
+    ``agreement``; absent: {}); lists become tuples (the dataclasses are frozen)."""
+    node = cfg.get(name)
+    if node is None:
+        return {}
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in as_dict(node).items()}
 
 
 def ldraw_library(cc) -> str | None:

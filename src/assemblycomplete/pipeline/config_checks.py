@@ -29,7 +29,8 @@ MAX_SEED = 2**30 - 1
 C_INT_MAX = 2**31 - 1
 
 NEEDS = {
-    "complete": ("complete", "env", "agent", "aligner", "matcher", "library", "registration", "scaling"),
+    "complete": ("complete", "env", "agent", "aligner", "matcher", "library", "registration", "scaling", "fit", "mirror",
+                 "agreement"),
     "train": ("train", "env", "ppo", "aligner", "matcher", "library", "registration", "scaling"),
 }
 """The config groups (top-level nodes) each job reads."""
@@ -195,6 +196,9 @@ def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> No
     _check_weights(resolved)
     if job == "complete":
         _check_time_limit(cfg)
+        from .target_plan import check_plan_options  # (the one reader of the target's options)
+
+        check_plan_options(cfg)
     for group in DEVICES[job]:
         node = resolved.get(group)
         if isinstance(node, dict) and "device" in node:

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 from assemblycomplete.core.limits import read_bytes
 
-VERSION = 1
-"""Bumped when what a match produces changes shape (old entries then miss)."""
+VERSION = 2
+"""Bumped when what a match produces changes shape (old entries then miss; 2: the ranking holds each entry's pose)."""
 
 
 def _grid_digest(grid: np.ndarray) -> str:
