@@ -94,15 +94,15 @@ def test_mirror_cells_that_the_best_hypothesis_does_not_contradict():
     far = _box(0, 4, 0, 4)
     ev = combined(half, [far, whole], planes, weights=[2, 1], sources=("mirror",))
     assert np.array_equal(ev.core, half) and ev.contradicted == int(predicted.sum())
-    # the tolerance: a best hypothesis one column short of the mirror cells keeps them all at 1 (the
-    # default), only those inside it at 0
+    # the tolerance: a best hypothesis one column short of the mirror cells keeps them all at 1,
+    # only those inside it at 0 (the default)
     short = whole.copy()
     short[29] = False
-    kept1 = combined(half, [short], planes, sources=("mirror",)).mirror
-    kept0 = combined(half, [short], planes, sources=("mirror",), config=EvidenceConfig(mirror_tolerance=0)).mirror
+    kept1 = combined(half, [short], planes, sources=("mirror",), config=EvidenceConfig(mirror_tolerance=1)).mirror
+    kept0 = combined(half, [short], planes, sources=("mirror",)).mirror
     assert np.array_equal(kept1, predicted)
     assert np.array_equal(kept0, predicted & short) and kept0.sum() < predicted.sum()
-    ev = combined(half, [half], planes, sources=("mirror",))  # the query itself as the best target
+    ev = combined(half, [half], planes, sources=("mirror",), config=EvidenceConfig(mirror_tolerance=1))  # the query as the best target
     next_column = np.zeros(SHAPE, bool)
     next_column[27] = True
     assert np.array_equal(ev.mirror, predicted & next_column)  # column 27 touches the query, 28 and 29 do not

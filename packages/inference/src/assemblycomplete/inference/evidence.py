@@ -10,7 +10,7 @@ sum 1):
 * the **mirror** cells: the mirror images of ``Q`` in the accepted planes, not in ``Q``
   (:func:`mirror_evidence`), less those the best hypothesis (the largest weight, the first on
   ties) contradicts, i.e. those farther than ``mirror_tolerance`` cells (Chebyshev distance, the
-  boundary mask's dilation, by default 1 like the mask's tolerance) from its cells;
+  boundary mask's dilation; by default 0: the mirror cells the best hypothesis holds) from its cells;
 * ``core = Q | agreed | mirror``, each part only when its source is asked for.
 """
 
@@ -37,7 +37,7 @@ class EvidenceConfig:
 
     share: float = 1.0
     """The weighted share of the hypotheses a cell needs to be agreed on (1: all of them)."""
-    mirror_tolerance: int = 1
+    mirror_tolerance: int = 0
     """A mirror cell farther than this many cells (Chebyshev) from the best hypothesis is contradicted (0: outside it)."""
 
     def __post_init__(self) -> None:
