@@ -19,7 +19,7 @@ from assemblycomplete.cli.main import main
 
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"reference", "initial_s_com", "final_s_com", "iou", "bricks_given", "bricks_added", "stable", "max_score",
-        "input_stable", "timed_out", "ended", "time_limit", "seconds", "outputs"}
+        "input_stable", "timed_out", "ended", "time_limit", "seconds", "outputs", "target_source", "fitted"}
 
 
 def _run(capsys, *args):
@@ -37,7 +37,7 @@ def test_incomplete_table_is_completed_stable_and_reimports(tmp_path, capsys):
     res = json.loads(out)
     assert set(res) == KEYS
     assert res["final_s_com"] > res["initial_s_com"] and res["stable"] and res["bricks_added"] > 0
-    assert set(res["seconds"]) == {"match", "target", "episode", "stability", "total"}
+    assert set(res["seconds"]) == {"match", "fit", "target", "episode", "stability", "total"}
     o = tmp_path / "o"
     names = {p.name for p in o.iterdir()}
     assert names == {"completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json", "before_after.png",

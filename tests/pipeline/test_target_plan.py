@@ -122,3 +122,15 @@ def test_bad_target_options_are_refused_before_any_work(tmp_path, capsys, overri
     code, out, err = _run(capsys, src, "--out", tmp_path / "o", "--", override)
     assert code == 2 and expect in err and "Traceback" not in err, err
     assert not (tmp_path / "o").exists()
+
+
+def test_target_source_flag_gives_the_papers_target(tmp_path, capsys):
+    """``--target-source library`` with no evidence: the matched instance as aligned, no fit."""
+    src = find("chair_missing_1").path
+    code, out, err = _run(capsys, src, "--reference", "chair_3", "--target-source", "library", "--stability", "off",
+                          "--no-log", "--json", "--out", tmp_path / "o", "--", "complete.evidence=[]")
+    assert code == 0, err
+    res = json.loads(out)
+    assert res["target_source"] == "library" and res["fitted"] is None
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]
+    assert m["fit"] is None and m["evidence"] is None and [s["stage"] for s in m["stages"]] == ["target"]

@@ -8,7 +8,8 @@ and write the completed model (LDraw with building steps, native JSON), ``parts.
 ``--instructions`` also the building instructions (``instructions.html``, a picture per step,
 IN as the starting picture; see ``assemblycomplete instructions``).
 Every flag is a Hydra override of ``conf/config.yaml`` (``--agent random`` is ``agent=random``,
-``--stability exact`` is ``env.stability=exact``); anything after ``--`` is passed to Hydra as is,
+``--stability exact`` is ``env.stability=exact``, ``--target-source library`` is
+``complete.target_source=library``); anything after ``--`` is passed to Hydra as is,
 e.g. ``-- env.tol=2 env.reward=paper``.
 """
 
@@ -25,6 +26,7 @@ def register(subparsers) -> None:
     from assemblycomplete.agents import AGENTS
     from assemblycomplete.env.config import STABILITY_MODES
     from assemblycomplete.evaluation.instructions import RENDERERS
+    from assemblycomplete.inference.choices import TARGET_SOURCES
 
     p = subparsers.add_parser(
         "complete",
@@ -38,6 +40,9 @@ def register(subparsers) -> None:
                      help="complete towards this model (taken in IN's frame) instead of matching the library")
     src.add_argument("--reference", metavar="NAME", default=None,
                      help="align this library object onto IN instead of matching the whole library")
+    p.add_argument("--target-source", choices=TARGET_SOURCES, default=None,
+                   help="the target once the category and pose are chosen: fitted (the matched object's generator "
+                        "fitted to IN; default) or library (the matched instance as aligned, the paper's)")
     p.add_argument("--truth", metavar="FILE", default=None,
                    help="the complete original in IN's frame, for IoU and S_com against it "
                         "(default: from a library variant's metadata)")
@@ -77,6 +82,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.target={_quote(args.target)}")
     if args.reference:
         ov.append(f"complete.reference={_quote(args.reference)}")
+    if args.target_source:
+        ov.append(f"complete.target_source={args.target_source}")
     if args.truth:
         ov.append(f"complete.truth={_quote(args.truth)}")
     if args.agent:

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 from assemblycomplete.geometry import Assembly
+from assemblycomplete.inference.choices import EVIDENCE_SOURCES, TARGET_SOURCES
 from omegaconf import DictConfig
 
 from .complete_config import CompletionError, config_section
@@ -31,9 +32,9 @@ from .target import Reference
 
 __all__ = ["EVIDENCE", "SOURCES", "TargetPlan", "check_plan_options", "plan_target"]
 
-SOURCES = ("library", "fitted")
+SOURCES = TARGET_SOURCES
 """The values of ``complete.target_source``."""
-EVIDENCE = ("mirror", "hypotheses")
+EVIDENCE = EVIDENCE_SOURCES
 """The values ``complete.evidence`` may list."""
 
 

@@ -26,3 +26,11 @@ METHODS = ("none", "ransac", "icp", "ransac_icp")
 
 CHAINS = ("ours", "paper")
 """The two registration chains (:data:`~.registration.PRESETS`, in this order), ours the default."""
+
+TARGET_SOURCES = ("library", "fitted")
+"""What the completion's target is once the category and pose are chosen (``complete.target_source``):
+the matched library instance as aligned, or its generator's parameters fitted to the input."""
+
+EVIDENCE_SOURCES = ("mirror", "hypotheses")
+"""The evidence the completion builds on first (``complete.evidence``; :mod:`.evidence`): the input's
+own mirror planes, and the agreement of the best hypotheses."""

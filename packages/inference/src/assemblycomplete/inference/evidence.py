@@ -23,9 +23,10 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy import ndimage
 
+from .choices import EVIDENCE_SOURCES
 from .symmetry import MirrorPlane, mirrored, occupancy_grid
 
-SOURCES = ("mirror", "hypotheses")
+SOURCES = EVIDENCE_SOURCES
 """The kinds of evidence (the values of the job's ``complete.evidence`` list)."""
 VOTE_TOLERANCE = 1e-9
 """A cell's weighted vote counts as reaching ``share`` when it is at least ``share - VOTE_TOLERANCE``."""
