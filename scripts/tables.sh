@@ -10,6 +10,7 @@
 # table3            paper Table 3              results/tables/table3.{md,csv}
 # agents            beyond the paper           results/tables/agents.{md,csv} (needs the committed PPO checkpoint)
 # matching          the matching benchmark (not in the default set: 39 min for 12 of its 16 jobs)
+# completion_truth  completions judged against the withheld original (not in the default set; docs/evaluation.md)
 # Each multirun's jobs print their own lines; this script prints one line per table with its
 # elapsed time. See docs/reproduce.md for what each takes on a 2-core machine.
 set -euo pipefail
@@ -25,6 +26,7 @@ declare -A ENTRY=(
     [table1]=experiments/complete.py [table3]=experiments/complete.py
     [missing_features]=experiments/complete.py [ablation_masks]=experiments/complete.py
     [table2]=experiments/align.py [matching]=experiments/match_accuracy.py [agents]=experiments/complete.py
+    [completion_truth]=experiments/completion_truth.py
 )
 DEFAULT=(table1 table2 missing_features ablation_masks table3 agents)
 
@@ -33,7 +35,7 @@ overrides=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --) shift; overrides=("$@"); break ;;
-        -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *)
             if [ -z "${ENTRY[$1]+x}" ]; then
                 echo "[tables] unknown table '$1' (known: ${!ENTRY[*]})" >&2

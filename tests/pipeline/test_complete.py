@@ -29,10 +29,12 @@ def _run(capsys, *args):
 
 
 def test_incomplete_table_is_completed_stable_and_reimports(tmp_path, capsys):
-    """An incomplete table, matched against the whole library, greedy agent, lazy stability."""
+    """An incomplete table, matched against the whole library, greedy agent, lazy stability, towards
+    the paper's target (the matched instance, no evidence stage: every step of the episode
+    goes to the outputs; the defaults' quality is the completion benchmark's to measure)."""
     src = find("table_missing_leg_top").path
     code, out, err = _run(capsys, src, "--agent", "greedy", "--stability", "lazy", "--json", "--out", tmp_path / "o",
-                          "--jobs", "2")
+                          "--jobs", "2", "--target-source", "library", "--", "complete.evidence=[]")
     assert code == 0, err
     res = json.loads(out)
     assert set(res) == KEYS

@@ -62,7 +62,7 @@ def test_a_mirrored_half_model_is_completed_to_its_mirror_image(tmp_path, capsys
     # going on beyond the evidence, the rest of the target is built too
     code, out, err = _run(capsys, tmp_path / "half.json", "--target", tmp_path / "target.json", "--out", tmp_path / "p",
                           "--no-log", "--json", "--stability", "off", "--", "complete.evidence=[mirror]",
-                          "mirror.min_overlap=0.75")
+                          "mirror.min_overlap=0.75", "complete.beyond_evidence=true")
     assert code == 0, err
     doc = json.loads((tmp_path / "p" / "metrics.json").read_text())
     assert [s["stage"] for s in doc["metrics"]["stages"]] == ["evidence", "target"]
