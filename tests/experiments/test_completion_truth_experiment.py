@@ -40,7 +40,7 @@ def test_the_preset_is_the_default_pipeline_sharded():
     assert cb._target_ == "assemblycomplete.protocols.collect.CollectCallback" and cb.name == "completion_truth"
     assert get_table("completion_truth").figures is not None and cb.figures == "results/figures"
     assert OmegaConf.to_container(cfg.complete)["match_cache"] == "${hydra:sweep.dir}/match_cache"
-    assert cfg.complete.jobs == 1 and cfg.complete.time_limit == 300 and cfg.complete.reference is None
+    assert cfg.complete.jobs == 1 and cfg.complete.time_limit == 60 and cfg.complete.reference is None
     assert type(instantiate(cfg.agent)).__name__ == "GreedyAgent"
     assert EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True)).stability == "lazy"
     assert not cfg.library.include_incomplete  # matched against the complete objects, as `complete` does

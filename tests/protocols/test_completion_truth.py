@@ -116,12 +116,15 @@ def test_an_original_beyond_the_workspace_moves_with_its_query():
 def test_options_and_shards_are_checked():
     cfg = _compose(["experiment=completion_truth"])
     options = ct.options_of(cfg)
-    assert list(options) == ["default", "fitted", "mirror", "hypotheses", "mirror_hypotheses"]
-    assert options["default"] == {} and options["mirror_hypotheses"] == {"complete.evidence": ["mirror", "hypotheses"]}
+    assert list(options) == ["default", "library", "fitted", "fitted_evidence_beyond", "mirror_only", "hypotheses_only"]
+    assert options["default"] == {} and options["mirror_only"] == {
+        "complete.target_source": "fitted", "complete.evidence": ["mirror"], "complete.beyond_evidence": False}
+    assert options["library"] == {"complete.target_source": "library", "complete.evidence": [],
+                                  "complete.beyond_evidence": True}
     assert list(ct.job_options(cfg)) == list(options)
     with open_dict(cfg):
-        cfg.completion_truth.option = "mirror"
-    assert ct.job_options(cfg) == {"mirror": {"complete.evidence": ["mirror"]}}
+        cfg.completion_truth.option = "mirror_only"
+    assert ct.job_options(cfg) == {"mirror_only": options["mirror_only"]}
     bad = [({"x": {"complete.nope": 1}}, "complete.nope is not a key of the config"),
            ({"x": {"complete.exclude": []}}, "set by the benchmark itself"),
            ({"x": {"completion_truth.shard": 1}}, "set by the benchmark itself"),
@@ -201,7 +204,9 @@ def test_a_tiny_shard_runs_end_to_end(tmp_path):
         assert r["query_voxels"] == int(query.occupancy.sum()) and r["truth_voxels"] == int(truth.occupancy.sum())
         done = formats.load(out / r["completed_file"])
         assert len(done) == r["bricks_given"] + r["bricks_added"] and r["bricks_given"] == len(query)
-        assert r["target_source"] == "library" and r["evidence"] == [] and r["default"] == (r["option"] == "default")
+        assert r["target_source"] in ("fitted", "library")  # (library: a fit that fell back, and says why)
+        assert r["evidence"] == ["mirror", "hypotheses"] and r["default"] == (r["option"] == "default")
+        assert r["target_source"] == "fitted" or r["fit"]["fallback"]
         assert r["option_overrides"] == ("" if r["default"] else "env.tol=1")
         assert 0 <= r["seconds_match"] <= r["seconds_total"] and r["seconds_wall"] > 0
         assert r["replay"].startswith(f"assemblycomplete complete {r['query_file']} --truth {r['truth_file']}")

@@ -56,7 +56,7 @@ def truth_row(tq: TruthQuery, name: str, overrides: Mapping[str, Any], files: Se
     row.update(
         correct=m.get("reference_category") == tq.query.category,
         target_source=m.get("target_source", cfg.complete.get("target_source")),
-        evidence=m.get("evidence", _plain(cfg.complete.get("evidence"))),
+        evidence=_evidence_of(m, cfg),
         seconds_match=result.seconds["match"],
         seconds_completion=result.seconds["target"] + result.seconds["episode"],
         seconds_analysis=result.seconds["stability"],
@@ -207,3 +207,11 @@ def completion_truth_job(cfg: DictConfig) -> dict[str, Any]:
     }
     write_metrics(job.output_dir, metrics)
     return metrics
+
+
+def _evidence_of(m: dict[str, Any], cfg: DictConfig) -> list[str]:
+    """The evidence sources the run built on: the pipeline's record (its summary's ``sources``;
+    None: none), else ``complete.evidence``."""
+    if "evidence" in m:
+        return [str(v) for v in (m["evidence"] or {}).get("sources", [])]
+    return _plain(cfg.complete.get("evidence"))

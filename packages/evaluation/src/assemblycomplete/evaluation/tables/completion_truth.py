@@ -65,7 +65,7 @@ def completion_truth_frame(sweep_dir: Path) -> pd.DataFrame:
         if k not in rows.columns:
             rows[k] = None
     rows = rows.drop_duplicates(subset=["option", "query_set", "query"], keep="last")
-    rows["evidence"] = rows["evidence"].map(lambda v: ",".join(map(str, v)) if isinstance(v, list) else v)
+    rows["evidence"] = rows["evidence"].map(_evidence_words)
     rows["iou_change"] = pd.to_numeric(rows["truth_iou"]) - pd.to_numeric(rows["truth_initial_iou"])
     rows["s_com_change"] = pd.to_numeric(rows["truth_s_com"]) - pd.to_numeric(rows["truth_initial_s_com"])
     rows["cut"] = [h.split()[0] if s != "family_out" and isinstance(h, str) and h else None
@@ -350,3 +350,13 @@ COMPLETION_TRUTH = Table(
     figures=completion_truth_figures,
 )
 """From a multirun of ``experiments/completion_truth.py experiment=completion_truth``."""
+
+
+def _evidence_words(value):
+    """A row's evidence as the csv holds it: the sources, comma separated (the pipeline records a
+    summary with its ``sources``; an older row, the list asked for)."""
+    if isinstance(value, dict):
+        value = value.get("sources") or []
+    if isinstance(value, list):
+        return ",".join(map(str, value))
+    return "" if value is None else value
