@@ -124,3 +124,22 @@ def test_extend_loads_without_solving_and_then_matches_one_shot():
     for _ in range(3):
         inc.pop()
     assert inc.stable == analyze(prefix, shortcuts=False).stable
+
+
+def test_the_necessary_test_gives_the_same_verdicts():
+    """``screen=True`` (StableLego: the lower-bound LP with the rule's tolerances first) changes
+    no verdict on random builds, and answers the stair that needs more clutch than it has."""
+    rng = np.random.default_rng(7)
+    screened = 0
+    for j in range(60):
+        order = build_order(GENERATORS[j % len(GENERATORS)](rng), rng)
+        fast, plain = IncrementalStability(GRID, screen=True), IncrementalStability(GRID)
+        for brick in order:
+            assert fast.push(brick) == plain.push(brick)
+        screened += fast.screened
+    stair = IncrementalStability((48, 6, 22), [Brick("2x4", 2 * z, 1, z, ori=1) for z in range(19)], screen=True)
+    assert stair.stable and stair.screened == 0
+    assert stair.push(Brick("2x4", 38, 1, 19, ori=1)) is False  # StableLego's stair_20: fails by 0.55 %
+    assert stair.screened == 1 and screened > 0
+    assert stair.collapsing().any()  # the collapse set still comes from StableLego's LP
+    assert IncrementalStability(GRID, rule="lower_bound", screen=True).screening is False  # no test of its own

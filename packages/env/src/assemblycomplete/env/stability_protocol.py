@@ -11,7 +11,11 @@ The *stability mode* (``EnvConfig.stability``, :data:`.config.STABILITY_MODES`) 
   placement is accepted the refusals are forgotten (:meth:`StabilityProtocol.placed`).
 
 The *verdict rule* (``EnvConfig.stability_rule``; :mod:`assemblycomplete.geometry.stability.verdicts`)
-says what "stands" means. If the input itself does not stand, a placement is accepted when no
+says what "stands" means. Where the rule has a cheaper necessary test (StableLego's: the
+lower-bound LP with the rule's tolerances, :class:`~assemblycomplete.geometry.stability.lower_bound.NecessaryLP`),
+a candidate that fails it is refused without the rule's own LP; the test is asked while at
+least :data:`SCREEN_SHARE` of this episode's verdicts were collapses (it only saves time on
+candidates that collapse), so the verdicts are the same with it or without it. If the input itself does not stand, a placement is accepted when no
 brick collapses that did not collapse before (so that supports can be added), and the set of
 allowed collapses ratchets down after each placement.
 """
@@ -24,6 +28,14 @@ from assemblycomplete.geometry.stability.verdicts import VerdictRule, verdict_ru
 
 from .action_space import Candidates
 from .actions import ActionSpace
+
+
+SCREEN_SHARE = 0.25
+"""The necessary test is asked while at least this share of the episode's verdicts so far
+were collapses (and for the first verdicts). Measured on the big chair's candidates: the test
+costs about a sixth of a StableLego check and saves the rest of it on a collapse."""
+SCREEN_AFTER = 8
+"""Verdicts asked before the share decides."""
 
 
 class StabilityProtocol:
@@ -47,6 +59,10 @@ class StabilityProtocol:
         """Actions refused in the current state (lazy mode)."""
         self._verdicts: dict[int, bool] = {}
         self._pushed: int | None = None
+        self.asked = 0
+        """Verdicts asked in this episode (cached ones not counted)."""
+        self.collapses = 0
+        """Of them, how many said the structure would not stand."""
 
     @property
     def enabled(self) -> bool:
@@ -65,6 +81,7 @@ class StabilityProtocol:
         self.refused = set()
         self._verdicts = {}
         self._pushed = None
+        self.asked = self.collapses = 0
         self.model = None
         self.input_stable = None
         self.collapsed0 = np.zeros(0, dtype=np.int64)
@@ -88,7 +105,9 @@ class StabilityProtocol:
         from assemblycomplete.geometry.stability.solve import fixed_loads
 
         # fixed parts (foreign LDraw parts of the input) weigh on the bricks they rest on
-        return IncrementalStability(assembly.grid_size, assembly.bricks, rule=self.rule, loads=fixed_loads(assembly))
+        return IncrementalStability(
+            assembly.grid_size, assembly.bricks, rule=self.rule, loads=fixed_loads(assembly), screen=True
+        )
 
     def check(self, action: int, *, keep: bool) -> bool:
         """Would the structure stand with ``action`` placed? (Cached per state.) With ``keep``
@@ -97,6 +116,7 @@ class StabilityProtocol:
             return self._verdicts[action]
         brick = self.layout.decode(action).as_brick()
         stab = self.model
+        stab.screening = self.asked < SCREEN_AFTER or self.collapses >= SCREEN_SHARE * self.asked
         if self.input_stable:
             stab.push(brick)
             try:
@@ -114,6 +134,8 @@ class StabilityProtocol:
                 stab.push(brick)
                 self._pushed = action
         self._verdicts[action] = ok
+        self.asked += 1
+        self.collapses += not ok
         return ok
 
     def refuse(self, action: int) -> None:

@@ -81,6 +81,8 @@ class _Frame:
     basis: object
     answers: _Answers
     n_conn: int
+    screen: tuple | None = None
+    """``(mark, basis)`` of the necessary test's LP before the push (None without one)."""
 
 
 class IncrementalStability:
@@ -100,6 +102,7 @@ class IncrementalStability:
         tol: float = RESIDUAL_TOL,
         rule: str | VerdictRule = "stablelego",
         loads: Iterable[PointLoad] = (),
+        screen: bool = False,
     ) -> None:
         self.rule = verdict_rule(rule)
         self.tol = tol
@@ -114,6 +117,13 @@ class IncrementalStability:
         """``(brick, weight, x, y)`` of the loads on the bricks pushed so far."""
         self._load_counts: list[int] = []
         self._lp = self.rule.new_lp()
+        self._screen = self.rule.necessary_lp(tol) if screen else None
+        self.screening = self._screen is not None
+        """Whether a verdict asks the rule's necessary test (:meth:`.VerdictRule.necessary_lp`)
+        before the rule's own LP: kept beside the model with ``screen=True`` where the rule has
+        one; may be switched off and on at any time (the verdicts are the same either way)."""
+        self.screened = 0
+        """How many verdicts (collapses) the necessary test gave without the rule's LP."""
         self._fields = {f: Growing(np.int64) for f in ("x", "y", "z", "sx", "sy")}
         self._mass = Growing(np.float64)
         self._conn = {f: Growing(np.int64) for f in ("u", "l", "x", "y")}
@@ -178,6 +188,10 @@ class IncrementalStability:
         self._lp.truncate(fr.mark)
         if fr.basis.valid:
             self._lp.h.setBasis(fr.basis)
+        if fr.screen is not None:
+            self._screen.truncate(fr.screen[0])
+            if fr.screen[1].valid:
+                self._screen.h.setBasis(fr.screen[1])
         self._answers = fr.answers
         for g in (*self._fields.values(), self._mass):
             g.truncate(g.n - 1)
@@ -315,8 +329,9 @@ class IncrementalStability:
         return None
 
     def _add(self, brick: Brick) -> None:
-        lp = self._lp
-        frame = _Frame(lp.mark(), lp.h.getBasis(), self._answers, self._conn["u"].n)
+        lp, scr = self._lp, self._screen
+        saved = None if scr is None else (scr.mark(), scr.h.getBasis())
+        frame = _Frame(lp.mark(), lp.h.getBasis(), self._answers, self._conn["u"].n, saved)
         b = self._asm.add(brick)  # validates; raises AssemblyError naming the brick
         self._frames.append(frame)
         placed = self._asm[b]
@@ -338,7 +353,10 @@ class IncrementalStability:
                         mine.append((b, w, float(x), float(y)))
         self._loads.extend(mine)
         self._load_counts.append(len(mine))
-        lp.add_brick(ba, b, geo, [(0, w, x, y) for _, w, x, y in mine])
+        own = [(0, w, x, y) for _, w, x, y in mine]
+        lp.add_brick(ba, b, geo, own)
+        if scr is not None:
+            scr.add_brick(ba, b, geo, own)
 
         prev = frame.answers
         isolated = (
@@ -393,6 +411,11 @@ class IncrementalStability:
     def _decide(self) -> None:
         a = self._answers
         if self._shortcut() is not None:
+            return
+        if self.screening and self._screen is not None and not self._screen.feasible():
+            # every brick is grounded here; no solution the rule counts as holding exists
+            a.stable = False
+            self.screened += 1
             return
         ground = self._ground()
         opt = self._optimum()

@@ -37,6 +37,10 @@ class LowerBoundLP(GrowingLP):
     """The lower-bound feasibility LP (see the module docstring)."""
 
     warm_strategy = DUAL
+    pull_cap = PULL_CAP
+    """Upper bound of every pull column (the rule's limit)."""
+    row_slack = 0.0
+    """Each balance row holds within this of its right-hand side (0: equalities)."""
 
     def __init__(self) -> None:
         super().__init__()
@@ -59,7 +63,7 @@ class LowerBoundLP(GrowingLP):
         blk = force_block(ba, geo, bal_row)
         P, C = geo.n_pts, geo.n_conn
         upper = blk.upper.copy()
-        upper[P : 2 * P] = PULL_CAP  # pulls below the limit
+        upper[P : 2 * P] = self.pull_cap  # pulls below the limit
         c0 = self.add_cols(np.zeros(blk.n_cols), blk.lower, upper, blk.rows, blk.cols, blk.vals)
         self.f_col.extend(c0 + P + np.arange(P))
         self.f_owner.extend(geo.conn_u[geo.pt_conn])
@@ -70,7 +74,7 @@ class LowerBoundLP(GrowingLP):
     def load(self, ba: BrickArrays, index: np.ndarray, loads=()) -> Geometry:
         """Add a whole structure at once (the one-shot analysis)."""
         rhs = external_rhs(ba, loads).ravel()
-        self.add_rows(rhs, rhs)
+        self.add_rows(rhs - self.row_slack, rhs + self.row_slack)
         self.rhs.extend(rhs)
         self.bal_row.extend(N_EQ * np.arange(ba.n))
         geo = geometry(ba, index)
@@ -81,7 +85,7 @@ class LowerBoundLP(GrowingLP):
         """Append brick ``b`` (the last of ``ba``) and the forces of ``geo``; ``loads`` as for
         :meth:`.StableLegoLP.add_brick`."""
         rhs = external_rhs(ba.subset(np.array([b])), loads)[0]
-        r0 = self.add_rows(rhs, rhs)
+        r0 = self.add_rows(rhs - self.row_slack, rhs + self.row_slack)
         self.rhs.extend(rhs)
         self.bal_row.extend([r0])
         self._add_columns(ba, geo, self.bal_row.view)
@@ -122,16 +126,17 @@ class LowerBoundLP(GrowingLP):
         if cap is not None:
             cols = self.f_col.view.astype(np.int32)
             h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), cap))
-            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), self.pull_cap)))
         if uncapped is not None and uncapped.any():
             pts = np.flatnonzero(uncapped[self.f_owner.view])
             cols = self.f_col.view[pts].astype(np.int32)
             h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), self.inf))
-            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), self.pull_cap)))
         if removed is not None and removed.any():
             rows = (self.bal_row.view[removed][:, None] + np.arange(N_EQ)).ravel().astype(np.int32)
             h.changeRowsBounds(len(rows), rows, np.full(len(rows), -self.inf), np.full(len(rows), self.inf))
-            changed.append(("rows", rows, self.rhs.view[rows], self.rhs.view[rows]))
+            rhs = self.rhs.view[rows]
+            changed.append(("rows", rows, rhs - self.row_slack, rhs + self.row_slack))
             a, b = removed[self.side_a.view], removed[self.side_b.view]
             cut = self.side_col.view[a != b].astype(np.int32)
             if len(cut):
@@ -207,3 +212,29 @@ class LowerBoundLP(GrowingLP):
         if (~allowed & ~ground).any():
             return False
         return self.equilibrium(uncapped=allowed, removed=~ground) is not None
+
+
+NECESSARY_PULL_RTOL = 1e-6
+"""The necessary test's pull limit lies this far (relative) above ``T``: ten times HiGHS's
+tolerances above the StableLego rule's own limit, so that no solution the rule counts as
+holding is cut off by a solver tolerance."""
+NECESSARY_ROW_SLACK = 2.0
+"""The necessary test's balance rows hold within this many residual tolerances."""
+
+
+class NecessaryLP(LowerBoundLP):
+    """The necessary test of the StableLego verdict: the lower-bound LP with every balance row
+    within ``2 tol`` of its right-hand side and every pull at most ``T (1 + 1e-6)``.
+
+    A solution that the StableLego rule counts as holding every brick (each residual within
+    ``tol``, each pull below ``T (1 - 1e-7)``) satisfies these rows and bounds with room to
+    spare, so where this LP is infeasible no optimal StableLego solution holds every brick:
+    the structure collapses under the StableLego rule without its LP being solved. The
+    converse does not hold (a feasible test proves nothing), and the test is never a verdict
+    of its own."""
+
+    pull_cap = T_LIMIT * (1.0 + NECESSARY_PULL_RTOL)
+
+    def __init__(self, tol: float) -> None:
+        self.row_slack = NECESSARY_ROW_SLACK * float(tol)
+        super().__init__()

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lower_bound import LowerBoundLP
+from .lower_bound import LowerBoundLP, NecessaryLP
 from .lpmodel import GrowingLP
 from .model import N_EQ, Geometry
 from .stablelego import StableLegoLP
@@ -72,6 +72,11 @@ class VerdictRule(ABC):
         """``(variables, constraints)`` of this rule's LP for a structure of ``geo``."""
 
     @abstractmethod
+    def necessary_lp(self, tol: float) -> GrowingLP | None:
+        """An empty LP of a cheaper test that every structure this rule counts as standing
+        passes (infeasible: it collapses), or None where the rule has none."""
+
+    @abstractmethod
     def optimum(self, lp) -> Optimum | None:
         """The solution the other questions start from (None where none is needed)."""
 
@@ -107,6 +112,9 @@ class StableLego(VerdictRule):
         n_var = (2 * N_EQ + 1) * n_bricks + 2 * geo.n_pts + 2 * geo.n_conn + geo.n_side
         return n_var, N_EQ * n_bricks + geo.n_pts
 
+    def necessary_lp(self, tol: float) -> NecessaryLP:
+        return NecessaryLP(tol)
+
     def optimum(self, lp: StableLegoLP) -> Optimum:
         x, z = lp.optimum()
         return Optimum(x, z)
@@ -137,6 +145,9 @@ class LowerBound(VerdictRule):
 
     def lp_size(self, n_bricks: int, geo: Geometry) -> tuple[int, int]:
         return geo.n_pts + 2 * geo.n_conn + geo.n_side, N_EQ * n_bricks
+
+    def necessary_lp(self, tol: float) -> None:
+        return None  # its own LP is the cheap one
 
     def optimum(self, lp: LowerBoundLP) -> None:
         return None
