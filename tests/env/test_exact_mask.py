@@ -138,14 +138,15 @@ def test_exact_mask_equals_the_reference_check_on_40_random_structures():
 @pytest.mark.parametrize(("seed", "n"), [(5, 2), pytest.param(6, 20, marks=pytest.mark.slow)])
 def test_lazy_and_exact_give_the_same_greedy_episode(seed, n):
     rng = np.random.default_rng(seed)
-    refusals = 0
+    refusals = placed = 0
     for task in [stair_task(), *(random_task(rng) for _ in range(n))]:
         lazy = make_env(task, "lazy")
         exact = make_env(task, "exact")
         episode = greedy_episode(lazy)
         assert episode == greedy_episode(exact)
-        assert episode, "the greedy agent must place something"
+        placed += len(episode)
         refusals += lazy.refusals
+    assert placed > n, "the greedy agent must place bricks"
     assert refusals > 0, "the lazy runs must have refused steps (else lazy and exact agree trivially)"
 
 

@@ -412,7 +412,7 @@ class IncrementalStability:
         a = self._answers
         if self._shortcut() is not None:
             return
-        if self.screening and self._screen is not None and not self._screen.feasible():
+        if self.screening and self._screen is not None and self._screen.refutes():
             # every brick is grounded here; no solution the rule counts as holding exists
             a.stable = False
             self.screened += 1

@@ -21,9 +21,11 @@ only the new brick's rows start violated.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
-from .highs import DUAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
+from .highs import DUAL, PRIMAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
 from .lpmodel import Growing, GrowingLP, greedy_collapse
 from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
 
@@ -220,6 +222,13 @@ tolerances above the StableLego rule's own limit, so that no solution the rule c
 holding is cut off by a solver tolerance."""
 NECESSARY_ROW_SLACK = 2.0
 """The necessary test's balance rows hold within this many residual tolerances."""
+NECESSARY_ITERATIONS = 2000
+"""Simplex iterations the necessary test may take before it gives no answer. Its solves take
+about 100 pivots (median) on the big chair's candidates, but HiGHS stalled on one of them (a
+warm re-solve of the feasibility LP that had not ended after two minutes, with primal and with
+dual simplex); a stalled test costs at most this many pivots and the StableLego LP decides."""
+ITERATIONS_UNLIMITED = 2**31 - 1
+"""HiGHS's default ``simplex_iteration_limit``."""
 
 
 class NecessaryLP(LowerBoundLP):
@@ -234,7 +243,33 @@ class NecessaryLP(LowerBoundLP):
     of its own."""
 
     pull_cap = T_LIMIT * (1.0 + NECESSARY_PULL_RTOL)
+    warm_strategy = PRIMAL
+    # the candidates the test is asked about mostly collapse, and proving that by dual simplex
+    # from the previous basis took ~3x the pivots: on the big chair's candidates at its first
+    # refusal (354 bricks, 40 candidates) Devex dual 112 ms median (380 pivots), dual steepest
+    # edge 51 ms, primal 37 ms (104 pivots), against 152 ms for StableLego's own check
 
     def __init__(self, tol: float) -> None:
         self.row_slack = NECESSARY_ROW_SLACK * float(tol)
         super().__init__()
+
+    def refutes(self) -> bool:
+        """True if HiGHS proves the test's LP infeasible: from scratch when the model is mostly
+        new (as :meth:`.GrowingLP.run`), else warm from the previous basis within
+        :data:`NECESSARY_ITERATIONS` simplex iterations. False if it is feasible or the limit
+        is reached first (no answer: the rule's LP decides)."""
+        if self.n_cols == 0:
+            return self.bal_row.n > 0
+        h = self.h
+        cold = self.n_rows > 2 * self.rows_solved + 50
+        h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED if cold else NECESSARY_ITERATIONS)
+        t0 = time.perf_counter()
+        self.solves += 1
+        try:
+            found = self._attempt(DUAL if cold else self.warm_strategy, cold)
+        finally:
+            h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED)
+            self.solve_seconds += time.perf_counter() - t0
+        if found is not None:
+            self.rows_solved = self.n_rows
+        return found is False
