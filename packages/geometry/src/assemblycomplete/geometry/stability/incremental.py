@@ -92,7 +92,9 @@ class IncrementalStability:
     or as a :class:`.verdicts.VerdictRule`; ``self.rule`` is the rule object.
     ``loads``: point loads (:class:`.model.PointLoad`), each applied to the brick that fills
     the cell under it when that brick is pushed (``fixed_loads(assembly)`` gives those of an
-    assembly's fixed parts, as :func:`.solve.analyze` applies them)."""
+    assembly's fixed parts, as :func:`.solve.analyze` applies them). ``screen``: keep the
+    rule's necessary test (:meth:`.verdicts.VerdictRule.necessary_lp`) beside the model and
+    ask it before the rule's LP whenever :attr:`screening` is on (the same verdicts)."""
 
     def __init__(
         self,
