@@ -21,9 +21,11 @@ only the new brick's rows start violated.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
-from .highs import DUAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
+from .highs import DUAL, PRIMAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
 from .lpmodel import Growing, GrowingLP, greedy_collapse
 from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
 
@@ -37,6 +39,10 @@ class LowerBoundLP(GrowingLP):
     """The lower-bound feasibility LP (see the module docstring)."""
 
     warm_strategy = DUAL
+    pull_cap = PULL_CAP
+    """Upper bound of every pull column (the rule's limit)."""
+    row_slack = 0.0
+    """Each balance row holds within this of its right-hand side (0: equalities)."""
 
     def __init__(self) -> None:
         super().__init__()
@@ -59,7 +65,7 @@ class LowerBoundLP(GrowingLP):
         blk = force_block(ba, geo, bal_row)
         P, C = geo.n_pts, geo.n_conn
         upper = blk.upper.copy()
-        upper[P : 2 * P] = PULL_CAP  # pulls below the limit
+        upper[P : 2 * P] = self.pull_cap  # pulls below the limit
         c0 = self.add_cols(np.zeros(blk.n_cols), blk.lower, upper, blk.rows, blk.cols, blk.vals)
         self.f_col.extend(c0 + P + np.arange(P))
         self.f_owner.extend(geo.conn_u[geo.pt_conn])
@@ -70,7 +76,7 @@ class LowerBoundLP(GrowingLP):
     def load(self, ba: BrickArrays, index: np.ndarray, loads=()) -> Geometry:
         """Add a whole structure at once (the one-shot analysis)."""
         rhs = external_rhs(ba, loads).ravel()
-        self.add_rows(rhs, rhs)
+        self.add_rows(rhs - self.row_slack, rhs + self.row_slack)
         self.rhs.extend(rhs)
         self.bal_row.extend(N_EQ * np.arange(ba.n))
         geo = geometry(ba, index)
@@ -81,7 +87,7 @@ class LowerBoundLP(GrowingLP):
         """Append brick ``b`` (the last of ``ba``) and the forces of ``geo``; ``loads`` as for
         :meth:`.StableLegoLP.add_brick`."""
         rhs = external_rhs(ba.subset(np.array([b])), loads)[0]
-        r0 = self.add_rows(rhs, rhs)
+        r0 = self.add_rows(rhs - self.row_slack, rhs + self.row_slack)
         self.rhs.extend(rhs)
         self.bal_row.extend([r0])
         self._add_columns(ba, geo, self.bal_row.view)
@@ -122,16 +128,17 @@ class LowerBoundLP(GrowingLP):
         if cap is not None:
             cols = self.f_col.view.astype(np.int32)
             h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), cap))
-            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), self.pull_cap)))
         if uncapped is not None and uncapped.any():
             pts = np.flatnonzero(uncapped[self.f_owner.view])
             cols = self.f_col.view[pts].astype(np.int32)
             h.changeColsBounds(len(cols), cols, np.zeros(len(cols)), np.full(len(cols), self.inf))
-            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), PULL_CAP)))
+            changed.append(("cols", cols, np.zeros(len(cols)), np.full(len(cols), self.pull_cap)))
         if removed is not None and removed.any():
             rows = (self.bal_row.view[removed][:, None] + np.arange(N_EQ)).ravel().astype(np.int32)
             h.changeRowsBounds(len(rows), rows, np.full(len(rows), -self.inf), np.full(len(rows), self.inf))
-            changed.append(("rows", rows, self.rhs.view[rows], self.rhs.view[rows]))
+            rhs = self.rhs.view[rows]
+            changed.append(("rows", rows, rhs - self.row_slack, rhs + self.row_slack))
             a, b = removed[self.side_a.view], removed[self.side_b.view]
             cut = self.side_col.view[a != b].astype(np.int32)
             if len(cut):
@@ -207,3 +214,62 @@ class LowerBoundLP(GrowingLP):
         if (~allowed & ~ground).any():
             return False
         return self.equilibrium(uncapped=allowed, removed=~ground) is not None
+
+
+NECESSARY_PULL_RTOL = 1e-6
+"""The necessary test's pull limit lies this far (relative) above ``T``: ten times HiGHS's
+tolerances above the StableLego rule's own limit, so that no solution the rule counts as
+holding is cut off by a solver tolerance."""
+NECESSARY_ROW_SLACK = 2.0
+"""The necessary test's balance rows hold within this many residual tolerances."""
+NECESSARY_ITERATIONS = 2000
+"""Simplex iterations the necessary test may take before it gives no answer. Its solves take
+about 100 pivots (median) on the big chair's candidates, but HiGHS stalled on one of them (a
+warm re-solve of the feasibility LP that had not ended after two minutes, with primal and with
+dual simplex); a stalled test costs at most this many pivots and the StableLego LP decides."""
+ITERATIONS_UNLIMITED = 2**31 - 1
+"""HiGHS's default ``simplex_iteration_limit``."""
+
+
+class NecessaryLP(LowerBoundLP):
+    """The necessary test of the StableLego verdict: the lower-bound LP with every balance row
+    within ``2 tol`` of its right-hand side and every pull at most ``T (1 + 1e-6)``.
+
+    A solution that the StableLego rule counts as holding every brick (each residual within
+    ``tol``, each pull below ``T (1 - 1e-7)``) satisfies these rows and bounds with room to
+    spare, so where this LP is infeasible no optimal StableLego solution holds every brick:
+    the structure collapses under the StableLego rule without its LP being solved. The
+    converse does not hold (a feasible test proves nothing), and the test is never a verdict
+    of its own."""
+
+    pull_cap = T_LIMIT * (1.0 + NECESSARY_PULL_RTOL)
+    warm_strategy = PRIMAL
+    # the candidates the test is asked about mostly collapse, and proving that by dual simplex
+    # from the previous basis took ~3x the pivots: on the big chair's candidates at its first
+    # refusal (354 bricks, 40 candidates) Devex dual 112 ms median (380 pivots), dual steepest
+    # edge 51 ms, primal 37 ms (104 pivots), against 152 ms for StableLego's own check
+
+    def __init__(self, tol: float) -> None:
+        self.row_slack = NECESSARY_ROW_SLACK * float(tol)
+        super().__init__()
+
+    def refutes(self) -> bool:
+        """True if HiGHS proves the test's LP infeasible: from scratch when the model is mostly
+        new (as :meth:`.GrowingLP.run`), else warm from the previous basis within
+        :data:`NECESSARY_ITERATIONS` simplex iterations. False if it is feasible or the limit
+        is reached first (no answer: the rule's LP decides)."""
+        if self.n_cols == 0:
+            return self.bal_row.n > 0
+        h = self.h
+        cold = self.n_rows > 2 * self.rows_solved + 50
+        h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED if cold else NECESSARY_ITERATIONS)
+        t0 = time.perf_counter()
+        self.solves += 1
+        try:
+            found = self._attempt(DUAL if cold else self.warm_strategy, cold)
+        finally:
+            h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED)
+            self.solve_seconds += time.perf_counter() - t0
+        if found is not None:
+            self.rows_solved = self.n_rows
+        return found is False
