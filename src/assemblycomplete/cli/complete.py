@@ -82,7 +82,7 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.target={_quote(args.target)}")
     if args.reference:
         ov.append(f"complete.reference={_quote(args.reference)}")
-    if args.target_source:
+    if getattr(args, "target_source", None):  # (a namespace made by hand may not have it)
         ov.append(f"complete.target_source={args.target_source}")
     if args.truth:
         ov.append(f"complete.truth={_quote(args.truth)}")
