@@ -33,6 +33,7 @@ import numpy as np
 from assemblycomplete.inference.evidence import EvidenceConfig, combined, mirror_evidence
 from assemblycomplete.inference.symmetry import MirrorConfig, mirror_planes, mirrored
 from assemblycomplete.library import load_library
+
 from assemblycomplete.protocols.cuts import KINDS, cut
 from assemblycomplete.protocols.matching import families, family_key, foreign_models
 

@@ -106,7 +106,6 @@ def check_exact_masks(tasks) -> tuple[int, int, int]:
     (candidates, refused, refusals by the necessary test)."""
     candidates = refused = screened = 0
     for task in tasks:
-        grid = task.grid_size
         env = make_env(task, "exact")
         off = set(np.flatnonzero(make_env(task, "off").action_masks()).tolist())
         exact = set(np.flatnonzero(env.action_masks()).tolist())
@@ -155,7 +154,6 @@ def test_the_necessary_test_never_changes_a_verdict():
     rng = np.random.default_rng(11)
     screened = 0
     for task in [stair_task(), random_task(rng)]:
-        grid = task.grid_size
         env = make_env(task, "exact")
         with_test = env.action_masks()
         model = env.stability_protocol.model

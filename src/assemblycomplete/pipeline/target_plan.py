@@ -17,8 +17,7 @@
 
 from __future__ import annotations
 
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -52,7 +51,6 @@ class TargetPlan:
     """The fit's summary (``FittedTarget.summary()``), for ``target_source=fitted``."""
     evidence: dict[str, Any] | None = None
     """What the evidence stage built on (planes, agreement), when ``complete.evidence`` is set."""
-    seconds: dict[str, float] = field(default_factory=dict)
     evidence_tol: int = 0
     """``complete.evidence_tol``: the boundary rule's tolerance in the evidence stage (0: a brick
     lies wholly on agreed cells)."""
@@ -101,7 +99,6 @@ def plan_target(cfg: DictConfig, query: Assembly, reference: Reference, target: 
     """The plan for ``query`` given its matched ``reference`` and that reference's aligned
     ``target`` grid (see the module docstring)."""
     source, evidence = _options(cfg)
-    t0 = time.perf_counter()
     fitter = Fitter(cfg, query)
     best, fit = target, None
     if reference.source == "file":  # a given target model: used as it is (the evidence still applies)
@@ -113,12 +110,9 @@ def plan_target(cfg: DictConfig, query: Assembly, reference: Reference, target: 
             best, source = np.asarray(fitted.grid, dtype=bool), "fitted"
         else:
             source = "library"
-    seconds = {"fit": time.perf_counter() - t0}
     if not evidence:
-        return TargetPlan(source, best, [best], ["target"], fit=fit, seconds=seconds)
-    t0 = time.perf_counter()
+        return TargetPlan(source, best, [best], ["target"], fit=fit)
     ev = _evidence(cfg, query, reference, best, fitter if fit is not None else None, evidence)
-    seconds["evidence"] = time.perf_counter() - t0
     beyond = bool(cfg.complete.get("beyond_evidence", True))
     if not beyond:  # only what the evidence agrees on (nothing, where it agrees on nothing)
         stages, names = [ev.core], ["evidence"]
@@ -127,7 +121,7 @@ def plan_target(cfg: DictConfig, query: Assembly, reference: Reference, target: 
     else:
         stages, names = [best], ["target"]
     return TargetPlan(source, best, stages, names, fit=fit, evidence={**ev.summary(), "beyond": beyond},
-                      seconds=seconds, evidence_tol=int(cfg.complete.get("evidence_tol", 0)))
+                      evidence_tol=int(cfg.complete.get("evidence_tol", 0)))
 
 
 def _evidence(cfg: DictConfig, query: Assembly, reference: Reference, best: np.ndarray, fitter, evidence: list[str]):

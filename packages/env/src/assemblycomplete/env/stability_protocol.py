@@ -29,7 +29,6 @@ from assemblycomplete.geometry.stability.verdicts import VerdictRule, verdict_ru
 from .action_space import Candidates
 from .actions import ActionSpace
 
-
 SCREEN_SHARE = 0.25
 """The necessary test is asked while at least this share of the episode's verdicts so far
 were collapses (and for the first verdicts). Measured on the big chair's candidates: the test

@@ -36,7 +36,6 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-
 AXES = ("x", "y", "diagonal", "antidiagonal")
 """The directions of the candidate planes (the plane is ``x``, ``y``, ``x - y`` or ``x + y`` = position)."""
 
