@@ -10,10 +10,13 @@ only, in named steps:
 2. :func:`_load`: the input (and its ground truth) on the workspace (:mod:`.workspace`);
 3. :func:`_match`: the target (:func:`.target.resolve_target`: the best library match by
    default, one named library object aligned, or a target model in the input's frame);
-4. :func:`_open_env`: the completion task and the environment's first state;
-5. :func:`_run_agent`: the episode with the configured agent, to its end or until
-   ``complete.time_limit`` seconds have passed since the run began (the case is then
-   ``timed_out`` and its result is what was built by then);
+4. :func:`.target_plan.plan_target`: what is built towards (the matched instance or its
+   generator fitted to the input) and in which stages (the evidence first);
+5. :func:`_run_stages`: per stage, :func:`_open_env` (the completion task and the environment's
+   first state) and :func:`_run_agent` (the episode with the configured agent, to its end or
+   until ``complete.time_limit`` seconds have passed since the run began: the case is then
+   ``timed_out`` and its result is what was built by then), each stage from what the one
+   before built; the episodes merged into one (:mod:`.stages`);
 6. :func:`_analyse`: the result's and the input's stability (the StableLego force model,
    one-shot);
 7. :func:`_measure`: the episode's metrics
