@@ -20,6 +20,7 @@ from assemblycomplete.env import (
 from assemblycomplete.env.actions import ActionSpace
 from assemblycomplete.geometry import Assembly, Brick
 from assemblycomplete.geometry.similarity import s_com
+from greedy_runs import greedy_episode
 
 GRID = (12, 12, 12)
 
@@ -35,20 +36,6 @@ def overhang_task() -> CompletionTask:
     return CompletionTask(init, target, name="overhang")
 
 
-def greedy_episode(env, **reset):
-    env.reset(**reset)
-    seq = []
-    while True:
-        acts, rew = env.candidate_rewards()
-        if len(acts) == 0:
-            break
-        a = int(acts[np.flatnonzero(rew == rew.max()).min()])
-        _, _, term, trunc, info = env.step(a)
-        if not info["refused"]:
-            seq.append(a)
-        if term or trunc:
-            break
-    return seq
 
 
 def test_gymnasium_and_sb3_env_checkers_pass():

@@ -14,6 +14,7 @@ import pytest
 from assemblycomplete.env import AssemblyCompleteEnv, CompletionTask, stability_protocol
 from assemblycomplete.geometry import Assembly, Brick
 from assemblycomplete.geometry.stability import analyze
+from greedy_runs import greedy_episode
 
 GRID = (10, 6, 7)
 
@@ -85,20 +86,6 @@ def reference_mask(task: CompletionTask) -> set[int]:
     return ok
 
 
-def greedy_episode(env) -> list[int]:
-    env.reset()
-    seq = []
-    while True:
-        acts, rew = env.candidate_rewards()
-        if len(acts) == 0:
-            break
-        a = int(acts[np.flatnonzero(rew == rew.max()).min()])
-        _, _, term, trunc, info = env.step(a)
-        if not info["refused"]:
-            seq.append(a)
-        if term or trunc:
-            break
-    return seq
 
 
 def check_exact_masks(tasks) -> tuple[int, int, int]:
