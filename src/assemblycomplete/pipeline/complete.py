@@ -209,7 +209,7 @@ def _open_env(query: Assembly, target: np.ndarray, truth: Assembly | None, input
     return task, env, time.perf_counter() - t0
 
 
-def _run_agent(cfg: DictConfig, env, agent, start: Assembly, task, clock: _Clock, on_step, progress):
+def _run_agent(cfg: DictConfig, env, agent, start: Assembly, clock: _Clock, on_step, progress):
     """The episode (a timed-out one when there is no environment), the final structure and the
     seconds the episode took."""
     from assemblycomplete.agents import EpisodeResult, run_episode
@@ -255,7 +255,7 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
             t0 = time.perf_counter()
             on_start(env, task)
             clock.hooks_s = time.perf_counter() - t0
-        episode, final, s = _run_agent(cfg, env, agent, current, task, clock, on_step, progress)
+        episode, final, s = _run_agent(cfg, env, agent, current, clock, on_step, progress)
         episode_s += s
         episodes.append(episode)
         records.append({"stage": plan.stage_names[i], "target_cells": int(stage_target.sum()),

@@ -93,8 +93,8 @@ class Fitter:
         hit = MatchCache(str(self.directory)).get(key)
         if hit is None:
             return None
-        record, grid = hit
-        return FittedTarget.from_record({**record, "grid": _packed(grid)})
+        record, _ = hit  # (the record holds the grid as the fit packs it; the cache's own copy beside it)
+        return FittedTarget.from_record(record)
 
     def _store(self, key: str, fitted) -> None:
         if self.directory is None:
@@ -103,12 +103,5 @@ class Fitter:
 
         cache = MatchCache(str(self.directory))
         with cache.lock(key):
-            cache.put(key, {k: v for k, v in fitted.to_record().items() if k != "grid"}, fitted.grid)
+            cache.put(key, fitted.to_record(), fitted.grid)
 
-
-def _packed(grid: np.ndarray) -> dict[str, Any]:
-    """A grid as :meth:`FittedTarget.to_record` holds it."""
-    import base64
-
-    g = np.ascontiguousarray(np.asarray(grid, dtype=bool))
-    return {"shape": list(g.shape), "bits": base64.b64encode(np.packbits(g.ravel()).tobytes()).decode("ascii")}
