@@ -18,7 +18,7 @@ from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
 
 from assemblycomplete.cli.main import main
-from assemblycomplete.pipeline.budget import NotAnalysed, analysed, grace
+from assemblycomplete.pipeline.budget import NotAnalysed, analysed, forget_analyses, grace
 from assemblycomplete.pipeline.hydra_config import REPO
 
 matplotlib.use("Agg")
@@ -84,10 +84,31 @@ def test_before_after_of_5200_bricks_takes_seconds_not_minutes(tmp_path):
 
 def test_the_final_analyses_are_cut_at_the_limit_and_its_grace():
     model = scattered(30)
+    forget_analyses()
     assert isinstance(analysed(model, "stablelego", lambda: 0.0, 5.0), NotAnalysed)
     done = analysed(model, "stablelego", lambda: None, None)
     assert done.stable in (True, False) and len(done.scores) == 30
     assert grace(None) == 0.0 and grace(0.01) == 1.0 and grace(600) == pytest.approx(60.0)
+
+
+def test_an_analysis_of_the_same_structure_is_read_back():
+    """The same structure under the same rule: the same analysis, kept (also when the limit has
+    passed since); another brick key, fewer bricks or another rule: analysed again."""
+    import dataclasses
+
+    forget_analyses()
+    model = scattered(12)
+    first = analysed(model, "stablelego", lambda: None, None)
+    assert analysed(model.copy(), "stablelego", lambda: 0.0, 5.0) is first
+    assert analysed(model, "lower_bound", lambda: None, None) is not first
+    renamed = Assembly(model.grid_size)
+    for i, b in enumerate(model.bricks):
+        renamed.add(dataclasses.replace(b, key="other") if i == 0 else b)
+    assert analysed(renamed, "stablelego", lambda: None, None) is not first
+    assert analysed(scattered(11), "stablelego", lambda: None, None) is not first
+    forget_analyses()
+    again = analysed(model, "stablelego", lambda: None, None)
+    assert again is not first and again.stable == first.stable and len(again.scores) == 12
 
 
 @pytest.fixture

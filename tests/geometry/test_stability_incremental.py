@@ -143,3 +143,21 @@ def test_the_necessary_test_gives_the_same_verdicts():
     assert stair.screened == 1 and screened > 0
     assert stair.collapsing().any()  # the collapse set still comes from StableLego's LP
     assert IncrementalStability(GRID, rule="lower_bound", screen=True).screening is False  # no test of its own
+
+
+def test_the_necessary_test_from_scratch_does_not_stall():
+    """A 179-brick cut tree that does not stand (the completion benchmark's ``tree_6/chunk``):
+    HiGHS's default dual pricing (steepest edge) cycled on its necessary test from scratch
+    (two minutes and more for one test); with Devex pricing and an iteration cap the test
+    refutes it at once. Under a 30 s solver deadline a stall fails here instead of hanging."""
+    from pathlib import Path
+
+    from assemblycomplete.geometry.formats import load
+    from assemblycomplete.geometry.stability.highs import solve_deadline
+    from assemblycomplete.geometry.stability.solve import fixed_loads
+
+    tree = load(Path(__file__).parents[1] / "data" / "stability" / "tree_cut.json")
+    with solve_deadline(30.0):
+        screened = IncrementalStability(tree.grid_size, tree.bricks, loads=fixed_loads(tree), screen=True)
+        assert screened.stable is False and screened.screened == 1
+    assert IncrementalStability(tree.grid_size, tree.bricks, loads=fixed_loads(tree)).stable is False

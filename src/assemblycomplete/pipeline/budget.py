@@ -7,6 +7,8 @@ why the episode ended (``ended``).
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -53,20 +55,49 @@ def grace(limit: float | None) -> float:
     return 0.0 if limit is None else max(GRACE * limit, GRACE_MIN_S)
 
 
+ANALYSES_KEPT = 16
+"""Analyses :func:`analysed` keeps in memory (the most recent): a process that completes one
+input several times (the completion benchmark's options) analyses the input, and a result
+that two runs built alike, once."""
+_ANALYSES: OrderedDict[str, object] = OrderedDict()
+
+
+def forget_analyses() -> None:
+    """Forget the analyses :func:`analysed` keeps."""
+    _ANALYSES.clear()
+
+
+def structure_key(assembly, rule: str) -> str:
+    """What a one-shot analysis depends on (a digest): the rule, the grid, every brick as
+    placed, in build order, with its part and key, and every fixed part's pose and mass."""
+    doc = repr((str(rule), tuple(assembly.grid_size), tuple(assembly.bricks), tuple(f.pose() for f in assembly.fixed)))
+    return hashlib.sha256(doc.encode()).hexdigest()
+
+
 def analysed(assembly, rule: str, remaining: Callable[[], float | None], limit: float | None):
     """The one-shot stability analysis of ``assembly`` within ``remaining()`` seconds (None: no
-    limit; the caller adds the :func:`grace`); :class:`NotAnalysed` when they pass first."""
+    limit; the caller adds the :func:`grace`); :class:`NotAnalysed` when they pass first.
+    An analysis of the same structure under the same rule in this process is read back
+    (:data:`ANALYSES_KEPT`); one cut by the limit is not kept."""
     from assemblycomplete.agents import TimeLimitExceeded, time_limit
     from assemblycomplete.geometry.stability import analyze
     from assemblycomplete.geometry.stability.highs import SolveTimeLimit, solve_deadline
 
+    key = structure_key(assembly, rule)
+    if key in _ANALYSES:
+        _ANALYSES.move_to_end(key)
+        return _ANALYSES[key]
     seconds = remaining()
     why = f"not analysed: the time limit of {limit:g} s passed" if limit is not None else ""
     if seconds is not None and seconds <= 0:
         return NotAnalysed(why)
     try:  # the timer cuts Python code, the solver's own limit an LP solve
         with time_limit(seconds), solve_deadline(seconds):
-            return analyze(assembly, rule=rule)
+            result = analyze(assembly, rule=rule)
     except (TimeLimitExceeded, SolveTimeLimit):
         return NotAnalysed(why)
+    _ANALYSES[key] = result
+    while len(_ANALYSES) > ANALYSES_KEPT:
+        _ANALYSES.popitem(last=False)
+    return result
 

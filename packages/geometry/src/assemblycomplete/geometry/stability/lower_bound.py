@@ -227,6 +227,11 @@ NECESSARY_ITERATIONS = 2000
 about 100 pivots (median) on the big chair's candidates, but HiGHS stalled on one of them (a
 warm re-solve of the feasibility LP that had not ended after two minutes, with primal and with
 dual simplex); a stalled test costs at most this many pivots and the StableLego LP decides."""
+NECESSARY_COLD_ITERATIONS = 20000
+"""Simplex iterations the necessary test's solve from scratch may take before it gives no
+answer. With Devex pricing (:attr:`NecessaryLP.cold_dual_pricing`) a 179-brick tree's test
+took 1364; with the steepest edge that HiGHS chooses by default it had not ended after 50 000
+(a stall: two minutes for one test)."""
 ITERATIONS_UNLIMITED = 2**31 - 1
 """HiGHS's default ``simplex_iteration_limit``."""
 
@@ -244,6 +249,7 @@ class NecessaryLP(LowerBoundLP):
 
     pull_cap = T_LIMIT * (1.0 + NECESSARY_PULL_RTOL)
     warm_strategy = PRIMAL
+    cold_dual_pricing = 1  # Devex: the default steepest edge stalls on some infeasible tests
     # the candidates the test is asked about mostly collapse, and proving that by dual simplex
     # from the previous basis took ~3x the pivots: on the big chair's candidates at its first
     # refusal (354 bricks, 40 candidates) Devex dual 112 ms median (380 pivots), dual steepest
@@ -255,14 +261,15 @@ class NecessaryLP(LowerBoundLP):
 
     def refutes(self) -> bool:
         """True if HiGHS proves the test's LP infeasible: from scratch when the model is mostly
-        new (as :meth:`.GrowingLP.run`), else warm from the previous basis within
-        :data:`NECESSARY_ITERATIONS` simplex iterations. False if it is feasible or the limit
-        is reached first (no answer: the rule's LP decides)."""
+        new (as :meth:`.GrowingLP.run`; within :data:`NECESSARY_COLD_ITERATIONS` simplex
+        iterations), else warm from the previous basis within :data:`NECESSARY_ITERATIONS`.
+        False if it is feasible or the limit is reached first (no answer: the rule's LP
+        decides)."""
         if self.n_cols == 0:
             return self.bal_row.n > 0
         h = self.h
         cold = self.n_rows > 2 * self.rows_solved + 50
-        h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED if cold else NECESSARY_ITERATIONS)
+        h.setOptionValue("simplex_iteration_limit", NECESSARY_COLD_ITERATIONS if cold else NECESSARY_ITERATIONS)
         t0 = time.perf_counter()
         self.solves += 1
         try:
@@ -270,6 +277,6 @@ class NecessaryLP(LowerBoundLP):
         finally:
             h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED)
             self.solve_seconds += time.perf_counter() - t0
-        if found is not None:
+        if found is not None or cold:  # (a capped cold solve: later tests start warm from where it stopped)
             self.rows_solved = self.n_rows
         return found is False

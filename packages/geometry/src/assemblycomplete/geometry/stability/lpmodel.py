@@ -74,6 +74,9 @@ class GrowingLP:
     Subclasses register their bookkeeping arrays with :meth:`_track` so that
     :meth:`truncate` cuts them back together with the model."""
 
+    cold_dual_pricing = -1
+    """HiGHS ``simplex_dual_edge_weight_strategy`` of a cold solve (-1: HiGHS chooses)."""
+
     warm_strategy = DUAL
     """Simplex strategy of a warm re-solve after a push (subclasses choose)."""
 
@@ -201,7 +204,7 @@ class GrowingLP:
         if cold:
             h.clearSolver()
             h.setOptionValue("presolve", "on")
-            h.setOptionValue("simplex_dual_edge_weight_strategy", -1)
+            h.setOptionValue("simplex_dual_edge_weight_strategy", self.cold_dual_pricing)
         simplex(h, strategy=strategy)
         if cold and self.cold_ipm and self.n_rows >= IPM_MIN_ROWS:
             h.setOptionValue("solver", "ipm")  # with crossover: an optimal basis for what follows
