@@ -31,12 +31,12 @@ complete:
   time_limit: 60                                 # seconds per completion (match + set-up + episode); a completion stopped there keeps what it built (timed out)
 
 completion_truth:
-  options:                                       # beside `default` (the pipeline's defaults: fitted, mirror and hypotheses, the evidence only)
+  options:                                       # beside `default` (the pipeline's defaults: fitted, the mirror first, else the hypotheses' agreement, the evidence only)
     library: {complete.target_source: library, complete.evidence: [], complete.beyond_evidence: true}
     fitted: {complete.target_source: fitted, complete.evidence: [], complete.beyond_evidence: true}
-    fitted_evidence_beyond: {complete.target_source: fitted, complete.evidence: [mirror, hypotheses], complete.beyond_evidence: true}
-    mirror_only: {complete.target_source: fitted, complete.evidence: [mirror], complete.beyond_evidence: false}
-    hypotheses_only: {complete.target_source: fitted, complete.evidence: [hypotheses], complete.beyond_evidence: false}
+    union: {agreement.combine: union}
+    mirror_only: {complete.evidence: [mirror]}
+    hypotheses_only: {complete.evidence: [hypotheses]}
 
 table:
   name: completion_truth

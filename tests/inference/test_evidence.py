@@ -107,11 +107,19 @@ def test_mirror_cells_that_the_best_hypothesis_does_not_contradict():
     next_column[27] = True
     assert np.array_equal(ev.mirror, predicted & next_column)  # column 27 touches the query, 28 and 29 do not
     assert ev.contradicted == int((predicted & ~next_column).sum()) > 0
-    # both sources: the agreed cells and the kept mirror cells
+    # both sources together (union): the agreed cells and the kept mirror cells
     extra = whole.copy()
     extra[24:26, 18:20, 9] = True
-    both = combined(half, [extra, extra], planes)
+    both = combined(half, [extra, extra], planes, config=EvidenceConfig(combine="union"))
     assert np.array_equal(both.core, extra) and both.mirror.sum() == predicted.sum()
+    # mirror first (the default): the mirror cells alone where any are kept, the agreement set aside
+    first = combined(half, [extra, extra], planes)
+    assert np.array_equal(first.core, whole) and not first.agreed.any()
+    assert first.set_aside == int((extra & ~whole).sum()) > 0
+    assert first.summary()["combine"] == "mirror_first" and first.summary()["agreed_set_aside"] == first.set_aside
+    # ... and the agreement where the mirror keeps nothing (no plane, or all contradicted)
+    alone = combined(half, [extra, extra], (), sources=("mirror", "hypotheses"))
+    assert np.array_equal(alone.core, extra) and alone.set_aside == 0
 
 
 def test_mirror_evidence_is_the_reflection_outside_the_query():
@@ -142,6 +150,7 @@ def test_summary_is_json():
     ({"share": 0.0}, "share"), ({"share": 1.5}, "share"), ({"share": float("nan")}, "share"),
     ({"share": True}, "share"), ({"share": "1"}, "share"),
     ({"mirror_tolerance": -1}, "mirror_tolerance"), ({"mirror_tolerance": 1.5}, "mirror_tolerance"),
+    ({"combine": "both"}, "combine"), ({"combine": 1}, "combine"),
     ({"mirror_tolerance": True}, "mirror_tolerance"),
 ])
 def test_bad_config_is_refused(kwargs, field):

@@ -116,9 +116,9 @@ def test_an_original_beyond_the_workspace_moves_with_its_query():
 def test_options_and_shards_are_checked():
     cfg = _compose(["experiment=completion_truth"])
     options = ct.options_of(cfg)
-    assert list(options) == ["default", "library", "fitted", "fitted_evidence_beyond", "mirror_only", "hypotheses_only"]
-    assert options["default"] == {} and options["mirror_only"] == {
-        "complete.target_source": "fitted", "complete.evidence": ["mirror"], "complete.beyond_evidence": False}
+    assert list(options) == ["default", "library", "fitted", "union", "mirror_only", "hypotheses_only"]
+    assert options["default"] == {} and options["mirror_only"] == {"complete.evidence": ["mirror"]}
+    assert options["union"] == {"agreement.combine": "union"}
     assert options["library"] == {"complete.target_source": "library", "complete.evidence": [],
                                   "complete.beyond_evidence": True}
     assert list(ct.job_options(cfg)) == list(options)

@@ -11,7 +11,9 @@ sum 1):
   (:func:`mirror_evidence`), less those the best hypothesis (the largest weight, the first on
   ties) contradicts, i.e. those farther than ``mirror_tolerance`` cells (Chebyshev distance, the
   boundary mask's dilation; by default 0: the mirror cells the best hypothesis holds) from its cells;
-* ``core = Q | agreed | mirror``, each part only when its source is asked for.
+* ``core = Q | agreed | mirror``, each part only when its source is asked for; with
+  ``combine="mirror_first"`` (the default) the agreed cells count only where the kept mirror
+  cells are none: the input's own symmetry, where it shows one, before what the hypotheses say.
 """
 
 from __future__ import annotations
@@ -28,6 +30,9 @@ from .symmetry import MirrorPlane, mirrored, occupancy_grid
 
 SOURCES = EVIDENCE_SOURCES
 """The kinds of evidence (the values of the job's ``complete.evidence`` list)."""
+COMBINE_RULES = ("mirror_first", "union")
+"""How the two sources make the core: the mirror cells alone where there are any, else the
+agreed cells; or both together."""
 VOTE_TOLERANCE = 1e-9
 """A cell's weighted vote counts as reaching ``share`` when it is at least ``share - VOTE_TOLERANCE``."""
 
@@ -40,6 +45,8 @@ class EvidenceConfig:
     """The weighted share of the hypotheses a cell needs to be agreed on (1: all of them)."""
     mirror_tolerance: int = 0
     """A mirror cell farther than this many cells (Chebyshev) from the best hypothesis is contradicted (0: outside it)."""
+    combine: str = "mirror_first"
+    """``mirror_first``: the agreed cells count only when no mirror cell is kept; ``union``: both (:data:`COMBINE_RULES`)."""
 
     def __post_init__(self) -> None:
         s = self.share
@@ -51,6 +58,8 @@ class EvidenceConfig:
         if isinstance(t, (bool, np.bool_)) or not isinstance(t, (int, np.integer)) or t < 0:
             raise ValueError(f"EvidenceConfig.mirror_tolerance must be an integer >= 0, got {t!r}")
         object.__setattr__(self, "mirror_tolerance", int(t))
+        if not isinstance(self.combine, str) or self.combine not in COMBINE_RULES:
+            raise ValueError(f"EvidenceConfig.combine must be one of {', '.join(COMBINE_RULES)}, got {self.combine!r}")
 
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -78,6 +87,10 @@ class Evidence:
     """The index of the best hypothesis (the largest weight, the first on ties)."""
     sources: tuple[str, ...]
     share: float
+    combine: str = "union"
+    """The rule that made the core (:data:`COMBINE_RULES`)."""
+    set_aside: int = 0
+    """Cells the hypotheses agree on that the core leaves out (``mirror_first`` with mirror cells kept)."""
     planes: tuple[MirrorPlane, ...] = field(default=())
 
     @property
@@ -94,6 +107,8 @@ class Evidence:
             "weights": [round(w, 6) for w in self.weights],
             "best": self.best,
             "share": self.share,
+            "combine": self.combine,
+            "agreed_set_aside": int(self.set_aside),
             "query_cells": int((self.core & ~self.agreed & ~self.mirror).sum()),
             "core_cells": int(self.core.sum()),
             "added_cells": self.added,
@@ -169,10 +184,14 @@ def combined(query, hypotheses: Sequence, planes: Sequence[MirrorPlane] = (), we
     planes = tuple(planes) if "mirror" in sources else ()
     predicted = mirror_evidence(q, planes)
     kept = predicted & _near(hyps[best], config.mirror_tolerance)
+    set_aside = 0
+    if config.combine == "mirror_first" and kept.any() and agreed.any():
+        set_aside = int((agreed & ~kept).sum())
+        agreed = np.zeros(q.shape, dtype=bool)
     return Evidence(core=q | agreed | kept, votes=votes, agreed=agreed, mirror=kept,
                     contradicted=int(predicted.sum() - kept.sum()), levels=levels,
                     weights=tuple(float(v) for v in w), best=best, sources=sources, share=config.share,
-                    planes=planes)
+                    combine=config.combine, set_aside=set_aside, planes=planes)
 
 
 def agreement(query, hypotheses: Sequence, weights=None, *, config: EvidenceConfig = EvidenceConfig()) -> Evidence:

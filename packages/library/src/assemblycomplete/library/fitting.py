@@ -25,7 +25,7 @@ from assemblycomplete.geometry.assembly import Assembly
 from assemblycomplete.inference.target import target_grid
 
 from .fit_place import TRANSFORM_DECIMALS, Objective, Placer, canonical_transform
-from .fit_result import FittedTarget
+from .fit_result import RECORD_VERSION, FittedTarget
 from .fit_search import Candidate, Search, check_stands
 from .fit_space import ParameterSpace, space_of
 from .generators import GENERATORS
@@ -286,14 +286,15 @@ def fit_key(query: np.ndarray, reference: Any, transform: np.ndarray, config: Fi
             ground: int | None = None, fixed: np.ndarray | None = None) -> str:
     """The sha256 (hex) a fit is stored under: the query grid, the reference
     (:func:`reference_digest`), the transform rounded to :data:`~.fit_place.TRANSFORM_DECIMALS`
-    decimals (as the fit uses it), ``ground``, the fixed cells, every option of ``config`` and
-    :data:`FIT_VERSION`."""
+    decimals (as the fit uses it), ``ground``, the fixed cells, every option of ``config``,
+    :data:`FIT_VERSION` and the record's :data:`~.fit_result.RECORD_VERSION` (a record written
+    in another format is never read back as a hit)."""
     if not isinstance(config, FitConfig):
         raise ValueError(f"config must be a FitConfig, got {type(config).__name__}")
     q, f = _grids(query, fixed)
     t = canonical_transform(transform)
     doc = {
-        "version": FIT_VERSION, "query": _grid_digest(q), "fixed": _grid_digest(f),
+        "version": FIT_VERSION, "record": RECORD_VERSION, "query": _grid_digest(q), "fixed": _grid_digest(f),
         "reference": reference_digest(reference), "ground": None if ground is None else int(ground),
         "transform": [[format(v, f".{TRANSFORM_DECIMALS}f") for v in row] for row in t],
         "config": config.as_dict(),
