@@ -121,3 +121,40 @@ def test_an_episode_cut_by_the_limit_keeps_its_steps_in_the_result_and_the_log(t
     assert log.result["metrics"]["timed_out"] is True
     assert [(b.type, b.x, b.y, b.z, b.ori) for b in log.final_bricks] == \
            [(b.type, b.x, b.y, b.z, b.ori) for b in result.final]
+
+
+def test_a_stage_run_before_in_the_process_is_read_back(monkeypatch):
+    """The same input, target, environment, agent and seed: the stage's episode is read back (no
+    environment opened), the same result and the seconds it took when it ran; a hook, another
+    seed or another environment option runs it again."""
+    from assemblycomplete.env import AssemblyCompleteEnv
+
+    from assemblycomplete.pipeline.stages import forget_episodes
+
+    forget_episodes()
+    opened = []
+
+    class Counting(AssemblyCompleteEnv):
+        def __init__(self, *args, **kwargs):
+            opened.append(1)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr("assemblycomplete.env.AssemblyCompleteEnv", Counting)
+    pick = ("complete.reference=chair_tiny",)
+    first = run_completion(_cfg(*pick))
+    n = len(opened)
+    assert n >= 1
+    again = run_completion(_cfg(*pick))
+    assert len(opened) == n  # read back
+    assert [b for b in again.final.bricks] == [b for b in first.final.bricks]
+    assert again.metrics["bricks_added"] == first.metrics["bricks_added"] > 0
+    assert again.seconds["episode"] == first.seconds["episode"] and again.seconds["target"] == first.seconds["target"]
+    run_completion(_cfg(*pick), on_step=lambda env, rec: None)
+    assert len(opened) == 2 * n  # a hook sees every step: run again
+    run_completion(_cfg(*pick, "seed=1"))
+    assert len(opened) == 3 * n
+    run_completion(_cfg(*pick, "env.alpha=0.7"))
+    assert len(opened) == 4 * n
+    forget_episodes()
+    run_completion(_cfg(*pick))
+    assert len(opened) == 5 * n

@@ -239,23 +239,34 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
                 env_cfg, agent, clock: _Clock, hooks) -> tuple[Any, Assembly, Any, float, float, list[dict]]:
     """The episode towards each of the plan's stage targets in turn, each stage starting from
     what the one before built (:mod:`.target_plan`); the episodes merged into one
-    (:func:`.stages.merge_episodes`), the final structure, the last stage's task, the seconds of
+    (:func:`.stages.merge_episodes`), the final structure, the last stage's task (None if it was
+    read back: a stage that ran before in this process, without hooks, :func:`.stages.kept_episode`), the seconds of
     the set-ups and of the episodes, and a record per stage."""
-    from .stages import merge_episodes
+    from .stages import episode_key, keep_episode, kept_episode, merge_episodes
 
     on_start, on_step, progress = hooks
+    recall = on_start is None and on_step is None and progress is None  # (a hook sees every step: run them)
     current, episodes, records, setup_s, episode_s, task = query, [], [], 0.0, 0.0, None
     for i, stage_target in enumerate(plan.stages):
         stage_cfg = env_cfg
         if plan.stage_names[i] == "evidence":  # only bricks wholly on agreed cells (the boundary rule at 0)
             stage_cfg = dataclasses.replace(env_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
-        task, env, s = _open_env(current, stage_target, truth, input_file, stage_cfg, clock)
-        setup_s += s
-        if i == 0 and on_start is not None and env is not None:
-            t0 = time.perf_counter()
-            on_start(env, task)
-            clock.hooks_s = time.perf_counter() - t0
-        episode, final, s = _run_agent(cfg, env, agent, current, clock, on_step, progress)
+        key = episode_key(current, stage_target, stage_cfg, as_dict(cfg.agent), int(cfg.get("seed", 0))) \
+            if recall else None
+        hit = kept_episode(key) if key is not None else None
+        if hit is not None:  # this stage ran before in this process (another option of the same input)
+            episode, final, s_setup, s = hit
+            setup_s += s_setup
+        else:
+            task, env, s_setup = _open_env(current, stage_target, truth, input_file, stage_cfg, clock)
+            setup_s += s_setup
+            if i == 0 and on_start is not None and env is not None:
+                t0 = time.perf_counter()
+                on_start(env, task)
+                clock.hooks_s = time.perf_counter() - t0
+            episode, final, s = _run_agent(cfg, env, agent, current, clock, on_step, progress)
+            if key is not None:
+                keep_episode(key, episode, final, s_setup, s)
         episode_s += s
         episodes.append(episode)
         records.append({"stage": plan.stage_names[i], "target_cells": int(stage_target.sum()),
@@ -263,7 +274,7 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
         current = final
         if episode.timed_out:
             break
-    current.name = f"{query.name or task.name} completed"
+    current.name = f"{query.name or Path(input_file).stem} completed"
     return merge_episodes(episodes), current, task, setup_s, episode_s, records
 
 
@@ -315,7 +326,8 @@ def run_completion(
             on_start({"env": env, "reference": reference, "task": task, "offset": offset, "agent": _agent_name(agent)})
 
     episode, final, task, target_s, episode_s, stages = _run_stages(
-        cfg, plan, query, truth, input_file, env_cfg, agent, clock, (started, on_step, progress))
+        cfg, plan, query, truth, input_file, env_cfg, agent, clock,
+        (started if on_start is not None else None, on_step, progress))
     target = plan.target
     ended = ended_by(episode, target, final.occupancy)
     # bricks_given: the first bricks are the input (what `assemblycomplete instructions` starts from)
