@@ -4,7 +4,8 @@
 # Boundary tolerance env.tol {0, 1, 2} x similarity rule env.similarity_mask {true, false} x reward
 # env.reward {potential, paper} x 5 inputs = 60 jobs, greedy agent, two at a time through joblib.
 # Matching does not depend on these options: each input is matched once (the match cache in the
-# sweep directory) and the other 11 jobs of that input read it back. The stability mode is off
+# sweep directory) and the other 11 jobs of that input read it back. The target is the paper's (the
+# matched instance as aligned), not the default target plan. The stability mode is off
 # (the LP checks would dominate the sweep's time and are not what is ablated); every result's
 # stability is still analysed. The collector callback writes results/tables/ablation_masks.{md,csv}.
 defaults:
@@ -19,6 +20,9 @@ env:
   stability: "off"
 
 complete:
+  target_source: library   # the paper's target (the matched instance, no evidence stage): the masks and the
+  evidence: []             # reward shape what is built towards it; the evidence stage builds on agreed cells
+  beyond_evidence: true    # only (tolerance 0 there), which leaves these options nothing to change
   jobs: 1
   match_cache: ${hydra:sweep.dir}/match_cache
   progress: false
