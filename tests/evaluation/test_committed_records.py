@@ -54,9 +54,10 @@ def test_a_committed_table_regenerates_from_its_committed_records(experiment, tm
     assert "\n".join(table.markdown(frame)).rstrip() == body.rstrip()
 
 
-JOB_DOCUMENT = ("seconds", "input")
+JOB_DOCUMENT = ("seconds", "input", "fitted")
 """The figures of a completion job's ``metrics.json`` beside its row and its episode metrics: the
-run's seconds per phase (``complete --json``'s) and the input file."""
+run's seconds per phase (``complete --json``'s), the input file and the fitted parameters that
+moved (``complete --json``'s ``fitted``: null without a fitted target, as the paper's target has)."""
 
 
 def test_completion_records_hold_only_the_names_of_the_metrics():
