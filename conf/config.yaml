@@ -52,6 +52,7 @@ complete:
   hypotheses: 3           # with evidence `hypotheses`: the best this many targets of the ranking (the best one included)
   evidence_tol: 0         # with evidence: the boundary rule's tolerance while the agreed cells are built (0: a brick lies wholly on them)
   beyond_evidence: false  # with evidence: after the agreed cells, go on towards the target while the similarity to it improves (false: stop at the evidence)
+  repair: true            # an input that does not stand: take the fewest bricks off, complete, put them back (docs/completion.md); false: only add (the paper)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

@@ -57,6 +57,8 @@ def register(subparsers) -> None:
                    help="the instructions' pictures: auto (LeoCAD where installed; default), leocad, builtin")
     p.add_argument("--bricks-per-step", type=integer(1), default=None, metavar="N",
                    help="added bricks per instruction step (default: a layer at a time)")
+    p.add_argument("--no-repair", action="store_true",
+                   help="an input that does not stand is only added to, never taken apart (the paper's behaviour)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -102,6 +104,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.bricks_per_step={args.bricks_per_step}")
     if args.no_log:
         ov.append("complete.log=false")
+    if args.no_repair:
+        ov.append("complete.repair=false")
     if args.no_progress:
         ov.append("complete.progress=false")
     if args.jobs is not None:
@@ -115,6 +119,7 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline import default_out_dir
     from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
+    from assemblycomplete.pipeline.repair import repair_line
     from assemblycomplete.pipeline.run import complete_and_write
     from assemblycomplete.pipeline.tracking import tracked
 
@@ -148,6 +153,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"  stage {stage['stage']}: {stage['bricks_added']} bricks towards {stage['target_cells']} target cells")
     print(f"  S_com to the reference {m['initial_s_com']:.4f} -> {m['final_s_com']:.4f}, IoU {m['iou']:.4f}; {stable}"
           + ("" if summary["input_stable"] is not False else "; the input itself did not stand"))
+    if result.repair is not None:
+        print("  " + repair_line(result.repair))
     if m.get("truth_s_com") is not None:
         print(f"  against the ground truth: S_com {m['truth_initial_s_com']:.4f} -> {m['truth_s_com']:.4f}, "
               f"IoU {m['truth_initial_iou']:.4f} -> {m['truth_iou']:.4f}")

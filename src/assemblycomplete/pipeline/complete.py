@@ -38,12 +38,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.evaluation.log_records import brick_record
 from assemblycomplete.evaluation.metrics import episode_metrics, verdict
 from assemblycomplete.geometry import Assembly
 from omegaconf import DictConfig
 
 from .budget import analysed, ended_by, grace
 from .complete_config import CompletionError, as_dict, ldraw_library, make_agent, time_limit
+from .repair import Repair, complete_with_repair, repair_enabled
 from .target import Reference, resolve_target
 from .target_plan import TargetPlan, plan_target
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
@@ -74,14 +76,32 @@ class CompletionResult:
     config: dict[str, Any] = field(default_factory=dict)
     plan: TargetPlan | None = None
     """What the target is and the stages the episode ran through (:mod:`.target_plan`)."""
+    repair: Repair | None = None
+    """What the repair of an input that does not stand did (:mod:`.repair`; None: the input stands,
+    or repair is off)."""
 
     @property
     def bricks_given(self) -> int:
         return len(self.input)
 
     @property
+    def removed(self) -> list:
+        """The input's bricks taken off before the completion ([] without a repair by removal)."""
+        return [] if self.repair is None else list(self.repair.removed)
+
+    @property
+    def put_back(self) -> list:
+        """Of those, the ones put back (the last bricks of ``final``)."""
+        return [] if self.repair is None else list(self.repair.put_back)
+
+    @property
+    def bricks_kept(self) -> int:
+        """The input's bricks that stayed in place: the first bricks of ``final``."""
+        return len(self.input) - len(self.removed)
+
+    @property
     def bricks_added(self) -> int:
-        return len(self.final) - len(self.input)
+        return len(self.final) - self.bricks_kept - len(self.put_back)
 
     def summary(self, outputs: dict[str, str] | None = None) -> dict[str, Any]:
         """What ``complete --json`` prints."""
@@ -98,6 +118,9 @@ class CompletionResult:
             "stable": verdict(self.stability),
             "max_score": float(self.stability.max_score),
             "input_stable": verdict(self.input_stability),
+            "repair": None if self.repair is None else {
+                "method": self.repair.method, "repaired": self.repair.repaired, "removed": len(self.removed),
+                "put_back": len(self.put_back)},
             "timed_out": bool(m.get("timed_out", False)),
             "ended": m.get("ended"),
             "time_limit": m.get("time_limit"),
@@ -267,25 +290,28 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
     return merge_episodes(episodes), current, task, setup_s, episode_s, records
 
 
-def _analyse(final: Assembly, query: Assembly, rule: str, clock: _Clock):
+def _analyse(final: Assembly, query: Assembly, rule: str, clock: _Clock, input_stability=None):
     """The one-shot stability analyses of the result and of the input (within the limit's rest
-    and its grace), and the seconds the result's took."""
+    and its grace; the input's unless given), and the seconds the result's took."""
     t0 = time.perf_counter()
     stability = analysed(final, rule, clock.remaining, clock.limit)
     stability_s = time.perf_counter() - t0
-    input_stability = analysed(query, rule, clock.remaining, clock.limit)
+    if input_stability is None:
+        input_stability = analysed(query, rule, clock.remaining, clock.limit)
     return stability, input_stability, stability_s
 
 
 def _measure(query: Assembly, target: np.ndarray, truth: Assembly | None, final: Assembly, episode,
-             reference: Reference, agent, env_cfg, analyses, clock: _Clock, ended: str) -> dict[str, Any]:
+             reference: Reference, agent, env_cfg, analyses, clock: _Clock, ended: str,
+             repair: Repair | None = None) -> dict[str, Any]:
     """The episode's metrics (:func:`assemblycomplete.evaluation.metrics.episode_metrics`)."""
     stability, input_stability = analyses
+    moved = {} if repair is None else {"taken_off": repair.removed, "put_back": len(repair.put_back)}
     return episode_metrics(
         final, target, query, None if truth is None else truth.occupancy, alpha=env_cfg.alpha, beta=env_cfg.beta,
         steps=episode.steps, reference=reference, episode=episode, stability=stability,
         input_stability=input_stability, agent=_agent_name(agent), stability_mode=env_cfg.stability,
-        time_limit=clock.limit, ended=ended,
+        time_limit=clock.limit, ended=ended, **moved,
     )
 
 
@@ -310,24 +336,37 @@ def run_completion(
     plan = plan_target(cfg, query, reference, target)
     plan_s = time.perf_counter() - t0
 
-    def started(env, task) -> None:
-        if on_start is not None:
-            on_start({"env": env, "reference": reference, "task": task, "offset": offset, "agent": _agent_name(agent)})
+    def stages_from(start: Assembly, hooks, removed) -> tuple:
+        def started(env, task) -> None:
+            hooks[0]({"env": env, "reference": reference, "task": task, "offset": offset,
+                      "agent": _agent_name(agent), "removed": list(removed)})
 
-    episode, final, task, target_s, episode_s, stages = _run_stages(
-        cfg, plan, query, truth, input_file, env_cfg, agent, clock, (started, on_step, progress))
+        return _run_stages(cfg, plan, start, truth, input_file, env_cfg, agent, clock,
+                           (started if hooks[0] is not None else None, hooks[1], hooks[2]))
+
+    outcome, input_stability, repair = complete_with_repair(
+        query, stages_from, (on_start, on_step, progress), env_cfg.stability_rule, clock, repair_enabled(cfg))
+    episode, final, task, target_s, episode_s, stages = outcome
     target = plan.target
     ended = ended_by(episode, target, final.occupancy)
-    # bricks_given: the first bricks are the input (what `assemblycomplete instructions` starts from)
-    final.metadata = {"completed_from": input_file, "reference": reference.name, "bricks_given": len(query)}
-    stability, input_stability, stability_s = _analyse(final, query, env_cfg.stability_rule, clock)
+    # bricks_given: the first bricks are the input's that stayed (what `assemblycomplete instructions` starts from)
+    final.metadata = {"completed_from": input_file, "reference": reference.name,
+                      "bricks_given": len(query) - (len(repair.removed) if repair is not None else 0)}
+    stability, input_stability, stability_s = _analyse(final, query, env_cfg.stability_rule, clock, input_stability)
+    if repair is not None:
+        repair.repaired = verdict(stability) is True
+        if repair.removed:
+            final.metadata.update(bricks_taken_off=[brick_record(b) for b in repair.removed],
+                                  bricks_put_back=len(repair.put_back))
     metrics = _measure(query, target, truth, final, episode, reference, agent, env_cfg, (stability, input_stability),
-                       clock, ended)
+                       clock, ended, repair)
     metrics.update(plan.metrics(stages))
+    metrics["repair"] = None if repair is None else repair.summary()
     seconds = {"match": match_s, "fit": plan_s, "target": target_s, "episode": episode_s, "stability": stability_s,
                "total": clock.total()}
     return CompletionResult(
         input_file=input_file, input=query, offset=offset, reference=reference, target=target, truth=truth,
         final=final, episode=episode, agent=metrics["agent"], stability_mode=env_cfg.stability, metrics=metrics,
         stability=stability, input_stability=input_stability, seconds=seconds, config=as_dict(cfg), plan=plan,
+        repair=repair,
     )

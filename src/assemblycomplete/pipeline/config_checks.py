@@ -196,6 +196,9 @@ def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> No
     _check_weights(resolved)
     if job == "complete":
         _check_time_limit(cfg)
+        from .repair import repair_enabled  # (the one reader of complete.repair)
+
+        repair_enabled(cfg)
         from .target_plan import check_plan_options  # (the one reader of the target's options)
 
         check_plan_options(cfg)

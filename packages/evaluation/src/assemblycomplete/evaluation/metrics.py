@@ -212,7 +212,7 @@ def _similarity(grids: dict[str, np.ndarray], alpha: float, beta: float) -> dict
     return out
 
 
-def _grids(final, target, initial, truth, grid_size: Sequence[int] | None) -> dict[str, np.ndarray]:
+def _grids(final, target, initial, truth, grid_size: Sequence[int] | None, taken_off=()) -> dict[str, np.ndarray]:
     parts = {"final": final, "target": target, "initial": initial}
     if truth is not None:
         parts["truth"] = truth
@@ -221,8 +221,9 @@ def _grids(final, target, initial, truth, grid_size: Sequence[int] | None) -> di
     else:
         shape = tuple(int(v) for v in grid_size)
     grids = {k: _grid(v, shape, k) for k, v in parts.items()}
-    if (grids["initial"] & ~grids["final"]).any():
-        raise ValueError("the final structure does not contain every cell of the initial one")
+    kept = grids["initial"] & ~_grid(list(taken_off), shape, "taken_off") if len(taken_off) else grids["initial"]
+    if (kept & ~grids["final"]).any():
+        raise ValueError("the final structure does not contain every cell of the initial one (less those taken off)")
     return grids
 
 
@@ -251,13 +252,15 @@ def _reported(reference, episode, stability, input_stability) -> dict[str, Any]:
 def episode_metrics(final, target, initial, truth=None, *, alpha: float = 0.5, beta: float = 0.5,
                     grid_size: Sequence[int] | None = None, steps: Sequence[object] | None = None,
                     reference=None, episode=None, stability=None, input_stability=None,
-                    **run: Any) -> dict[str, Any]:
+                    taken_off: Sequence[object] = (), put_back: int = 0, **run: Any) -> dict[str, Any]:
     """The metrics of a finished episode: every key of :data:`EPISODE_METRICS`, in its order
     (None where a value is unknown).
 
     ``final`` and ``initial``: an :class:`Assembly`, bricks (:class:`Brick` objects or brick
     records) or occupancy (a boolean grid or ``(n, 3)`` cells); ``target`` and ``truth``
-    (optional): occupancy. ``grid_size`` defaults to the smallest grid holding everything
+    (optional): occupancy. ``taken_off``: the bricks of ``initial`` a repair took off (the final
+    structure need not contain them), ``put_back``: how many of them it put back (the last
+    bricks of ``final``, not counted as added). ``grid_size`` defaults to the smallest grid holding everything
     (an assembly's own grid); grids smaller than it are padded (coordinates keep their
     origin). The final structure must contain the initial one. ``steps``: the placed bricks'
     step records (objects or JSON), for the step count, the refusals (when no ``episode``
@@ -270,9 +273,9 @@ def episode_metrics(final, target, initial, truth=None, *, alpha: float = 0.5, b
     if unknown:
         raise TypeError(f"episode_metrics: unknown metrics {', '.join(unknown)}")
     out: dict[str, Any] = dict.fromkeys(EPISODE_METRICS)
-    out.update(_similarity(_grids(final, target, initial, truth, grid_size), alpha, beta))
+    out.update(_similarity(_grids(final, target, initial, truth, grid_size, taken_off), alpha, beta))
     if _is_bricks(final) and _is_bricks(initial):
-        out.update(bricks_given=len(initial), bricks_added=len(final) - len(initial))
+        out.update(bricks_given=len(initial), bricks_added=len(final) - len(initial) + len(taken_off) - put_back)
     if isinstance(initial, Assembly):
         out.update(fixed_parts=len(initial.fixed), fixed_cells=int(initial.fixed_occupancy.sum()))
     if steps is not None:

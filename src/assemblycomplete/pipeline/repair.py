@@ -1,0 +1,177 @@
+"""Repairing an input that does not stand: take bricks off, complete, put them back.
+
+``complete.repair`` (default true; ``complete --no-repair``: false, the paper's behaviour). An
+input the one-shot stability analysis finds standing is never edited: the run is exactly the
+run without repair. For an input that does not stand, the edits are chosen by one rule
+(docs/completion.md, "Inputs that do not stand"):
+
+1. **Additions alone**: the ordinary completion, which may add supports under collapsing bricks
+   where the target allows (the environment's rule for such an input: no brick collapses that
+   did not collapse before). If its result stands, nothing is taken off.
+2. Else **the fewest bricks taken off** the input so that the rest stands
+   (:func:`assemblycomplete.geometry.stability.removal.fewest_removals`: the smallest set among
+   the collapsing bricks and those hanging on them; ties: the bricks built last first; never a
+   fixed part, a brick a fixed part rests on, or a load block). The completion then runs from
+   what is left (a standing structure, so every placement must keep it standing), and
+3. **the removed bricks are put back** where they were, lowest first, each once its cells are
+   free and the structure stands with it (passes until none more goes back). Those that cannot
+   go back are reported (``not_put_back``): their cells were built over, or nothing holds them.
+
+If no set of bricks that may be taken off makes the input stand, the result of step 1 is kept
+and the repair says so (``repaired: false``).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from assemblycomplete.evaluation.log_records import brick_record
+from assemblycomplete.geometry import Assembly, Brick
+
+from .budget import analysed
+from .complete_config import CompletionError
+
+__all__ = ["Repair", "complete_with_repair", "put_back", "repair_enabled", "repair_line"]
+
+
+@dataclass
+class Repair:
+    """What the repair of an input that does not stand did (``metrics.json``: ``repair``)."""
+
+    collapsing_input: int
+    """Bricks of the input that collapse (the one-shot analysis)."""
+    removed: list[Brick] = field(default_factory=list)
+    """The input's bricks taken off before the completion, in build order."""
+    put_back: list[Brick] = field(default_factory=list)
+    """Of those, the ones put back after it, in the order they went back."""
+    method: str = "additions"
+    """``additions`` (supports alone made it stand, or nothing could), ``removal``."""
+    minimal: bool = True
+    """Whether the removal set is the smallest (the exhaustive search found it)."""
+    repaired: bool = False
+    """Whether the result stands (as the final analysis of the run says)."""
+    checks: int = 0
+    seconds: float = 0.0
+
+    @property
+    def not_put_back(self) -> list[Brick]:
+        back = set(b.pose() for b in self.put_back)
+        return [b for b in self.removed if b.pose() not in back]
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "collapsing_input": self.collapsing_input, "method": self.method, "repaired": self.repaired,
+            "removed": [brick_record(b) for b in self.removed], "put_back": [brick_record(b) for b in self.put_back],
+            "not_put_back": [brick_record(b) for b in self.not_put_back], "minimal": self.minimal,
+            "checks": self.checks, "seconds": self.seconds,
+        }
+
+
+def repair_enabled(cfg) -> bool:
+    """``complete.repair`` (a boolean; anything else is a :class:`CompletionError`)."""
+    value = cfg.complete.get("repair", True)
+    if not isinstance(value, bool):
+        raise CompletionError(f"complete.repair must be true or false, got {value!r}")
+    return value
+
+
+class _Buffered:
+    """The run's hooks held back while an attempt may still be discarded (the episode log of
+    a run shows only the completion it keeps)."""
+
+    def __init__(self, hooks) -> None:
+        self.hooks = hooks
+        self.calls: list[tuple[int, tuple]] = []
+
+    def wrapped(self):
+        on_start, on_step, progress = self.hooks
+        return (None if on_start is None else (lambda *a: self.calls.append((0, a))),
+                None if on_step is None else (lambda *a: self.calls.append((1, a))), progress)
+
+    def replay(self) -> None:
+        for which, args in self.calls:
+            self.hooks[which](*args)
+
+
+def put_back(final: Assembly, removed: list[Brick], rule: str) -> list[Brick]:
+    """Add the ``removed`` bricks back onto ``final`` (in place), lowest first, each where its
+    cells are free and the structure stands with it; passes until none more goes back. The
+    bricks put back, in the order they went."""
+    from assemblycomplete.geometry.stability import analyze
+
+    waiting = sorted(removed, key=lambda b: (b.z, b.pose()))
+    back: list[Brick] = []
+    moved = True
+    while moved and waiting:
+        moved = False
+        for b in list(waiting):
+            if not final.can_add(b):
+                continue
+            final.add(b)
+            if analyze(final, rule=rule).stable:
+                back.append(b)
+                waiting.remove(b)
+                moved = True
+            else:
+                final.pop()
+    return back
+
+
+def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule: str, clock,
+                         enabled: bool) -> tuple[tuple, Any, Repair | None]:
+    """``run(start, hooks, removed)`` (the staged completion from ``start``, the input less the
+    bricks ``removed``) with the repair of the
+    module docstring: ``(the run's result, the input's stability analysis (None: not analysed
+    here), the Repair or None for an input that stands or with repair off)``."""
+    if not enabled:
+        return run(query, hooks, ()), None, None
+    input_res = analysed(query, rule, clock.remaining, clock.limit)
+    if input_res.stable is not False:  # stands (or not analysed): never edited
+        return run(query, hooks, ()), input_res, None
+    t0 = time.perf_counter()
+    buffered = _Buffered(hooks)
+    first = run(query, buffered.wrapped(), ())
+    repair = Repair(collapsing_input=len(input_res.collapsing))
+    outcome = _remove_and_complete(query, run, hooks, rule, clock, first, input_res, repair)
+    if outcome is None:
+        buffered.replay()
+        outcome = first
+    # the repair's own seconds: all but the set-ups and the episodes of the completion it keeps
+    repair.seconds = time.perf_counter() - t0 - outcome[3] - outcome[4]
+    return outcome, input_res, repair
+
+
+def _remove_and_complete(query: Assembly, run, hooks, rule: str, clock, first: tuple, input_res, repair: Repair):
+    """Steps 2 and 3 of the module docstring; None when step 1's result is kept."""
+    from assemblycomplete.geometry.stability.removal import fewest_removals, without
+
+    episode, final = first[0], first[1]
+    if episode.timed_out or analysed(final, rule, clock.remaining, clock.limit).stable is not False:
+        return None  # additions alone made it stand (or the time is up)
+    removal = fewest_removals(query, rule, collapsing=list(input_res.collapsing))
+    if removal is None or not removal.removed:
+        repair.checks = 0 if removal is None else removal.checks
+        return None
+    repair.method, repair.minimal, repair.checks = "removal", removal.minimal, removal.checks
+    repair.removed = [query[i] for i in removal.removed]
+    base = without(query, removal.removed)
+    base.name = query.name
+    outcome = run(base, hooks, tuple(repair.removed))
+    if not outcome[0].timed_out:
+        repair.put_back = put_back(outcome[1], repair.removed, rule)
+    return outcome
+
+
+def repair_line(repair: Repair) -> str:
+    """The summary's line about the repair."""
+    n = repair.collapsing_input
+    head = f"repair: {n} brick{'s' if n != 1 else ''} of the input collapsed; "
+    if repair.method == "additions":
+        return head + ("supports alone made it stand" if repair.repaired else "no brick could be taken off to make it stand")
+    missing = len(repair.not_put_back)
+    return (head + f"took {len(repair.removed)} off{'' if repair.minimal else ' (greedy, not proven fewest)'}, "
+            f"put {len(repair.put_back)} back" + (f", {missing} could not go back" if missing else "")
+            + ("; the result stands" if repair.repaired else "; the result still does not stand"))
