@@ -52,8 +52,9 @@ def instructions_of(result, bricks_per_step: int | None = None) -> Instructions:
     """The building instructions of the result: the input as the given structure, the added
     bricks in steps, each brick in the colour ``completed.ldr`` gives it."""
     final = result.final
-    return Instructions.plan(final, ldraw.brick_colours(final), len(result.input), bricks_per_step=bricks_per_step,
-                             title=final.name or Path(result.input_file).stem)
+    return Instructions.plan(final, ldraw.brick_colours(final), result.bricks_kept, bricks_per_step=bricks_per_step,
+                             title=final.name or Path(result.input_file).stem, taken_off=result.removed,
+                             put_back=len(result.put_back))
 
 
 def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
@@ -88,7 +89,8 @@ def draw_before_after(result, path: Path) -> None:
     before_after(path, given=result.input, final=result.final, target=result.target,
                  input_name=Path(result.input_file).name, reference=result.reference.name,
                  reference_source=result.reference.source, initial_s_com=result.metrics["initial_s_com"],
-                 final_s_com=result.metrics["final_s_com"], stable=verdict(result.stability))
+                 final_s_com=result.metrics["final_s_com"], stable=verdict(result.stability),
+                 taken_off=result.removed, put_back=len(result.put_back))
 
 
 def write_outputs(result, out_dir: str | os.PathLike, *,
@@ -124,7 +126,7 @@ def write_staged(result, stage: Path, out_dir: str | os.PathLike, *,
     opts = dict(instructions or {})
     instr = instructions_of(result, opts.get("bricks_per_step"))
     (stage / "completed.ldr").write_text(
-        ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
+        ldraw.dumps(final, filename="completed.ldr", first_step=max(1, result.bricks_kept)), encoding="utf-8"
     )
     (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
     if instructions is not None:  # the pictures first: the longest part, and the one that may fail

@@ -49,6 +49,8 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
     }
     if task.initial.fixed:
         inp["fixed_cells"] = np.argwhere(task.initial.fixed_occupancy).tolist()
+    if start.get("removed"):  # a repair took these off the input first (pipeline.repair)
+        inp["taken_off"] = [brick_record(b) for b in start["removed"]]
     return {
         "schema": EPISODE_SCHEMA_ID,
         "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -84,6 +86,7 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
             "input_stable": verdict(result.input_stability),
         },
         "seconds": dict(result.seconds),
+        "repair": None if result.repair is None else result.repair.summary(),
     }
 
 

@@ -31,6 +31,8 @@ __all__ = ["before_after", "before_after_sheet", "completion_grid", "similarity_
 
 GREY = (0.62, 0.62, 0.64)
 REFERENCE = (1.0, 0.55, 0.1)
+MOVED = (0.12, 0.12, 0.14)
+"""The bricks a repair took off the input (input panel) and put back (result panel)."""
 
 Panel = tuple[str, "str | os.PathLike | None"]
 """A column title and the episode log to draw (None: the column says there is none)."""
@@ -220,23 +222,32 @@ def _target_panel(ax, target: np.ndarray, final: Assembly) -> int:
 
 def before_after(path: str | os.PathLike, *, given: Assembly, final: Assembly, target: np.ndarray, input_name: str,
                  reference: str, reference_source: str, initial_s_com: float, final_s_com: float,
-                 stable: bool | None) -> None:
+                 stable: bool | None, taken_off: Sequence = (), put_back: int = 0) -> None:
     """A completion's input (``given``), the aligned reference's ``target`` grid and the result
     (``final``, its added bricks coloured) side by side, written as PNG to ``path`` (``stable``
-    None: the result's stability was not analysed)."""
+    None: the result's stability was not analysed). ``taken_off``: the input's bricks a repair
+    took off (dark in the input panel); ``put_back``: how many of them it put back (the last
+    bricks of ``final``, dark in the result panel)."""
     plt = _pyplot()
-    n_given = len(given)
+    off = {b.pose() for b in taken_off}
     fig = plt.figure(figsize=(13.5, 4.8))
     ax = fig.add_subplot(1, 3, 1, projection="3d")
-    draw_assembly(ax, given, colors=[GREY] * n_given, box=final, title=f"input: {input_name} ({n_given} bricks)")
+    moved = f", {len(off)} taken off (dark)" if off else ""
+    draw_assembly(ax, given, colors=[MOVED if b.pose() in off else GREY for b in given], box=final,
+                  title=f"input: {input_name} ({len(given)} bricks{moved})")
+    n_given = len(given) - len(off)
     ax = fig.add_subplot(1, 3, 2, projection="3d")
     k = _target_panel(ax, target, final)
     note = f"\n(drawn simplified: blocks of {k}x{k}x{k} cells)" if k > 1 else ""
     ax.set_title(f"reference: {reference} ({reference_source}), aligned{note}", fontsize=8, pad=0)
     ax = fig.add_subplot(1, 3, 3, projection="3d")
     verdict = {True: "stable", False: "NOT stable", None: "stability not analysed (time limit)"}[stable]
-    draw_assembly(ax, final, colors=_colours(final, n_given), box=final,
-                  title=f"result: +{len(final) - n_given} bricks, S_com {initial_s_com:.3f} -> "
+    colours = _colours(final, n_given)
+    if put_back:
+        colours[len(final) - put_back:] = [MOVED] * put_back
+    back = f", {put_back} put back (dark)" if off else ""
+    draw_assembly(ax, final, colors=colours, box=final,
+                  title=f"result: +{len(final) - n_given - put_back} bricks{back}, S_com {initial_s_com:.3f} -> "
                         f"{final_s_com:.3f}, {verdict}")
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.93, wspace=0.02)
     try:

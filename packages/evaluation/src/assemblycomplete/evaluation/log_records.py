@@ -92,6 +92,8 @@ EPISODE_SCHEMA = _schema(
                 "fixed_cells": {**_CELLS, "description": "cells of the input's fixed parts (foreign LDraw parts), "
                                                           "if it has any"},
                 "stable": {"type": ["boolean", "null"]},
+                "taken_off": {**_BRICKS, "description": "bricks a repair took off the input before the episode "
+                                                        "(an input that did not stand; not among bricks)"},
             },
             "required": ["bricks"],
         },
@@ -174,6 +176,8 @@ RESULT_SCHEMA = _schema(
             },
         },
         "seconds": {"type": "object", "additionalProperties": _NUMBER},
+        "repair": {"type": ["object", "null"], "description": "what the repair of an input that did not stand did: "
+                   "the bricks taken off, put back (the last of bricks) and not put back"},
     },
     ["bricks"],
 )

@@ -11,7 +11,10 @@ writes into a folder (the caller's staging folder, so that nothing is left half 
   as the first), the file LeoCAD draws the pictures from; open it in any LDraw editor to step
   through the same instructions;
 - ``steps.csv`` -- the parts of each step (``step, ldraw_part, description, ldraw_colour,
-  colour_name, count``; step 0 is the given structure);
+  colour_name, count``; step 0 is the given structure). A repaired model's (bricks of the given
+  structure taken off first and put back in the last steps) has a seventh column, ``action``:
+  ``take_off`` (step 0: these come off the given structure first), ``given`` (step 0: what stays),
+  ``add``, ``put_back``;
 - ``parts.csv`` and ``wanted.xml`` -- the total parts list and the BrickLink wanted list
   (:mod:`.parts`).
 
@@ -31,14 +34,14 @@ from pathlib import Path
 
 from assemblycomplete.core.errors import AssemblyError
 from assemblycomplete.core.limits import read_bytes
-from assemblycomplete.geometry import Assembly, formats
+from assemblycomplete.geometry import Assembly, Brick, formats
 from assemblycomplete.geometry.formats import ldraw
 
 from .builtin import render_builtin_steps
 from .colours import colour
 from .leocad import RenderError, find_leocad, render_ldraw_steps
 from .page import instructions_html
-from .parts import PartRow, Piece, fixed_pieces, part_rows, parts_csv, pieces_of, wanted_xml
+from .parts import PartRow, Piece, fixed_pieces, moved_rows, part_rows, parts_csv, pieces_of, wanted_xml
 from .steps import plan_steps
 
 __all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "write_instructions"]
@@ -60,24 +63,43 @@ class Instructions:
     steps: list[int]
     """Bricks per step."""
     title: str = "model"
+    taken_off: list[Brick] = field(default_factory=list)
+    """Bricks of the given structure to take off before the first step (a repaired input)."""
+    taken_off_colours: list[int] = field(default_factory=list)
+    put_back: int = 0
+    """The last this many bricks of ``model`` are taken-off bricks put back (their own last steps)."""
     pieces: list[Piece] = field(init=False)
     fixed: list[Piece] = field(init=False)
 
     def __post_init__(self) -> None:
         self.pieces = pieces_of(self.model, self.colours)
         self.fixed = fixed_pieces(self.model)  # the model's fixed parts: given, in the first picture
+        off = Assembly(self.model.grid_size, self.taken_off)
+        self.taken_off_pieces = pieces_of(off, self.taken_off_colours or ldraw.brick_colours(off))
+
+    @property
+    def moved(self) -> bool:
+        """Whether a repair takes bricks off (and perhaps puts them back)."""
+        return bool(self.taken_off or self.put_back)
 
     @classmethod
     def plan(cls, assembly: Assembly, colours: Sequence[int], n_given: int, *, bricks_per_step: int | None = None,
-             title: str | None = None) -> "Instructions":
-        """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`)."""
-        groups = plan_steps(assembly, n_given, bricks_per_step)
-        order = list(range(n_given)) + [i for g in groups for i in g]
+             title: str | None = None, taken_off: Sequence[Brick] = (), put_back: int = 0) -> "Instructions":
+        """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`).
+        ``taken_off``: bricks of the given structure to take off first (not in ``assembly``);
+        ``put_back``: the last this many bricks of ``assembly`` are taken-off ones going back on,
+        in their own steps after the others (a layer at a time, lowest first)."""
+        n = len(assembly)
+        head = Assembly(assembly.grid_size, assembly.bricks[: n - put_back])
+        groups = plan_steps(head, n_given, bricks_per_step)
         bricks = assembly.bricks
+        back = list(range(n - put_back, n))
+        groups += [[i for i in back if bricks[i].z == z] for z in sorted({bricks[i].z for i in back})]
+        order = list(range(n_given)) + [i for g in groups for i in g]
         model = Assembly(assembly.grid_size, [bricks[i] for i in order], name=assembly.name,
                          category=assembly.category, metadata=dict(assembly.metadata), fixed=assembly.fixed)
         return cls(model, [int(colours[i]) for i in order], n_given, [len(g) for g in groups],
-                   title or assembly.name or "model")
+                   title or assembly.name or "model", taken_off=list(taken_off), put_back=put_back)
 
     def bounds(self) -> list[tuple[int, int]]:
         """``(start, stop)`` brick indices of each step."""
@@ -93,7 +115,18 @@ class Instructions:
         stop = len(self.model) if stop is None else stop
         given = [split and i < self.n_given for i in range(start, stop)]
         fixed = self.fixed if start == 0 else []
-        return part_rows([*fixed, *self.pieces[start:stop]], [split] * len(fixed) + given)
+        rows = part_rows([*fixed, *self.pieces[start:stop]], [split] * len(fixed) + given)
+        if split and self.moved and start == 0 and stop == len(self.model):  # the total: what moved, too
+            rows = moved_rows(rows, self.taken_off_pieces, self.pieces[len(self.model) - self.put_back:])
+        return rows
+
+    def taken_off_rows(self) -> list[PartRow]:
+        """The parts taken off the given structure before the first step."""
+        return part_rows(self.taken_off_pieces, [False] * len(self.taken_off_pieces))
+
+    def is_put_back(self, k: int) -> bool:
+        """Whether step ``k`` (1-based) puts taken-off bricks back."""
+        return self.put_back > 0 and self.bounds()[k - 1][0] >= len(self.model) - self.put_back
 
     def ldraw(self) -> str:
         sizes = ([self.n_given] if self.n_given else []) + self.steps
@@ -102,11 +135,19 @@ class Instructions:
     def steps_csv(self) -> str:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["step", "ldraw_part", "description", "ldraw_colour", "colour_name", "count"])
-        spans = ([(0, (0, self.n_given))] if self.n_given else []) + list(enumerate(self.bounds(), start=1))
-        for k, (a, b) in spans:
-            for r in self.rows(a, b, split=False):
-                w.writerow([k, r.piece.part, r.piece.description, r.piece.colour, colour(r.piece.colour).name, r.total])
+        w.writerow(["step", "ldraw_part", "description", "ldraw_colour", "colour_name", "count"]
+                   + (["action"] if self.moved else []))
+
+        def put(k: int, rows: Sequence[PartRow], action: str) -> None:
+            for r in rows:
+                w.writerow([k, r.piece.part, r.piece.description, r.piece.colour, colour(r.piece.colour).name, r.total]
+                           + ([action] if self.moved else []))
+
+        put(0, self.taken_off_rows(), "take_off")  # (first: what comes off the given structure)
+        if self.n_given:
+            put(0, self.rows(0, self.n_given, split=False), "given")
+        for k, (a, b) in enumerate(self.bounds(), start=1):
+            put(k, self.rows(a, b, split=False), "put_back" if self.is_put_back(k) else "add")
         return buf.getvalue()
 
 
@@ -190,7 +231,10 @@ def write_instructions(instr: Instructions, folder: str | os.PathLike, *, render
     page_steps = [(im, instr.rows(a, b, split=False)) for im, (a, b) in zip(images, instr.bounds())]
     label = {"leocad": "LeoCAD", "builtin": "the built-in renderer (matplotlib)"}[used]
     html = instructions_html(title=instr.title, renderer=label, total=total, start=page_start, steps=page_steps,
-                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size)
+                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size,
+                             taken_off=[f"{p.description} ({colour(p.colour).name}) at stud ({b.x}, {b.y}), layer {b.z}"
+                                        for b, p in zip(instr.taken_off, instr.taken_off_pieces)],
+                             put_back=[k for k in range(1, n_steps + 1) if instr.is_put_back(k)])
     (folder / "instructions.html").write_text(html, encoding="utf-8")
     return {"renderer": used, "steps": n_steps, "files": [*FILES, *([start] if start else []), *images]}
 

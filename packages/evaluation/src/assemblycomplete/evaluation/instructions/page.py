@@ -46,10 +46,13 @@ def _table(rows: Sequence[PartRow], *, split: bool) -> str:
 
 def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], start: tuple[str, Sequence[PartRow]] | None,
                       steps: Sequence[tuple[str, Sequence[PartRow]]], files: Sequence[str],
-                      size: tuple[int, int] = (400, 400)) -> str:
+                      size: tuple[int, int] = (400, 400), taken_off: Sequence[str] = (),
+                      put_back: Sequence[int] = ()) -> str:
     """The page. ``start``: the starting picture and its parts (the given structure), or None;
     ``steps``: (image, parts added) per step; ``files``: the other outputs to link; ``size``:
-    the pictures' width and height in pixels."""
+    the pictures' width and height in pixels. ``taken_off``: a repaired model's bricks to take
+    off the given structure first (one line each, where they are), listed before the start;
+    ``put_back``: the steps (1-based) that put such bricks back on."""
     dims = f'width="{int(size[0])}" height="{int(size[1])}"'
     given = sum(r.given for r in total)
     added = sum(r.added for r in total)
@@ -65,6 +68,11 @@ def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], st
         "<h2>Parts</h2>",
         _table(total, split=True),
     ]
+    if taken_off:
+        out += ['<h2 id="take-off">First: take these bricks off</h2>',
+                "<p>The given structure does not stand as it is. Take these bricks off it before the first "
+                "step; the steps marked <em>put back</em> return them once what holds them is built.</p>",
+                "<ul>" + "".join(f"<li>{escape(t)}</li>" for t in taken_off) + "</ul>"]
     if start is not None:
         image, rows = start
         out += ['<h2 id="start">Start: the given structure</h2>', '<div class="step">',
@@ -75,7 +83,8 @@ def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], st
     for k, (image, rows) in enumerate(steps, start=1):
         n = sum(r.total for r in rows)
         out += [f'<div class="step" id="step-{k}">', f'<img src="{escape(image)}" {dims} alt="step {k}">',
-                f"<div><h3>Step {k} of {len(steps)}</h3><p>add {n} part{'s' if n != 1 else ''}:</p>"
+                f"<div><h3>Step {k} of {len(steps)}</h3><p>{'put back' if k in put_back else 'add'} "
+                f"{n} part{'s' if n != 1 else ''}:</p>"
                 f"{_table(rows, split=False)}</div></div>"]
     if not steps:
         out.append("<p>Nothing to add: the model is the given structure.</p>")

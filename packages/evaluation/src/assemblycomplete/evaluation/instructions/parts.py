@@ -9,7 +9,9 @@ from outside the catalogue that a model carries as fixed, given parts are listed
   parts by number, then load blocks, each by colour:
   ``ldraw_part, description, brick, ldraw_colour, colour_name, bricklink_colour, given, added,
   total`` (``brick``: the catalogue name, empty for other parts; ``bricklink_colour`` empty where
-  the colour has no known BrickLink id).
+  the colour has no known BrickLink id). A repaired model (an input that did not stand, some of
+  its bricks taken off and put back later) has two more columns, ``taken_off`` and ``put_back``
+  (of the given; ``total = given + added - taken_off + put_back``).
 - ``wanted.xml``: BrickLink's XML wanted-list format (``<INVENTORY><ITEM><ITEMTYPE>P</ITEMTYPE>
   <ITEMID>3001</ITEMID><COLOR>5</COLOR><MINQTY>4</MINQTY><CONDITION>X</CONDITION></ITEM>...``,
   no XML declaration, as BrickLink's upload requires). It holds the **added** parts only -- what
@@ -34,7 +36,7 @@ from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 
 from .colours import colour
 
-__all__ = ["CSV_COLUMNS", "Piece", "PartRow", "fixed_pieces", "parts_csv", "part_rows", "pieces_of", "unknown_colours",
+__all__ = ["CSV_COLUMNS", "MOVED_COLUMNS", "Piece", "PartRow", "fixed_pieces", "moved_rows", "parts_csv", "part_rows", "pieces_of", "unknown_colours",
            "wanted_xml"]
 
 CSV_COLUMNS = ("ldraw_part", "description", "brick", "ldraw_colour", "colour_name", "bricklink_colour",
@@ -69,15 +71,36 @@ class Piece:
         return (rank, self.part, self.colour)
 
 
+MOVED_COLUMNS = ("taken_off", "put_back")
+"""The columns a repaired model's parts list adds (:func:`moved_rows`)."""
+
+
 @dataclass(frozen=True)
 class PartRow:
     piece: Piece
     given: int
     added: int
+    taken_off: int = 0
+    """Of the given, how many a repair takes off before the first step."""
+    put_back: int = 0
+    """Of those, how many go back on in the last steps (not counted as added)."""
 
     @property
     def total(self) -> int:
-        return self.given + self.added
+        return self.given + self.added - self.taken_off + self.put_back
+
+
+def moved_rows(rows: Sequence[PartRow], taken_off: Iterable[Piece], put_back: Iterable[Piece]) -> list[PartRow]:
+    """``rows`` of a model whose last bricks ``put_back`` are bricks of the given structure that
+    were taken off (``taken_off``, not in the model): each taken-off piece counts as given and
+    taken off, each put-back piece as put back rather than added."""
+    off, back = Counter(taken_off), Counter(put_back)
+    by = {r.piece: r for r in rows}
+    out = []
+    for k in sorted(set(by) | set(off), key=Piece.sort_key):
+        r = by.get(k, PartRow(k, 0, 0))
+        out.append(PartRow(k, r.given + off[k], r.added - back[k], r.taken_off + off[k], r.put_back + back[k]))
+    return out
 
 
 def _description(name: str) -> str:
@@ -124,11 +147,13 @@ def part_rows(pieces: Iterable[Piece], given: Iterable[bool]) -> list[PartRow]:
 def parts_csv(rows: Sequence[PartRow]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(CSV_COLUMNS)
+    moved = any(r.taken_off or r.put_back for r in rows)  # (a repaired model: two more columns)
+    w.writerow(CSV_COLUMNS + (MOVED_COLUMNS if moved else ()))
     for r in rows:
         c = colour(r.piece.colour)
         w.writerow([r.piece.part, r.piece.description, r.piece.brick or "", r.piece.colour, c.name,
-                    "" if c.bricklink is None else c.bricklink, r.given, r.added, r.total])
+                    "" if c.bricklink is None else c.bricklink, r.given, r.added, r.total]
+                   + ([r.taken_off, r.put_back] if moved else []))
     return buf.getvalue()
 
 
