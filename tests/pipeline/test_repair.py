@@ -1,0 +1,124 @@
+"""Repair in the main job: an input that does not stand loses the fewest bricks, is completed and
+gets them back where they stand; a fixed part is never taken off; a standing input is untouched."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+from assemblycomplete.geometry import Assembly, Brick, formats
+from assemblycomplete.geometry.formats import ldraw
+from assemblycomplete.geometry.stability import analyze
+
+from assemblycomplete.cli.main import main
+from tests.conftest import LDRAW_DATA
+from tests.geometry.test_stability_removal import cantilever, with_plate_on
+
+GRID = (48, 48, 48)
+
+
+def _write(asm: Assembly, path: Path) -> Path:
+    path.write_text(ldraw.dumps(asm), encoding="utf-8")
+    return path
+
+
+def _complete(capsys, src: Path, target: Path, out: Path, *extra: str) -> dict:
+    code = main(["complete", str(src), "--target", str(target), "--json", "--out", str(out), "--no-progress",
+                 "--ldraw-library", str(LDRAW_DATA / "library"), *extra, "--", "env.tol=0"])
+    text, err = capsys.readouterr()
+    assert code == 0, err
+    return json.loads(text)
+
+
+def test_a_collapsing_cantilever_is_repaired_with_the_fewest_removals(tmp_path, capsys):
+    """The arm collapses at its root and the target is the cantilever itself: nothing can be added
+    to hold it, so the tip comes off (the fewest), and its cells are built as far as they stand."""
+    asm = cantilever(8, grid=GRID, x0=10, y0=10)
+    target = asm.copy()
+    src = _write(asm, tmp_path / "cantilever.ldr")
+    tgt = _write(target, tmp_path / "target.ldr")
+    res = _complete(capsys, src, tgt, tmp_path / "o", "--instructions", "--renderer", "builtin")
+    assert res["input_stable"] is False and res["stable"] is True
+    assert res["repair"]["method"] == "removal" and res["repair"]["removed"] == 1  # the fewest: the tip alone
+    o = tmp_path / "o"
+    m = json.loads((o / "metrics.json").read_text())
+    rep = m["metrics"]["repair"]
+    assert rep["repaired"] and rep["minimal"] and rep["removed"] == [{"type": "1x4", "x": 24, "y": 10, "z": 4, "ori": 1}]
+    assert len(rep["put_back"]) + len(rep["not_put_back"]) == 1
+    # the re-imported model stands, and holds the input less what did not go back
+    back = formats.load(o / "completed.ldr")
+    assert analyze(back).stable
+    kept = {b.pose() for b in asm} - {Brick(**r).pose() for r in rep["not_put_back"]}
+    assert kept <= {b.pose() for b in back}
+    assert back.metadata["bricks_given"] == len(asm) - 1 and back.metadata["bricks_taken_off"] == rep["removed"]
+    # the instructions: the removals first
+    steps = list(csv.DictReader((o / "steps.csv").open()))
+    assert steps[0]["action"] == "take_off" and steps[0]["step"] == "0" and steps[0]["ldraw_part"] == "3010"
+    assert [s["action"] for s in steps[1:]].count("take_off") == 0
+    html = (o / "instructions.html").read_text()
+    assert html.index("First: take these bricks off") < html.index("Start: the given structure")
+    parts = list(csv.DictReader((o / "parts.csv").open()))
+    assert sum(int(r["taken_off"]) for r in parts) == 1
+    assert sum(int(r["total"]) for r in parts) == len(back)
+    from assemblycomplete.evaluation.episode_log import read_episode
+
+    log = read_episode(o / "episode.mcap")
+    assert log.episode["input"]["taken_off"] == rep["removed"] and log.result["repair"]["removed"] == rep["removed"]
+
+
+def test_no_repair_keeps_the_papers_behaviour(tmp_path, capsys):
+    asm = cantilever(8, grid=GRID, x0=10, y0=10)
+    src = _write(asm, tmp_path / "cantilever.ldr")
+    res = _complete(capsys, src, src, tmp_path / "o", "--no-repair")
+    assert res["repair"] is None and res["stable"] is False and res["bricks_added"] == 0
+
+
+def test_a_fixed_part_is_never_taken_off(tmp_path, capsys):
+    """A plate (a fixed foreign part) on the cantilever's tip: the tip stays, and so does the plate."""
+    base = cantilever(8, grid=GRID, x0=10, y0=10)
+    asm = with_plate_on(base, base[10])
+    src = _write(asm, tmp_path / "cantilever.ldr")
+    res = _complete(capsys, src, src, tmp_path / "o")
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    rep = m["metrics"]["repair"]
+    tip = {"type": "1x4", "x": 24, "y": 10, "z": 4, "ori": 1}
+    assert res["input_stable"] is False and tip not in rep["removed"]
+    back = formats.load(tmp_path / "o" / "completed.ldr", ldraw_library=str(LDRAW_DATA / "library"))
+    assert [f.pose() for f in back.fixed] == [f.pose() for f in asm.fixed]
+    assert Brick(**tip).pose() in {b.pose() for b in back}
+
+
+@pytest.mark.parametrize("arm", [5])
+def test_a_standing_input_gives_the_same_result_with_repair_on_and_off(tmp_path, capsys, arm):
+    asm = cantilever(arm, grid=GRID, x0=10, y0=10)
+    target = cantilever(arm + 2, grid=GRID, x0=10, y0=10)
+    src = _write(asm, tmp_path / "c.ldr")
+    tgt = _write(target, tmp_path / "t.ldr")
+    on = _complete(capsys, src, tgt, tmp_path / "on")
+    off = _complete(capsys, src, tgt, tmp_path / "off", "--no-repair")
+    assert on["input_stable"] is True and on["repair"] is None and on["bricks_added"] > 0
+    drop = ("seconds", "outputs")
+    assert {k: v for k, v in on.items() if k not in drop} == {k: v for k, v in off.items() if k not in drop}
+    assert (tmp_path / "on" / "completed.ldr").read_bytes() == (tmp_path / "off" / "completed.ldr").read_bytes()
+    m_on, m_off = (json.loads((tmp_path / d / "metrics.json").read_text())["metrics"] for d in ("on", "off"))
+    timing = {"stage_seconds"}
+    assert {k: v for k, v in m_on.items() if k not in timing} == {k: v for k, v in m_off.items() if k not in timing}
+
+
+def test_bricks_go_back_once_what_holds_them_is_built():
+    from assemblycomplete.pipeline.repair import put_back
+
+    asm = cantilever(8)
+    tip = asm[10]
+    built = asm.copy()
+    built.pop()
+    assert put_back(built.copy(), [tip], "stablelego") == []  # nothing holds it yet
+    for z in range(3):  # a pillar under the arm's last brick but one
+        built.add(Brick("1x1", 12, 0, z))
+    done = built.copy()
+    assert put_back(done, [tip], "stablelego") == [tip] and done[len(done) - 1] == tip and analyze(done).stable
+    covered = built.copy()
+    covered.add(Brick("1x2", 14, 0, 4, ori=1))  # the tip's cells built over: it cannot go back
+    assert put_back(covered, [tip], "stablelego") == []
