@@ -12,10 +12,11 @@ Two questions on the one-shot analysis (:func:`.solve.analyze`, one verdict rule
   ground once the collapsing ones are gone: a cantilever's collapse is at its root, its cure
   at its tip). Sizes 1, 2, ... are tried in turn, and within a size the sets in the order of
   the bricks built last first (the bricks a builder would take off first); the first set whose
-  removal leaves a standing structure is the answer. At most ``max_checks`` analyses are spent
-  on the search; beyond that (or with more than ``max_candidates`` candidates) the answer is the
-  greedy one -- take off the collapsing bricks, analyse again, repeat -- and is marked not
-  minimal. None when no set of removable bricks makes it stand (a fixed part rests on a
+  removal leaves a standing structure is the answer. With more than ``max_candidates``
+  candidates only the first that many are searched (the collapsing bricks, then those hanging
+  on them, built last first), and the answer is marked not minimal. At most ``max_checks``
+  analyses are spent on the search; beyond that the answer is the greedy one -- take off the
+  collapsing brick built last, analyse again, repeat -- also marked not minimal. None when no set of removable bricks makes it stand (a fixed part rests on a
   collapsing brick).
 """
 
@@ -113,15 +114,15 @@ def _greedy(assembly: Assembly, rule, keep: np.ndarray, checks: int) -> Removal 
         checks += 1
         if res.stable:
             return Removal(tuple(sorted(gone)), False, checks)
-        collapsing = [left[c] for c in res.collapsing]
-        if any(keep[i] for i in collapsing) or not collapsing:
-            return None
-        gone.update(collapsing)
+        collapsing = [left[c] for c in res.collapsing if not keep[left[c]]]
+        if not collapsing:
+            return None  # (only kept bricks collapse)
+        gone.add(max(collapsing))  # one at a time, the one built last
 
 
 def fewest_removals(assembly: Assembly, rule: str | VerdictRule = "stablelego", *,
                     collapsing: Sequence[int] | None = None, max_candidates: int = 16,
-                    max_checks: int = 400) -> Removal | None:
+                    max_checks: int = 200) -> Removal | None:
     """The fewest bricks to take off ``assembly`` so that the rest stands (see the module
     docstring); ``Removal(())`` when it stands already. ``collapsing``: the bricks the analysis
     of ``assembly`` gives as collapsing, when known (else analysed here)."""
@@ -135,15 +136,16 @@ def fewest_removals(assembly: Assembly, rule: str | VerdictRule = "stablelego", 
     if not collapsing:
         return Removal((), True, checks)
     keep = kept_bricks(assembly)
-    pool = sorted(set(int(i) for i in collapsing) | set(hanging_on(assembly, collapsing)), reverse=True)
-    pool = [i for i in pool if not keep[i]]  # (the bricks built last first)
-    if len(pool) <= max_candidates:
-        for k in range(1, len(pool) + 1):
-            for subset in combinations(pool, k):
-                if checks >= max_checks:
-                    return _greedy(assembly, rule, keep, checks)
-                checks += 1
-                if analyze(without(assembly, subset), rule=rule).stable:
-                    return Removal(tuple(sorted(subset)), True, checks)
-        return _greedy(assembly, rule, keep, checks)  # (none of the candidates' sets: the greedy, or None)
-    return _greedy(assembly, rule, keep, checks)
+    first = sorted(set(int(i) for i in collapsing), reverse=True)  # (the bricks built last first)
+    hanging = sorted(set(hanging_on(assembly, collapsing)) - set(first), reverse=True)
+    pool = [i for i in first + hanging if not keep[i]]
+    exhaustive = len(pool) <= max_candidates
+    pool = pool[:max_candidates]  # (the collapsing bricks, then those hanging on them built last)
+    for k in range(1, len(pool) + 1):
+        for subset in combinations(pool, k):
+            if checks >= max_checks:
+                return _greedy(assembly, rule, keep, checks)
+            checks += 1
+            if analyze(without(assembly, subset), rule=rule).stable:
+                return Removal(tuple(sorted(subset)), exhaustive, checks)
+    return _greedy(assembly, rule, keep, checks)  # (no set of the candidates does it: the greedy, or None)
