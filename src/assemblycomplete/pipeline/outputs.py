@@ -90,7 +90,7 @@ def draw_before_after(result, path: Path) -> None:
                  input_name=Path(result.input_file).name, reference=result.reference.name,
                  reference_source=result.reference.source, initial_s_com=result.metrics["initial_s_com"],
                  final_s_com=result.metrics["final_s_com"], stable=verdict(result.stability),
-                 taken_off=result.removed, put_back=len(result.put_back))
+                 taken_off=getattr(result, "removed", []), put_back=len(getattr(result, "put_back", [])))
 
 
 def write_outputs(result, out_dir: str | os.PathLike, *,
