@@ -52,7 +52,9 @@ complete:
   hypotheses: 3           # with evidence `hypotheses`: the best this many targets of the ranking (the best one included)
   evidence_tol: 0         # with evidence: the boundary rule's tolerance while the agreed cells are built (0: a brick lies wholly on them)
   beyond_evidence: false  # with evidence: after the agreed cells, go on towards the target while the similarity to it improves (false: stop at the evidence)
-  repair: true            # an input that does not stand: take the fewest bricks off, complete, put them back (docs/completion.md); false: only add (the paper)
+  repair: true            # an input that does not stand: take the fewest bricks off (never more than collapse), complete, put them back (docs/completion.md); false: only add (the paper)
+  repair_checks: 32       # the most stability analyses the search for the bricks to take off runs
+  repair_share: 0.2       # and none once it has used this share of the run's seconds so far
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

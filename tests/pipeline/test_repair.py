@@ -14,7 +14,7 @@ from assemblycomplete.geometry.stability import analyze
 
 from assemblycomplete.cli.main import main
 from tests.conftest import LDRAW_DATA
-from tests.geometry.test_stability_removal import cantilever, with_plate_on
+from tests.geometry.test_stability_removal import cantilever, tower_on_tip, with_plate_on
 
 GRID = (48, 48, 48)
 
@@ -66,6 +66,36 @@ def test_a_collapsing_cantilever_is_repaired_with_the_fewest_removals(tmp_path, 
 
     log = read_episode(o / "episode.mcap")
     assert log.episode["input"]["taken_off"] == rep["removed"] and log.result["repair"]["removed"] == rep["removed"]
+
+
+def test_a_house_like_input_is_not_stripped(tmp_path, capsys):
+    """Twelve bricks hang on the one collapsing brick: taking them off would be no repair. Nothing
+    is taken off, the additions-only result is kept, and the summary and metrics.json say why."""
+    asm = tower_on_tip(grid=GRID, x0=10, y0=10)
+    src = _write(asm, tmp_path / "house.ldr")
+    res = _complete(capsys, src, src, tmp_path / "o")
+    assert res["input_stable"] is False and res["stable"] is False
+    assert res["repair"] == {"method": "additions", "repaired": False, "removed": 0, "put_back": 0}
+    rep = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["repair"]
+    assert rep["removed"] == [] and rep["collapsing_input"] == 1
+    assert rep["reason"] == "no set of at most 1 bricks (as many as collapse) makes the rest stand"
+    back = formats.load(tmp_path / "o" / "completed.ldr")
+    assert {b.pose() for b in asm} <= {b.pose() for b in back}
+    from assemblycomplete.pipeline.repair import Repair, repair_line
+
+    assert repair_line(Repair(**{k: rep[k] for k in ("collapsing_input", "method", "reason")})) == (
+        "repair: 1 brick of the input collapsed; nothing taken off: " + rep["reason"])
+
+
+@pytest.mark.parametrize("key,value", [("complete.repair_checks", "0"), ("complete.repair_share", "-1"),
+                                       ("complete.repair", "maybe")])
+def test_bad_repair_settings_are_one_error(tmp_path, capsys, key, value):
+    asm = cantilever(8, grid=GRID, x0=10, y0=10)
+    src = _write(asm, tmp_path / "c.ldr")
+    code = main(["complete", str(src), "--target", str(src), "--out", str(tmp_path / "o"), "--no-progress",
+                 "--", f"{key}={value}"])
+    err = capsys.readouterr().err
+    assert code == 2 and key in err and not (tmp_path / "o").exists()
 
 
 def test_no_repair_keeps_the_papers_behaviour(tmp_path, capsys):

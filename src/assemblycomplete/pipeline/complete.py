@@ -45,7 +45,7 @@ from omegaconf import DictConfig
 
 from .budget import analysed, ended_by, grace
 from .complete_config import CompletionError, as_dict, ldraw_library, make_agent, time_limit
-from .repair import Repair, complete_with_repair, repair_enabled
+from .repair import Repair, complete_with_repair, repair_enabled, repair_limits
 from .target import Reference, resolve_target
 from .target_plan import TargetPlan, plan_target
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
@@ -345,7 +345,8 @@ def run_completion(
                            (started if hooks[0] is not None else None, hooks[1], hooks[2]))
 
     outcome, input_stability, repair = complete_with_repair(
-        query, stages_from, (on_start, on_step, progress), env_cfg.stability_rule, clock, repair_enabled(cfg))
+        query, stages_from, (on_start, on_step, progress), env_cfg.stability_rule, clock, repair_enabled(cfg),
+        repair_limits(cfg))
     episode, final, task, target_s, episode_s, stages = outcome
     target = plan.target
     ended = ended_by(episode, target, final.occupancy)

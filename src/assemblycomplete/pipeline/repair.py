@@ -8,17 +8,22 @@ run without repair. For an input that does not stand, the edits are chosen by on
 1. **Additions alone**: the ordinary completion, which may add supports under collapsing bricks
    where the target allows (the environment's rule for such an input: no brick collapses that
    did not collapse before). If its result stands, nothing is taken off.
-2. Else **the fewest bricks taken off** the input so that the rest stands
+2. Else **the fewest bricks taken off** the input so that the rest stands, **never more than
+   collapse in the input**
    (:func:`assemblycomplete.geometry.stability.removal.fewest_removals`: the smallest set among
    the collapsing bricks and those hanging on them; ties: the bricks built last first; never a
-   fixed part, a brick a fixed part rests on, or a load block). The completion then runs from
-   what is left (a standing structure, so every placement must keep it standing), and
+   fixed part, a brick a fixed part rests on, or a load block). The search is bounded:
+   ``complete.repair_checks`` analyses for the sets, and no analysis starts once it has used
+   ``complete.repair_share`` of the seconds the run had taken until then (match, fit, the
+   first attempt; at least :data:`SEARCH_MIN_S`). The completion then runs from what is left (a standing structure, so every
+   placement must keep it standing), and
 3. **the removed bricks are put back** where they were, lowest first, each once its cells are
    free and the structure stands with it (passes until none more goes back). Those that cannot
    go back are reported (``not_put_back``): their cells were built over, or nothing holds them.
 
-If no set of bricks that may be taken off makes the input stand, the result of step 1 is kept
-and the repair says so (``repaired: false``).
+If no set within the bound makes the input stand (or the search's limits end it first, or a
+brick that must stay collapses), the result of step 1 is kept, nothing is taken off, and the
+repair says why (``reason``; ``repaired: false`` unless step 1's result stands).
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ from assemblycomplete.geometry import Assembly, Brick
 from .budget import analysed
 from .complete_config import CompletionError
 
-__all__ = ["Repair", "complete_with_repair", "put_back", "repair_enabled", "repair_line"]
+__all__ = ["CHECKS", "SHARE", "Repair", "complete_with_repair", "put_back", "repair_enabled", "repair_limits", "repair_line"]
 
 
 @dataclass
@@ -55,6 +60,8 @@ class Repair:
     """Whether the result stands (as the final analysis of the run says)."""
     checks: int = 0
     seconds: float = 0.0
+    reason: str = ""
+    """Why nothing was taken off although step 1's result does not stand ('' otherwise)."""
 
     @property
     def not_put_back(self) -> list[Brick]:
@@ -66,16 +73,40 @@ class Repair:
             "collapsing_input": self.collapsing_input, "method": self.method, "repaired": self.repaired,
             "removed": [brick_record(b) for b in self.removed], "put_back": [brick_record(b) for b in self.put_back],
             "not_put_back": [brick_record(b) for b in self.not_put_back], "minimal": self.minimal,
-            "checks": self.checks, "seconds": self.seconds,
+            "reason": self.reason, "checks": self.checks, "seconds": self.seconds,
         }
 
 
 def repair_enabled(cfg) -> bool:
-    """``complete.repair`` (a boolean; anything else is a :class:`CompletionError`)."""
+    """``complete.repair`` (a boolean; anything else is a :class:`CompletionError`), with the
+    search's limits checked (:func:`repair_limits`)."""
     value = cfg.complete.get("repair", True)
     if not isinstance(value, bool):
         raise CompletionError(f"complete.repair must be true or false, got {value!r}")
+    repair_limits(cfg)
     return value
+
+
+def repair_limits(cfg) -> tuple[int, float]:
+    """``(complete.repair_checks, complete.repair_share)``: the most analyses the search for the
+    sets of bricks to take off runs (an integer >= 1; default :data:`CHECKS`), and the share of
+    the run's seconds until then after which it starts none (a number > 0; default :data:`SHARE`)."""
+    checks = cfg.complete.get("repair_checks", CHECKS)
+    share = cfg.complete.get("repair_share", SHARE)
+    if isinstance(checks, bool) or not isinstance(checks, int) or checks < 1:
+        raise CompletionError(f"complete.repair_checks must be an integer of at least 1, got {checks!r}")
+    if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0 < share < float("inf"):
+        raise CompletionError(f"complete.repair_share must be a number above 0, got {share!r}")
+    return checks, float(share)
+
+
+CHECKS = 32
+"""Default ``complete.repair_checks``."""
+SHARE = 0.2
+"""Default ``complete.repair_share``: the search may add a fifth to the run's seconds."""
+SEARCH_MIN_S = 1.0
+"""The search's time is never cut below this (a run of a fraction of a second, e.g. with
+``--target``, still gets its few analyses)."""
 
 
 class _Buffered:
@@ -121,11 +152,12 @@ def put_back(final: Assembly, removed: list[Brick], rule: str) -> list[Brick]:
 
 
 def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule: str, clock,
-                         enabled: bool) -> tuple[tuple, Any, Repair | None]:
+                         enabled: bool, limits: tuple[int, float] = (CHECKS, SHARE)) -> tuple[tuple, Any, Repair | None]:
     """``run(start, hooks, removed)`` (the staged completion from ``start``, the input less the
     bricks ``removed``) with the repair of the
     module docstring: ``(the run's result, the input's stability analysis (None: not analysed
-    here), the Repair or None for an input that stands or with repair off)``."""
+    here), the Repair or None for an input that stands or with repair off)``. ``limits``:
+    :func:`repair_limits`."""
     if not enabled:
         return run(query, hooks, ()), None, None
     input_res = analysed(query, rule, clock.remaining, clock.limit)
@@ -135,7 +167,7 @@ def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule
     buffered = _Buffered(hooks)
     first = run(query, buffered.wrapped(), ())
     repair = Repair(collapsing_input=len(input_res.collapsing))
-    outcome = _remove_and_complete(query, run, hooks, rule, clock, first, input_res, repair)
+    outcome = _remove_and_complete(query, run, hooks, (rule, limits), clock, first, input_res, repair)
     if outcome is None:
         buffered.replay()
         outcome = first
@@ -144,18 +176,34 @@ def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule
     return outcome, input_res, repair
 
 
-def _remove_and_complete(query: Assembly, run, hooks, rule: str, clock, first: tuple, input_res, repair: Repair):
+def _deadline(clock, share: float) -> float:
+    """When the search starts no more analyses: ``share`` of the run's seconds so far (at least
+    :data:`SEARCH_MIN_S`) from now, and never past the time limit."""
+    now = time.perf_counter()
+    left = clock.left()
+    return now + min(max(share * clock.total(), SEARCH_MIN_S), float("inf") if left is None else left)
+
+
+def _remove_and_complete(query: Assembly, run, hooks, settings, clock, first: tuple, input_res, repair: Repair):
     """Steps 2 and 3 of the module docstring; None when step 1's result is kept."""
     from assemblycomplete.geometry.stability.removal import fewest_removals, without
 
+    rule, (max_checks, share) = settings
     episode, final = first[0], first[1]
-    if episode.timed_out or analysed(final, rule, clock.remaining, clock.limit).stable is not False:
-        return None  # additions alone made it stand (or the time is up)
-    removal = fewest_removals(query, rule, collapsing=list(input_res.collapsing))
-    if removal is None or not removal.removed:
-        repair.checks = 0 if removal is None else removal.checks
+    if episode.timed_out:
+        repair.reason = "the time limit passed"
         return None
-    repair.method, repair.minimal, repair.checks = "removal", removal.minimal, removal.checks
+    stands = analysed(final, rule, clock.remaining, clock.limit).stable
+    if stands is not False:  # additions alone made it stand (or the time is up)
+        repair.reason = "" if stands else "the time limit passed"
+        return None
+    removal = fewest_removals(query, rule, collapsing=list(input_res.collapsing), max_checks=max_checks,
+                              deadline=_deadline(clock, share))
+    repair.checks = removal.checks
+    if not removal.found or not removal.removed:
+        repair.reason = removal.why()
+        return None
+    repair.method, repair.minimal = "removal", removal.minimal
     repair.removed = [query[i] for i in removal.removed]
     base = without(query, removal.removed)
     base.name = query.name
@@ -170,7 +218,8 @@ def repair_line(repair: Repair) -> str:
     n = repair.collapsing_input
     head = f"repair: {n} brick{'s' if n != 1 else ''} of the input collapsed; "
     if repair.method == "additions":
-        return head + ("supports alone made it stand" if repair.repaired else "no brick could be taken off to make it stand")
+        return head + ("supports alone made it stand" if repair.repaired
+                       else f"nothing taken off: {repair.reason or 'no brick could be taken off to make it stand'}")
     missing = len(repair.not_put_back)
     return (head + f"took {len(repair.removed)} off{'' if repair.minimal else ' (greedy, not proven fewest)'}, "
             f"put {len(repair.put_back)} back" + (f", {missing} could not go back" if missing else "")
