@@ -13,7 +13,10 @@ files under ``conf/`` hold only the wiring and what differs:
   ``matching`` section, the matching benchmark's query sets (:data:`.matching.QUERY_SETS`) and
   :func:`.matching.run`'s ``shard`` / ``shards`` defaults; the ``completion_truth`` section, the
   same query sets, :func:`.completion_truth_job.run_shard`'s ``shard`` / ``shards`` defaults, every
-  option in turn (``option: null``) and one option, ``default``, that overrides nothing.
+  option in turn (``option: null``) and one option, ``default``, that overrides nothing; the
+  ``repair_bench`` section, the repair benchmark's query sets (:data:`.repair_queries.REPAIR_SETS`),
+  :func:`.repair_queries.repair_queries`' prefix settings and :func:`.repair_job.run_shard`'s
+  ``shard`` / ``shards`` defaults.
 
 A Hydra plugin module registers them in every process that composes the config
 (``hydra_plugins/assemblycomplete_protocols``, in the root distribution).
@@ -62,6 +65,16 @@ def completion_truth_node() -> dict[str, Any]:
             "options": {"default": {}}}
 
 
+def repair_bench_node() -> dict[str, Any]:
+    """The ``repair_bench`` section's defaults: every query set, the prefixes' settings, all the
+    queries (one shard)."""
+    from .repair_job import run_shard
+    from .repair_queries import REPAIR_SETS, repair_queries
+
+    return {"query_sets": list(REPAIR_SETS), **defaults_of(repair_queries, ("prefix_every", "prefix_draws")),
+            **defaults_of(run_shard, ("shard", "shards"))}
+
+
 def register_configs() -> None:
     """Store the nodes above in Hydra's ``ConfigStore`` (again: the same nodes)."""
     from hydra.core.config_store import ConfigStore
@@ -69,5 +82,6 @@ def register_configs() -> None:
     store = ConfigStore.instance()
     store.store(group="trial", name="table2_protocol", node=trial_node(), provider="assemblycomplete")
     store.store(group="library", name="load_library", node=library_node(), provider="assemblycomplete")
-    store.store(name="protocols_defaults", node={"matching": matching_node(), "completion_truth": completion_truth_node()},
+    store.store(name="protocols_defaults", node={"matching": matching_node(), "completion_truth": completion_truth_node(),
+                                                    "repair_bench": repair_bench_node()},
                 provider="assemblycomplete")

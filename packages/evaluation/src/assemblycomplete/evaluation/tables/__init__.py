@@ -3,7 +3,7 @@
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
-``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``). :data:`TABLES` names
+``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``, ``repair``). :data:`TABLES` names
 every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
@@ -17,6 +17,7 @@ from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, ren
 from .completion_truth import COMPLETION_TRUTH
 from .matching import MATCHING
 from .missing_features import MISSING_FEATURES
+from .repair import REPAIR
 from .table1 import TABLE1
 from .table3 import TABLE3
 
@@ -59,3 +60,4 @@ register(MISSING_FEATURES)
 register(ABLATION_MASKS)
 register(AGENTS_TABLE)
 register(COMPLETION_TRUTH)
+register(REPAIR)

@@ -1,0 +1,220 @@
+"""The repair benchmark: inputs that do not stand, completed with repair off and on.
+
+Each job of the multirun (``experiments/repair.py``) completes a shard of the benchmark's
+queries (``src/assemblycomplete/protocols/repair_queries.py``: the label-free and foreign cuts
+of the matching benchmark that do not stand, random build-order prefixes of library objects that
+do not stand) twice, ``complete.repair=false`` and ``true``, and records one row per query in
+``by_query`` (``src/assemblycomplete/protocols/repair_job.py``: the query, the bricks that
+collapse in it; per completion whether the result stands, its collapsing bricks, IoU and
+``S_com`` to the original, seconds; the repair's method, the bricks taken off and put back, why
+nothing was taken off, the analyses and seconds it spent). The table gives per query set the
+share of results that stand without and with repair, the bricks that collapse, are taken off
+and put back, the similarity to the original, the time; the project's targets, met or missed;
+how the repairs ended; then every query.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .builder import Table, load_jobs
+from .completion import COMPLETION_PACKAGES
+
+__all__ = ["REPAIR", "TARGETS", "repair_frame", "repair_markdown", "repair_summary"]
+
+SETS = ("cuts", "foreign", "prefixes")
+"""The query sets in table order (others follow by name)."""
+TARGETS = {"stands": 0.95, "time_share": 0.20}
+"""The project's targets with repair on: at least 95 % of the inputs that do not stand end as a
+standing structure; on average no more bricks taken off than collapse in the input; the repair
+adds at most 20 % to the completion's time (its seconds over those of the run without repair,
+averaged over the queries)."""
+SECONDS = ("off_seconds_total", "on_seconds_total", "repair_seconds")
+
+
+def repair_frame(sweep_dir) -> pd.DataFrame:
+    """The rows of every job's ``by_query`` (the last one of a query seen twice), by query set
+    and query."""
+    rows = []
+    for name, data in load_jobs(sweep_dir):
+        by_query = data.get("by_query")
+        if not isinstance(by_query, dict):
+            raise ValueError(f"{sweep_dir}: job {name} has no by_query rows (not a repair multirun?)")
+        rows.extend(by_query.values())
+    if not rows:
+        raise FileNotFoundError(f"{sweep_dir}: no repair rows in */metrics.json")
+    frame = pd.DataFrame(rows).drop_duplicates(subset=["query_set", "query"], keep="last")
+    order = {s: i for i, s in enumerate(SETS)}
+    key = frame["query_set"].map(lambda s: (order.get(s, len(SETS)), s))
+    return frame.assign(_k=key).sort_values(["_k", "query"], kind="stable").drop(columns="_k").reset_index(drop=True)
+
+
+def _true(values: pd.Series) -> pd.Series:
+    return values.map(lambda v: isinstance(v, (bool, np.bool_)) and bool(v))
+
+
+def _mean(values: pd.Series) -> float | None:
+    v = pd.to_numeric(values, errors="coerce").dropna()
+    return float(v.mean()) if len(v) else None
+
+
+def repair_summary(g: pd.DataFrame) -> dict[str, float | int | None]:
+    """The figures of a group of rows (queries that ran both ways; ``errors``: those that did not)."""
+    ran = g[g["off_error"].isna() & g["on_error"].isna()]
+    share = pd.to_numeric(ran["repair_seconds"], errors="coerce") / pd.to_numeric(ran["off_seconds_total"], errors="coerce")
+    out: dict[str, float | int | None] = {
+        "queries": len(g), "errors": len(g) - len(ran),
+        "stands_off_n": int(_true(ran["off_stable"]).sum()), "stands_on_n": int(_true(ran["on_stable"]).sum()),
+        "removal_n": int((ran["repair_method"] == "removal").sum()),
+        "time_share": _mean(share),
+        "seconds_off": float(pd.to_numeric(ran["off_seconds_total"]).median()) if len(ran) else None,
+    }
+    for key in ("collapsing_input", "off_collapsing", "on_collapsing", "repair_removed", "repair_put_back",
+                "repair_not_put_back", "truth_initial_iou", "off_truth_iou", "on_truth_iou", "truth_initial_s_com",
+                "off_truth_s_com", "on_truth_s_com", "repair_seconds"):
+        out[key] = _mean(ran[key])
+    return out
+
+
+def _pct(n: int, d: int) -> str:
+    return "-" if not d else f"{100.0 * n / d:.1f} %"
+
+
+def _num(v: float | None, digits: int = 2) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
+def _sets(rows: pd.DataFrame) -> list[str]:
+    present = set(rows["query_set"])
+    return [s for s in SETS if s in present] + sorted(present - set(SETS))
+
+
+def _summary_line(label: str, m: dict) -> str:
+    n = m["queries"] - m["errors"]
+    share = "-" if m["time_share"] is None else f"{100 * m['time_share']:.1f} %"
+    return (f"| {label} | {m['queries']} | {_pct(m['stands_off_n'], n)} | {_pct(m['stands_on_n'], n)} | "
+            f"{_num(m['collapsing_input'])} | {_num(m['off_collapsing'])} → {_num(m['on_collapsing'])} | "
+            f"{_num(m['repair_removed'])} | {_num(m['repair_put_back'])} | {_num(m['repair_not_put_back'])} | "
+            f"{_num(m['truth_initial_iou'], 3)} → {_num(m['off_truth_iou'], 3)} / {_num(m['on_truth_iou'], 3)} | "
+            f"{_num(m['truth_initial_s_com'], 3)} → {_num(m['off_truth_s_com'], 3)} / {_num(m['on_truth_s_com'], 3)} | "
+            f"{_num(m['seconds_off'], 1)} | {_num(m['repair_seconds'])} ({share}) | "
+            f"{m['errors']} |")
+
+
+def _summary_lines(rows: pd.DataFrame) -> list[str]:
+    lines = ["| Query set | Queries | Result stands: off | on | Collapsing in the input (mean) | "
+             "Collapsing in the result: off → on | Taken off | Put back | Not put back | "
+             "IoU to the original: query → off / on | S_com to the original: query → off / on | "
+             "Seconds, off (median) | Repair's seconds (mean; share of off) | Errors |",
+             "|---|" + "---|" * 13]
+    sets = _sets(rows)
+    for s in sets:
+        lines.append(_summary_line(s, repair_summary(rows[rows["query_set"] == s])))
+    if len(sets) > 1:
+        lines.append(_summary_line("all", repair_summary(rows)))
+    return lines
+
+
+def _target_lines(rows: pd.DataFrame) -> list[str]:
+    m = repair_summary(rows)
+    n = m["queries"] - m["errors"]
+    stands = m["stands_on_n"]
+    need = TARGETS["stands"]
+    stand_cell = f"{stands} of {n} ({_pct(stands, n)}): " + ("met" if n and 100 * stands >= round(100 * need) * n
+                                                            else "missed")
+    removed, collapse = m["repair_removed"], m["collapsing_input"]
+    removed_cell = ("-" if removed is None or collapse is None else
+                    f"{removed:.2f} taken off, {collapse:.2f} collapse: " + ("met" if removed <= collapse else "missed"))
+    share = m["time_share"]
+    time_cell = "-" if share is None else f"{100 * share:.1f} %: " + ("met" if share <= TARGETS["time_share"] else "missed")
+    return ["| Target (repair on, every query) | Result |", "|---|---|",
+            f"| ≥ 95 % of the inputs end standing | {stand_cell} |",
+            f"| On average no more bricks taken off than collapse in the input | {removed_cell} |",
+            f"| The repair adds ≤ 20 % to the completion's time (mean of its seconds over the run's without repair) | {time_cell} |"]
+
+
+def _ending_lines(rows: pd.DataFrame) -> list[str]:
+    ran = rows[rows["off_error"].isna() & rows["on_error"].isna()]
+    lines = ["| How the repair ended | Queries | Result stands |", "|---|---|---|"]
+    reasons = ran["repair_reason"].fillna("").map(str)
+    groups = [("supports alone (nothing taken off)", (ran["repair_method"] == "additions") & (reasons == "")),
+              ("bricks taken off, completed, put back", ran["repair_method"] == "removal")]
+    groups += [(f"nothing taken off: {r}", (ran["repair_method"] == "additions") & (reasons == r))
+               for r in sorted(set(reasons) - {""})]
+    for label, sel in groups:
+        g = ran[sel]
+        if len(g):
+            lines.append(f"| {label} | {len(g)} | {int(_true(g['on_stable']).sum())} |")
+    return lines
+
+
+def _cell(v, digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and np.isnan(v)):
+        return "-"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{digits}f}"
+    return str(v).replace("|", "/")
+
+
+def _query_lines(rows: pd.DataFrame) -> list[str]:
+    lines = ["| Query | Set | How | Bricks | Collapse | Off: stands (collapsing) | On: stands (collapsing) | "
+             "Method | Off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for _, r in rows.iterrows():
+        if r["off_error"] is not None or r["on_error"] is not None:
+            lines.append(f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | error: "
+                         f"{_cell(r['off_error'] or r['on_error'])} |" + " |" * 8)
+            continue
+        lines.append(
+            f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_cell(r['collapsing_input'])} | "
+            f"{_cell(r['off_stable'])} ({_cell(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_cell(r['on_collapsing'])}) | "
+            f"{_cell(r['repair_method'])} | {_cell(r['repair_removed'])} / {_cell(r['repair_put_back'])} | "
+            f"{_cell(r['truth_initial_iou'])} → {_cell(r['off_truth_iou'])} / {_cell(r['on_truth_iou'])} | "
+            f"{_cell(r['truth_initial_s_com'])} → {_cell(r['off_truth_s_com'])} / {_cell(r['on_truth_s_com'])} | "
+            f"{_cell(r['off_seconds_total'], 1)} | {_cell(r['repair_seconds'], 2)} |")
+    return lines
+
+
+def repair_markdown(rows: pd.DataFrame) -> list[str]:
+    """The table (see the module docstring)."""
+    return [
+        "# Repair of inputs that do not stand",
+        "",
+        "Inputs whose one-shot stability analysis finds bricks that collapse: the label-free cuts and the foreign",
+        "cuts of the matching benchmark that do not stand, and random build-order prefixes of library objects that",
+        "do not stand (seeded). Each completed end to end (`assemblycomplete complete`: the best library match, the",
+        "query's family left out, greedy agent, lazy stability mode) with repair off (`--no-repair`, the paper's",
+        "behaviour: only bricks are added) and on (the default: supports first, else the fewest bricks taken off,",
+        "never more than collapse, then put back; docs/completion.md, \"Inputs that do not stand\"), and compared",
+        "with the complete original. Means are over the queries that ran both ways. A result stands when its",
+        "one-shot stability analysis says so. Protocol: `src/assemblycomplete/protocols/repair_queries.py`,",
+        "`repair_job.py`.",
+        "",
+        *_summary_lines(rows),
+        "",
+        "The targets:",
+        "",
+        *_target_lines(rows),
+        "",
+        *_ending_lines(rows),
+        "",
+        "Every query (IoU and S_com to the original; off / on):",
+        "",
+        *_query_lines(rows),
+        "",
+    ]
+
+
+REPAIR = Table(
+    name="repair",
+    frame=repair_frame,
+    markdown=repair_markdown,
+    packages=COMPLETION_PACKAGES,
+    detail=" (each job's queries and originals in `<job>/queries/`, its completions in `<job>/completions/`)",
+    csv_drop=SECONDS,
+    description="inputs that do not stand, completed with repair off and on: standing, bricks moved, IoU and S_com",
+)
+"""From a multirun of ``experiments/repair.py experiment=repair``."""
