@@ -115,6 +115,7 @@ def test_the_table_gives_the_shares_and_the_targets(tmp_path):
     assert (m["queries"], m["stands_off_n"], m["stands_on_n"], m["removal_n"]) == (4, 1, 3, 1)
     assert m["repair_removed"] == pytest.approx(0.5) and m["collapsing_input"] == pytest.approx(2.0)
     assert m["time_share"] == pytest.approx((0.1 + 0.3 + 0.1 + 0.2) / 4, abs=1e-12)
+    assert m["analysed_n"] == 4 and m["off_collapsing"] == pytest.approx(1.25) and m["on_collapsing"] == pytest.approx(0.5)
     text = "\n".join(get_table("repair").markdown(frame))
     assert "| ≥ 95 % of the inputs end standing | 3 of 4 (75.0 %): missed |" in text
     assert "0.50 taken off, 2.00 collapse: met" in text and "17.5 %: met" in text
@@ -129,3 +130,16 @@ def test_a_sweep_of_other_jobs_is_refused(tmp_path):
     (tmp_path / "0" / "metrics.json").write_text(json.dumps({"per_query": []}), encoding="utf-8")
     with pytest.raises(ValueError, match="by_query"):
         repair_frame(tmp_path)
+
+
+def test_a_result_not_analysed_has_no_collapse_count(tmp_path):
+    """A run stopped by the time limit before the result's analysis: its collapsing bricks are
+    unknown (not 0), and the means of the results' collapses leave the query out."""
+    late = _run(None, 0, 0.6)
+    row = query_row(_query("e/side"), {"off": late, "on": _run(False, 3, 0.6, _repair("additions", 0, 0))})
+    assert row["off_collapsing"] is None and row["on_collapsing"] == 3
+    row["off_collapsing"] = 0  # (as a row written before the rule: the table's frame applies it too)
+    frame = repair_frame(_sweep(tmp_path, [[row]]))
+    assert frame["off_collapsing"].tolist() == [None]
+    m = repair_summary(frame)
+    assert m["analysed_n"] == 0 and m["off_collapsing"] is None and m["on_collapsing"] is None

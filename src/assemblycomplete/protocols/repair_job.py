@@ -45,7 +45,7 @@ RUN_FIELDS: dict[str, str] = {
     "error": "the pipeline's error (None: it ran)",
     "reference": "the matched library object",
     "stable": "the result stands (one-shot analysis; None: not analysed in the time limit)",
-    "collapsing": "bricks of the result that collapse",
+    "collapsing": "bricks of the result that collapse (None: not analysed)",
     "truth_iou": "voxel IoU of the result with the original",
     "truth_s_com": "S_com(result, original)",
     "bricks_added": "bricks the completion placed (put-back bricks not counted)",
@@ -83,6 +83,8 @@ def query_row(tq: TruthQuery, runs: Mapping[str, dict[str, Any]]) -> dict[str, A
     for name, r in runs.items():
         for k in RUN_FIELDS:
             row[f"{name}_{k}"] = _count(r.get(k)) if k == "collapsing" else r.get(k)
+        if r.get("stable") is None:  # (not analysed in the time limit: nothing is known to collapse or not)
+            row[f"{name}_collapsing"] = None
         if r.get("error") is None:
             row.update(collapsing_input=_count(r.get("input_collapsing")),
                        truth_initial_iou=r.get("truth_initial_iou"), truth_initial_s_com=r.get("truth_initial_s_com"))

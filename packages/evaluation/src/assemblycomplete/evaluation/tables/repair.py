@@ -45,6 +45,9 @@ def repair_frame(sweep_dir) -> pd.DataFrame:
     if not rows:
         raise FileNotFoundError(f"{sweep_dir}: no repair rows in */metrics.json")
     frame = pd.DataFrame(rows).drop_duplicates(subset=["query_set", "query"], keep="last")
+    for run in ("off", "on"):  # a result not analysed in the time limit: its collapsing bricks are unknown
+        unknown = frame[f"{run}_stable"].isna()
+        frame[f"{run}_collapsing"] = frame[f"{run}_collapsing"].astype(object).where(~unknown, None)
     order = {s: i for i, s in enumerate(SETS)}
     key = frame["query_set"].map(lambda s: (order.get(s, len(SETS)), s))
     return frame.assign(_k=key).sort_values(["_k", "query"], kind="stable").drop(columns="_k").reset_index(drop=True)
@@ -70,7 +73,9 @@ def repair_summary(g: pd.DataFrame) -> dict[str, float | int | None]:
         "time_share": _mean(share),
         "seconds_off": float(pd.to_numeric(ran["off_seconds_total"]).median()) if len(ran) else None,
     }
-    for key in ("collapsing_input", "off_collapsing", "on_collapsing", "repair_removed", "repair_put_back",
+    both = ran[ran["off_stable"].notna() & ran["on_stable"].notna()]  # (the results' collapses: where both analysed)
+    out.update(analysed_n=len(both), off_collapsing=_mean(both["off_collapsing"]), on_collapsing=_mean(both["on_collapsing"]))
+    for key in ("collapsing_input", "repair_removed", "repair_put_back",
                 "repair_not_put_back", "truth_initial_iou", "off_truth_iou", "on_truth_iou", "truth_initial_s_com",
                 "off_truth_s_com", "on_truth_s_com", "repair_seconds"):
         out[key] = _mean(ran[key])
@@ -94,7 +99,7 @@ def _summary_line(label: str, m: dict) -> str:
     n = m["queries"] - m["errors"]
     share = "-" if m["time_share"] is None else f"{100 * m['time_share']:.1f} %"
     return (f"| {label} | {m['queries']} | {_pct(m['stands_off_n'], n)} | {_pct(m['stands_on_n'], n)} | "
-            f"{_num(m['collapsing_input'])} | {_num(m['off_collapsing'])} → {_num(m['on_collapsing'])} | "
+            f"{_num(m['collapsing_input'])} | {_num(m['off_collapsing'])} → {_num(m['on_collapsing'])} ({m['analysed_n']}) | "
             f"{_num(m['repair_removed'])} | {_num(m['repair_put_back'])} | {_num(m['repair_not_put_back'])} | "
             f"{_num(m['truth_initial_iou'], 3)} → {_num(m['off_truth_iou'], 3)} / {_num(m['on_truth_iou'], 3)} | "
             f"{_num(m['truth_initial_s_com'], 3)} → {_num(m['off_truth_s_com'], 3)} / {_num(m['on_truth_s_com'], 3)} | "
@@ -104,7 +109,7 @@ def _summary_line(label: str, m: dict) -> str:
 
 def _summary_lines(rows: pd.DataFrame) -> list[str]:
     lines = ["| Query set | Queries | Result stands: off | on | Collapsing in the input (mean) | "
-             "Collapsing in the result: off → on | Taken off | Put back | Not put back | "
+             "Collapsing in the result: off → on (queries with both analysed) | Taken off | Put back | Not put back | "
              "IoU to the original: query → off / on | S_com to the original: query → off / on | "
              "Seconds, off (median) | Repair's seconds (mean; share of off) | Errors |",
              "|---|" + "---|" * 13]
