@@ -86,8 +86,9 @@ class CompletionResult:
 
     @property
     def removed(self) -> list:
-        """The input's bricks taken off before the completion ([] without a repair by removal)."""
-        return [] if self.repair is None else list(self.repair.removed)
+        """The input's bricks taken off: by the repair before the completion, then by the
+        episode's removal actions (``env.removal``), in that order ([] without either)."""
+        return ([] if self.repair is None else list(self.repair.removed)) + episode_removals(self.episode, self.input)
 
     @property
     def put_back(self) -> list:
@@ -290,6 +291,14 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
     return merge_episodes(episodes), current, task, setup_s, episode_s, records
 
 
+def episode_removals(episode, given: Assembly) -> list:
+    """The bricks of ``given`` (the input) the episode's removal actions took off
+    (``env.removal``), in step order (a later stage may take off a brick an earlier one placed:
+    not the input's, so not listed)."""
+    poses = {b.pose() for b in given}
+    return [s.brick for s in episode.steps if getattr(s, "kind", "place") == "remove" and s.brick.pose() in poses]
+
+
 def _analyse(final: Assembly, query: Assembly, rule: str, clock: _Clock, input_stability=None):
     """The one-shot stability analyses of the result and of the input (within the limit's rest
     and its grace; the input's unless given), and the seconds the result's took."""
@@ -306,7 +315,9 @@ def _measure(query: Assembly, target: np.ndarray, truth: Assembly | None, final:
              repair: Repair | None = None) -> dict[str, Any]:
     """The episode's metrics (:func:`assemblycomplete.evaluation.metrics.episode_metrics`)."""
     stability, input_stability = analyses
-    moved = {} if repair is None else {"taken_off": repair.removed, "put_back": len(repair.put_back)}
+    taken = ([] if repair is None else list(repair.removed)) + episode_removals(episode, query)
+    moved = {} if repair is None and not taken else {
+        "taken_off": taken, "put_back": 0 if repair is None else len(repair.put_back)}
     return episode_metrics(
         final, target, query, None if truth is None else truth.occupancy, alpha=env_cfg.alpha, beta=env_cfg.beta,
         steps=episode.steps, reference=reference, episode=episode, stability=stability,
@@ -351,14 +362,14 @@ def run_completion(
     target = plan.target
     ended = ended_by(episode, target, final.occupancy)
     # bricks_given: the first bricks are the input's that stayed (what `assemblycomplete instructions` starts from)
-    final.metadata = {"completed_from": input_file, "reference": reference.name,
-                      "bricks_given": len(query) - (len(repair.removed) if repair is not None else 0)}
+    taken = ([] if repair is None else list(repair.removed)) + episode_removals(episode, query)
+    final.metadata = {"completed_from": input_file, "reference": reference.name, "bricks_given": len(query) - len(taken)}
     stability, input_stability, stability_s = _analyse(final, query, env_cfg.stability_rule, clock, input_stability)
     if repair is not None:
         repair.repaired = verdict(stability) is True
-        if repair.removed:
-            final.metadata.update(bricks_taken_off=[brick_record(b) for b in repair.removed],
-                                  bricks_put_back=len(repair.put_back))
+    if taken:
+        final.metadata.update(bricks_taken_off=[brick_record(b) for b in taken],
+                              bricks_put_back=0 if repair is None else len(repair.put_back))
     metrics = _measure(query, target, truth, final, episode, reference, agent, env_cfg, (stability, input_stability),
                        clock, ended, repair)
     metrics.update(plan.metrics(stages))

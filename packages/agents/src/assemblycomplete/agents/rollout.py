@@ -14,7 +14,8 @@ from .timeout import time_limit as _time_limit
 
 @dataclass
 class StepRecord:
-    """One placed brick (refused tries are counted in ``refused``, not recorded)."""
+    """One placed brick, or with the environment's removal actions one brick taken off
+    (``kind``); refused tries are counted in ``refused``, not recorded."""
 
     index: int
     action: int
@@ -30,8 +31,11 @@ class StepRecord:
     seconds: dict[str, float]
     """Per stage: ``policy`` (the agent's choices), and the environment's ``masks``,
     ``similarity``, ``stability``, ``step``."""
+    kind: str = "place"
+    """``place``, or ``remove`` (``brick`` was taken off)."""
 
     def as_dict(self) -> dict[str, Any]:
+        """The ``/step`` record (``kind`` only for a removal: placements' records are as ever)."""
         b = self.brick
         return {
             "index": self.index,
@@ -44,6 +48,7 @@ class StepRecord:
             "stability_max_score": self.stability_max_score,
             "refused": self.refused,
             "seconds": dict(self.seconds),
+            **({"kind": self.kind} if self.kind != "place" else {}),
         }
 
 
@@ -130,10 +135,11 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
             for k, v in extra.items():
                 seconds.setdefault(k, v)
             seconds["policy"] = policy_s
+            removed = info.get("removed")
             rec = StepRecord(
                 index=len(result.steps),
                 action=int(action),
-                brick=inner.assembly[-1],
+                brick=inner.assembly[-1] if removed is None else removed,
                 reward=float(reward),
                 s_com=float(info["s_com"]),
                 overlap=float(info["overlap"]),
@@ -141,6 +147,7 @@ def _run(env, agent: Agent, seed: int | None, reset: bool, on_step: Callable[[St
                 stability_max_score=info["stability_max_score"],
                 refused=refused,
                 seconds=seconds,
+                kind="place" if removed is None else "remove",
             )
             result.steps.append(rec)
             result.total_reward += float(reward)

@@ -61,6 +61,9 @@ class EnvConfig:
     """Truncate the episode after this many placed bricks."""
     stop_when_covered: bool = True
     """Terminate once every target cell is filled."""
+    removal: bool = False
+    """Removal actions: take a brick of the input off where the rest stands without it (one more
+    channel of actions, ``Discrete(17 * X * Y * Z)``; :mod:`.removal`). Off: the paper's action space."""
 
     def __post_init__(self) -> None:
         try:
@@ -74,7 +77,7 @@ class EnvConfig:
         object.__setattr__(self, "max_steps", _integer("max_steps", self.max_steps, 1))
         for name in ("epsilon", "c", "d", "alpha", "beta"):
             object.__setattr__(self, name, _number(name, getattr(self, name)))
-        for name in ("similarity_mask", "stop_when_covered"):
+        for name in ("similarity_mask", "stop_when_covered", "removal"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"env.{name} must be true or false, got {getattr(self, name)!r}")
         if self.stability not in STABILITY_MODES:

@@ -51,6 +51,7 @@ from .action_space import Candidates, InvalidActionError, ValidActionSpace
 from .actions import CHANNEL_FOOTPRINTS, N_BRICKS, ActionSpace
 from .config import EnvConfig, inventory_counts
 from .masks import GeometricMasks, allowed_region, candidate_cells, similarity_mask
+from .removal import removal_actions, removal_mask, removal_rewards, take_off, why_not_removable
 from .reward import Reward
 from .stability_protocol import StabilityProtocol
 from .task import CompletionTask, default_task
@@ -99,7 +100,8 @@ class AssemblyCompleteEnv(gym.Env):
                 "inventory": spaces.Box(0.0, cap, shape=(N_BRICKS,), dtype=np.float32),
             }
         )
-        self.action_space = ValidActionSpace(self.layout.n, self)
+        removals = int(np.prod(self.config.grid_size)) if self.config.removal else 0  # (channel 16: .removal)
+        self.action_space = ValidActionSpace(self.layout.n + removals, self)
         self.reward_fn = Reward(self.config.reward, self.config.c, self.config.d)
         self.stability_protocol = StabilityProtocol(self.config.stability, self.config.stability_rule, self.layout)
         self._start(self.tasks[0])
@@ -127,6 +129,8 @@ class AssemblyCompleteEnv(gym.Env):
         # rebuild the state rather than reuse it
         self._touched = True
         a = self._as_action(action)
+        if a >= self.layout.n:
+            return self._take_off(a, t_step)
         cand = self._candidates()
         pos = cand.position(a)
         if pos is None or not cand.ok[pos]:
@@ -171,6 +175,7 @@ class AssemblyCompleteEnv(gym.Env):
         self.placed += 1
         self._cand = None
         self._mask = None
+        self._removable = None
         reward = self.reward_fn(s_before, inter_before, s_after, inter_after, self.target_count)
         # --- the next state's masks (termination needs them)
         self._candidates(seconds)
@@ -181,11 +186,14 @@ class AssemblyCompleteEnv(gym.Env):
         return self._observation(), float(reward), terminated, truncated, info
 
     def action_masks(self) -> np.ndarray:
-        """Bool ``(n,)``: the valid actions of the current state (every rule applied)."""
+        """Bool ``(n,)``: the valid actions of the current state (every rule applied; with
+        ``removal``, the valid removals too: :mod:`.removal`)."""
         if self._mask is None:
             cand = self._candidates()
-            mask = np.zeros(self.layout.n, dtype=bool)
+            mask = np.zeros(self.action_space.n, dtype=bool)
             mask[cand.actions[cand.ok]] = True
+            if self.config.removal and self.n_given:
+                mask[removal_actions(self)[removal_mask(self)]] = True
             self._mask = mask
         return self._mask.copy()
 
@@ -204,8 +212,7 @@ class AssemblyCompleteEnv(gym.Env):
 
     def valid_actions(self) -> np.ndarray:
         """The valid actions, ascending (what :meth:`action_masks` marks True)."""
-        cand = self._candidates()
-        return cand.actions[cand.ok].copy()
+        return np.flatnonzero(self.action_masks()).astype(np.int64)
 
     def candidate_rewards(self) -> tuple[np.ndarray, np.ndarray]:
         """``(actions, rewards)``: every valid action (ascending) and the reward its step would
@@ -213,12 +220,20 @@ class AssemblyCompleteEnv(gym.Env):
         cand = self._candidates()
         ok = cand.ok
         r = self.reward_fn.batch(self._s_com, self._inter, cand.s_com[ok], cand.intersection[ok], self.target_count)
-        return cand.actions[ok].copy(), r
+        if not (self.config.removal and self.n_given and removal_mask(self).any()):
+            return cand.actions[ok].copy(), r
+        which = np.flatnonzero(removal_mask(self))
+        s_after, inter_after = removal_rewards(self, which)
+        rr = self.reward_fn.batch(self._s_com, self._inter, s_after, inter_after, self.target_count)
+        return np.concatenate([cand.actions[ok], removal_actions(self)[which]]), np.concatenate([r, rr])
 
     def broken_rule(self, action) -> tuple[str, str]:
         """The first mask rule ``action`` breaks in the current state, and why; ``("none", ...)``
         if valid. Rules 1-5 are asked of :meth:`.masks.GeometricMasks.broken`."""
         a = self._as_action(action)
+        if a >= self.layout.n:
+            why = why_not_removable(self, a)
+            return ("none", f"removal {a} is valid") if why is None else ("removal", why)
         p = self.layout.decode(a)
         rule = self._geo.broken(p.channel, p.x, p.y, p.z)
         what = p.describe()
@@ -300,6 +315,9 @@ class AssemblyCompleteEnv(gym.Env):
         self._inter = int(self._sim.intersection)
         self.placed = 0
         self.refusals = 0
+        self.removed: list = []
+        """The input's bricks taken off in this episode, in order (``removal``)."""
+        self._removable: np.ndarray | None = None
         self._touched = False
         self._cand: Candidates | None = None
         self._mask: np.ndarray | None = None
@@ -343,6 +361,19 @@ class AssemblyCompleteEnv(gym.Env):
         self._cand = cand
         return cand
 
+    def _take_off(self, a: int, t_step: float):
+        """``step`` for a removal action (:func:`.removal.take_off`)."""
+        if why_not_removable(self, a) is not None:
+            raise InvalidActionError(a, "removal", why_not_removable(self, a))
+        valid_before = int(self.action_masks().sum())
+        reward, seconds, brick = take_off(self, a)
+        self._candidates(seconds)
+        terminated = bool(not self._cand.ok.any())
+        seconds["step"] = time.perf_counter() - t_step
+        info = self._info(refused=False, seconds=seconds, valid_before=valid_before)
+        info["removed"] = brick
+        return self._observation(), reward, terminated, False, info
+
     def _observation(self) -> dict[str, np.ndarray]:
         X, Y, Z = self.config.grid_size
         grid = np.empty((3, X, Y, Z), dtype=np.uint8)
@@ -363,6 +394,7 @@ class AssemblyCompleteEnv(gym.Env):
             "stability_max_score": self.stability_max_score,
             "input_stable": self.input_stable,
             "seconds": StageSeconds(seconds),
+            **({"removed": None, "removals": len(self.removed)} if self.config.removal else {}),
         }
 
     def _as_action(self, action) -> int:
@@ -370,8 +402,8 @@ class AssemblyCompleteEnv(gym.Env):
         if arr.size != 1 or arr.dtype.kind not in "iu":
             raise InvalidActionError(-1, "in_grid", f"an action must be one integer index, got {action!r}")
         a = int(arr.reshape(()))
-        if not 0 <= a < self.layout.n:
-            raise InvalidActionError(a, "in_grid", f"outside the action space [0, {self.layout.n})")
+        if not 0 <= a < self.action_space.n:
+            raise InvalidActionError(a, "in_grid", f"outside the action space [0, {self.action_space.n})")
         return a
 
     # ------------------------------------------------------------------ pickling

@@ -96,6 +96,19 @@ class StabilityProtocol:
         if self.enabled:
             self.model = self._new_model(assembly)
 
+    def restart_from(self, assembly: Assembly) -> None:
+        """The structure changed other than by a placement (a brick was taken off): the model
+        again, the state's verdicts and refusals forgotten; with an input that did not stand,
+        the bricks that may collapse are those that collapse now."""
+        self.refused = set()
+        self._verdicts = {}
+        self._pushed = None
+        if self.enabled:
+            self.model = self._new_model(assembly)
+            self.max_score = float(self.model.result().max_score)
+            if not self.input_stable:
+                self.collapsed0 = np.flatnonzero(self.model.collapsing())
+
     def close(self) -> None:
         self.model = None
 

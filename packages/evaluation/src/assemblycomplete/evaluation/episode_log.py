@@ -107,6 +107,8 @@ class EpisodeWriter:
         self._steps = 0
         self._has_result = False
         self._added_cubes: list[str] = []  # each added brick's cube, encoded once
+        self._fixed_cubes: list[str] = []
+        self._taken_off: set = set()  # poses of the input bricks a removal step took off
         self._input = decode_bricks(episode["input"]["bricks"], "/episode: input.bricks")
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._fh: IO[bytes] | None = open(self.path, "wb")  # noqa: SIM115 (closed in close())
@@ -126,8 +128,9 @@ class EpisodeWriter:
                 cells = np.asarray(episode["target"]["cells"], dtype=np.int64).reshape(-1, 3)
                 self._write("/scene/target", scene_update("target", t, cell_cubes(cells)), time_ns=t)
                 fixed = np.asarray(episode["input"].get("fixed_cells") or [], dtype=np.int64).reshape(-1, 3)
-                cubes = brick_cubes(self._input) + cell_cubes(fixed, FIXED_RGBA)
-                self._write("/scene/input", scene_update("input", t, cubes), time_ns=t)
+                self._fixed_cubes = cell_cubes(fixed, FIXED_RGBA)
+                self._write("/scene/input", scene_update("input", t, brick_cubes(self._input) + self._fixed_cubes),
+                            time_ns=t)
             self._fh.flush()
         except BaseException:
             self._fh.close()
@@ -167,7 +170,12 @@ class EpisodeWriter:
         brick = decode_brick(record["brick"], f"/step {record['index']}: brick")
         t = self._write("/step", record)
         self._steps += 1
-        if self.scene:
+        if self.scene and record.get("kind") == "remove":  # (a removal: the input's scene loses the brick)
+            self._taken_off.add(brick.pose())
+            kept = [b for b in self._input if b.pose() not in self._taken_off]
+            self._write("/scene/input", scene_update("input", t, brick_cubes(kept) + self._fixed_cubes,
+                                                     metadata={"step": str(record["index"])}), time_ns=t)
+        elif self.scene:
             self._added_cubes.extend(brick_cubes([brick]))
             self._write("/scene/added", scene_update("added", t, self._added_cubes,
                                                      metadata={"step": str(record["index"])}), time_ns=t)
@@ -247,15 +255,23 @@ class EpisodeLog:
 
     @property
     def added_bricks(self) -> list[Brick]:
-        """The bricks of the steps, in step order."""
-        return [decode_brick(s["brick"], f"step {s['index']}") for s in self.steps]
+        """The bricks of the steps that placed one, in step order."""
+        return [decode_brick(s["brick"], f"step {s['index']}") for s in self.steps if s.get("kind") != "remove"]
+
+    @property
+    def removed_bricks(self) -> list[Brick]:
+        """The bricks the episode took off (steps of ``kind`` ``remove``: the environment's
+        removal actions), in step order."""
+        return [decode_brick(s["brick"], f"step {s['index']}") for s in self.steps if s.get("kind") == "remove"]
 
     @property
     def final_bricks(self) -> list[Brick]:
-        """The result's bricks; the input and the added bricks where there is no result."""
+        """The result's bricks; where there is no result, the input less the bricks taken off,
+        then the added bricks."""
         if self.result is not None:
             return decode_bricks(self.result["bricks"], "result.bricks")
-        return self.input_bricks + self.added_bricks
+        gone = {b.pose() for b in self.removed_bricks}
+        return [b for b in self.input_bricks if b.pose() not in gone] + self.added_bricks
 
     @property
     def target_cells(self) -> np.ndarray:

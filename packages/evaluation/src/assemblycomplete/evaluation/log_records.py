@@ -125,10 +125,14 @@ EPISODE_SCHEMA = _schema(
 
 STEP_SCHEMA = _schema(
     "assemblycomplete.Step",
-    "One placed brick (refused actions are not steps); written as soon as the step is done",
+    "One placed brick, or one brick taken off (kind: remove; refused actions are not steps); written as soon "
+    "as the step is done",
     {
+        "kind": {"enum": ["place", "remove"], "description": "absent: place; remove: the environment's removal "
+                 "action took the brick off (env.removal)"},
         "index": {"type": "integer", "minimum": 0, "description": "0-based step index"},
-        "action": {"type": "integer", "minimum": 0, "description": "flat action index over (brick, ori, x, y, z)"},
+        "action": {"type": "integer", "minimum": 0, "description": "flat action index over (brick, ori, x, y, z); "
+                   "a removal: 16 * X * Y * Z + the flat index of the brick's corner"},
         "brick": BRICK_SCHEMA,
         "reward": _NUMBER,
         "s_com": {"type": "number", "description": "S_com(current, target) after the step"},

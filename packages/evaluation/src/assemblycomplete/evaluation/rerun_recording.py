@@ -9,8 +9,11 @@ proportion; boxes are drawn :data:`GAP` smaller on every side so that neighbours
 - ``world/reference`` (static): the target grid (the aligned reference), one translucent
   grey voxel per cell;
 - ``world/input`` (static): the input bricks, coloured by brick type;
-- ``world/added`` (timeline ``step``): at step ``i`` (the ``/step`` index) the ``i + 1``
-  bricks added so far, coloured by brick type;
+- ``world/added`` (timeline ``step``): at step ``i`` (the ``/step`` index) the bricks added
+  so far, coloured by brick type;
+- with the environment's removal actions (steps of ``kind`` ``remove``): ``world/input`` on the
+  timeline (from step 0, the input less the bricks taken off so far) and ``world/removed``
+  (timeline ``step``): the bricks taken off so far, dark and translucent;
 - ``stability/final`` (static, where the result has stability scores): the final bricks
   coloured by score (green 0, yellow 0.5, red near 1, magenta for a collapsing brick);
 - ``plots/similarity/s_com``, ``plots/similarity/overlap``, ``plots/reward`` and, where the
@@ -39,15 +42,18 @@ from assemblycomplete.geometry import Brick
 
 from .boxes import brick_boxes, cell_boxes, score_rgba, type_rgba
 from .episode_log import EpisodeLog
+from .log_records import decode_brick
 from .scene import FIXED_RGBA
 
-__all__ = ["APPLICATION_ID", "GAP", "REFERENCE_RGBA", "RecordingSummary", "record_episode", "spawn_viewer"]
+__all__ = ["APPLICATION_ID", "GAP", "REFERENCE_RGBA", "REMOVED_RGBA", "RecordingSummary", "record_episode", "spawn_viewer"]
 
 APPLICATION_ID = "assemblycomplete"
 GAP = 0.04
 """How much smaller than its brick (in stud pitches, per side) a box is drawn."""
 REFERENCE_RGBA = (150, 155, 160, 45)
 """Colour of the reference voxels: translucent grey (8-bit RGBA)."""
+REMOVED_RGBA = (0.15, 0.15, 0.18, 0.35)
+"""Colour of the bricks taken off: dark, translucent (RGBA in [0, 1])."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +78,13 @@ def _brick_archetype(bricks: list[Brick], colours: np.ndarray, labels: list[str]
     half = np.maximum(sizes / 2.0 - GAP, 0.01)
     return rr.Boxes3D(centers=centres, half_sizes=half, colors=colours, labels=labels, show_labels=False,
                       fill_mode="solid")
+
+
+def _input_archetype(inp: list[Brick], gone: set) -> rr.Boxes3D:
+    """The input's bricks less those whose poses are in ``gone`` (taken off)."""
+    kept = [(i, b) for i, b in enumerate(inp) if b.pose() not in gone]
+    bricks = [b for _, b in kept]
+    return _brick_archetype(bricks, _u8(type_rgba(bricks)).reshape(-1, 4), [_label(i, b) for i, b in kept])
 
 
 def _label(i: int, b: Brick, extra: str = "") -> str:
@@ -144,9 +157,11 @@ def _log_episode(rec: rr.RecordingStream, log: EpisodeLog, final: tuple[list[Bri
         rec.log("world/reference", rr.Boxes3D(centers=centres, half_sizes=size / 2.0, colors=REFERENCE_RGBA,
                                               fill_mode="solid"), static=True)
     inp = log.input_bricks
+    removals = any(step.get("kind") == "remove" for step in log.steps)
     if inp:
-        rec.log("world/input", _brick_archetype(inp, _u8(type_rgba(inp)), [_label(i, b) for i, b in enumerate(inp)]),
-                static=True)
+        if removals:
+            rec.set_time("step", sequence=0)
+        rec.log("world/input", _input_archetype(inp, set()), static=not removals)
     fixed = log.fixed_cells
     if len(fixed):
         centres, size = cell_boxes(fixed, "studs")
@@ -156,13 +171,22 @@ def _log_episode(rec: rr.RecordingStream, log: EpisodeLog, final: tuple[list[Bri
     added: list[Brick] = []
     labels: list[str] = []
     colours: list[np.ndarray] = []
-    for step, b in zip(log.steps, log.added_bricks):
+    gone: list[Brick] = []
+    where = {b.pose(): i for i, b in enumerate(inp)}
+    for step in log.steps:
         i = int(step["index"])
-        added.append(b)
-        labels.append(_label(len(inp) + i, b, f" (step {i})"))
-        colours.append(_u8(type_rgba([b]))[0])
+        b = decode_brick(step["brick"], f"step {i}")
         rec.set_time("step", sequence=i)
-        rec.log("world/added", _brick_archetype(added, np.array(colours), labels))
+        if step.get("kind") == "remove":
+            gone.append(b)
+            rec.log("world/input", _input_archetype(inp, {g.pose() for g in gone}))
+            rec.log("world/removed", _brick_archetype(gone, _u8([REMOVED_RGBA] * len(gone)),
+                                                      [_label(where.get(g.pose(), -1), g, " (taken off)") for g in gone]))
+        else:
+            added.append(b)
+            labels.append(_label(len(inp) + i, b, f" (step {i})"))
+            colours.append(_u8(type_rgba([b]))[0])
+            rec.log("world/added", _brick_archetype(added, np.array(colours), labels))
         rec.log("plots/similarity/s_com", rr.Scalars(float(step["s_com"])))
         if step.get("overlap") is not None:
             rec.log("plots/similarity/overlap", rr.Scalars(float(step["overlap"])))

@@ -91,12 +91,14 @@ def kept_bricks(assembly: Assembly) -> np.ndarray:
     return keep
 
 
-def removable(assembly: Assembly, rule: str | VerdictRule = "stablelego") -> np.ndarray:
+def removable(assembly: Assembly, rule: str | VerdictRule = "stablelego", *,
+              only: Iterable[int] | None = None) -> np.ndarray:
     """Bool per brick: taking it off leaves the rest standing under ``rule`` (never a kept brick,
-    :func:`kept_bricks`). One analysis per brick that is not kept."""
+    :func:`kept_bricks`). One analysis per brick that is not kept; with ``only``, of those
+    bricks alone (the others False)."""
     keep = kept_bricks(assembly)
     out = np.zeros(len(assembly), dtype=bool)
-    for i in range(len(assembly)):
+    for i in (range(len(assembly)) if only is None else only):
         if not keep[i]:
             out[i] = bool(analyze(without(assembly, [i]), rule=rule).stable)
     return out
