@@ -59,3 +59,23 @@ def test_a_stray_brick_is_taken_off_and_every_output_says_so(tmp_path, capsys):
     inputs = data["/world/input"]
     assert [s for s, _ in inputs] == [0, i] and len(inputs[-1][1]["Boxes3D:centers"]) == len(asm) - 1
     assert len(data["/world/added"]) == res["bricks_added"]
+
+
+def test_the_ppo_agent_with_removal_actions_is_one_error(tmp_path, capsys):
+    """The voxel policy has logits for the 16 placement channels only: refused before any work."""
+    src = _write(cantilever(5, grid=GRID, x0=10, y0=10), tmp_path / "in.ldr")
+    code = main(["complete", str(src), "--target", str(src), "--agent", "ppo", "--out", str(tmp_path / "o"),
+                 "--no-progress", "--", "env.removal=true"])
+    err = capsys.readouterr().err
+    assert code == 2 and "env.removal=true" in err and "PPO" in err and not (tmp_path / "o").exists()
+
+
+def test_training_with_removal_actions_is_refused_and_the_greedy_agent_is_not():
+    import pytest
+    from assemblycomplete.pipeline.complete_config import CompletionError
+    from assemblycomplete.pipeline.config_checks import check_config
+    from assemblycomplete.pipeline.hydra_config import compose
+
+    with pytest.raises(CompletionError, match="env.removal=true"):
+        check_config(compose(["env.removal=true"]), "train")
+    check_config(compose(["env.removal=true", "agent=greedy"]), "complete")  # (no error)

@@ -188,12 +188,27 @@ def _check_time_limit(cfg: DictConfig) -> None:
     time_limit(cfg.complete)
 
 
+def _check_removal(cfg: DictConfig, job: str) -> None:
+    """``env.removal`` (the environment's removal actions, a 17th channel of actions) with the PPO
+    agent or its training: the voxel policy has logits for the 16 placement channels only."""
+    env = cfg.get("env")
+    if env is None or env.get("removal") is not True:
+        return
+    ppo = job == "train" or str((cfg.get("agent") or {}).get("_target_", "")).endswith("PPOAgent")
+    if ppo:
+        from .complete_config import CompletionError
+
+        raise CompletionError("env.removal=true: the PPO policy acts on the 16 placement channels only (no logit "
+                              "for a removal); use the greedy or random agent, or env.removal=false")
+
+
 def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> None:
     """Every check of the module docstring for ``job`` (``complete`` or ``train``)."""
     resolved = check_groups(cfg, job, overrides)
     check_seeds(resolved)
     _check_paths(resolved, job)
     _check_weights(resolved)
+    _check_removal(cfg, job)
     if job == "complete":
         _check_time_limit(cfg)
         from .repair import repair_enabled  # (the one reader of complete.repair)

@@ -130,6 +130,9 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         b = logits.shape[0]
         if sets.batch != b:
             raise ValueError(f"{sets.batch} action masks for {b} observations")
+        if len(sets.indices) and int(sets.indices.max()) >= N_CHANNELS * int(np.prod(grid_shape)):
+            raise ValueError("the voxel policy acts on the 16 placement channels; a removal action (env.removal, "
+                             "a 17th channel) has no logit: set env.removal=false with the PPO agent")
         c, x, y, z = np.unravel_index(sets.indices, (N_CHANNELS, *grid_shape))
         ext = hi - lo
         rel = np.stack([x - lo[0], y - lo[1], z - lo[2]])
