@@ -152,3 +152,17 @@ def test_bricks_go_back_once_what_holds_them_is_built():
     covered = built.copy()
     covered.add(Brick("1x2", 14, 0, 4, ori=1))  # the tip's cells built over: it cannot go back
     assert put_back(covered, [tip], "stablelego") == []
+
+
+def test_a_removal_whose_completion_does_not_stand_is_not_kept(tmp_path, capsys):
+    """With the stability mode off nothing keeps the completion standing: the arm is built on past
+    the tip that came off, so taking it off gained nothing and step 1's result is kept."""
+    asm = cantilever(8, grid=GRID, x0=10, y0=10)
+    src = _write(asm, tmp_path / "c.ldr")
+    tgt = _write(cantilever(12, grid=GRID, x0=10, y0=10), tmp_path / "t.ldr")
+    res = _complete(capsys, src, tgt, tmp_path / "o", "--stability", "off")
+    rep = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["repair"]
+    assert res["stable"] is False and rep["method"] == "additions" and rep["removed"] == []
+    assert rep["reason"] == "taking 1 brick off did not make the result stand either"
+    back = formats.load(tmp_path / "o" / "completed.ldr")
+    assert {b.pose() for b in asm} <= {b.pose() for b in back}

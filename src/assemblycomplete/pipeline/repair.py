@@ -22,8 +22,9 @@ run without repair. For an input that does not stand, the edits are chosen by on
    go back are reported (``not_put_back``): their cells were built over, or nothing holds them.
 
 If no set within the bound makes the input stand (or the search's limits end it first, or a
-brick that must stay collapses), the result of step 1 is kept, nothing is taken off, and the
-repair says why (``reason``; ``repaired: false`` unless step 1's result stands).
+brick that must stay collapses), or the completion after taking the set off does not stand
+either, the result of step 1 is kept, nothing is taken off, and the repair says why
+(``reason``; ``repaired: false``).
 """
 
 from __future__ import annotations
@@ -207,9 +208,16 @@ def _remove_and_complete(query: Assembly, run, hooks, settings, clock, first: tu
     repair.removed = [query[i] for i in removal.removed]
     base = without(query, removal.removed)
     base.name = query.name
-    outcome = run(base, hooks, tuple(repair.removed))
+    second = _Buffered(hooks)  # (held back too: kept only if it stands)
+    outcome = run(base, second.wrapped(), tuple(repair.removed))
     if not outcome[0].timed_out:
         repair.put_back = put_back(outcome[1], repair.removed, rule)
+        if analysed(outcome[1], rule, clock.remaining, clock.limit).stable is False:
+            n = len(repair.removed)
+            repair.method, repair.minimal, repair.removed, repair.put_back = "additions", True, [], []
+            repair.reason = f"taking {n} brick{'s' if n != 1 else ''} off did not make the result stand either"
+            return None
+    second.replay()
     return outcome
 
 
