@@ -113,3 +113,30 @@ def test_a_greedy_episode_with_removals_records_them():
     assert res.steps[kinds.index("remove")].as_dict()["kind"] == "remove"
     assert "kind" not in next(s for s in res.steps if s.kind == "place").as_dict()
     assert analyze(env.assembly).stable
+
+
+def test_the_env_checkers_pass_with_removal_actions():
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(AssemblyCompleteEnv(grid_size=(12, 12, 12), removal=True))
+    env = AssemblyCompleteEnv(grid_size=(12, 12, 12), removal=True)  # the default task: a table on three legs
+    env.reset(seed=0)
+    mask = env.action_masks()
+    assert mask.shape == (env.action_space.n,) and mask[env.layout.n:].sum() == int(_removal_bits(env).sum())
+
+
+def test_an_env_with_a_brick_taken_off_pickles_and_goes_on():
+    import pickle
+
+    asm = cantilever(6, grid=GRID)
+    env = _env(asm)
+    env.step(removal_action(env, asm[len(asm) - 1]))
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.removed == env.removed and (copy.action_masks() == env.action_masks()).all()
+    actions, rewards = copy.candidate_rewards()
+    _, r, *_ = copy.step(int(actions[int(np.argmax(rewards))]))
+    assert np.isfinite(r)
