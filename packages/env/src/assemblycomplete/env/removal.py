@@ -58,8 +58,7 @@ def removal_mask(env) -> np.ndarray:
     """Bool per input brick (the first ``env.n_given`` of the structure): its removal is valid
     (the module docstring). Cached until the structure changes."""
     if env._removable is None:
-        asm = env.assembly
-        ok = removable(asm, env.config.stability_rule, only=range(env.n_given))
+        ok = removable(env.assembly, env.config.stability_rule, only=range(env.n_given))
         env._removable = ok[: env.n_given]
     return env._removable
 
@@ -82,7 +81,6 @@ def _brick_of(env, action: int) -> int | None:
         return None
     b = env.assembly[i]
     return i if (b.x, b.y, b.z) == tuple(int(v) for v in cell) else None
-    return i
 
 
 def why_not_removable(env, action: int) -> str | None:
