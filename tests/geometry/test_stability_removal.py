@@ -6,7 +6,13 @@ from __future__ import annotations
 import numpy as np
 from assemblycomplete.geometry import Assembly, Brick, formats
 from assemblycomplete.geometry.stability import analyze
-from assemblycomplete.geometry.stability.removal import fewest_removals, hanging_on, kept_bricks, removable, without
+from assemblycomplete.geometry.stability.removal import (
+    fewest_removals,
+    hanging_on,
+    kept_bricks,
+    removable,
+    without,
+)
 
 from tests.conftest import LDRAW_DATA
 

@@ -120,6 +120,9 @@ def test_mirror_cells_that_the_best_hypothesis_does_not_contradict():
     # ... and the agreement where the mirror keeps nothing (no plane, or all contradicted)
     alone = combined(half, [extra, extra], (), sources=("mirror", "hypotheses"))
     assert np.array_equal(alone.core, extra) and alone.set_aside == 0
+    # ... and with one hypothesis (a given target model): no agreement to weigh, both count
+    given = combined(half, [extra], planes)
+    assert np.array_equal(given.core, extra) and given.set_aside == 0
 
 
 def test_mirror_evidence_is_the_reflection_outside_the_query():

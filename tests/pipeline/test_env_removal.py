@@ -15,9 +15,9 @@ from assemblycomplete.geometry import Brick, formats
 from assemblycomplete.geometry.stability import analyze
 from mcap.reader import make_reader
 
+from assemblycomplete.cli.main import main
 from tests.evaluation.test_recording import read_rrd
 from tests.geometry.test_stability_removal import cantilever
-from assemblycomplete.cli.main import main
 from tests.pipeline.test_repair import GRID, _write
 
 STRAY = Brick("2x2", 30, 30, 0)
@@ -72,6 +72,7 @@ def test_the_ppo_agent_with_removal_actions_is_one_error(tmp_path, capsys):
 
 def test_training_with_removal_actions_is_refused_and_the_greedy_agent_is_not():
     import pytest
+
     from assemblycomplete.pipeline.complete_config import CompletionError
     from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import compose

@@ -13,7 +13,8 @@ sum 1):
   boundary mask's dilation; by default 0: the mirror cells the best hypothesis holds) from its cells;
 * ``core = Q | agreed | mirror``, each part only when its source is asked for; with
   ``combine="mirror_first"`` (the default) the agreed cells count only where the kept mirror
-  cells are none: the input's own symmetry, where it shows one, before what the hypotheses say.
+  cells are none: the input's own symmetry, where it shows one, before what the hypotheses say
+  (with one hypothesis, e.g. a given target model, there is no agreement to weigh: both count).
 """
 
 from __future__ import annotations
@@ -46,7 +47,8 @@ class EvidenceConfig:
     mirror_tolerance: int = 0
     """A mirror cell farther than this many cells (Chebyshev) from the best hypothesis is contradicted (0: outside it)."""
     combine: str = "mirror_first"
-    """``mirror_first``: the agreed cells count only when no mirror cell is kept; ``union``: both (:data:`COMBINE_RULES`)."""
+    """``mirror_first``: the agreed cells count only when no mirror cell is kept (and there are two
+    hypotheses or more); ``union``: both (:data:`COMBINE_RULES`)."""
 
     def __post_init__(self) -> None:
         s = self.share
@@ -185,7 +187,7 @@ def combined(query, hypotheses: Sequence, planes: Sequence[MirrorPlane] = (), we
     predicted = mirror_evidence(q, planes)
     kept = predicted & _near(hyps[best], config.mirror_tolerance)
     set_aside = 0
-    if config.combine == "mirror_first" and kept.any() and agreed.any():
+    if config.combine == "mirror_first" and len(hyps) > 1 and kept.any() and agreed.any():
         set_aside = int((agreed & ~kept).sum())
         agreed = np.zeros(q.shape, dtype=bool)
     return Evidence(core=q | agreed | kept, votes=votes, agreed=agreed, mirror=kept,
