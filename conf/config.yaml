@@ -36,6 +36,7 @@ complete:
   target: null            # a target model in the input file's frame (instead of matching)
   reference: null         # a library object to align onto the input (instead of matching the whole library)
   truth: null             # the complete original, where known (default: from a library variant's metadata)
+  inventory: null         # the bricks the builder owns: a BrickLink XML inventory or wanted list, a parts.csv, or a part,colour,count CSV (null: env.inventory); docs/completion.md
   exclude: []             # library objects left out of the match
   jobs: null              # matcher worker processes (null: the CPU count, at most 8: Matcher.worker_count)
   out: null               # output folder (null: outputs/complete/<input name>)

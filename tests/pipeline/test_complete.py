@@ -19,7 +19,7 @@ from assemblycomplete.cli.main import main
 
 REPO = Path(__file__).resolve().parents[2]
 KEYS = {"reference", "initial_s_com", "final_s_com", "iou", "bricks_given", "bricks_added", "stable", "max_score",
-        "input_stable", "timed_out", "ended", "time_limit", "seconds", "outputs", "target_source", "fitted"}
+        "input_stable", "timed_out", "ended", "time_limit", "seconds", "outputs", "target_source", "fitted", "inventory"}
 
 
 def _run(capsys, *args):

@@ -46,6 +46,9 @@ def register(subparsers) -> None:
     p.add_argument("--truth", metavar="FILE", default=None,
                    help="the complete original in IN's frame, for IoU and S_com against it "
                         "(default: from a library variant's metadata)")
+    p.add_argument("--inventory", metavar="FILE", default=None,
+                   help="the bricks you own: a BrickLink XML inventory or wanted list, a parts.csv, or a "
+                        "part,colour,count CSV; the completion uses only these (and their colours)")
     p.add_argument("--agent", choices=AGENTS, default=None, help="completion agent (default: the config's, greedy)")
     p.add_argument("--stability", choices=STABILITY_MODES, default=None,
                    help="stability mode: off, lazy (check the chosen brick) or exact (check every candidate); "
@@ -86,6 +89,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.target_source={args.target_source}")
     if args.truth:
         ov.append(f"complete.truth={_quote(args.truth)}")
+    if getattr(args, "inventory", None):
+        ov.append(f"complete.inventory={_quote(args.inventory)}")
     if args.agent:
         ov.append(f"agent={args.agent}")
     if args.stability:
@@ -156,6 +161,8 @@ def run(args: argparse.Namespace) -> int:
               "(complete.time_limit): the result is what was built by then")
     elif summary["ended"] == "step_limit":
         print(f"  stopped at the step limit after {summary['bricks_added']} bricks (env.max_steps)")
+    if summary.get("inventory"):
+        print("  " + _inventory_words(summary["inventory"]))
     print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
     print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
     return 0
@@ -171,3 +178,13 @@ def _target_words(m: dict) -> str:
     if fit.get("fallback"):
         return f"the matched instance (the fit fell back: {fit['fallback']})"
     return {"library": "the matched instance", "file": "the given model"}.get(source, source)
+
+
+def _inventory_words(inv: dict) -> str:
+    """The inventory's line of the summary: what was left, what is short, what could not be used."""
+    left = ", ".join(f"{k} {v}" for k, v in inv["left"].items() if inv["counts"][k])
+    short = ", ".join(f"{k} {v}" for k, v in inv["shortfall"].items()) or "nothing"
+    words = f"inventory {inv['file']}: left {left or 'nothing'}; short for the unlimited completion: {short}"
+    if inv["unusable"]:
+        words += f"; unusable (not one of the 8 catalogue bricks): {', '.join(inv['unusable'])}"
+    return words

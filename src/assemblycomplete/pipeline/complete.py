@@ -74,6 +74,14 @@ class CompletionResult:
     config: dict[str, Any] = field(default_factory=dict)
     plan: TargetPlan | None = None
     """What the target is and the stages the episode ran through (:mod:`.target_plan`)."""
+    inventory: Any = None
+    """The colours of ``final``'s bricks, the inventory's stock left and the shortfall
+    (:class:`.inventory.InventoryReport`)."""
+
+    @property
+    def colours(self) -> list[int]:
+        """The LDraw colour of every brick of ``final`` (:mod:`.inventory`)."""
+        return self.inventory.colouring.colours
 
     @property
     def bricks_given(self) -> int:
@@ -101,9 +109,18 @@ class CompletionResult:
             "timed_out": bool(m.get("timed_out", False)),
             "ended": m.get("ended"),
             "time_limit": m.get("time_limit"),
+            "inventory": _inventory_summary(m.get("inventory")),
             "seconds": dict(self.seconds),
             "outputs": dict(outputs or {}),
         }
+
+
+def _inventory_summary(inv: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The ``--json`` summary's part of ``metrics.json``'s ``inventory`` (None: no inventory file)."""
+    if not inv:
+        return None
+    keep = {k: inv[k] for k in ("file", "counts", "left", "shortfall", "shortfall_bricks")}
+    return {**keep, "unusable": [f"{u['part']} x{u['count']} (line {u['line']})" for u in inv["unusable"]]}
 
 
 @dataclass
@@ -241,14 +258,18 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
     what the one before built (:mod:`.target_plan`); the episodes merged into one
     (:func:`.stages.merge_episodes`), the final structure, the last stage's task, the seconds of
     the set-ups and of the episodes, and a record per stage."""
+    from assemblycomplete.env.config import inventory_counts
+
+    from .inventory import stage_inventory
     from .stages import merge_episodes
 
     on_start, on_step, progress = hooks
     current, episodes, records, setup_s, episode_s, task = query, [], [], 0.0, 0.0, None
-    for i, stage_target in enumerate(plan.stages):
-        stage_cfg = env_cfg
+    counts = inventory_counts(env_cfg.inventory)
+    for i, stage_target in enumerate(plan.stages):  # each stage with the bricks the ones before left
+        stage_cfg = dataclasses.replace(env_cfg, inventory=stage_inventory(counts, current, len(query)))
         if plan.stage_names[i] == "evidence":  # only bricks wholly on agreed cells (the boundary rule at 0)
-            stage_cfg = dataclasses.replace(env_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
+            stage_cfg = dataclasses.replace(stage_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
         task, env, s = _open_env(current, stage_target, truth, input_file, stage_cfg, clock)
         setup_s += s
         if i == 0 and on_start is not None and env is not None:
@@ -301,8 +322,14 @@ def run_completion(
     ``on_start(info)`` is called once the environment is ready (``info``: the episode record
     of the run, for logs); ``on_step(env, step_record)`` after every placed brick; both may
     be None."""
+    from .inventory import configured_inventory
+
     clock = _Clock(None)
     input_file, env_cfg = _settings(cfg, clock)
+    inventory = configured_inventory(cfg.complete)  # before any work: an unreadable file fails at once
+    unlimited_cfg = env_cfg
+    if inventory is not None:  # the file's counts per type replace env.inventory
+        env_cfg = dataclasses.replace(env_cfg, inventory=inventory.counts())
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     query, offset, truth = _load(cfg, input_file, env_cfg.grid_size)
     reference, target, match_s = _match(cfg, query, offset, input_file, clock)
@@ -324,10 +351,30 @@ def run_completion(
     metrics = _measure(query, target, truth, final, episode, reference, agent, env_cfg, (stability, input_stability),
                        clock, ended)
     metrics.update(plan.metrics(stages))
+    colours = _colours(cfg, plan, query, truth, input_file, (env_cfg, unlimited_cfg), agent, clock, final, inventory)
+    metrics.update(colours.metrics(final))
     seconds = {"match": match_s, "fit": plan_s, "target": target_s, "episode": episode_s, "stability": stability_s,
                "total": clock.total()}
     return CompletionResult(
         input_file=input_file, input=query, offset=offset, reference=reference, target=target, truth=truth,
         final=final, episode=episode, agent=metrics["agent"], stability_mode=env_cfg.stability, metrics=metrics,
         stability=stability, input_stability=input_stability, seconds=seconds, config=as_dict(cfg), plan=plan,
+        inventory=colours,
     )
+
+
+def _colours(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth, input_file: str, env_cfgs, agent, clock: _Clock,
+             final: Assembly, inventory):
+    """The colours of ``final`` and, with an inventory, its shortfall (:func:`.inventory.report`):
+    when a brick type ran out, the completion is run again without the inventory's limit (the
+    same plan and agent) and what it uses beyond the stock is the shortfall."""
+    from assemblycomplete.env.config import inventory_counts
+
+    from .inventory import given_colours, ran_out, report
+
+    env_cfg, unlimited_cfg = env_cfgs
+    colours = given_colours(input_file, query, ldraw_library=ldraw_library(cfg.complete))
+    unlimited = None
+    if inventory is not None and ran_out(inventory_counts(env_cfg.inventory), final, len(query)):
+        unlimited = _run_stages(cfg, plan, query, truth, input_file, unlimited_cfg, agent, clock, (None, None, None))[1]
+    return report(final, len(query), colours, inventory, unlimited)

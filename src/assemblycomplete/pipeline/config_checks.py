@@ -36,7 +36,7 @@ NEEDS = {
 """The config groups (top-level nodes) each job reads."""
 
 PATHS = {
-    "complete": ("input", "target", "reference", "truth", "out", "match_cache", "ldraw_library"),
+    "complete": ("input", "target", "reference", "truth", "inventory", "out", "match_cache", "ldraw_library"),
     "train": ("out", "publish"),
 }
 """The keys of ``cfg.<job>`` that hold a path or a name: null or a non-empty string."""

@@ -8,6 +8,8 @@ Into ``DIR`` (default ``outputs/complete/<input name>/``):
 - ``parts.csv`` — per part and colour: LDraw part number, description, colour (LDraw code and
   name, BrickLink id), how many were given, added, in total;
 - ``wanted.xml`` — the added parts as a BrickLink wanted list (what to order to finish the input);
+- ``shortfall.xml`` — with an inventory file only: what the inventory lacks for the completion
+  without its limit, as a BrickLink wanted list (:mod:`.inventory`);
 - ``metrics.json`` — every figure of the run (similarity to the reference and, where known, to
   the ground truth; stability; timings; the configuration);
 - ``before_after.png`` — the input, the aligned reference and the result side by side;
@@ -50,10 +52,20 @@ def json_text(obj: Any) -> str:
 
 def instructions_of(result, bricks_per_step: int | None = None) -> Instructions:
     """The building instructions of the result: the input as the given structure, the added
-    bricks in steps, each brick in the colour ``completed.ldr`` gives it."""
-    final = result.final
-    return Instructions.plan(final, ldraw.brick_colours(final), len(result.input), bricks_per_step=bricks_per_step,
-                             title=final.name or Path(result.input_file).stem)
+    bricks in steps, each brick in the colour ``completed.ldr`` gives it, with the inventory
+    left after each step when there is an inventory file."""
+    final, report = result.final, result.inventory
+    stock = None if report.inventory is None else report.inventory.stock
+    return Instructions.plan(final, result.colours, len(result.input), bricks_per_step=bricks_per_step,
+                             title=final.name or Path(result.input_file).stem, stock=stock,
+                             taken=report.colouring.taken)
+
+
+def shortfall_rows(short) -> list:
+    """The parts-list rows of the shortfall's ``(brick type, colour)`` bricks, all as added."""
+    from assemblycomplete.evaluation.instructions.parts import brick_piece, part_rows
+
+    return part_rows([brick_piece(b, c) for b, c in short], [False] * len(short))
 
 
 def metrics_document(result, outputs: dict[str, str]) -> dict[str, Any]:
@@ -117,6 +129,8 @@ def write_staged(result, stage: Path, out_dir: str | os.PathLike, *,
     stages more files itself, the episode log, publishes them together)."""
     out = Path(out_dir)
     names = list(FILES) + list(extra or {})
+    if result.inventory.inventory is not None:
+        names.append("shortfall.xml")
     if instructions is not None:
         names += ["instructions.html", "instructions.ldr", "steps.csv", "steps/"]
     paths = {n: str(out / n) for n in [*names, *listed]}
@@ -124,14 +138,16 @@ def write_staged(result, stage: Path, out_dir: str | os.PathLike, *,
     opts = dict(instructions or {})
     instr = instructions_of(result, opts.get("bricks_per_step"))
     (stage / "completed.ldr").write_text(
-        ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input))), encoding="utf-8"
-    )
+        ldraw.dumps(final, filename="completed.ldr", first_step=max(1, len(result.input)), colours=result.colours),
+        encoding="utf-8")
     (stage / "completed.json").write_text(native.dumps(final), encoding="utf-8")
     if instructions is not None:  # the pictures first: the longest part, and the one that may fail
         write_instructions(instr, stage, renderer=str(opts.get("renderer") or "auto"), progress=progress)
     rows = instr.rows()
     (stage / "parts.csv").write_text(_parts_csv(rows), encoding="utf-8")
     (stage / "wanted.xml").write_text(_wanted_xml(rows), encoding="utf-8")
+    if result.inventory.inventory is not None:
+        (stage / "shortfall.xml").write_text(_wanted_xml(shortfall_rows(result.inventory.short)), encoding="utf-8")
     (stage / "metrics.json").write_text(json_text(metrics_document(result, paths)), encoding="utf-8")
     draw_before_after(result, stage / "before_after.png")
     for name, writer in (extra or {}).items():

@@ -67,6 +67,13 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
     }
 
 
+def inventory_left(env) -> dict[str, int]:
+    """The bricks of each type the environment has left (the ``/step`` record's ``inventory_left``)."""
+    from assemblycomplete.geometry.bricks import CATALOGUE
+
+    return {bt.name: int(n) for bt, n in zip(CATALOGUE, env.inventory)}
+
+
 def result_record(result: CompletionResult) -> dict[str, Any]:
     """The ``/result`` record of a finished run."""
     return {
@@ -151,7 +158,7 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
     def on_step(env, rec) -> None:
         if writer is not None:
             with _naming(stage / LOG_NAME):
-                writer.step(rec.as_dict())
+                writer.step({**rec.as_dict(), "inventory_left": inventory_left(env)})
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")

@@ -134,6 +134,8 @@ STEP_SCHEMA = _schema(
         "valid_actions": {"type": "integer", "minimum": 0, "description": "valid actions before the choice"},
         "stability_max_score": {**_NUMBER_OR_NULL, "description": "null when the stability check is off"},
         "refused": {"type": "integer", "minimum": 0, "description": "actions refused as unstable before this one"},
+        "inventory_left": {"type": "object", "additionalProperties": {"type": "integer", "minimum": 0},
+                           "description": "bricks of each type left after the step"},
         "seconds": {
             "type": "object",
             "description": "wall time of each stage of the step, in seconds",

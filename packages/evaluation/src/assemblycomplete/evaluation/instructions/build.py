@@ -41,7 +41,8 @@ from .page import instructions_html
 from .parts import PartRow, Piece, fixed_pieces, part_rows, parts_csv, pieces_of, wanted_xml
 from .steps import plan_steps
 
-__all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "write_instructions"]
+__all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "stock_text",
+           "write_instructions"]
 
 RENDERERS = ("auto", "leocad", "builtin")
 GIVEN_KEY = "bricks_given"
@@ -60,6 +61,10 @@ class Instructions:
     steps: list[int]
     """Bricks per step."""
     title: str = "model"
+    stock: dict | None = None
+    """The inventory by (brick type, LDraw colour or None) before the first step; None: no inventory."""
+    taken: list | None = None
+    """Per brick of ``model``: the ``stock`` entry it was taken from (None: given, or not in the stock)."""
     pieces: list[Piece] = field(init=False)
     fixed: list[Piece] = field(init=False)
 
@@ -69,15 +74,29 @@ class Instructions:
 
     @classmethod
     def plan(cls, assembly: Assembly, colours: Sequence[int], n_given: int, *, bricks_per_step: int | None = None,
-             title: str | None = None) -> "Instructions":
-        """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`)."""
+             title: str | None = None, stock: dict | None = None, taken: Sequence | None = None) -> "Instructions":
+        """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`);
+        ``stock`` and ``taken`` as the fields say (per brick of ``assembly``)."""
         groups = plan_steps(assembly, n_given, bricks_per_step)
         order = list(range(n_given)) + [i for g in groups for i in g]
         bricks = assembly.bricks
         model = Assembly(assembly.grid_size, [bricks[i] for i in order], name=assembly.name,
                          category=assembly.category, metadata=dict(assembly.metadata), fixed=assembly.fixed)
         return cls(model, [int(colours[i]) for i in order], n_given, [len(g) for g in groups],
-                   title or assembly.name or "model")
+                   title or assembly.name or "model", None if stock is None else dict(stock),
+                   None if taken is None else [taken[i] for i in order])
+
+    def left_after_steps(self) -> list[dict] | None:
+        """The stock left after each step (None without an inventory)."""
+        if self.stock is None:
+            return None
+        left, out = dict(self.stock), []
+        for a, b in self.bounds():
+            for key in (self.taken or [None] * len(self.model))[a:b]:
+                if key is not None:
+                    left[key] -= 1
+            out.append(dict(left))
+        return out
 
     def bounds(self) -> list[tuple[int, int]]:
         """``(start, stop)`` brick indices of each step."""
@@ -108,6 +127,20 @@ class Instructions:
             for r in self.rows(a, b, split=False):
                 w.writerow([k, r.piece.part, r.piece.description, r.piece.colour, colour(r.piece.colour).name, r.total])
         return buf.getvalue()
+
+
+def stock_text(left: dict) -> str:
+    """A stock by (brick type, colour) as one line: ``1x2: 3 (Red 2, any colour 1); 2x4: 0``."""
+    from assemblycomplete.geometry.bricks import INDEX
+
+    by_type: dict[str, list] = {}
+    for (brick, c), n in sorted(left.items(), key=lambda kv: (INDEX[kv[0][0]], kv[0][1] is None, kv[0][1] or 0)):
+        by_type.setdefault(brick, []).append((c, n))
+    parts = []
+    for brick, entries in by_type.items():
+        inner = ", ".join(f"{'any colour' if c is None else colour(c).name.replace('_', ' ')} {n}" for c, n in entries)
+        parts.append(f"{brick}: {sum(n for _, n in entries)} ({inner})")
+    return "; ".join(parts) if parts else "nothing"
 
 
 def load_model(path: str | os.PathLike, *, given: int | None = None,
@@ -188,9 +221,11 @@ def write_instructions(instr: Instructions, folder: str | os.PathLike, *, render
     (folder / "steps.csv").write_text(instr.steps_csv(), encoding="utf-8")
     page_start = (start, instr.rows(0, instr.n_given, split=False)) if start else None
     page_steps = [(im, instr.rows(a, b, split=False)) for im, (a, b) in zip(images, instr.bounds())]
+    lefts = instr.left_after_steps()
     label = {"leocad": "LeoCAD", "builtin": "the built-in renderer (matplotlib)"}[used]
     html = instructions_html(title=instr.title, renderer=label, total=total, start=page_start, steps=page_steps,
-                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size)
+                             files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size,
+                             lefts=None if lefts is None else [stock_text(left) for left in lefts])
     (folder / "instructions.html").write_text(html, encoding="utf-8")
     return {"renderer": used, "steps": n_steps, "files": [*FILES, *([start] if start else []), *images]}
 

@@ -46,10 +46,11 @@ def _table(rows: Sequence[PartRow], *, split: bool) -> str:
 
 def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], start: tuple[str, Sequence[PartRow]] | None,
                       steps: Sequence[tuple[str, Sequence[PartRow]]], files: Sequence[str],
-                      size: tuple[int, int] = (400, 400)) -> str:
+                      size: tuple[int, int] = (400, 400), lefts: Sequence[str] | None = None) -> str:
     """The page. ``start``: the starting picture and its parts (the given structure), or None;
     ``steps``: (image, parts added) per step; ``files``: the other outputs to link; ``size``:
-    the pictures' width and height in pixels."""
+    the pictures' width and height in pixels; ``lefts``: the inventory left after each step, as
+    a line of text (None: no inventory)."""
     dims = f'width="{int(size[0])}" height="{int(size[1])}"'
     given = sum(r.given for r in total)
     added = sum(r.added for r in total)
@@ -76,7 +77,9 @@ def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], st
         n = sum(r.total for r in rows)
         out += [f'<div class="step" id="step-{k}">', f'<img src="{escape(image)}" {dims} alt="step {k}">',
                 f"<div><h3>Step {k} of {len(steps)}</h3><p>add {n} part{'s' if n != 1 else ''}:</p>"
-                f"{_table(rows, split=False)}</div></div>"]
+                f"{_table(rows, split=False)}"
+                + ("" if lefts is None else f'<p class="meta">left in the inventory: {escape(lefts[k - 1])}</p>')
+                + "</div></div>"]
     if not steps:
         out.append("<p>Nothing to add: the model is the given structure.</p>")
     out.append("</body></html>")

@@ -34,7 +34,7 @@ from assemblycomplete.geometry.bricks import BY_NAME, CATALOGUE
 
 from .colours import colour
 
-__all__ = ["CSV_COLUMNS", "Piece", "PartRow", "fixed_pieces", "parts_csv", "part_rows", "pieces_of", "unknown_colours",
+__all__ = ["CSV_COLUMNS", "Piece", "brick_piece", "PartRow", "fixed_pieces", "parts_csv", "part_rows", "pieces_of", "unknown_colours",
            "wanted_xml"]
 
 CSV_COLUMNS = ("ldraw_part", "description", "brick", "ldraw_colour", "colour_name", "bricklink_colour",
@@ -87,15 +87,17 @@ def _description(name: str) -> str:
     return f"Brick {bt.short} x {bt.long}"
 
 
+def brick_piece(name: str, colour: int) -> Piece:
+    """The :class:`Piece` of a brick of catalogue type ``name`` in LDraw colour ``colour``."""
+    bt = BY_NAME[name]
+    return Piece("3003" if bt.is_load else str(bt.ldraw_part), _description(name), int(colour), name)
+
+
 def pieces_of(assembly: Assembly, colours: Sequence[int]) -> list[Piece]:
     """One :class:`Piece` per brick of ``assembly`` (``colours``: its LDraw colour codes)."""
     if len(colours) != len(assembly):
         raise ValueError(f"{len(colours)} colours given for {len(assembly)} bricks")
-    out = []
-    for b, c in zip(assembly, colours):
-        bt = BY_NAME[b.type]
-        out.append(Piece("3003" if bt.is_load else str(bt.ldraw_part), _description(b.type), int(c), b.type))
-    return out
+    return [brick_piece(b.type, c) for b, c in zip(assembly, colours)]
 
 
 def fixed_pieces(assembly: Assembly) -> list[Piece]:
