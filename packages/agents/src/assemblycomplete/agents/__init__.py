@@ -1,5 +1,5 @@
 """Completion agents behind one interface (``act(obs, mask, env) -> action``): the ``random``
-and ``greedy`` baselines, the ``ppo`` agent (MaskablePPO with a fully convolutional voxel
+and ``greedy`` baselines, the ``search`` planner (beam search over whole episodes), the ``ppo`` agent (MaskablePPO with a fully convolutional voxel
 policy), the episode runner and its wall-clock limit.
 
 The PPO parts (``PPOAgent``, ``PPOConfig``, ``VoxelMaskablePolicy``, ...) import torch, so they
@@ -9,9 +9,10 @@ load on first use: running the baselines does not pay for it.
 from .base import Agent, NoValidAction, valid_indices
 from .baselines import GreedyAgent, RandomAgent
 from .rollout import EpisodeResult, StepRecord, run_episode
+from .search import SearchAgent
 from .timeout import TimeLimitExceeded, time_limit
 
-AGENTS = ("greedy", "random", "ppo")
+AGENTS = ("greedy", "random", "ppo", "search")
 """The agent names the command line and the configs accept."""
 
 _LAZY = {
@@ -42,6 +43,7 @@ __all__ = [
     "GreedyAgent",
     "NoValidAction",
     "RandomAgent",
+    "SearchAgent",
     "StepRecord",
     "TimeLimitExceeded",
     "run_episode",

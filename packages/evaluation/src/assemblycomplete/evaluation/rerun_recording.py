@@ -130,6 +130,7 @@ def _blueprint(with_stability: bool, with_stability_plot: bool) -> rrb.Blueprint
     ]
     if with_stability_plot:
         plots.append(rrb.TimeSeriesView(origin="/plots/stability_max_score", name="max stability score"))
+    plots.append(rrb.TimeSeriesView(origin="/plots/inventory_left", name="bricks left per type"))
     plots.append(rrb.TextDocumentView(origin="/episode", name="episode"))
     return rrb.Blueprint(rrb.Vertical(rrb.Horizontal(*top), rrb.Horizontal(*plots), row_shares=[3, 1]),
                          collapse_panels=False)
@@ -169,6 +170,8 @@ def _log_episode(rec: rr.RecordingStream, log: EpisodeLog, final: tuple[list[Bri
         rec.log("plots/reward", rr.Scalars(float(step["reward"])))
         if step.get("stability_max_score") is not None:
             rec.log("plots/stability_max_score", rr.Scalars(float(step["stability_max_score"])))
+        for name, n in (step.get("inventory_left") or {}).items():  # (logs written before it have none)
+            rec.log(f"plots/inventory_left/{name}", rr.Scalars(float(n)))
     if final is not None:
         bricks, scores = final
         labels = [_label(i, b, f" score {s:.3f}") for i, (b, s) in enumerate(zip(bricks, scores))]
