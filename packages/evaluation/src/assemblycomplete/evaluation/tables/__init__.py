@@ -3,7 +3,7 @@
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
-``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``). :data:`TABLES` names
+``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``, ``inventory``). :data:`TABLES` names
 every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
@@ -15,6 +15,7 @@ from .agents import AGENTS_TABLE
 from .alignment import TABLE2
 from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, render_table, write_table
 from .completion_truth import COMPLETION_TRUTH
+from .inventory import INVENTORY_TABLE
 from .matching import MATCHING
 from .missing_features import MISSING_FEATURES
 from .table1 import TABLE1
@@ -59,3 +60,4 @@ register(MISSING_FEATURES)
 register(ABLATION_MASKS)
 register(AGENTS_TABLE)
 register(COMPLETION_TRUTH)
+register(INVENTORY_TABLE)
