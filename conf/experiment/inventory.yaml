@@ -35,7 +35,7 @@ inventory:
   shards: 1
   agents:                                       # name -> the agent's config node (conf/agent/*.yaml)
     greedy: {_target_: assemblycomplete.agents.GreedyAgent}
-    search: {_target_: assemblycomplete.agents.SearchAgent, width: 4, branch: 4, horizon: null}
+    search: {_target_: assemblycomplete.agents.SearchAgent, width: 4, branch: 4, horizon: 6, commit: 3}
     random: {_target_: assemblycomplete.agents.RandomAgent, seed: 0}
 
 table:

@@ -22,7 +22,8 @@ def _env(inventory, stability="off"):
 @pytest.mark.parametrize("inventory", [1000, {"1x2": 10, "1x4": 1, "2x4": 1}])
 def test_search_is_deterministic_and_never_behind_greedy(inventory):
     greedy = run_episode(_env(inventory), GreedyAgent(), seed=0)
-    runs = [run_episode(_env(inventory), SearchAgent(width=2, branch=3), seed=0) for _ in range(2)]
+    runs = [run_episode(_env(inventory), SearchAgent(width=2, branch=3, horizon=None, commit=None), seed=0)
+            for _ in range(2)]
     assert [s.action for s in runs[0].steps] == [s.action for s in runs[1].steps]
     assert runs[0].total_reward >= greedy.total_reward - 1e-12  # (greedy's path is among the candidates)
 
@@ -48,4 +49,4 @@ def test_search_options_are_checked_and_composed():
     from assemblycomplete.pipeline.hydra_config import compose
 
     agent = make_agent(compose(["agent=search", "agent.width=3"]))
-    assert isinstance(agent, SearchAgent) and (agent.width, agent.branch, agent.horizon) == (3, 4, None)
+    assert isinstance(agent, SearchAgent) and (agent.width, agent.branch, agent.horizon, agent.commit) == (3, 4, 6, 3)

@@ -30,7 +30,7 @@ def test_tight_inventories():
 def _row(query, inventory, agent, s_com, left=2):
     return {"query": query, "query_set": "foreign", "inventory": inventory, "agent_name": agent,
             "truth_s_com": s_com, "truth_iou": s_com - 0.1, "bricks_added": 4,
-            "bricks_left": None if inventory == "unlimited" else left, "error": None}
+            "bricks_left": None if inventory == "unlimited" else left, "error": None, "timed_out": False}
 
 
 def test_table_compares_each_agent_with_greedy_on_the_same_queries(tmp_path):

@@ -15,8 +15,8 @@ The agent plans from the state it is asked in and then follows its plan:
    valid action, target covered, ``env.max_steps``) or after ``horizon`` bricks.
 3. **The greedy path** from the same state is a candidate too, so the plan chosen -- the ended
    path of largest summed reward -- is never worse than the greedy agent's in the simulator.
-4. **Following**: the plan's actions are played in order while the real state is the one the plan
-   expects and the action is valid there; a refused step (the lazy stability mode found the brick
+4. **Following**: the plan's actions (its first ``commit``, with a receding horizon) are played
+   in order while the real state is the one the plan expects and the action is valid there; a refused step (the lazy stability mode found the brick
    would not stand) or any other deviation makes the agent plan again from the real state, with
    the actions the real mask rules out left out of the first step.
 
@@ -69,17 +69,22 @@ def _step(path: _Path, action: int, horizon: int | None) -> _Path:
 
 class SearchAgent:
     """Beam search over whole episodes (module docstring): ``width`` paths kept, ``branch``
-    children each, at most ``horizon`` bricks per plan (None: to the episode's end)."""
+    children each, at most ``horizon`` bricks per plan (None: to the episode's end), of which the
+    first ``commit`` are played before the agent plans again (None: all of them). The defaults,
+    a receding horizon of 6 bricks replanned every 3, were as good as whole-episode plans on the
+    chair's tight inventories (tests/agents/test_search.py) and end within a completion's time
+    limit where whole-episode plans of 40 bricks did not."""
 
     name = "search"
 
-    def __init__(self, width: int = 4, branch: int = 4, horizon: int | None = None) -> None:
+    def __init__(self, width: int = 4, branch: int = 4, horizon: int | None = 6, commit: int | None = 3) -> None:
         for what, v in (("width", width), ("branch", branch)):
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"agent.{what} must be a positive integer, got {v!r}")
-        if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1):
-            raise ValueError(f"agent.horizon must be a positive integer or null, got {horizon!r}")
-        self.width, self.branch, self.horizon = width, branch, horizon
+        for what, v in (("horizon", horizon), ("commit", commit)):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 1):
+                raise ValueError(f"agent.{what} must be a positive integer or null, got {v!r}")
+        self.width, self.branch, self.horizon, self.commit = width, branch, horizon, commit
         self._plan: list[int] = []
         self._at = -1
         self.plans = 0
@@ -91,7 +96,7 @@ class SearchAgent:
     def act(self, obs: Any, mask: np.ndarray, env: Any) -> int:
         mask = np.asarray(mask, dtype=bool)
         if not (self._plan and self._at == len(env.assembly) and mask[self._plan[0]]):
-            self._plan = self.plan(env, mask)
+            self._plan = self.plan(env, mask)[: self.commit]  # (None: the whole plan)
             self.plans += 1
         if not self._plan:
             raise NoValidAction("no valid action: the episode is over")

@@ -50,6 +50,7 @@ def inventory_frame(sweep_dir: Path) -> pd.DataFrame:
             "bricks_left_mean": None if g["bricks_left"].isna().all() else float(g["bricks_left"].mean()),
             "vs_greedy_s_com_mean": float(pd.Series(diff).mean()),
             "beats_greedy": int((diff > 1e-9).sum()), "behind_greedy": int((diff < -1e-9).sum()),
+            "timed_out": int(g["timed_out"].fillna(False).astype(bool).sum()) if "timed_out" in g else 0,
         })
     t = pd.DataFrame(out)
     t["_i"] = rank(t["inventory"], list(INVENTORIES))
@@ -76,17 +77,19 @@ def inventory_markdown(t: pd.DataFrame) -> list[str]:
         "under four inventories; judged against the withheld original. `vs greedy`: the mean difference",
         "of S_com to the original from greedy's on the same queries and inventory, in points; `wins /",
         "losses`: queries where the agent's S_com is above / below greedy's. Bricks left: of the",
-        "inventory, after the completion.",
+        "inventory, after the completion; timed out: completions stopped at the time limit (what was built by",
+        "then counts).",
         "",
         "| Inventory | Agent | Queries | S_com to the original | IoU to the original | Bricks added | Bricks left "
-        "| vs greedy (points) | wins / losses |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| vs greedy (points) | wins / losses | timed out |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in t.iterrows():
         left = "-" if r["bricks_left_mean"] is None or pd.isna(r["bricks_left_mean"]) else f"{r['bricks_left_mean']:.1f}"
         lines.append(f"| {INVENTORIES.get(r['inventory'], r['inventory'])} | {r['agent']} | {r['queries']} "
                      f"| {_pct(r['truth_s_com_mean'])} | {_pct(r['truth_iou_mean'])} | {r['bricks_added_mean']:.1f} "
-                     f"| {left} | {_signed(r['vs_greedy_s_com_mean'])} | {r['beats_greedy']} / {r['behind_greedy']} |")
+                     f"| {left} | {_signed(r['vs_greedy_s_com_mean'])} | {r['beats_greedy']} / {r['behind_greedy']} "
+                     f"| {r['timed_out']} |")
     tight = t[(t["inventory"] != "unlimited") & (t["agent"] != "greedy")]
     if not tight.empty:
         lines += ["", "Mean over the three tight inventories (points of S_com to the original against greedy):", ""]
