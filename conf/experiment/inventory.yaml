@@ -48,9 +48,9 @@ hydra:
   sweep:
     dir: multirun/inventory/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
-    params:
-      inventory.shards: "20"
-      inventory.shard: range(0,20)
+    params:                                     # 4 of 40 shards (34 of the 321 queries, about 20 minutes on 2 cores);
+      inventory.shards: "40"                    # every query: inventory.shards=1 inventory.shard=0 (hours: the search
+      inventory.shard: range(0,4)               # agent simulates about 30 steps per brick it places)
   launcher:
     n_jobs: 2
     backend: loky
