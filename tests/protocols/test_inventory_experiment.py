@@ -29,7 +29,7 @@ def test_tight_inventories():
 
 def _row(query, inventory, agent, s_com, left=2):
     return {"query": query, "query_set": "foreign", "inventory": inventory, "agent_name": agent,
-            "truth_s_com": s_com, "truth_iou": s_com - 0.1, "bricks_added": 4,
+            "truth_s_com": s_com, "truth_iou": s_com - 0.1, "final_s_com": s_com + 0.1, "bricks_added": 4,
             "bricks_left": None if inventory == "unlimited" else left, "error": None, "timed_out": False}
 
 
@@ -50,5 +50,5 @@ def test_table_compares_each_agent_with_greedy_on_the_same_queries(tmp_path):
     assert list(t["inventory"].drop_duplicates()) == ["unlimited", "greedy_70"]  # table order
     out = write_table(get_table("inventory"), tmp_path, tmp_path / "inventory", command="cmd")
     md = out.markdown
-    assert "| 70 % of what greedy used | search | 2 | 67.0 % |" in md and "- search: +2.00" in md
+    assert "| 70 % of what greedy used | search | 2 | 67.0 % | 57.0 % | 77.0 % |" in md and "- search: +2.00" in md
     assert "1 queries could not be completed" in md

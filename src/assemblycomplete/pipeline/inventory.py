@@ -76,8 +76,9 @@ class InventoryReport:
     """(brick type, colour) of every brick of the unlimited completion the inventory lacks."""
 
     def metrics(self, final: Assembly) -> dict[str, Any]:
-        if self.inventory is None:
-            return {"inventory": None}
+        """``metrics.json``'s ``inventory`` (nothing without an inventory file)."""
+        if self.inventory is None:  # (no key: the metrics of a run without a file are as they were)
+            return {}
         counts = self.inventory.counts()
         used = dict(zip((bt.name for bt in CATALOGUE), type_counts(final.bricks[self.n_given:])))
         shortfall = Counter(b for b, _ in self.short)

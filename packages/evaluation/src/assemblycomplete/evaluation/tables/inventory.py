@@ -35,7 +35,7 @@ def inventory_frame(sweep_dir: Path) -> pd.DataFrame:
         raise ValueError(f"{sweep_dir}: the jobs' per_query rows lack {', '.join(missing)} "
                          "(not a multirun of experiments/inventory.py?)")
     ok = rows[rows["error"].isna() & rows["inventory"].notna()].copy()
-    for k in ("truth_s_com", "truth_iou", "bricks_added", "bricks_left"):
+    for k in ("truth_s_com", "truth_iou", "final_s_com", "bricks_added", "bricks_left"):
         ok[k] = pd.to_numeric(ok[k], errors="coerce")
     greedy = ok[ok["agent_name"] == "greedy"].set_index(["query_set", "query", "inventory"])["truth_s_com"]
     out = []
@@ -46,6 +46,7 @@ def inventory_frame(sweep_dir: Path) -> pd.DataFrame:
         out.append({
             "inventory": inv, "agent": agent, "queries": len(g),
             "truth_s_com_mean": float(g["truth_s_com"].mean()), "truth_iou_mean": float(g["truth_iou"].mean()),
+            "target_s_com_mean": float(g["final_s_com"].mean()) if "final_s_com" in g else None,
             "bricks_added_mean": float(g["bricks_added"].mean()),
             "bricks_left_mean": None if g["bricks_left"].isna().all() else float(g["bricks_left"].mean()),
             "vs_greedy_s_com_mean": float(pd.Series(diff).mean()),
@@ -77,17 +78,19 @@ def inventory_markdown(t: pd.DataFrame) -> list[str]:
         "under four inventories; judged against the withheld original. `vs greedy`: the mean difference",
         "of S_com to the original from greedy's on the same queries and inventory, in points; `wins /",
         "losses`: queries where the agent's S_com is above / below greedy's. Bricks left: of the",
-        "inventory, after the completion; timed out: completions stopped at the time limit (what was built by",
+        "inventory, after the completion; S_com to the target: to what the agents built towards (the fitted",
+        "target, which the search agent plans for); timed out: completions stopped at the time limit (what was built by",
         "then counts).",
         "",
-        "| Inventory | Agent | Queries | S_com to the original | IoU to the original | Bricks added | Bricks left "
-        "| vs greedy (points) | wins / losses | timed out |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| Inventory | Agent | Queries | S_com to the original | IoU to the original | S_com to the target "
+        "| Bricks added | Bricks left | vs greedy (points) | wins / losses | timed out |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in t.iterrows():
         left = "-" if r["bricks_left_mean"] is None or pd.isna(r["bricks_left_mean"]) else f"{r['bricks_left_mean']:.1f}"
         lines.append(f"| {INVENTORIES.get(r['inventory'], r['inventory'])} | {r['agent']} | {r['queries']} "
-                     f"| {_pct(r['truth_s_com_mean'])} | {_pct(r['truth_iou_mean'])} | {r['bricks_added_mean']:.1f} "
+                     f"| {_pct(r['truth_s_com_mean'])} | {_pct(r['truth_iou_mean'])} | {_pct(r['target_s_com_mean'])} "
+                     f"| {r['bricks_added_mean']:.1f} "
                      f"| {left} | {_signed(r['vs_greedy_s_com_mean'])} | {r['beats_greedy']} / {r['behind_greedy']} "
                      f"| {r['timed_out']} |")
     tight = t[(t["inventory"] != "unlimited") & (t["agent"] != "greedy")]
