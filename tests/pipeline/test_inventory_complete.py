@@ -34,7 +34,8 @@ def test_bricklink_inventory_completes_with_only_the_listed_bricks(tmp_path, cap
     inv = tmp_path / "mine.xml"
     inv.write_text(XML, encoding="utf-8")
     out = tmp_path / "o"
-    code, text, err = _complete(capsys, "--inventory", inv, "--json", "--out", out, *PLAN)
+    code, text, err = _complete(capsys, "--inventory", inv, "--json", "--out", out, "--instructions", "--renderer",
+                                "builtin", *PLAN)
     assert code == 0, err
     summary = json.loads(text)
     assert summary["bricks_added"] > 0 and summary["final_s_com"] > summary["initial_s_com"]
@@ -62,6 +63,11 @@ def test_bricklink_inventory_completes_with_only_the_listed_bricks(tmp_path, cap
     assert len(steps) == summary["bricks_added"]
     left = [s["inventory_left"] for s in steps]
     assert left[-1] == m["left"] and sum(left[0].values()) == sum(m["counts"].values()) - 1
+    # the instructions say under each step what is left, by colour: at the end what metrics.json says
+    page = (out / "instructions.html").read_text()
+    lines = [ln.split("left in the inventory: ")[1].split("<")[0] for ln in page.split("\n") if "left in the inventory" in ln]
+    assert len(lines) == page.count('class="step" id="step-') and lines
+    assert lines[-1].startswith(f"1x2: {m['left']['1x2']} (Black {m['left']['1x2']}); 1x4: {m['left']['1x4']} (")
 
 
 def test_unreadable_inventory_is_an_error_naming_file_and_line(tmp_path, capsys):
