@@ -52,6 +52,9 @@ def test_parts_csv_and_simple_csv(tmp_path):
     ("bad.xml", "<INVENTORY>\n<ITEM><ITEMID>3001</ITEMID><MINQTY>2</MINQTY>\n</INVENTORY>\n", 3, "not well-formed"),
     ("bad.xml", "<INVENTORY>\n\n<ITEM><ITEMID>3001</ITEMID></ITEM></INVENTORY>", 3, "without QTY"),
     ("bad.xml", "<INVENTORY>\n<ITEM><ITEMID>3001</ITEMID>\n<MINQTY>two</MINQTY></ITEM></INVENTORY>", 3, "whole number"),
+    ("bad.xml", "<?xml version='1.0'?>\n<html><body/></html>", 2, "the root element is <html>"),
+    ("bad.xml", "<!DOCTYPE INVENTORY [\n<!ENTITY a 'aaaa'>]>\n<INVENTORY>&a;</INVENTORY>", 2, "entity declarations"),
+    ("empty.csv", "\n  \n", 1, "the file is empty"),
     ("bad.csv", "part,colour,count\n3001,4,2\n3001,4\n", 3, "2 fields"),
     ("bad.csv", "part,colour,count\n3001,Octarine,2\n", 2, "unknown colour"),
     ("bad.csv", "part,colour,count\n3001,4,-1\n", 2, "whole number"),
@@ -87,3 +90,29 @@ def test_colour_rule_neighbours_then_most_plentiful():
     c = colour_added(model, 2, [4, 1], {("2x4", 4): 0, ("2x4", 1): 2})
     assert c.colours[2] == 1 and c.short(2) == [3]  # no 2x2 at all: not from the stock
     assert stock_text(c.left) == "2x4: 1 (Blue 1, Red 0)"  # by LDraw code
+
+
+_PIECES = ["<INVENTORY>", "</INVENTORY>", "<ITEM>", "</ITEM>", "<ITEMID>3001</ITEMID>", "<COLOR>5</COLOR>",
+           "<MINQTY>", "</MINQTY>", "<QTY>2</QTY>", "<!ENTITY x 'y'>", "&x;", "part,colour,count\n", "3001,Red,2\n",
+           "3001,,", "\n", ",", "\u0663", "\x00", "9" * 12, "Light Bluish Gray", "\"", "<ITEMTYPE>M</ITEMTYPE>"]
+
+
+def test_any_input_is_an_inventory_or_a_located_format_error(tmp_path):
+    """Fuzzed files: an :class:`Inventory` or a ``FormatError`` naming the file, never another exception."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    path = tmp_path / "fuzz.txt"
+
+    @settings(max_examples=200, deadline=None)
+    @given(st.lists(st.sampled_from(_PIECES) | st.text(max_size=4), max_size=12))
+    def check(parts):
+        path.write_bytes("".join(parts).encode("utf-8", "surrogatepass"))
+        try:
+            inv = read_inventory(path)
+        except FormatError as exc:
+            assert exc.file == str(path)
+            return
+        assert all(n >= 0 for n in inv.stock.values())
+
+    check()

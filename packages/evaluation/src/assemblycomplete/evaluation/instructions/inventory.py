@@ -21,7 +21,7 @@ brick taken from it gets the colour rule's neighbour colour). Lines of one brick
 up, and the count of a brick type is the sum over its colours.
 
 Anything else is a :class:`~assemblycomplete.core.errors.FormatError` naming the file and the
-line: bad XML, a missing or non-numeric count (ASCII digits only), an unknown colour name, a
+line: bad XML or another root element than ``INVENTORY``, an empty file, a missing or non-numeric count (ASCII digits only), an unknown colour name, a
 CSV row with the wrong number of fields, a count above :data:`MAX_COUNT`.
 """
 
@@ -165,6 +165,9 @@ def _read_xml(data: bytes, file: str, inv: Inventory) -> None:
     state: dict[str, Any] = {"path": [], "item": None, "text": []}
 
     def start(name: str, attrs) -> None:
+        if not state["path"] and name.upper() != "INVENTORY":
+            raise FormatError(f"not a BrickLink inventory or wanted list: the root element is <{name}>, "
+                              "not <INVENTORY>", file=file, line=parser.CurrentLineNumber)
         state["path"].append(name.upper())
         if name.upper() == "ITEM":
             state["item"] = (parser.CurrentLineNumber, {})
@@ -182,8 +185,10 @@ def _read_xml(data: bytes, file: str, inv: Inventory) -> None:
     parser.StartElementHandler = start
     parser.EndElementHandler = end
     parser.CharacterDataHandler = lambda s: state["text"].append(s)
-    parser.EntityDeclHandler = lambda *a: (_ for _ in ()).throw(
-        FormatError("entity declarations are not allowed", file=file, line=parser.CurrentLineNumber))
+    def entity(*_args) -> None:
+        raise FormatError("entity declarations are not allowed", file=file, line=parser.CurrentLineNumber)
+
+    parser.EntityDeclHandler = entity
     try:
         parser.Parse(data, True)
     except expat.ExpatError as exc:
@@ -253,6 +258,8 @@ def read_inventory(path: str | os.PathLike) -> Inventory:
         raise FormatError("not UTF-8 text", file=file, line=line) from None
     if "\x00" in text:
         raise FormatError("a NUL byte in the text", file=file, line=text[: text.index("\x00")].count("\n") + 1)
+    if not text.strip():
+        raise FormatError("the file is empty: no inventory lines", file=file, line=1)
     try:
         _read_csv(text, file, inv)
     except csv.Error as exc:
