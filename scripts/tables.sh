@@ -11,6 +11,7 @@
 # agents            beyond the paper           results/tables/agents.{md,csv} (needs the committed PPO checkpoint)
 # matching          the matching benchmark (not in the default set: 39 min for 12 of its 16 jobs)
 # completion_truth  completions judged against the withheld original (not in the default set; docs/evaluation.md)
+# inventory         the agents under tight inventories (not in the default set: 29 min; docs/agents.md)
 # Each multirun's jobs print their own lines; this script prints one line per table with its
 # elapsed time. See docs/reproduce.md for what each takes on a 2-core machine.
 set -euo pipefail
@@ -26,7 +27,7 @@ declare -A ENTRY=(
     [table1]=experiments/complete.py [table3]=experiments/complete.py
     [missing_features]=experiments/complete.py [ablation_masks]=experiments/complete.py
     [table2]=experiments/align.py [matching]=experiments/match_accuracy.py [agents]=experiments/complete.py
-    [completion_truth]=experiments/completion_truth.py
+    [completion_truth]=experiments/completion_truth.py [inventory]=experiments/inventory.py
 )
 DEFAULT=(table1 table2 missing_features ablation_masks table3 agents)
 
@@ -35,7 +36,7 @@ overrides=()
 while [ $# -gt 0 ]; do
     case "$1" in
         --) shift; overrides=("$@"); break ;;
-        -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *)
             if [ -z "${ENTRY[$1]+x}" ]; then
                 echo "[tables] unknown table '$1' (known: ${!ENTRY[*]})" >&2
