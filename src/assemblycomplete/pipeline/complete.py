@@ -79,6 +79,14 @@ class CompletionResult:
     repair: Repair | None = None
     """What the repair of an input that does not stand did (:mod:`.repair`; None: the input stands,
     or repair is off)."""
+    inventory: Any = None
+    """The colours of ``final``'s bricks, the inventory's stock left and the shortfall
+    (:class:`.inventory.InventoryReport`)."""
+
+    @property
+    def colours(self) -> list[int]:
+        """The LDraw colour of every brick of ``final`` (:mod:`.inventory`)."""
+        return self.inventory.colouring.colours
 
     @property
     def bricks_given(self) -> int:
@@ -125,9 +133,18 @@ class CompletionResult:
             "timed_out": bool(m.get("timed_out", False)),
             "ended": m.get("ended"),
             "time_limit": m.get("time_limit"),
+            "inventory": _inventory_summary(m.get("inventory")),
             "seconds": dict(self.seconds),
             "outputs": dict(outputs or {}),
         }
+
+
+def _inventory_summary(inv: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The ``--json`` summary's part of ``metrics.json``'s ``inventory`` (None: no inventory file)."""
+    if not inv:
+        return None
+    keep = {k: inv[k] for k in ("file", "counts", "left", "shortfall", "shortfall_bricks")}
+    return {**keep, "unusable": [f"{u['part']} x{u['count']} (line {u['line']})" for u in inv["unusable"]]}
 
 
 @dataclass
@@ -266,15 +283,19 @@ def _run_stages(cfg: DictConfig, plan: TargetPlan, query: Assembly, truth: Assem
     (:func:`.stages.merge_episodes`), the final structure, the last stage's task (None if it was
     read back: a stage that ran before in this process, without hooks, :func:`.stages.kept_episode`), the seconds of
     the set-ups and of the episodes, and a record per stage."""
+    from assemblycomplete.env.config import inventory_counts
+
+    from .inventory import stage_inventory
     from .stages import episode_key, keep_episode, kept_episode, merge_episodes
 
     on_start, on_step, progress = hooks
     recall = on_start is None and on_step is None and progress is None  # (a hook sees every step: run them)
     current, episodes, records, setup_s, episode_s, task = query, [], [], 0.0, 0.0, None
-    for i, stage_target in enumerate(plan.stages):
-        stage_cfg = env_cfg
+    counts = inventory_counts(env_cfg.inventory)
+    for i, stage_target in enumerate(plan.stages):  # each stage with the bricks the ones before left
+        stage_cfg = dataclasses.replace(env_cfg, inventory=stage_inventory(counts, current, query))
         if plan.stage_names[i] == "evidence":  # only bricks wholly on agreed cells (the boundary rule at 0)
-            stage_cfg = dataclasses.replace(env_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
+            stage_cfg = dataclasses.replace(stage_cfg, tol=min(env_cfg.tol, plan.evidence_tol))
         key = episode_key(current, stage_target, stage_cfg, as_dict(cfg.agent), int(cfg.get("seed", 0))) \
             if recall else None
         hit = kept_episode(key) if key is not None else None
@@ -349,8 +370,14 @@ def run_completion(
     ``on_start(info)`` is called once the environment is ready (``info``: the episode record
     of the run, for logs); ``on_step(env, step_record)`` after every placed brick; both may
     be None."""
+    from .inventory import configured_inventory
+
     clock = _Clock(None)
     input_file, env_cfg = _settings(cfg, clock)
+    inventory = configured_inventory(cfg.complete)  # before any work: an unreadable file fails at once
+    unlimited_cfg = env_cfg
+    if inventory is not None:  # the file's counts per type replace env.inventory
+        env_cfg = dataclasses.replace(env_cfg, inventory=inventory.counts())
     agent = make_agent(cfg)  # before the match: a bad agent option or a missing checkpoint fails at once
     query, offset, truth = _load(cfg, input_file, env_cfg.grid_size)
     reference, target, match_s = _match(cfg, query, offset, input_file, clock)
@@ -358,12 +385,12 @@ def run_completion(
     plan = plan_target(cfg, query, reference, target)
     plan_s = time.perf_counter() - t0
 
-    def stages_from(start: Assembly, hooks, removed) -> tuple:
+    def stages_from(start: Assembly, hooks, removed, stages_cfg=env_cfg) -> tuple:
         def started(env, task) -> None:
             hooks[0]({"env": env, "reference": reference, "task": task, "offset": offset,
                       "agent": _agent_name(agent), "removed": list(removed)})
 
-        return _run_stages(cfg, plan, start, truth, input_file, env_cfg, agent, clock,
+        return _run_stages(cfg, plan, start, truth, input_file, stages_cfg, agent, clock,
                            (started if hooks[0] is not None else None, hooks[1], hooks[2]))
 
     outcome, input_stability, repair = complete_with_repair(
@@ -385,11 +412,39 @@ def run_completion(
                        clock, ended, repair)
     metrics.update(plan.metrics(stages))
     metrics["repair"] = None if repair is None else repair.summary()
+    colours = _colours(cfg, (query, repair, episode, final), stages_from, (env_cfg, unlimited_cfg), inventory)
+    metrics.update(colours.metrics(final))
     seconds = {"match": match_s, "fit": plan_s, "target": target_s, "episode": episode_s, "stability": stability_s,
                "total": clock.total()}
     return CompletionResult(
         input_file=input_file, input=query, offset=offset, reference=reference, target=target, truth=truth,
         final=final, episode=episode, agent=metrics["agent"], stability_mode=env_cfg.stability, metrics=metrics,
         stability=stability, input_stability=input_stability, seconds=seconds, config=as_dict(cfg), plan=plan,
-        repair=repair,
+        repair=repair, inventory=colours,
     )
+
+
+def _colours(cfg: DictConfig, run: tuple, stages_from, env_cfgs, inventory):
+    """The colours of ``final`` and, with an inventory, its shortfall (:func:`.inventory.report`):
+    when a brick type ran out, the completion is run again without the inventory's limit (the
+    same plan, agent and start: the input less what a repair took off) and what it uses beyond
+    the stock is the shortfall. ``run``: the input, the repair (or None), the episode and the
+    result; ``stages_from``: :func:`run_completion`'s staged completion from a start."""
+    from assemblycomplete.env.config import inventory_counts
+    from assemblycomplete.geometry.stability.removal import without
+
+    from .inventory import Given, given_colours, ran_out, report
+
+    query, repair, episode, final = run
+    env_cfg, unlimited_cfg = env_cfgs
+    aside = [] if repair is None else list(repair.removed)
+    back = 0 if repair is None else len(repair.put_back)
+    given = Given(list(query.bricks), given_colours(str(cfg.complete.input), query, ldraw_library=ldraw_library(cfg.complete)),
+                  aside, back)
+    poses = {b.pose() for b in aside}
+    start = without(query, [i for i, b in enumerate(query) if b.pose() in poses])
+    unlimited = None  # (the bricks put back are the input's: not the stock's)
+    if inventory is not None and ran_out(inventory_counts(env_cfg.inventory), final.bricks[:len(final) - back], start):
+        u_episode, u_final = stages_from(start, (None, None, None), tuple(aside), unlimited_cfg)[:2]
+        unlimited = (u_final, episode_removals(u_episode, start))
+    return report(final, given, episode_removals(episode, query), inventory, unlimited)

@@ -121,11 +121,23 @@ class _Buffered:
     def wrapped(self):
         on_start, on_step, progress = self.hooks
         return (None if on_start is None else (lambda *a: self.calls.append((0, a))),
-                None if on_step is None else (lambda *a: self.calls.append((1, a))), progress)
+                None if on_step is None else (lambda env, rec: self.calls.append((1, (_AtStep(env), rec)))), progress)
 
     def replay(self) -> None:
         for which, args in self.calls:
             self.hooks[which](*args)
+
+
+class _AtStep:
+    """The environment as a held-back step hook must see it: its inventory as it was after the
+    step (the episode log's ``inventory_left``), the rest read from the environment."""
+
+    def __init__(self, env) -> None:
+        self._env = env
+        self.inventory = env.inventory.copy()
+
+    def __getattr__(self, name: str):
+        return getattr(self._env, name)
 
 
 def put_back(final: Assembly, removed: list[Brick], rule: str) -> list[Brick]:

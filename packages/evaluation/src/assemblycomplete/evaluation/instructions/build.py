@@ -44,7 +44,8 @@ from .page import instructions_html
 from .parts import PartRow, Piece, fixed_pieces, moved_rows, part_rows, parts_csv, pieces_of, wanted_xml
 from .steps import plan_steps
 
-__all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "write_instructions"]
+__all__ = ["FILES", "GIVEN_KEY", "RENDERERS", "Instructions", "load_model", "resolve_renderer", "stock_text",
+           "write_instructions"]
 
 RENDERERS = ("auto", "leocad", "builtin")
 GIVEN_KEY = "bricks_given"
@@ -68,6 +69,11 @@ class Instructions:
     taken_off_colours: list[int] = field(default_factory=list)
     put_back: int = 0
     """The last this many bricks of ``model`` are taken-off bricks put back (their own last steps)."""
+    stock: dict | None = None
+    """The inventory by (brick type, LDraw colour or None) before the first step; None: no inventory."""
+    taken: list | None = None
+    """Per brick of ``model``: the ``stock`` entry it was taken from (None: given, put back, or not
+    in the stock)."""
     pieces: list[Piece] = field(init=False)
     fixed: list[Piece] = field(init=False)
 
@@ -84,11 +90,14 @@ class Instructions:
 
     @classmethod
     def plan(cls, assembly: Assembly, colours: Sequence[int], n_given: int, *, bricks_per_step: int | None = None,
-             title: str | None = None, taken_off: Sequence[Brick] = (), put_back: int = 0) -> "Instructions":
+             title: str | None = None, taken_off: Sequence[Brick] = (), taken_off_colours: Sequence[int] = (),
+             put_back: int = 0, stock: dict | None = None, taken: Sequence | None = None) -> "Instructions":
         """Group the bricks after the first ``n_given`` into steps (:func:`.steps.plan_steps`).
-        ``taken_off``: bricks of the given structure to take off first (not in ``assembly``);
-        ``put_back``: the last this many bricks of ``assembly`` are taken-off ones going back on,
-        in their own steps after the others (a layer at a time, lowest first)."""
+        ``taken_off``: bricks of the given structure to take off first (not in ``assembly``), in
+        ``taken_off_colours`` (empty: the LDraw writer's colours); ``put_back``: the last this many
+        bricks of ``assembly`` are taken-off ones going back on, in their own steps after the
+        others (a layer at a time, lowest first); ``stock`` and ``taken`` as the fields say
+        (``taken`` per brick of ``assembly``)."""
         n = len(assembly)
         head = Assembly(assembly.grid_size, assembly.bricks[: n - put_back])
         groups = plan_steps(head, n_given, bricks_per_step)
@@ -99,7 +108,21 @@ class Instructions:
         model = Assembly(assembly.grid_size, [bricks[i] for i in order], name=assembly.name,
                          category=assembly.category, metadata=dict(assembly.metadata), fixed=assembly.fixed)
         return cls(model, [int(colours[i]) for i in order], n_given, [len(g) for g in groups],
-                   title or assembly.name or "model", taken_off=list(taken_off), put_back=put_back)
+                   title or assembly.name or "model", taken_off=list(taken_off),
+                   taken_off_colours=[int(c) for c in taken_off_colours], put_back=put_back,
+                   stock=None if stock is None else dict(stock), taken=None if taken is None else [taken[i] for i in order])
+
+    def left_after_steps(self) -> list[dict] | None:
+        """The stock left after each step (None without an inventory)."""
+        if self.stock is None:
+            return None
+        left, out = dict(self.stock), []
+        for a, b in self.bounds():
+            for key in (self.taken or [None] * len(self.model))[a:b]:
+                if key is not None:
+                    left[key] -= 1
+            out.append(dict(left))
+        return out
 
     def bounds(self) -> list[tuple[int, int]]:
         """``(start, stop)`` brick indices of each step."""
@@ -149,6 +172,20 @@ class Instructions:
         for k, (a, b) in enumerate(self.bounds(), start=1):
             put(k, self.rows(a, b, split=False), "put_back" if self.is_put_back(k) else "add")
         return buf.getvalue()
+
+
+def stock_text(left: dict) -> str:
+    """A stock by (brick type, colour) as one line: ``1x2: 3 (Red 2, any colour 1); 2x4: 0``."""
+    from assemblycomplete.geometry.bricks import INDEX
+
+    by_type: dict[str, list] = {}
+    for (brick, c), n in sorted(left.items(), key=lambda kv: (INDEX[kv[0][0]], kv[0][1] is None, kv[0][1] or 0)):
+        by_type.setdefault(brick, []).append((c, n))
+    parts = []
+    for brick, entries in by_type.items():
+        inner = ", ".join(f"{'any colour' if c is None else colour(c).name.replace('_', ' ')} {n}" for c, n in entries)
+        parts.append(f"{brick}: {sum(n for _, n in entries)} ({inner})")
+    return "; ".join(parts) if parts else "nothing"
 
 
 def load_model(path: str | os.PathLike, *, given: int | None = None,
@@ -229,12 +266,14 @@ def write_instructions(instr: Instructions, folder: str | os.PathLike, *, render
     (folder / "steps.csv").write_text(instr.steps_csv(), encoding="utf-8")
     page_start = (start, instr.rows(0, instr.n_given, split=False)) if start else None
     page_steps = [(im, instr.rows(a, b, split=False)) for im, (a, b) in zip(images, instr.bounds())]
+    lefts = instr.left_after_steps()
     label = {"leocad": "LeoCAD", "builtin": "the built-in renderer (matplotlib)"}[used]
     html = instructions_html(title=instr.title, renderer=label, total=total, start=page_start, steps=page_steps,
                              files=["parts.csv", "wanted.xml", "steps.csv", "instructions.ldr"], size=size,
                              taken_off=[f"{p.description} ({colour(p.colour).name}) at stud ({b.x}, {b.y}), layer {b.z}"
                                         for b, p in zip(instr.taken_off, instr.taken_off_pieces)],
-                             put_back=[k for k in range(1, n_steps + 1) if instr.is_put_back(k)])
+                             put_back=[k for k in range(1, n_steps + 1) if instr.is_put_back(k)],
+                             lefts=None if lefts is None else [stock_text(left) for left in lefts])
     (folder / "instructions.html").write_text(html, encoding="utf-8")
     return {"renderer": used, "steps": n_steps, "files": [*FILES, *([start] if start else []), *images]}
 

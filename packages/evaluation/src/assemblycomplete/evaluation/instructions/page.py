@@ -47,12 +47,13 @@ def _table(rows: Sequence[PartRow], *, split: bool) -> str:
 def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], start: tuple[str, Sequence[PartRow]] | None,
                       steps: Sequence[tuple[str, Sequence[PartRow]]], files: Sequence[str],
                       size: tuple[int, int] = (400, 400), taken_off: Sequence[str] = (),
-                      put_back: Sequence[int] = ()) -> str:
+                      put_back: Sequence[int] = (), lefts: Sequence[str] | None = None) -> str:
     """The page. ``start``: the starting picture and its parts (the given structure), or None;
     ``steps``: (image, parts added) per step; ``files``: the other outputs to link; ``size``:
     the pictures' width and height in pixels. ``taken_off``: a repaired model's bricks to take
     off the given structure first (one line each, where they are), listed before the start;
-    ``put_back``: the steps (1-based) that put such bricks back on."""
+    ``put_back``: the steps (1-based) that put such bricks back on; ``lefts``: the inventory
+    left after each step, as a line of text (None: no inventory)."""
     dims = f'width="{int(size[0])}" height="{int(size[1])}"'
     given = sum(r.given for r in total)
     added = sum(r.added for r in total)
@@ -85,7 +86,9 @@ def instructions_html(*, title: str, renderer: str, total: Sequence[PartRow], st
         out += [f'<div class="step" id="step-{k}">', f'<img src="{escape(image)}" {dims} alt="step {k}">',
                 f"<div><h3>Step {k} of {len(steps)}</h3><p>{'put back' if k in put_back else 'add'} "
                 f"{n} part{'s' if n != 1 else ''}:</p>"
-                f"{_table(rows, split=False)}</div></div>"]
+                f"{_table(rows, split=False)}"
+                + ("" if lefts is None else f'<p class="meta">left in the inventory: {escape(lefts[k - 1])}</p>')
+                + "</div></div>"]
     if not steps:
         out.append("<p>Nothing to add: the model is the given structure.</p>")
     out.append("</body></html>")
