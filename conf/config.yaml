@@ -36,6 +36,7 @@ complete:
   target: null            # a target model in the input file's frame (instead of matching)
   reference: null         # a library object to align onto the input (instead of matching the whole library)
   truth: null             # the complete original, where known (default: from a library variant's metadata)
+  inventory: null         # the bricks the builder owns: a BrickLink XML inventory or wanted list, a parts.csv, or a part,colour,count CSV (null: env.inventory); docs/completion.md
   exclude: []             # library objects left out of the match
   jobs: null              # matcher worker processes (null: the CPU count, at most 8: Matcher.worker_count)
   out: null               # output folder (null: outputs/complete/<input name>)
@@ -52,6 +53,9 @@ complete:
   hypotheses: 3           # with evidence `hypotheses`: the best this many targets of the ranking (the best one included)
   evidence_tol: 0         # with evidence: the boundary rule's tolerance while the agreed cells are built (0: a brick lies wholly on them)
   beyond_evidence: false  # with evidence: after the agreed cells, go on towards the target while the similarity to it improves (false: stop at the evidence)
+  repair: true            # an input that does not stand: take the fewest bricks off (never more than collapse), complete, put them back (docs/completion.md); false: only add (the paper)
+  repair_checks: 32       # the most stability analyses the search for the bricks to take off runs
+  repair_share: 0.2       # and none once it has used this share of the run's seconds so far
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

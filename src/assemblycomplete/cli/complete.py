@@ -46,6 +46,9 @@ def register(subparsers) -> None:
     p.add_argument("--truth", metavar="FILE", default=None,
                    help="the complete original in IN's frame, for IoU and S_com against it "
                         "(default: from a library variant's metadata)")
+    p.add_argument("--inventory", metavar="FILE", default=None,
+                   help="the bricks you own: a BrickLink XML inventory or wanted list, a parts.csv, or a "
+                        "part,colour,count CSV; the completion uses only these (and their colours)")
     p.add_argument("--agent", choices=AGENTS, default=None, help="completion agent (default: the config's, greedy)")
     p.add_argument("--stability", choices=STABILITY_MODES, default=None,
                    help="stability mode: off, lazy (check the chosen brick) or exact (check every candidate); "
@@ -57,6 +60,8 @@ def register(subparsers) -> None:
                    help="the instructions' pictures: auto (LeoCAD where installed; default), leocad, builtin")
     p.add_argument("--bricks-per-step", type=integer(1), default=None, metavar="N",
                    help="added bricks per instruction step (default: a layer at a time)")
+    p.add_argument("--no-repair", action="store_true",
+                   help="an input that does not stand is only added to, never taken apart (the paper's behaviour)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -86,6 +91,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.target_source={args.target_source}")
     if args.truth:
         ov.append(f"complete.truth={_quote(args.truth)}")
+    if getattr(args, "inventory", None):
+        ov.append(f"complete.inventory={_quote(args.inventory)}")
     if args.agent:
         ov.append(f"agent={args.agent}")
     if args.stability:
@@ -102,6 +109,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"complete.bricks_per_step={args.bricks_per_step}")
     if args.no_log:
         ov.append("complete.log=false")
+    if args.no_repair:
+        ov.append("complete.repair=false")
     if args.no_progress:
         ov.append("complete.progress=false")
     if args.jobs is not None:
@@ -115,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline import default_out_dir
     from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import ConfigError, compose
+    from assemblycomplete.pipeline.repair import repair_line
     from assemblycomplete.pipeline.run import complete_and_write
     from assemblycomplete.pipeline.tracking import tracked
 
@@ -148,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"  stage {stage['stage']}: {stage['bricks_added']} bricks towards {stage['target_cells']} target cells")
     print(f"  S_com to the reference {m['initial_s_com']:.4f} -> {m['final_s_com']:.4f}, IoU {m['iou']:.4f}; {stable}"
           + ("" if summary["input_stable"] is not False else "; the input itself did not stand"))
+    if result.repair is not None:
+        print("  " + repair_line(result.repair))
     if m.get("truth_s_com") is not None:
         print(f"  against the ground truth: S_com {m['truth_initial_s_com']:.4f} -> {m['truth_s_com']:.4f}, "
               f"IoU {m['truth_initial_iou']:.4f} -> {m['truth_iou']:.4f}")
@@ -156,6 +168,8 @@ def run(args: argparse.Namespace) -> int:
               "(complete.time_limit): the result is what was built by then")
     elif summary["ended"] == "step_limit":
         print(f"  stopped at the step limit after {summary['bricks_added']} bricks (env.max_steps)")
+    if summary.get("inventory"):
+        print("  " + _inventory_words(summary["inventory"]))
     print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
     print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
     return 0
@@ -171,3 +185,13 @@ def _target_words(m: dict) -> str:
     if fit.get("fallback"):
         return f"the matched instance (the fit fell back: {fit['fallback']})"
     return {"library": "the matched instance", "file": "the given model"}.get(source, source)
+
+
+def _inventory_words(inv: dict) -> str:
+    """The inventory's line of the summary: what was left, what is short, what could not be used."""
+    left = ", ".join(f"{k} {v}" for k, v in inv["left"].items() if inv["counts"][k])
+    short = ", ".join(f"{k} {v}" for k, v in inv["shortfall"].items()) or "nothing"
+    words = f"inventory {inv['file']}: left {left or 'nothing'}; short for the unlimited completion: {short}"
+    if inv["unusable"]:
+        words += f"; unusable (not one of the 8 catalogue bricks): {', '.join(inv['unusable'])}"
+    return words

@@ -49,6 +49,8 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
     }
     if task.initial.fixed:
         inp["fixed_cells"] = np.argwhere(task.initial.fixed_occupancy).tolist()
+    if start.get("removed"):  # a repair took these off the input first (pipeline.repair)
+        inp["taken_off"] = [brick_record(b) for b in start["removed"]]
     return {
         "schema": EPISODE_SCHEMA_ID,
         "started": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
@@ -65,6 +67,13 @@ def episode_record(cfg: DictConfig, start: dict[str, Any], overrides: Sequence[s
         "allowed": {"tol": int(env.config.tol)},
         "truth": None if task.truth is None else {"name": None, "cells": np.argwhere(task.truth).tolist()},
     }
+
+
+def inventory_left(env) -> dict[str, int]:
+    """The bricks of each type the environment has left (the ``/step`` record's ``inventory_left``)."""
+    from assemblycomplete.geometry.bricks import CATALOGUE
+
+    return {bt.name: int(n) for bt, n in zip(CATALOGUE, env.inventory)}
 
 
 def result_record(result: CompletionResult) -> dict[str, Any]:
@@ -84,6 +93,7 @@ def result_record(result: CompletionResult) -> dict[str, Any]:
             "input_stable": verdict(result.input_stability),
         },
         "seconds": dict(result.seconds),
+        "repair": None if result.repair is None else result.repair.summary(),
     }
 
 
@@ -151,7 +161,7 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
     def on_step(env, rec) -> None:
         if writer is not None:
             with _naming(stage / LOG_NAME):
-                writer.step(rec.as_dict())
+                writer.step({**rec.as_dict(), "inventory_left": inventory_left(env)})
         if bar is not None:
             bar.update(1)
             bar.set_postfix_str(f"S_com {rec.s_com:.4f}")

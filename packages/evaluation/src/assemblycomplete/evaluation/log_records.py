@@ -92,6 +92,8 @@ EPISODE_SCHEMA = _schema(
                 "fixed_cells": {**_CELLS, "description": "cells of the input's fixed parts (foreign LDraw parts), "
                                                           "if it has any"},
                 "stable": {"type": ["boolean", "null"]},
+                "taken_off": {**_BRICKS, "description": "bricks a repair took off the input before the episode "
+                                                        "(an input that did not stand; not among bricks)"},
             },
             "required": ["bricks"],
         },
@@ -123,10 +125,14 @@ EPISODE_SCHEMA = _schema(
 
 STEP_SCHEMA = _schema(
     "assemblycomplete.Step",
-    "One placed brick (refused actions are not steps); written as soon as the step is done",
+    "One placed brick, or one brick taken off (kind: remove; refused actions are not steps); written as soon "
+    "as the step is done",
     {
+        "kind": {"enum": ["place", "remove"], "description": "absent: place; remove: the environment's removal "
+                 "action took the brick off (env.removal)"},
         "index": {"type": "integer", "minimum": 0, "description": "0-based step index"},
-        "action": {"type": "integer", "minimum": 0, "description": "flat action index over (brick, ori, x, y, z)"},
+        "action": {"type": "integer", "minimum": 0, "description": "flat action index over (brick, ori, x, y, z); "
+                   "a removal: 16 * X * Y * Z + the flat index of the brick's corner"},
         "brick": BRICK_SCHEMA,
         "reward": _NUMBER,
         "s_com": {"type": "number", "description": "S_com(current, target) after the step"},
@@ -134,6 +140,8 @@ STEP_SCHEMA = _schema(
         "valid_actions": {"type": "integer", "minimum": 0, "description": "valid actions before the choice"},
         "stability_max_score": {**_NUMBER_OR_NULL, "description": "null when the stability check is off"},
         "refused": {"type": "integer", "minimum": 0, "description": "actions refused as unstable before this one"},
+        "inventory_left": {"type": "object", "additionalProperties": {"type": "integer", "minimum": 0},
+                           "description": "bricks of each type left after the step"},
         "seconds": {
             "type": "object",
             "description": "wall time of each stage of the step, in seconds",
@@ -174,6 +182,8 @@ RESULT_SCHEMA = _schema(
             },
         },
         "seconds": {"type": "object", "additionalProperties": _NUMBER},
+        "repair": {"type": ["object", "null"], "description": "what the repair of an input that did not stand did: "
+                   "the bricks taken off, put back (the last of bricks) and not put back"},
     },
     ["bricks"],
 )

@@ -3,8 +3,8 @@
 :mod:`.builder` holds the general machinery (collect, markdown building blocks, provenance
 footer, atomic writes); :mod:`.completion` the row every completion job records; each other
 module holds one table's layout (``alignment``: paper Table 2, ``matching``, ``table1``,
-``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``). :data:`TABLES` names
-every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
+``table3``, ``missing_features``, ``ablation``, ``agents``, ``completion_truth``, ``repair``,
+``inventory``). :data:`TABLES` names every table that ``src/assemblycomplete/protocols/collect.py`` and its Hydra callback can build;
 :func:`register` adds one.
 """
 
@@ -15,8 +15,10 @@ from .agents import AGENTS_TABLE
 from .alignment import TABLE2
 from .builder import Column, Table, TableOutput, collect_jobs, collect_rows, render_table, write_table
 from .completion_truth import COMPLETION_TRUTH
+from .inventory import INVENTORY_TABLE
 from .matching import MATCHING
 from .missing_features import MISSING_FEATURES
+from .repair import REPAIR
 from .table1 import TABLE1
 from .table3 import TABLE3
 
@@ -59,3 +61,5 @@ register(MISSING_FEATURES)
 register(ABLATION_MASKS)
 register(AGENTS_TABLE)
 register(COMPLETION_TRUTH)
+register(REPAIR)
+register(INVENTORY_TABLE)
