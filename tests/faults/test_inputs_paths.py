@@ -44,7 +44,7 @@ def _tower(n: int) -> Assembly:
 def _args(**kw) -> argparse.Namespace:
     base = dict(file="in.json", target=None, reference=None, truth=None, agent=None, stability=None, out=None,
                 ldraw_library=None, instructions=False, renderer=None, bricks_per_step=None, no_log=False,
-                no_progress=False, jobs=None, overrides=[])
+                no_progress=False, jobs=None, overrides=[], no_repair=False, inventory=None, target_source=None)
     return argparse.Namespace(**{**base, **kw})
 
 

@@ -6,7 +6,8 @@ folder (as the completion benchmark judged against the original writes them,
 :func:`.completion_truth.write_query`) and completed end to end twice
 (:func:`.completion_truth_job.complete_query`, the composition of ``assemblycomplete
 complete``): ``complete.repair=false`` (the paper's behaviour), then ``complete.repair=true``,
-the second reading the first's match from ``complete.match_cache``. The job's ``metrics.json``
+the second reading the first's match from ``complete.match_cache`` (and nothing else: the
+process's kept stages and analyses are forgotten before each, so that their seconds compare). The job's ``metrics.json``
 holds one row per query in ``by_query`` (query name -> :data:`ROW`'s fields, scalars only, so the
 run record keeps them and the table regenerates from the committed records).
 """
@@ -125,7 +126,9 @@ def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: i
               job_overrides=(), progress=None) -> dict[str, dict[str, Any]]:
     """Complete the queries ``shard::shards`` with repair off and on, writing the files into
     ``out_dir``; the rows by query name, in query order."""
+    from assemblycomplete.pipeline.budget import forget_analyses
     from assemblycomplete.pipeline.complete_config import instantiate
+    from assemblycomplete.pipeline.stages import forget_episodes
 
     shard, shards = check_shard(shard, shards)
     rb = cfg.repair_bench
@@ -137,7 +140,13 @@ def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: i
     for tq in repair_queries(library, sets, seed=int(cfg.seed), rule=str(cfg.env.stability_rule),
                              prefix_every=every, prefix_draws=draws, shard=shard, shards=shards):
         files = write_query(tq, out_dir)
-        runs = {name: complete_query(cfg, tq, files, name, ov, out_dir, job_overrides) for name, ov in OPTIONS.items()}
+        runs = {}
+        for name, ov in OPTIONS.items():
+            # each completion does all of its own work, so that the seconds compare (no stage or
+            # analysis read back from the other: docs/completion.md, "Work done once per process")
+            forget_episodes()
+            forget_analyses()
+            runs[name] = complete_query(cfg, tq, files, name, ov, out_dir, job_overrides)
         rows[tq.query.name] = row = query_row(tq, runs)
         if progress is not None:
             progress(row)
