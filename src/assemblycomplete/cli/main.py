@@ -26,7 +26,7 @@ from .options import refuse_empty_values
 from .signals import install_signal_watcher, wait_if_stopping
 
 SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo",
-               "instructions", "runs")
+               "instructions", "runs", "train_recognizer")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from assemblycomplete.core.errors import AssemblyError, FileAccessError
 from assemblycomplete.geometry import formats
-from assemblycomplete.inference.choices import CHAINS, METHODS, RANKING_LABELS, RANKINGS, SHORTLIST
+from assemblycomplete.inference.choices import CHAINS, FUSIONS, METHODS, RANKING_LABELS, RANKINGS, SHORTLIST
 
 from .common import CliError, add_ldraw_library, check_figure, integer, print_json
 
@@ -72,6 +72,14 @@ def register(subparsers) -> None:
         help="library objects aligned side by side: threads for a shortlist, worker processes for a full search "
              "(default: the CPU count, at most 8; more than the CPUs available is reduced to them, with a warning)",
     )
+    p.add_argument(
+        "--recognizer", metavar="CKPT", nargs="?", const="default", default=None,
+        help="fuse the learned recognizer's category posterior with the registration scores and shortlist by its "
+             "embedding (CKPT: a checkpoint; without it the committed one); --json then reports the best category's "
+             "probability and the checkpoint's sha256",
+    )
+    p.add_argument("--fusion", choices=FUSIONS, default=None,
+                   help=f"how --recognizer combines the posterior with the scores (default {FUSIONS[0]})")
     p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
     add_ldraw_library(p)
     p.set_defaults(func=run)
@@ -143,6 +151,14 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append(f"matcher.shortlist={args.shortlist}")
     if args.chain == "paper":
         ov.append("matcher.from_coarse=false")
+    if args.recognizer is not None:
+        from assemblycomplete.pipeline.hydra_config import quote
+
+        ov.append(f"matcher.recognizer={quote(args.recognizer)}")
+    elif args.fusion is not None:
+        raise CliError("--fusion needs --recognizer")
+    if args.fusion is not None:
+        ov.append(f"matcher.fusion={args.fusion}")
     return ov
 
 
@@ -182,6 +198,10 @@ def run(args: argparse.Namespace) -> int:
     partial = f", partial S_com {best.s_com_partial:.4f}" if best.s_com_partial is not None else ""
     print(f"{src}: best match {best.name} ({best.category}), S_com {best.s_com:.4f}{partial}, scale {best.scale:.3f}")
     print(f"{result.registered} of {result.library_size} library objects registered in full")
+    if result.recognition is not None:
+        r = result.recognition.summary()
+        print(f"recognizer: {r['category']} {r['probability']:.3f}, then {r['runner_up']} "
+              f"{r['runner_up_probability']:.3f} (fusion {result.fusion}; checkpoint sha256 {r['checkpoint_sha256'][:16]})")
     print("transform:")
     for row in result.transform:
         print("  " + " ".join(f"{v:9.4f}" for v in row))

@@ -34,3 +34,11 @@ the matched library instance as aligned, or its generator's parameters fitted to
 EVIDENCE_SOURCES = ("mirror", "hypotheses")
 """The evidence the completion builds on first (``complete.evidence``; :mod:`.evidence`): the input's
 own mirror planes, and the agreement of the best hypotheses."""
+
+FUSIONS = ("product", "mix", "recognizer", "none")
+"""How a matcher with a recognizer combines its category posterior with the registration scores
+(:mod:`.recognizer.fusion`), the default first; ``none``: the registration scores alone."""
+
+SHORTLIST_SOURCES = ("both", "embedding", "coarse")
+"""Where a matcher with a recognizer takes its shortlist from: the recognizer's embedding and the
+coarse pass interleaved (default), the embedding alone, the coarse pass alone."""

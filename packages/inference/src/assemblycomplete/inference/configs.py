@@ -25,7 +25,7 @@ from typing import Any
 
 ALIGNER_KEYS = ("resample", "ground", "alpha", "beta", "dense_below", "dense_per_axis", "coverage_floor", "standing")
 """The :class:`~.alignment.Aligner` settings the config exposes (the others are wired: scaling, registration)."""
-MATCHER_KEYS = ("ranking", "shortlist", "from_coarse", "n_jobs")
+MATCHER_KEYS = ("ranking", "shortlist", "from_coarse", "n_jobs", "recognizer", "fusion", "fusion_weight", "shortlist_by")
 """The :class:`~.matching.Matcher` settings the config exposes (the aligner is wired, the prefilter nested)."""
 PREFILTER_KEYS = ("cap", "keep_distance", "scales", "aspect", "max_scale", "max_points")
 """The :class:`~.prefilter.Prefilter` settings the config exposes."""

@@ -14,6 +14,8 @@ its transform, its target grid, what the coarse pass ranked, and the time spent 
 
 from __future__ import annotations
 
+import math
+import os
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -23,7 +25,7 @@ import numpy as np
 from assemblycomplete.core.processes import available_cpus, cap_jobs
 
 from .alignment import STAGES, Aligner, Alignment
-from .choices import PARTIAL_RANKINGS, RANKINGS, SHORTLIST
+from .choices import FUSIONS, PARTIAL_RANKINGS, RANKINGS, SHORTLIST, SHORTLIST_SOURCES
 from .pointcloud import InferenceError, as_grid
 from .prefilter import CoarsePose, Prefilter, QueryField
 
@@ -54,6 +56,11 @@ class MatchResult:
     """The criterion ``ranking`` is sorted by (:data:`RANKINGS`)."""
     candidates: list[Candidate] = field(default_factory=list)
     """Every library object the match considered, by coarse score (empty without the coarse pass)."""
+    recognition: Any = None
+    """What the recognizer said about the query (:class:`~.recognizer.Recognition`), or None."""
+    fusion: str = "none"
+    """How ``ranking`` combines the recognizer's posterior with ``ranked_by`` (:mod:`.recognizer.fusion`)."""
+    fusion_weight: float = 1.0
 
     @property
     def best(self) -> Alignment:
@@ -67,16 +74,22 @@ class MatchResult:
     def target(self) -> np.ndarray:
         return self.best.target
 
-    def reranked(self, ranking: str) -> MatchResult:
+    def reranked(self, ranking: str, fusion: str | None = None) -> MatchResult:
         """The same alignments ranked by another criterion: ``"s_com"`` always, ``"partial"`` or
         ``"blend"`` when the match computed partial scores (ranked by one of
-        :data:`PARTIAL_RANKINGS`); otherwise a ``ValueError``."""
+        :data:`PARTIAL_RANKINGS`); otherwise a ``ValueError``. ``fusion``: another fusion rule
+        with the recognizer's posterior (default: this result's own)."""
+        from .recognizer.fusion import check, order
         if ranking not in RANKINGS:
             raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
         if ranking in PARTIAL_RANKINGS and self.ranked_by not in PARTIAL_RANKINGS:
             raise ValueError(f"a match ranked by {self.ranked_by!r} has no partial scores to rank by {ranking!r}")
-        order = sorted(self.ranking, key=lambda a: (-a.score(ranking), str(a.name)))
-        return MatchResult(order, dict(self.seconds), ranking, list(self.candidates))
+        rule = self.fusion if fusion is None else fusion
+        check(rule)
+        probs = self.recognition.probabilities if self.recognition is not None else None
+        ordered = order(self.ranking, ranking, probs, rule, self.fusion_weight)
+        return MatchResult(ordered, dict(self.seconds), ranking, list(self.candidates), self.recognition,
+                           rule if probs is not None else "none", self.fusion_weight)
 
     @property
     def registered(self) -> int:
@@ -102,6 +115,10 @@ class MatchResult:
         }
         if self.candidates:
             out["coarse"] = [c.summary() for c in self.candidates]
+        if self.recognition is not None:
+            out["recognizer"] = {**self.recognition.summary(), "fusion": self.fusion}
+            for entry in out["ranking"]:
+                entry["probability"] = self.recognition.probabilities.get(entry["category"], 0.0)
         return out
 
 
@@ -139,6 +156,22 @@ def _assembly(obj: Any) -> Any:
     if callable(asm) and not hasattr(asm, "occupancy"):
         asm = asm()
     return asm
+
+
+def _assembly_getter(obj: Any):
+    """A callable giving a library entry's assembly (read only when the recognizer has not seen it)."""
+    return lambda: _assembly(obj)
+
+
+def _recognizer(value: Any) -> Any:
+    """A matcher's ``recognizer`` argument as a :class:`~.recognizer.Recognizer` (or None)."""
+    if value is None or value is False or value == "":
+        return None
+    if isinstance(value, (str, os.PathLike)):
+        from .recognizer import DEFAULT_CHECKPOINT, Recognizer
+
+        return Recognizer(DEFAULT_CHECKPOINT if str(value) == "default" else value)
+    return value
 
 
 def _align_one(aligner: Aligner, ranking: str, q_grid: np.ndarray, seed: int | None,
@@ -180,7 +213,9 @@ class Matcher:
 
     def __init__(self, aligner: Aligner | None = None, library: Sequence[Any] | None = None, *,
                  ranking: str = RANKINGS[0], n_jobs: int = 1, shortlist: int | None = SHORTLIST,
-                 prefilter: Prefilter | None = None, threads: int = 1, from_coarse: bool = True) -> None:
+                 prefilter: Prefilter | None = None, threads: int = 1, from_coarse: bool = True,
+                 recognizer: Any = None, fusion: str = FUSIONS[0], fusion_weight: float = 1.0,
+                 shortlist_by: str = SHORTLIST_SOURCES[0]) -> None:
         if ranking not in RANKINGS:
             raise ValueError(f"ranking must be one of {', '.join(RANKINGS)}, got {ranking!r}")
         self.aligner = aligner if aligner is not None else Aligner()
@@ -204,6 +239,16 @@ class Matcher:
         self.threads = int(threads)
         """Threads registering the objects side by side in this process (Open3D single-threaded
         meanwhile; the result does not depend on it); ``n_jobs > 1`` uses worker processes instead."""
+        from .recognizer.fusion import check
+
+        check(fusion, shortlist_by)
+        if not (math.isfinite(float(fusion_weight)) and float(fusion_weight) >= 0):
+            raise ValueError(f"fusion_weight must be a non-negative number, got {fusion_weight}")
+        self.recognizer = _recognizer(recognizer)
+        """The learned recognizer (:class:`~.recognizer.Recognizer`) whose posterior ``fusion`` combines
+        with the registration scores and whose embedding picks the shortlist (``shortlist_by``); None:
+        the geometric matcher alone. A string is a checkpoint's path (``"default"``: the committed one)."""
+        self.fusion, self.fusion_weight, self.shortlist_by = fusion, float(fusion_weight), shortlist_by
 
     DEFAULT_JOBS_CAP = 8
     """The most side-by-side alignments a run starts when it is not told how many."""
@@ -273,23 +318,38 @@ class Matcher:
         candidates: list[Candidate] = []
         t_pre = 0.0
         prune = bool(self.shortlist) and self.shortlist < len(entries)
+        recognition = self.recognizer.recognise(q_grid) if self.recognizer is not None else None
         if prune or self.from_coarse:
             scored = self._coarse(q_grid, entries)
             chosen = scored[: self.shortlist] if prune else scored
+            if prune and recognition is not None:
+                chosen = self._by_embedding(scored, recognition)
             if prune:
                 keep = {id(e) for _, e in chosen}
                 candidates = [Candidate(e[0], e[1], p.score, id(e) in keep) for p, e in scored]
             entries = [(*e, p.transform) if self.from_coarse else e for p, e in chosen]
             t_pre = time.perf_counter() - t0
         results = self._register(q_grid, entries, seed)
-        results.sort(key=lambda a: (-a.score(self.ranking), str(a.name)))
+        from .recognizer.fusion import order
+
+        rule = self.fusion if recognition is not None else "none"
+        results = order(results, self.ranking, recognition.probabilities if recognition else None, rule,
+                        self.fusion_weight)
         seconds = dict.fromkeys(STAGES, 0.0)
         for a in results:
             for k, v in a.seconds.items():
                 seconds[k] = seconds.get(k, 0.0) + v
         seconds["prefilter"] = t_pre
         seconds["total"] = time.perf_counter() - t0
-        return MatchResult(results, seconds, self.ranking, candidates)
+        return MatchResult(results, seconds, self.ranking, candidates, recognition, rule, self.fusion_weight)
+
+    def _by_embedding(self, scored: list, recognition) -> list:
+        """The shortlist of a matcher with a recognizer (:func:`.recognizer.fusion.shortlist`)."""
+        from .recognizer.fusion import shortlist
+
+        embs = self.recognizer.embed_library([(_shape_key(e), _assembly_getter(e[2])) for _, e in scored])
+        sims = self.recognizer.nearest(recognition, embs)
+        return [scored[i] for i in shortlist(scored, sims, self.shortlist, self.shortlist_by)]
 
     def _register(self, q_grid: np.ndarray, entries: list[tuple], seed: int | None) -> list[Alignment]:
         jobs = min(self.n_jobs, len(entries))
