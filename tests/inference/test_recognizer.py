@@ -121,3 +121,25 @@ def test_shortlist_interleaves_embedding_and_coarse():
     assert fusion.shortlist(coarse, sims, 2, "embedding") == [3, 4]
     assert fusion.shortlist(coarse, sims, 4, "both") == [0, 1, 3, 4]
     assert fusion.shortlist(coarse, sims, 0, "both") == list(range(6))
+
+
+def test_matcher_with_a_recognizer_fuses_and_reports_it(tmp_path, library):
+    from assemblycomplete.inference.matching import Matcher
+
+    path, digest = _tiny_net(tmp_path)
+    lib = [library[n] for n in ("tree_1", "tower_1", "bed_1", "bed_2")]
+    m = Matcher(recognizer=str(path), shortlist=2)
+    res = m.match(library["tree_2"].assembly, lib)
+    assert res.registered == 2 and res.fusion == "product"
+    out = res.to_json()
+    assert out["recognizer"]["checkpoint_sha256"] == digest
+    assert 0 < out["recognizer"]["probability"] <= 1
+    assert all("probability" in e for e in out["ranking"])
+    probs = res.recognition.probabilities
+    fused_scores = [np.log(max(a.score("blend"), 1e-6)) + np.log(max(probs[a.category], 1e-6)) for a in res.ranking]
+    assert fused_scores == sorted(fused_scores, reverse=True)
+    alone = res.reranked("blend", "none")
+    assert [a.score("blend") for a in alone.ranking] == sorted((a.score("blend") for a in res.ranking), reverse=True)
+    assert Matcher().recognizer is None  # the geometric matcher stays the default
+    with pytest.raises(ValueError, match="fusion must be one of"):
+        Matcher(fusion="vote")

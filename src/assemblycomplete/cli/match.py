@@ -165,11 +165,17 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
 def build_matcher(args: argparse.Namespace, library_size: int):
     """The composed ``cfg.matcher``, its objects aligned side by side by ``--jobs`` (default: the
     CPU count, at most 8) the way the matcher chooses (:meth:`~assemblycomplete.inference.matching.Matcher.spread`)."""
+    from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
     from assemblycomplete.pipeline.hydra_config import compose
 
-    matcher = instantiate(compose(overrides_of(args)).matcher)
+    try:
+        matcher = instantiate(compose(overrides_of(args)).matcher)
+    except InstantiationException as exc:  # a recognizer checkpoint that is missing or damaged names its file
+        if isinstance(exc.__cause__, AssemblyError):
+            raise exc.__cause__ from None
+        raise
     return matcher.spread(matcher.worker_count(args.jobs), library_size)
 
 

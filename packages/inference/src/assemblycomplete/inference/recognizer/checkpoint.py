@@ -92,7 +92,7 @@ def load(path: str | os.PathLike = DEFAULT_CHECKPOINT) -> Checkpoint:
     try:
         payload = torch.load(io.BytesIO(data), map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises many kinds for a damaged or foreign file
-        raise FormatError(f"not a readable recognizer checkpoint ({type(exc).__name__}: {str(exc)[:120]})",
+        raise FormatError(f"not a readable recognizer checkpoint (truncated, or not a torch file: {type(exc).__name__})",
                           file=file) from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise FormatError(f"not a recognizer checkpoint (no format {FORMAT!r})", file=file)

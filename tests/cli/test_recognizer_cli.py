@@ -1,0 +1,34 @@
+"""The recognizer on the command line: `match --recognizer` and `train-recognizer` refuse bad input
+with one error line naming the file or the value."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from assemblycomplete.cli.main import main
+
+QUERY = Path(__file__).resolve().parents[2] / "packages/library/src/assemblycomplete/library/data/chair_3_incomplete.json"
+
+
+@pytest.mark.parametrize("content", [None, b"garbage\n"])
+def test_match_with_a_missing_or_damaged_checkpoint_names_it(tmp_path, capsys, content):
+    ckpt = tmp_path / "r.pt"
+    if content is not None:
+        ckpt.write_bytes(content)
+    assert main(["match", str(QUERY), "--recognizer", str(ckpt)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {ckpt}: ")
+    assert ("cannot read" if content is None else "not a readable recognizer checkpoint") in err[0]
+
+
+def test_fusion_needs_the_recognizer(capsys):
+    assert main(["match", str(QUERY), "--fusion", "mix"]) == 2
+    assert "error: --fusion needs --recognizer" in capsys.readouterr().err
+
+
+def test_train_recognizer_refuses_a_fold_beyond_the_folds(tmp_path, capsys):
+    assert main(["train-recognizer", "--out", str(tmp_path / "r.pt"), "--fold", "5", "--folds", "5"]) == 2
+    assert "error: --fold 5: must be below --folds 5" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
