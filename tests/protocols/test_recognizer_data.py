@@ -103,3 +103,26 @@ def test_a_tiny_recognizer_names_held_out_easy_cuts(full_library):
     logits, _ = evaluate(net, test)
     right = (logits.argmax(axis=1) == test.labels).sum()
     assert right >= len(test) - 1, (right, len(test))
+
+
+@pytest.mark.slow
+def test_the_training_job_writes_checkpoint_curves_and_record(tmp_path, full_library):
+    import hashlib
+    import json
+
+    from assemblycomplete.inference.recognizer import Recognizer
+    from assemblycomplete.inference.recognizer.training import TrainSettings
+
+    from assemblycomplete.protocols.recognizer_job import train_recognizer
+
+    small = [o for o in full_library if o.category in ("tree", "tower")]
+    out = train_recognizer(tmp_path / "r.pt", library=small, per_object=3, extra_draws=0, resolution=8,
+                           settings=TrainSettings(epochs=2, width=4, embedding=8))
+    data = (tmp_path / "r.pt").read_bytes()
+    record = json.loads((tmp_path / "r.json").read_text())
+    assert record["checkpoint_sha256"] == out["checkpoint_sha256"] == hashlib.sha256(data).hexdigest()
+    assert record["categories"] == ["tower", "tree"] and record["samples"] == out["samples"] > 0
+    assert record["train_samples"] + record["val_samples"] == record["samples"]
+    assert len((tmp_path / "r.curves.csv").read_text().splitlines()) == 1 + 2
+    rec = Recognizer(tmp_path / "r.pt")
+    assert rec.digest == record["checkpoint_sha256"] and rec.checkpoint.training["samples"] == record["samples"]

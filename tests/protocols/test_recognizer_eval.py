@@ -5,11 +5,20 @@ from __future__ import annotations
 import pytest
 
 from assemblycomplete.protocols.recognizer_data import fold_of
-from assemblycomplete.protocols.recognizer_eval import METHODS, calibration_error, held_out, table_lines
+from assemblycomplete.protocols.recognizer_eval import (
+    METHODS,
+    WEIGHTS,
+    alternatives_lines,
+    calibration_error,
+    held_out,
+    table_lines,
+)
+
+ALTERNATIVES = [f"fused:{r}:{w:g}" for r, ws in WEIGHTS.items() for w in ws]
 
 
 def _row(qs, p, right):
-    return {"query_set": qs, "probability": p, **{m: (right, right) for m in METHODS}}
+    return {"query_set": qs, "probability": p, **{m: (right, right) for m in (*METHODS, *ALTERNATIVES)}}
 
 
 def test_calibration_error_of_stated_against_observed():
@@ -33,3 +42,11 @@ def test_table_counts_per_query_set():
     assert lines[2].startswith("| cuts | 2 | 50.0 % (1) | 50.0 % (1) |")
     assert lines[3].startswith("| foreign | 1 | 100.0 % (1) |")
     assert lines[4].startswith("| **all** | 3 | 66.7 % (2) |")
+
+
+def test_alternatives_list_every_rule_and_weight():
+    rows = [_row("cuts", 0.9, True), {**_row("cuts", 0.9, False), "fused:product:2": (True, True)}]
+    lines = alternatives_lines(rows)
+    assert "| product:2 | 100.0 % (2) | 100.0 % (2) |" in lines
+    assert "| product:1 | 50.0 % (1) | 50.0 % (1) |" in lines
+    assert len(lines) == 2 + 2 + len(ALTERNATIVES)

@@ -31,7 +31,9 @@ from .recognizer_data import fold_of
 from .recognizer_job import VALIDATION_FOLDS
 
 METHODS = ("geometric", "recognizer", "fused:none", "fused:product", "fused:mix", "fused:recognizer")
-"""The columns of the table, in order."""
+"""The columns of the table, in order (the fused rules with weight 1)."""
+WEIGHTS = {"product": (0.5, 1.0, 2.0), "mix": (0.5, 1.0, 3.0)}
+"""The fusion weights the table of alternatives compares (on the same alignments)."""
 
 
 def held_out(family: str, training: dict) -> bool:
@@ -63,7 +65,16 @@ def _row(q: Query, geo, fused, seconds: dict) -> dict[str, Any]:
     row["recognizer"] = _ranks([c for c, _ in rec.ranked()], q.category)
     for rule in ("none", "product", "mix", "recognizer"):
         row[f"fused:{rule}"] = _ranks([a.category for a in fused.reranked(fused.ranked_by, rule).ranking], q.category)
+    for rule, weights in WEIGHTS.items():
+        for w in weights:
+            fused.fusion_weight = w
+            row[f"fused:{rule}:{w:g}"] = _ranks([a.category for a in fused.reranked(fused.ranked_by, rule).ranking],
+                                                q.category)
     row["fused_best"] = fused.best.name
+    # every score behind the rankings, so that another rule can be measured without matching again
+    row["geometric_registered"] = [[a.name, a.category, a.score(geo.ranked_by)] for a in geo.ranking]
+    row["fused_registered"] = [[a.name, a.category, a.score(fused.ranked_by)] for a in fused.ranking]
+    row["probabilities"] = dict(rec.probabilities)
     return row
 
 
@@ -128,6 +139,13 @@ def table_lines(rows: Sequence[dict]) -> list[str]:
     return lines
 
 
+def alternatives_lines(rows: Sequence[dict]) -> list[str]:
+    """Top-1 / top-3 of every fusion rule and weight of :data:`WEIGHTS` (all queries)."""
+    keys = ["fused:none", "fused:recognizer"] + [f"fused:{r}:{w:g}" for r, ws in WEIGHTS.items() for w in ws]
+    lines = ["| Fusion (same alignments) | top-1 | top-3 |", "|---|---|---|"]
+    return lines + [f"| {k.removeprefix('fused:')} | {_pct(rows, k, 0)} | {_pct(rows, k, 1)} |" for k in keys]
+
+
 def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None = None) -> None:
     from assemblycomplete.core.atomic import atomic_write_text
     from assemblycomplete.core.provenance import markdown_lines
@@ -141,6 +159,8 @@ def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None 
             "checkpoint held out of its training, and every foreign query "
             "(`src/assemblycomplete/protocols/recognizer_eval.py`, docs/inference.md, \"The recognizer\").", "",
             *table_lines(rows), "",
+            "Every fusion rule and weight on the fused matcher's alignments (all queries above):", "",
+            *alternatives_lines(rows), "",
             f"- Expected calibration error of the recognizer's stated probability: {ece:.3f} ({len(rows)} queries, "
             "bins of 0.1).",
             f"- Median seconds per query: geometric {med.get('geometric_seconds', 0):.2f}, fused "
