@@ -43,13 +43,14 @@ def held_out(family: str, training: dict) -> bool:
     return fold_of("val/" + family, VALIDATION_FOLDS) == 0
 
 
-def unseen_queries(library: Sequence, training: dict, *, seed: int = 0) -> list[Query]:
-    """The benchmark's queries the checkpoint never trained on (see the module docstring)."""
+def unseen_queries(library: Sequence, training: dict, *, seed: int = 0, foreign: bool = True) -> list[Query]:
+    """The benchmark's queries the checkpoint never trained on (see the module docstring;
+    ``foreign=False``: without the foreign ones)."""
     fams = {o.name: family_key(o.assembly) or o.name for o in library if o.kind == "complete"}
     out = []
     for qs in ("family_out", "cuts"):
         out += [q for q in queries(qs, library, seed=seed) if q.source in fams and held_out(fams[q.source], training)]
-    return out + queries("foreign", library, seed=seed)
+    return out + (queries("foreign", library, seed=seed) if foreign else [])
 
 
 def _ranks(categories: Sequence[str], truth: str) -> tuple[bool, bool]:
@@ -194,7 +195,9 @@ def write_reliability(path, rows: Sequence[dict]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m assemblycomplete.protocols.recognizer_eval")
-    p.add_argument("--checkpoint", default=None)
+    p.add_argument("--checkpoint", action="append", default=None,
+                   help="a checkpoint (default: the committed one); several (k-fold models): each answers the "
+                        "family-out and cut queries of its own held-out families, the first the foreign ones")
     p.add_argument("--table", default="results/tables/recognizer.md")
     p.add_argument("--figure", default="results/figures/recognizer_reliability.png")
     p.add_argument("--limit", type=int, default=0, help="every N-th query only (0: all)")
@@ -212,13 +215,13 @@ def main(argv: list[str] | None = None) -> int:
         check_output(out)  # before any work
 
     library = load_library(include_incomplete=True)
-    training = Recognizer(args.checkpoint).checkpoint.training
-    qs = unseen_queries(library, training)
-    if args.limit > 1:
-        qs = qs[:: args.limit]
+    plan = []
+    for i, ck in enumerate(args.checkpoint or [None]):
+        qs = unseen_queries(library, Recognizer(ck).checkpoint.training, foreign=i == 0)
+        plan.append((ck, qs[:: args.limit] if args.limit > 1 else qs))
     cmd = "python -m assemblycomplete.protocols.recognizer_eval" + (f" --limit {args.limit}" if args.limit else "")
     with tracked("recognizer_eval", cfg=vars(args)) as rec:
-        rows = evaluate(qs, library, args.checkpoint, jobs=args.jobs)
+        rows = [r for ck, qs in plan for r in evaluate(qs, library, ck, jobs=args.jobs)]
         ece, _ = calibration_error(rows)
         rec.log(metrics={"queries": len(rows), "ece": ece, **{f"{m}_top1": sum(r[m][0] for r in rows) / len(rows)
                                                                for m in METHODS}})
