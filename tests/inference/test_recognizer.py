@@ -143,3 +143,29 @@ def test_matcher_with_a_recognizer_fuses_and_reports_it(tmp_path, library):
     assert Matcher().recognizer is None  # the geometric matcher stays the default
     with pytest.raises(ValueError, match="fusion must be one of"):
         Matcher(fusion="vote")
+
+
+def test_library_embeddings_are_kept_beside_the_checkpoint_for_it_alone(tmp_path, library):
+    from assemblycomplete.inference.matching import Matcher
+    from assemblycomplete.inference.recognizer.recognizer import library_file, write_library_embeddings
+
+    path, _ = _tiny_net(tmp_path)
+    lib = [library[n] for n in ("tree_1", "tower_1", "bed_1")]
+    out = write_library_embeddings(Recognizer(path), lib)
+    assert out == library_file(path) == tmp_path / "r.library.npz"
+    rec = Recognizer(path)
+    assert set(rec._stored) == {(o.name, hashlib.sha256(o.path.read_bytes()).hexdigest()) for o in lib}
+    fresh = [Recognizer(path).recognise(o.assembly).embedding for o in lib]
+    for o, e in zip(lib, fresh):
+        stored = rec._stored[(o.name, hashlib.sha256(o.path.read_bytes()).hexdigest())]
+        np.testing.assert_allclose(stored, e, atol=1e-6)
+    m = Matcher(recognizer=rec, shortlist=2)
+    m.match(library["tree_2"].assembly, lib)  # the library's embeddings come from the file
+    assert len(rec._library) == 3
+    torch.manual_seed(1)
+    other = tmp_path / "other.pt"
+    from assemblycomplete.inference.recognizer.network import RecognizerNet
+
+    checkpoint.save(other, RecognizerNet(3, width=4, embedding=8), ("bed", "tower", "tree"), 16, width=4, embedding=8)
+    library_file(other).write_bytes(out.read_bytes())  # written for another checkpoint: not used
+    assert Recognizer(other)._stored == {}

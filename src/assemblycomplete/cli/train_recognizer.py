@@ -31,6 +31,8 @@ def register(subparsers) -> None:
                    help="train without the library families of fold F (k-fold family out)")
     p.add_argument("--folds", type=integer(2, 100), default=5, metavar="K", help="number of folds (default 5)")
     p.add_argument("--threads", type=integer(1, 64), default=1, metavar="N", help="torch threads (default 1)")
+    p.add_argument("--embed-library-only", action="store_true",
+                   help="do not train: (re)write the library embeddings beside the checkpoint --out names")
     p.add_argument("--json", action="store_true", help="print the record as JSON")
     p.set_defaults(func=run)
 
@@ -61,6 +63,11 @@ def run(args: argparse.Namespace) -> int:
     from assemblycomplete.pipeline.tracking import tracked
     from assemblycomplete.protocols.recognizer_job import train_recognizer
 
+    if args.embed_library_only:
+        from assemblycomplete.protocols.recognizer_job import embed_library
+
+        print(f"wrote {embed_library(args.out)}")
+        return 0
     if args.resolution % 2:
         raise CliError(f"--resolution {args.resolution}: must be even")
     if args.fold is not None and args.fold >= args.folds:

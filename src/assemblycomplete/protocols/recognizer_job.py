@@ -10,7 +10,10 @@ before any work:
   :data:`~assemblycomplete.inference.recognizer.checkpoint.DEFAULT_CHECKPOINT`);
 * ``<out stem>.curves.csv``: one row per epoch (losses, accuracies, wall and CPU seconds);
 * ``<out stem>.json``: the run's record (settings, counts, the checkpoint's SHA-256, the
-  temperature, CPU seconds, the validation accuracy).
+  temperature, CPU seconds, the validation accuracy);
+* ``<out stem>.library.npz``: the embeddings of the library's complete objects
+  (:func:`~assemblycomplete.inference.recognizer.recognizer.write_library_embeddings`, a cache
+  that spares a match embedding the library; :func:`embed_library` writes it again).
 
 ``fold``/``folds``: a k-fold model, trained without the library families of fold ``fold``
 (:func:`.recognizer_data.fold_of`), for the family-out evaluation.
@@ -126,4 +129,16 @@ def train_recognizer(out: str | Path | None = None, *, library=None, per_object:
     record["checkpoint_bytes"] = ckpt.stat().st_size
     atomic_write_text(curves_path, _csv(curves))
     atomic_write_text(record_path, json.dumps(record, indent=2, sort_keys=True) + "\n")
-    return {**record, "paths": {"checkpoint": str(ckpt), "curves": str(curves_path), "record": str(record_path)}}
+    stored = embed_library(ckpt, lib)
+    return {**record, "paths": {"checkpoint": str(ckpt), "curves": str(curves_path), "record": str(record_path),
+                                "library_embeddings": str(stored)}}
+
+
+def embed_library(checkpoint_path: str | Path | None = None, library=None) -> Path:
+    """Write the library embeddings beside a checkpoint (default: the committed one); their file."""
+    from assemblycomplete.inference.recognizer import DEFAULT_CHECKPOINT, Recognizer
+    from assemblycomplete.inference.recognizer.recognizer import write_library_embeddings
+    from assemblycomplete.library import load_library
+
+    lib = [o for o in (load_library() if library is None else library) if getattr(o, "kind", "complete") == "complete"]
+    return write_library_embeddings(Recognizer(checkpoint_path or DEFAULT_CHECKPOINT), lib)

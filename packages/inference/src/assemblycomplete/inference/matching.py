@@ -158,9 +158,15 @@ def _assembly(obj: Any) -> Any:
     return asm
 
 
-def _assembly_getter(obj: Any):
-    """A callable giving a library entry's assembly (read only when the recognizer has not seen it)."""
-    return lambda: _assembly(obj)
+class _AssemblyGetter:
+    """A callable giving a library entry's assembly (read only when the recognizer has no embedding
+    of it); ``owner``: the entry, whose file names its stored embedding."""
+
+    def __init__(self, obj: Any) -> None:
+        self.owner = obj
+
+    def __call__(self):
+        return _assembly(self.owner)
 
 
 def _recognizer(value: Any) -> Any:
@@ -347,7 +353,7 @@ class Matcher:
         """The shortlist of a matcher with a recognizer (:func:`.recognizer.fusion.shortlist`)."""
         from .recognizer.fusion import shortlist
 
-        embs = self.recognizer.embed_library([(_shape_key(e), _assembly_getter(e[2])) for _, e in scored])
+        embs = self.recognizer.embed_library([(_shape_key(e), _AssemblyGetter(e[2])) for _, e in scored])
         sims = self.recognizer.nearest(recognition, embs)
         return [scored[i] for i in shortlist(scored, sims, self.shortlist, self.shortlist_by)]
 

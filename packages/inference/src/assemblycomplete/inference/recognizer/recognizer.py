@@ -7,16 +7,26 @@ logits divided by the checkpoint's calibration ``temperature``) and the unit-len
 :meth:`~Recognizer.embed_library` embeds library objects (memoised per object), and
 :meth:`~Recognizer.nearest` orders them by cosine similarity to a query's embedding: the
 shortlist the matcher registers in full when it ranks by fusion (:mod:`.fusion`).
+
+The embeddings of a library's objects are kept beside the checkpoint (:func:`library_file`:
+``<stem>.library.npz``, written by :func:`write_library_embeddings`): each under the object's name
+and the SHA-256 of its file, for this checkpoint's digest; an object whose file changed since, or
+a file written for another checkpoint, is embedded afresh (the file is a cache, never the truth).
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
+import json
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.core.limits import read_bytes
 
 from .checkpoint import DEFAULT_CHECKPOINT, load
 from .frame import normalised_grid, shape_features, voxels
@@ -70,6 +80,7 @@ class Recognizer:
         self.checkpoint = load(DEFAULT_CHECKPOINT if checkpoint in (None, "") else checkpoint)
         self.threads = int(threads)
         self._library: dict[Any, np.ndarray] = {}
+        self._stored = _read_library_file(library_file(self.checkpoint.path), self.digest)
 
     @property
     def digest(self) -> str:
@@ -116,6 +127,12 @@ class Recognizer:
     def embed_library(self, entries: Sequence[tuple[Any, Any]]) -> list[np.ndarray]:
         """The embeddings of library objects, ``entries`` being ``(key, assembly_or_callable)``; a
         key seen before (the object's file and modification time) is not embedded again."""
+        for k, a in entries:  # objects whose file the stored embeddings were computed from
+            owner = getattr(a, "owner", None)
+            if k is not None and k not in self._library and owner is not None and self._stored:
+                got = self._stored.get((getattr(owner, "name", None), file_digest(owner)))
+                if got is not None:
+                    self._library[k] = got
         todo = [(k, a) for k, a in entries if k is None or k not in self._library]
         if todo:
             got = self.recognise_many([a() if callable(a) and not hasattr(a, "occupancy") else a for _, a in todo])
@@ -133,3 +150,51 @@ class Recognizer:
         if not len(embeddings):
             return np.zeros(0)
         return np.stack(embeddings) @ query.embedding
+
+
+def library_file(checkpoint_path: str | os.PathLike) -> Path:
+    """Where the library embeddings of a checkpoint are kept: ``<stem>.library.npz`` beside it."""
+    p = Path(checkpoint_path)
+    return p.with_name(p.stem + ".library.npz")
+
+
+def file_digest(obj: Any) -> str | None:
+    """SHA-256 of a library object's file (``obj.path``), or None without one."""
+    path = getattr(obj, "path", None)
+    if path is None:
+        return None
+    try:
+        return hashlib.sha256(read_bytes(path)).hexdigest()
+    except (OSError, ValueError):
+        return None
+
+
+def _read_library_file(path: Path, digest: str) -> dict[tuple[str, str], np.ndarray]:
+    """The stored embeddings ``(name, file sha256) -> embedding``; empty when the file is missing,
+    unreadable or written for another checkpoint (it is only a cache)."""
+    if not path.is_file():
+        return {}
+    try:
+        with np.load(io.BytesIO(read_bytes(path)), allow_pickle=False) as z:
+            header = json.loads(z["header"].tobytes().decode())
+            emb = np.asarray(z["embeddings"], dtype=np.float64)
+        if header.get("checkpoint_sha256") != digest or len(header["objects"]) != len(emb):
+            return {}
+        return {(str(n), str(d)): e for (n, d), e in zip(header["objects"], emb)}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def write_library_embeddings(recognizer: Recognizer, library: Sequence[Any]) -> Path:
+    """Embed every library object that has a file and keep the embeddings beside the checkpoint."""
+    from assemblycomplete.core.atomic import atomic_write
+
+    objs = [o for o in library if file_digest(o) is not None]
+    embs = recognizer.recognise_many([o.assembly for o in objs])
+    header = {"checkpoint_sha256": recognizer.digest, "objects": [[o.name, file_digest(o)] for o in objs]}
+    buf = io.BytesIO()
+    np.savez(buf, header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
+             embeddings=np.stack([r.embedding for r in embs]).astype(np.float32))
+    out = library_file(recognizer.checkpoint.path)
+    atomic_write(out, lambda tmp: tmp.write_bytes(buf.getvalue()))
+    return out
