@@ -32,3 +32,18 @@ def test_train_recognizer_refuses_a_fold_beyond_the_folds(tmp_path, capsys):
     assert main(["train-recognizer", "--out", str(tmp_path / "r.pt"), "--fold", "5", "--folds", "5"]) == 2
     assert "error: --fold 5: must be below --folds 5" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+def test_embed_library_only_writes_the_embeddings_beside_the_checkpoint(tmp_path, capsys):
+    import torch
+    from assemblycomplete.inference.recognizer import checkpoint
+    from assemblycomplete.inference.recognizer.network import RecognizerNet
+    from assemblycomplete.library import CATEGORIES
+
+    torch.manual_seed(0)
+    ckpt = tmp_path / "r.pt"
+    cats = sorted(CATEGORIES)
+    checkpoint.save(ckpt, RecognizerNet(len(cats), width=2, embedding=4), cats, 8, width=2, embedding=4)
+    assert main(["train-recognizer", "--out", str(ckpt), "--embed-library-only"]) == 0
+    assert (tmp_path / "r.library.npz").is_file()
+    assert capsys.readouterr().out.strip() == f"wrote {tmp_path / 'r.library.npz'}"
