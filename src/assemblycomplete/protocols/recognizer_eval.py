@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 from collections.abc import Sequence
 from typing import Any
 
@@ -166,7 +167,10 @@ def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None 
             "bins of 0.1).",
             f"- Median seconds per query: geometric {med.get('geometric_seconds', 0):.2f}, fused "
             f"{med.get('fused_seconds', 0):.2f}.",
-            f"- Checkpoint sha256 `{sha}`.", "", "Produced by:", "", "```", command, "```", ""]
+            f"- Checkpoint sha256 `{sha}`.",
+            f"- Per query (every method's top-1 and top-3, the scores and probabilities behind them): "
+            f"`{Path(path).with_suffix('.json').name}` beside this table.", "", "Produced by:", "", "```", command,
+            "```", ""]
     if run_id:
         text += [f"Run: `{run_id}` (`assemblycomplete runs show {run_id}`).", ""]
     atomic_write_text(path, "\n".join(text + markdown_lines()))
