@@ -148,7 +148,7 @@ def alternatives_lines(rows: Sequence[dict]) -> list[str]:
     return lines + [f"| {k.removeprefix('fused:')} | {_pct(rows, k, 0)} | {_pct(rows, k, 1)} |" for k in keys]
 
 
-def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None = None) -> None:
+def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None = None, committed: bool = False) -> None:
     from assemblycomplete.core.atomic import atomic_write_text
     from assemblycomplete.core.provenance import markdown_lines
 
@@ -172,7 +172,8 @@ def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None 
             f"`{Path(path).with_suffix('.json').name}` beside this table.", "", "Produced by:", "", "```", command,
             "```", ""]
     if run_id:
-        text += [f"Run: `{run_id}` (`assemblycomplete runs show {run_id}`).", ""]
+        text += [f"Run: `{run_id}` (`assemblycomplete runs show {run_id}`)."
+                 + (f" Its record is committed with this table: `results/runs/{run_id}.json`." if committed else ""), ""]
     atomic_write_text(path, "\n".join(text + markdown_lines()))
 
 
@@ -210,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     import json
 
     from assemblycomplete.core.atomic import atomic_write_text, check_output
+    from assemblycomplete.evaluation.runs.committed import commit_records, records_folder_for
     from assemblycomplete.inference.recognizer import Recognizer
     from assemblycomplete.library import load_library
 
@@ -229,9 +231,12 @@ def main(argv: list[str] | None = None) -> int:
         ece, _ = calibration_error(rows)
         rec.log(metrics={"queries": len(rows), "ece": ece, **{f"{m}_top1": sum(r[m][0] for r in rows) / len(rows)
                                                                for m in METHODS}})
-        write_table(args.table, rows, command=cmd, run_id=rec.record.get("id"))
+        folder = records_folder_for(args.table)
+        write_table(args.table, rows, command=cmd, run_id=rec.record.get("id"), committed=folder is not None)
         write_reliability(args.figure, rows)
         atomic_write_text(args.table.replace(".md", ".json"), json.dumps(rows, indent=1) + "\n")
+    if folder is not None:  # the finished record, beside the table (docs/tracking.md, "Committed run records")
+        commit_records([rec.record], folder, artifacts={"table": args.table, "figure": args.figure})
     return 0
 
 
