@@ -26,6 +26,8 @@ def _records() -> dict[str, list[dict]]:
     by_experiment: dict[str, list[dict]] = defaultdict(list)
     for path in sorted(RUNS.glob("*.json")):
         record = json.loads(path.read_text(encoding="utf-8"))
+        if record.get("experiment") is None:  # a single command's run (train-recognizer, the recognizer's table)
+            continue
         by_experiment[record["experiment"]].append(record)
     return by_experiment
 
