@@ -1,6 +1,6 @@
 """Entry point of the ``assemblycomplete`` console script.
 
-Each subcommand lives in its own module ``assemblycomplete.cli.<name>`` exposing
+Each subcommand lives in its own module ``assemblycomplete.cli.<name>`` (a ``-`` in the name is ``_`` in the module) exposing
 ``register(subparsers)``, which adds its parser and sets ``func(args) -> int``.
 
 :func:`main` is the one place that turns failures into ``error: ...`` and an exit code
@@ -26,7 +26,7 @@ from .options import refuse_empty_values
 from .signals import install_signal_watcher, wait_if_stopping
 
 SUBCOMMANDS = ("complete", "train", "convert", "similarity", "stability", "library", "match", "bench", "replay", "demo",
-               "instructions", "runs", "train_recognizer")
+               "instructions", "runs", "train-recognizer")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in SUBCOMMANDS:
-        importlib.import_module(f"assemblycomplete.cli.{name}").register(sub)
+        importlib.import_module(f"assemblycomplete.cli.{name.replace('-', '_')}").register(sub)
     refuse_empty_values(parser)  # an empty value never means "the default" (cli/options.py)
     return parser
 
