@@ -105,7 +105,6 @@ def test_a_tiny_recognizer_names_held_out_easy_cuts(full_library):
     assert right >= len(test) - 1, (right, len(test))
 
 
-@pytest.mark.slow
 def test_the_training_job_writes_checkpoint_curves_and_record(tmp_path, full_library):
     import hashlib
     import json
