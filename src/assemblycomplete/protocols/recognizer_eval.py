@@ -225,7 +225,10 @@ def main(argv: list[str] | None = None) -> int:
     for i, ck in enumerate(args.checkpoint or [None]):
         qs = unseen_queries(library, Recognizer(ck).checkpoint.training, foreign=i == 0)
         plan.append((ck, qs[:: args.limit] if args.limit > 1 else qs))
-    cmd = "python -m assemblycomplete.protocols.recognizer_eval" + (f" --limit {args.limit}" if args.limit else "")
+    cmd = " ".join(["python -m assemblycomplete.protocols.recognizer_eval",
+                    *(f"--checkpoint {c}" for c in args.checkpoint or []),
+                    *(f"--{k} {getattr(args, k)}" for k in ("table", "figure") if getattr(args, k) != p.get_default(k)),
+                    *([f"--limit {args.limit}"] if args.limit else [])])
     with tracked("recognizer_eval", cfg=vars(args)) as rec:
         rows = [r for ck, qs in plan for r in evaluate(qs, library, ck, jobs=args.jobs)]
         ece, _ = calibration_error(rows)
