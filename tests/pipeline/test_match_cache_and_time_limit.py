@@ -158,3 +158,23 @@ def test_a_stage_run_before_in_the_process_is_read_back(monkeypatch):
     forget_episodes()
     run_completion(_cfg(*pick))
     assert len(opened) == 5 * n
+
+
+def test_a_retrained_recognizer_is_another_matcher_for_the_cache(tmp_path):
+    """The match cache keys on the recognizer's checkpoint digest, not its path: a checkpoint
+    replaced in place is matched again, the same checkpoint is read back."""
+    import shutil
+
+    from assemblycomplete.inference.recognizer import DEFAULT_CHECKPOINT
+
+    from assemblycomplete.pipeline.hydra_config import REPO
+
+    ckpt = tmp_path / "recognizer.pt"
+    shutil.copyfile(DEFAULT_CHECKPOINT, ckpt)
+    extra = [_exclude(), f"complete.match_cache='{tmp_path / 'mc'}'", f"matcher.recognizer='{ckpt}'"]
+    first = run_completion(_cfg(*extra))
+    again = run_completion(_cfg(*extra))
+    assert not first.reference.cached and again.reference.cached
+    shutil.copyfile(REPO / "results" / "checkpoints" / "recognizer_folds" / "fold0.pt", ckpt)
+    retrained = run_completion(_cfg(*extra))
+    assert not retrained.reference.cached

@@ -7,7 +7,8 @@ directory); the first job to match an input stores the match there, every later 
 same key reads it back.
 
 The key is a digest of everything the match depends on: the input's occupancy on the workspace,
-the matcher's config (aligner, scaling, registration, ranking), the library config, the bytes of
+the matcher's config (aligner, scaling, registration, ranking; with a recognizer, its checkpoint's
+sha256, so that a checkpoint retrained in place misses), the library config, the bytes of
 every library file matched against (so a rebuilt library misses), the excluded objects and the
 named reference, and :data:`VERSION`. A hit returns the stored target grid, the reference
 (name, category, source, transform, ``S_com``, ranking) and the seconds the match took when it

@@ -98,17 +98,23 @@ def resolve_target(cfg: DictConfig, query: Assembly, offset, input_file: str) ->
 
     if not cc.get("match_cache"):
         return compute()
-    return _cached_match(cfg, query, objects, compute)
+    return _cached_match(cfg, query, objects, compute, matcher)
 
 
-def _cached_match(cfg: DictConfig, query: Assembly, objects: list[Any], compute) -> tuple[Reference, np.ndarray, float]:
-    """``compute()``'s match through the cache in ``complete.match_cache`` (:mod:`.match_cache`)."""
+def _cached_match(cfg: DictConfig, query: Assembly, objects: list[Any], compute,
+                  matcher: Any = None) -> tuple[Reference, np.ndarray, float]:
+    """``compute()``'s match through the cache in ``complete.match_cache`` (:mod:`.match_cache`);
+    with a recognizer, its checkpoint's sha256 is part of the key (a checkpoint retrained in
+    place is another matcher)."""
     from .match_cache import MatchCache, match_key, object_digest
 
     cc = cfg.complete
     cache = MatchCache(str(cc.match_cache))
+    recognizer = getattr(matcher, "recognizer", None)
+    matcher_doc = {**as_dict(cfg.matcher), "recognizer_sha256": recognizer.digest} if recognizer is not None \
+        else as_dict(cfg.matcher)
     key = match_key(
-        query.occupancy, as_dict(cfg.matcher), None if cc.get("reference") else as_dict(cfg.library),
+        query.occupancy, matcher_doc, None if cc.get("reference") else as_dict(cfg.library),
         [object_digest(o) for o in objects], exclude=[str(v) for v in (cc.get("exclude") or [])],
         reference=str(cc.reference) if cc.get("reference") else None,
     )
