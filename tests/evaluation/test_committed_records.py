@@ -18,8 +18,9 @@ REPO = Path(__file__).resolve().parents[2]
 RUNS = REPO / "results" / "runs"
 FOLDER = {"missing_features": "figures"}
 """Where a table is committed (``results/<folder>/``), when not ``tables``."""
-NOT_FROM_RECORDS = ("matching", "inventory")
-"""Tables whose rows are lists of each job (per query) that a run record leaves out."""
+NOT_FROM_RECORDS = ("matching", "inventory", "completion_truth")
+"""Tables whose rows are lists of each job (per query) that a run record leaves out (their csv
+holds the rows)."""
 
 
 def _records() -> dict[str, list[dict]]:
