@@ -112,12 +112,13 @@ def check_shard(shard: Any, shards: Any) -> tuple[int, int]:
     return shard, shards
 
 
-def check_query_sets(value: Any) -> list[str]:
-    """``completion_truth.query_sets``: a non-empty list of :data:`QUERY_SETS` names."""
+def check_query_sets(value: Any, allowed: Sequence[str] = QUERY_SETS,
+                     key: str = "completion_truth.query_sets") -> list[str]:
+    """``key`` (by default ``completion_truth.query_sets``): a non-empty list of ``allowed``
+    names (by default :data:`QUERY_SETS`), else a :class:`SettingError` naming the key."""
     sets = list(value) if isinstance(value, (ListConfig, list, tuple)) else None
-    if not sets or any(str(v) not in QUERY_SETS for v in sets):
-        raise SettingError(f"must be a non-empty list of {', '.join(QUERY_SETS)}",
-                           file=f"completion_truth.query_sets={_plain(value)!r}")
+    if not sets or any(str(v) not in allowed for v in sets):
+        raise SettingError(f"must be a non-empty list of {', '.join(allowed)}", file=f"{key}={_plain(value)!r}")
     return [str(v) for v in sets]
 
 

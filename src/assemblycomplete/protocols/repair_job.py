@@ -20,10 +20,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from omegaconf import DictConfig, ListConfig
+from omegaconf import DictConfig
 
 from .completion_truth import TruthQuery, write_query
-from .completion_truth_job import check_shard, complete_query
+from .completion_truth_job import check_query_sets, check_shard, complete_query
 from .repair_queries import REPAIR_SETS, repair_queries
 
 log = logging.getLogger(__name__)
@@ -104,13 +104,7 @@ def _progress(row: dict[str, Any]) -> None:
 
 def check_sets(value: Any) -> list[str]:
     """``repair_bench.query_sets``: a non-empty list of :data:`REPAIR_SETS` names."""
-    from assemblycomplete.core.errors import SettingError
-
-    sets = list(value) if isinstance(value, (ListConfig, list, tuple)) else None
-    if not sets or any(str(v) not in REPAIR_SETS for v in sets):
-        raise SettingError(f"must be a non-empty list of {', '.join(REPAIR_SETS)}",
-                           file=f"repair_bench.query_sets={value!r}")
-    return [str(v) for v in sets]
+    return check_query_sets(value, REPAIR_SETS, "repair_bench.query_sets")
 
 
 def _positive(node, key: str) -> int:
