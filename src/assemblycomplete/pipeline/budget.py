@@ -67,11 +67,16 @@ def forget_analyses() -> None:
     _ANALYSES.clear()
 
 
-def structure_key(assembly, rule: str) -> str:
-    """What a one-shot analysis depends on (a digest): the rule, the grid, every brick as
-    placed, in build order, with its part and key, and every fixed part's pose and mass."""
-    doc = repr((str(rule), tuple(assembly.grid_size), tuple(assembly.bricks), tuple(f.pose() for f in assembly.fixed)))
+def structure_digest(assembly) -> str:
+    """A digest of a structure as built: the grid, every brick as placed, in build order, with
+    its part and key, and every fixed part's pose and mass."""
+    doc = repr((tuple(assembly.grid_size), tuple(assembly.bricks), tuple(f.pose() for f in assembly.fixed)))
     return hashlib.sha256(doc.encode()).hexdigest()
+
+
+def structure_key(assembly, rule: str) -> str:
+    """What a one-shot analysis depends on: the rule and the structure (:func:`structure_digest`)."""
+    return f"{rule}:{structure_digest(assembly)}"
 
 
 def analysed(assembly, rule: str, remaining: Callable[[], float | None], limit: float | None):

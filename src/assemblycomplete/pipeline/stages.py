@@ -30,9 +30,11 @@ def episode_key(start, target: np.ndarray, env_cfg: Any, agent_cfg: Any, seed: i
     """What a stage's episode depends on (a digest): the start structure (every brick as placed,
     in build order, and the fixed parts), the stage's target grid, the environment's config, the
     agent's config and the seed. The greedy and trained agents are deterministic given these."""
+    from .budget import structure_digest
+
     t = np.ascontiguousarray(target, dtype=bool)
-    doc = repr((tuple(start.grid_size), tuple(start.bricks), tuple(f.pose() for f in start.fixed), t.shape,
-                hashlib.sha256(np.packbits(t).tobytes()).hexdigest(), repr(env_cfg), repr(agent_cfg), int(seed)))
+    doc = repr((structure_digest(start), t.shape, hashlib.sha256(np.packbits(t).tobytes()).hexdigest(),
+                repr(env_cfg), repr(agent_cfg), int(seed)))
     return hashlib.sha256(doc.encode()).hexdigest()
 
 
