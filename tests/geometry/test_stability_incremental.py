@@ -161,3 +161,33 @@ def test_the_necessary_test_from_scratch_does_not_stall():
         screened = IncrementalStability(tree.grid_size, tree.bricks, loads=fixed_loads(tree), screen=True)
         assert screened.stable is False and screened.screened == 1
     assert IncrementalStability(tree.grid_size, tree.bricks, loads=fixed_loads(tree)).stable is False
+
+
+def test_a_stalled_warm_re_solve_is_solved_from_scratch(monkeypatch):
+    """A 163-brick oblique cut of a tree that does not stand, and the first brick its completion
+    adds (the completion benchmark's ``tree_5/oblique``): the push's capped dual re-solve of
+    the StableLego LP from the previous basis stalled (more than 300 000 pivots, a minute and
+    more). Past :data:`.lpmodel.WARM_ITERATIONS` the same LP is solved from scratch, and the
+    verdict is the one-shot analysis's. Under a 30 s solver deadline a stall fails here
+    instead of hanging; with a tiny limit every warm re-solve goes cold, and the verdicts of
+    random builds still equal a fresh LP's."""
+    from pathlib import Path
+
+    import assemblycomplete.geometry.stability.lpmodel as lpmodel
+    from assemblycomplete.geometry.formats import load
+    from assemblycomplete.geometry.stability.highs import solve_deadline
+    from assemblycomplete.geometry.stability.solve import fixed_loads
+
+    tree = load(Path(__file__).parents[1] / "data" / "stability" / "tree_push.json")
+    *given, added = tree.bricks
+    with solve_deadline(30.0):
+        inc = IncrementalStability(tree.grid_size, given, loads=fixed_loads(tree))
+        assert inc.stable is False
+        assert inc.push(added) is False
+    assert analyze(tree, shortcuts=False, canonical=False).stable is False
+
+    monkeypatch.setattr(lpmodel, "WARM_ITERATIONS", 1)
+    rng = np.random.default_rng(11)
+    for j in range(3):
+        bricks = GENERATORS[j % len(GENERATORS)](rng)
+        check_order(build_order(bricks, rng)[:25], rng)

@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from .highs import DUAL, PRIMAL, PULL_CAP, PULL_LIMIT, StabilityError, col_values
-from .lpmodel import Growing, GrowingLP, greedy_collapse
+from .lpmodel import ITERATIONS_UNLIMITED, Growing, GrowingLP, greedy_collapse
 from .model import N_EQ, T_LIMIT, BrickArrays, Geometry, external_rhs, force_block, geometry
 
 MIN_MAX_ATOL = 1e-3 * T_LIMIT
@@ -232,8 +232,6 @@ NECESSARY_COLD_ITERATIONS = 20000
 answer. With Devex pricing (:attr:`NecessaryLP.cold_dual_pricing`) a 179-brick tree's test
 took 1364; with the steepest edge that HiGHS chooses by default it had not ended after 50 000
 (a stall: two minutes for one test)."""
-ITERATIONS_UNLIMITED = 2**31 - 1
-"""HiGHS's default ``simplex_iteration_limit``."""
 
 
 class NecessaryLP(LowerBoundLP):

@@ -60,6 +60,17 @@ basis per row (measured: 60 of the 64 ms of a 3-iteration re-solve after a push 
 588-brick chair, lower-bound LP); Devex starts from unit weights."""
 
 
+WARM_ITERATIONS = 10000
+"""Simplex iterations a warm re-solve (:meth:`GrowingLP.run`, :meth:`GrowingLP.run_dual`) may
+take before it is given up and the model is solved from scratch instead (the same LP, so the
+same optimum and status). A warm re-solve after a push or a capped re-solve takes a few to a
+few hundred pivots; on a 163-brick tree cut that does not stand, a capped dual re-solve of the
+StableLego LP (4882 rows) stalled: 316 302 Devex pivots in 53 s without an end, where the solve
+from scratch (interior point and crossover) takes 0.5 s."""
+ITERATIONS_UNLIMITED = 2**31 - 1
+"""HiGHS's default ``simplex_iteration_limit``."""
+
+
 IPM_MIN_ROWS = 4000
 """Smallest cold model that :attr:`GrowingLP.cold_ipm` sends to the interior point method.
 Measured in one run (dual simplex vs IPM + crossover, cold, presolve): 858-brick chair 50.6
@@ -188,7 +199,7 @@ class GrowingLP:
         t0 = time.perf_counter()
         self.solves += 1
         try:
-            ok = None if cold else self._attempt(strategy, False)
+            ok = None if cold else self._warm_attempt(strategy)
             if ok is None:  # cold, or a warm re-solve that HiGHS gave up on: from scratch
                 ok = self._attempt(DUAL, True)
             if ok is None:
@@ -198,6 +209,15 @@ class GrowingLP:
             return ok
         finally:
             self.solve_seconds += time.perf_counter() - t0
+
+    def _warm_attempt(self, strategy: int) -> bool | None:
+        """A re-solve from the current basis within :data:`WARM_ITERATIONS` simplex
+        iterations; None if HiGHS gave up or the limit was reached (no answer)."""
+        self.h.setOptionValue("simplex_iteration_limit", WARM_ITERATIONS)
+        try:
+            return self._attempt(strategy, False)
+        finally:
+            self.h.setOptionValue("simplex_iteration_limit", ITERATIONS_UNLIMITED)
 
     def _attempt(self, strategy: int, cold: bool) -> bool | None:
         h = self.h
