@@ -1,4 +1,4 @@
-"""``assemblycomplete complete IN [--target FILE | --reference NAME] [--agent A] [--stability M] [--out DIR] [--instructions] [--json] [-- OVERRIDES...]``.
+"""``assemblycomplete complete IN [--target FILE | --reference NAME] [--agent A] [--stability M] [--out DIR] [--instructions] [--alternatives K] [--json] [-- OVERRIDES...]``.
 
 The main job: match IN against the object library (or take the given target model or library
 object), complete it brick by brick under the action masks, analyse the result's stability
@@ -6,7 +6,10 @@ and write the completed model (LDraw with building steps, native JSON), ``parts.
 ``wanted.xml`` (a BrickLink wanted list of the added parts), ``metrics.json`` and
 ``before_after.png`` into DIR (default ``outputs/complete/<input name>/``); with
 ``--instructions`` also the building instructions (``instructions.html``, a picture per step,
-IN as the starting picture; see ``assemblycomplete instructions``).
+IN as the starting picture; see ``assemblycomplete instructions``). ``--alternatives K``
+reports the match's K best categories (each its best object, the category's probability and the
+registration score) in the summary and ``metrics.json``; below ``complete.low_confidence`` the
+summary says the category is uncertain and names the runner-up.
 Every flag is a Hydra override of ``conf/config.yaml`` (``--agent random`` is ``agent=random``,
 ``--stability exact`` is ``env.stability=exact``, ``--target-source library`` is
 ``complete.target_source=library``); anything after ``--`` is passed to Hydra as is,
@@ -19,6 +22,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import alternatives
 from .common import CliError, add_ldraw_library, integer, print_json
 
 
@@ -62,6 +66,7 @@ def register(subparsers) -> None:
                    help="added bricks per instruction step (default: a layer at a time)")
     p.add_argument("--no-repair", action="store_true",
                    help="an input that does not stand is only added to, never taken apart (the paper's behaviour)")
+    alternatives.add_argument(p)
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--no-log", action="store_true", help="do not write the MCAP episode log")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -113,6 +118,8 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         ov.append("complete.repair=false")
     if args.no_progress:
         ov.append("complete.progress=false")
+    if getattr(args, "alternatives", None) is not None:
+        ov.append(f"complete.alternatives={args.alternatives}")
     if args.jobs is not None:
         if args.jobs < 1:
             raise CliError(f"--jobs must be at least 1, got {args.jobs}")
@@ -170,9 +177,27 @@ def run(args: argparse.Namespace) -> int:
         print(f"  stopped at the step limit after {summary['bricks_added']} bricks (env.max_steps)")
     if summary.get("inventory"):
         print("  " + _inventory_words(summary["inventory"]))
+    _alternative_words(result, cfg.complete)
     print("  seconds: " + ", ".join(f"{k} {v:.2f}" for k, v in summary["seconds"].items()))
     print(f"outputs in {out}/: " + ", ".join(Path(p).name for p in outputs.values()))
     return 0
+
+
+def _alternative_words(result, cc) -> None:
+    """The alternatives (with ``--alternatives``) and the low-confidence note of a matched input."""
+    from assemblycomplete.inference.alternatives import Confidence
+
+    from assemblycomplete.pipeline.target import low_confidence
+
+    if result.reference.confidence is None:  # (--reference, --target: nothing was matched)
+        return
+    k = int(cc.get("alternatives") or 0)
+    doc = Confidence.from_json(result.reference.confidence).summary(k, low_confidence(cc))
+    if k:
+        print("\n".join("  " + line for line in alternatives.alternative_lines(doc, k)))
+    note = alternatives.low_confidence_note(doc["confidence"], "rerun with --reference {name} to build the {category}")
+    if note:
+        print("  " + note)
 
 
 def _target_words(m: dict) -> str:

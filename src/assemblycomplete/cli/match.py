@@ -10,7 +10,10 @@ per stage. ``--json`` prints
 ``{"best": {"name", "category", "s_com", ...}, "ranking": [...], "transform": 4x4,
 "registered": N, "library": M, "seconds": {...}, "coarse": [...]}`` (ranked by ``blend`` or
 ``partial``, every entry also has ``s_com_partial`` and ``kept``). ``--png`` writes (atomically) the
-incomplete structure overlaid with the aligned reference, beside the ranking.
+incomplete structure overlaid with the aligned reference, beside the ranking. ``--alternatives K``:
+the K best categories (each its best object, the category's probability, the registration score;
+``alternatives`` and ``confidence`` in the JSON); below ``complete.low_confidence`` the summary says
+that the category is uncertain and names the runner-up.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from assemblycomplete.core.errors import AssemblyError, FileAccessError
 from assemblycomplete.geometry import formats
 from assemblycomplete.inference.choices import CHAINS, FUSIONS, METHODS, RANKING_LABELS, RANKINGS, SHORTLIST
 
+from . import alternatives
 from .common import CliError, add_ldraw_library, check_figure, integer, print_json
 
 MAX_SEED = 2**30 - 1
@@ -81,6 +85,7 @@ def register(subparsers) -> None:
     p.add_argument("--fusion", choices=FUSIONS, default=None,
                    help=f"how --recognizer combines the posterior with the scores (default {FUSIONS[0]})")
     p.add_argument("--top", type=integer(lo=0), default=10, help="ranking rows to print without --json (default 10)")
+    alternatives.add_argument(p)
     add_ldraw_library(p)
     p.set_defaults(func=run)
 
@@ -162,16 +167,17 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
     return ov
 
 
-def build_matcher(args: argparse.Namespace, library_size: int):
-    """The composed ``cfg.matcher``, its objects aligned side by side by ``--jobs`` (default: the
-    CPU count, at most 8) the way the matcher chooses (:meth:`~assemblycomplete.inference.matching.Matcher.spread`)."""
+def build_matcher(args: argparse.Namespace, library_size: int, cfg=None):
+    """The composed ``cfg.matcher`` (``cfg``: the config composed from the flags, by default composed
+    here), its objects aligned side by side by ``--jobs`` (default: the CPU count, at most 8) the
+    way the matcher chooses (:meth:`~assemblycomplete.inference.matching.Matcher.spread`)."""
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
     from assemblycomplete.pipeline.hydra_config import compose
 
     try:
-        matcher = instantiate(compose(overrides_of(args)).matcher)
+        matcher = instantiate((cfg if cfg is not None else compose(overrides_of(args))).matcher)
     except InstantiationException as exc:  # a recognizer checkpoint that is missing or damaged names its file
         if isinstance(exc.__cause__, AssemblyError):
             raise exc.__cause__ from None
@@ -179,8 +185,22 @@ def build_matcher(args: argparse.Namespace, library_size: int):
     return matcher.spread(matcher.worker_count(args.jobs), library_size)
 
 
+def _check_alternatives(args: argparse.Namespace, matcher, candidates: int) -> int:
+    """``--alternatives K`` (0 without it): at most the objects the match registers."""
+    k = int(args.alternatives or 0)
+    registered = min(candidates, matcher.shortlist or candidates)
+    if k > registered:
+        raise CliError(f"--alternatives {k}: more than the {registered} library objects the match registers "
+                       f"(--shortlist {matcher.shortlist or 0}); ask for at most {registered}, or raise --shortlist")
+    return k
+
+
 def run(args: argparse.Namespace) -> int:
     from assemblycomplete.evaluation.match_figure import write_match_figure
+    from assemblycomplete.inference.alternatives import of_match
+
+    from assemblycomplete.pipeline.hydra_config import compose
+    from assemblycomplete.pipeline.target import low_confidence
 
     src = Path(args.file)
     if args.png:
@@ -189,7 +209,9 @@ def run(args: argparse.Namespace) -> int:
     query.require_nonempty(file=str(src))
     library = load_library_arg(args.library)
     check_exclude(library, args.exclude)
-    matcher = build_matcher(args, len(library))
+    cfg = compose(overrides_of(args))
+    matcher = build_matcher(args, len(library), cfg)
+    k = _check_alternatives(args, matcher, len(library) - len(set(args.exclude)))
     try:
         result = matcher.match(query, library, exclude=args.exclude)
     except AssemblyError as exc:
@@ -197,8 +219,9 @@ def run(args: argparse.Namespace) -> int:
     if args.png:
         write_match_figure(args.png, query.occupancy, result, file_label=src.name,
                            score_label=RANKING_LABELS[result.ranked_by])
+    conf = of_match(result).summary(k, low_confidence(cfg.complete))
     if args.json:
-        print_json(result.to_json())
+        print_json({**result.to_json(), **(conf if k else {})})
         return 0
     best = result.best
     partial = f", partial S_com {best.s_com_partial:.4f}" if best.s_com_partial is not None else ""
@@ -215,7 +238,13 @@ def run(args: argparse.Namespace) -> int:
     for i, a in enumerate(result.ranking[: max(0, args.top)], 1):
         extra = f"  (S_com {a.s_com:.4f}; kept {', '.join(a.kept or [])})" if a.s_com_partial is not None else ""
         print(f"  {i:3d}. {a.score(result.ranked_by):.4f}  {a.name} ({a.category}){extra}")
-    secs = ", ".join(f"{k} {v:.2f} s" for k, v in result.seconds.items())
+    if k:
+        print("\n".join(alternatives.alternative_lines(conf, k)))
+    rerun = "`complete --reference {name}` builds the {category}" if args.library is None else "its object: {name}"
+    note = alternatives.low_confidence_note(conf["confidence"], rerun)
+    if note:
+        print(note)
+    secs = ", ".join(f"{name} {v:.2f} s" for name, v in result.seconds.items())
     print(f"seconds: {secs}")
     if args.png:
         print(f"wrote {args.png}")

@@ -46,7 +46,7 @@ from omegaconf import DictConfig
 from .budget import analysed, ended_by, grace
 from .complete_config import CompletionError, as_dict, ldraw_library, make_agent, time_limit
 from .repair import Repair, complete_with_repair, repair_enabled, repair_limits
-from .target import Reference, resolve_target
+from .target import Reference, alternatives_summary, resolve_target
 from .target_plan import TargetPlan, plan_target
 from .workspace import load_input, load_model, move, place_input, truth_from_metadata
 
@@ -131,11 +131,11 @@ class CompletionResult:
                 "method": self.repair.method, "repaired": self.repair.repaired, "removed": len(self.removed),
                 "put_back": len(self.put_back)},
             "timed_out": bool(m.get("timed_out", False)),
-            "ended": m.get("ended"),
-            "time_limit": m.get("time_limit"),
+            "ended": m.get("ended"), "time_limit": m.get("time_limit"),
             "inventory": _inventory_summary(m.get("inventory")),
             "seconds": dict(self.seconds),
             "outputs": dict(outputs or {}),
+            **alternatives_summary(self.reference, self.config.get("complete") or {}),  # with complete.alternatives
         }
 
 

@@ -11,7 +11,8 @@ and interrupts"): one place per concept, each failure a :class:`SettingError` na
 * the ``S_com`` weights (``aligner.alpha``/``beta``, ``env.alpha``/``beta``) are within [0, 1];
 * a path or name of the job (``complete.reference``, ``complete.out``, ``train.out``, ...) is
   null or a non-empty string (an empty one used to mean "the default" silently);
-* ``complete.time_limit`` is null or a positive number of seconds (``complete_config.time_limit``).
+* ``complete.time_limit`` is null or a positive number of seconds (``complete_config.time_limit``);
+* ``complete.alternatives`` and ``complete.low_confidence`` (``target.check_alternative_options``).
 """
 
 from __future__ import annotations
@@ -217,6 +218,9 @@ def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> No
         from .target_plan import check_plan_options  # (the one reader of the target's options)
 
         check_plan_options(cfg)
+        from .target import check_alternative_options  # (the one reader of complete.alternatives)
+
+        check_alternative_options(cfg)
     for group in DEVICES[job]:
         node = resolved.get(group)
         if isinstance(node, dict) and "device" in node:
