@@ -51,6 +51,32 @@ def fold_of(family: str, folds: int) -> int:
     return int.from_bytes(hashlib.sha256(family.encode()).digest()[:8], "big") % int(folds)
 
 
+def fold_problems(families: Iterable[str], trainings: Sequence[dict]) -> list[str]:
+    """How the k-fold models whose training records are ``trainings`` (``fold``, ``folds``,
+    ``held_out_families``: its validation families) fail to partition ``families`` (the library's)
+    by what they never trained on: a record that is not a k-fold model, or of another ``folds``; a
+    family no model held out, or two did; a library family of a model's own fold among its
+    validation families (which it trained on). [] when every family was held out by exactly one
+    model and trained on by none of them that held it out."""
+    problems = [f"record {i}: not a k-fold model (fold {t.get('fold')!r}, folds {t.get('folds')!r})"
+                for i, t in enumerate(trainings) if not isinstance(t.get("fold"), int) or not isinstance(t.get("folds"), int)]
+    if problems:
+        return problems
+    counts = sorted({int(t["folds"]) for t in trainings})
+    if len(counts) > 1:
+        problems.append(f"the records split the families into different numbers of folds: {counts}")
+    families = set(families)
+    for fam in sorted(families):
+        by = [i for i, t in enumerate(trainings) if fold_of(fam, int(t["folds"])) == int(t["fold"])]
+        if len(by) != 1:
+            problems.append(f"family {fam}: held out by {len(by)} models" + (f" (records {by})" if by else ""))
+    for i, t in enumerate(trainings):
+        own = [f for f in t.get("held_out_families") or []
+               if f in families and fold_of(f, int(t["folds"])) == int(t["fold"])]
+        problems += [f"record {i}: validation family {f} is of its own fold {t['fold']}" for f in own]
+    return problems
+
+
 def extra_sources(categories: Iterable[str], per_category: int) -> list[Source]:
     """``per_category`` objects per category drawn from the generators (keys ``recognizer/<category>/<k>``)."""
     from assemblycomplete.library import generate

@@ -205,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
                         "family-out and cut queries of its own held-out families, the first the foreign ones")
     p.add_argument("--table", default="results/tables/recognizer.md")
     p.add_argument("--figure", default="results/figures/recognizer_reliability.png")
+    p.add_argument("--confusion", default=None, help="also the confusion matrices (geometric, fused) to this PNG "
+                                                     "(:mod:`.recognizer_figures`)")
     p.add_argument("--limit", type=int, default=0, help="every N-th query only (0: all)")
     p.add_argument("--jobs", type=int, default=1)
     args = p.parse_args(argv)
@@ -217,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from assemblycomplete.pipeline.tracking import tracked
 
-    for out in (args.table, args.figure, args.table.replace(".md", ".json")):
+    for out in (args.table, args.figure, args.table.replace(".md", ".json"), *([args.confusion] if args.confusion else [])):
         check_output(out)  # before any work
 
     library = load_library(include_incomplete=True)
@@ -227,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
         plan.append((ck, qs[:: args.limit] if args.limit > 1 else qs))
     cmd = " ".join(["python -m assemblycomplete.protocols.recognizer_eval",
                     *(f"--checkpoint {c}" for c in args.checkpoint or []),
-                    *(f"--{k} {getattr(args, k)}" for k in ("table", "figure") if getattr(args, k) != p.get_default(k)),
+                    *(f"--{k} {getattr(args, k)}" for k in ("table", "figure", "confusion") if getattr(args, k) != p.get_default(k)),
                     *([f"--limit {args.limit}"] if args.limit else [])])
     with tracked("recognizer_eval", cfg=vars(args)) as rec:
         rows = [r for ck, qs in plan for r in evaluate(qs, library, ck, jobs=args.jobs)]
@@ -237,9 +239,14 @@ def main(argv: list[str] | None = None) -> int:
         folder = records_folder_for(args.table)
         write_table(args.table, rows, command=cmd, run_id=rec.record.get("id"), committed=folder is not None)
         write_reliability(args.figure, rows)
+        if args.confusion:
+            from .recognizer_figures import write_confusion
+
+            write_confusion(args.confusion, rows, title=f"{len(rows)} queries ({Path(args.table).name})")
         atomic_write_text(args.table.replace(".md", ".json"), json.dumps(rows, indent=1) + "\n")
     if folder is not None:  # the finished record, beside the table (docs/tracking.md, "Committed run records")
-        commit_records([rec.record], folder, artifacts={"table": args.table, "figure": args.figure})
+        commit_records([rec.record], folder, artifacts={"table": args.table, "figure": args.figure,
+                                                        **({"confusion": args.confusion} if args.confusion else {})})
     return 0
 
 
