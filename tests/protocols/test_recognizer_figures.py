@@ -84,6 +84,8 @@ def test_the_fit_follows_how_well_the_margin_tells_right_from_wrong():
     assert gc.log_loss(rows, t) <= min(gc.log_loss(rows, u) for u in (t / 2, t * 2))
     c = gc.calibration(rows, t)
     assert c["accuracy"] == 0.5 and c["queries"] == 40 and 0 <= c["ece"] <= 0.5
+    # the close calls are stated below 0.75 and all wrong, the clear leads above it and all right
+    assert gc.split(rows, t, 0.75) == ((20, 0.0), (20, 1.0))
     with pytest.raises(ValueError, match="no records"):
         gc.fit_temperature([_row("a", [], [])])
 

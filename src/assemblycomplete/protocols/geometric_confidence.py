@@ -91,6 +91,13 @@ def calibration(rows: Sequence[dict[str, Any]], temperature: float, bins: int = 
             "mean_probability": float(p.mean()), "queries": int(len(p))}
 
 
+def split(rows: Sequence[dict[str, Any]], temperature: float, threshold: float) -> tuple[tuple[int, float], ...]:
+    """``((n, accuracy) below threshold, (n, accuracy) at or above it)`` of the best category's probability."""
+    p, ok = best_probabilities(rows, temperature)
+    below = p < threshold
+    return tuple((int(sel.sum()), float(ok[sel].mean()) if sel.any() else float("nan")) for sel in (below, ~below))
+
+
 def main(argv: list[str] | None = None) -> int:
     from assemblycomplete.inference.alternatives import GEOMETRIC_TEMPERATURE
 
@@ -101,6 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rows", default="results/tables/recognizer_kfold.json", help="the records to fit on")
     ap.add_argument("--check", default="results/tables/recognizer.json",
                     help="records to measure the fit on, less the queries of --rows")
+    ap.add_argument("--threshold", type=float, default=0.5,
+                    help="report how often the best category was right below and above this probability")
     args = ap.parse_args(argv)
     rows = read_rows(args.rows)
     seen = {r.get("query") for r in rows}
@@ -111,8 +120,10 @@ def main(argv: list[str] | None = None) -> int:
     for label, sel in ((args.rows, rows), (f"{args.check}, {len(other)} other queries", other)):
         if sel:
             c = calibration(sel, t)
+            (nb, ab), (na, aa) = split(sel, t, args.threshold)
             print(f"  {label}: log loss {c['log_loss']:.4f}, ECE {c['ece']:.3f}, accuracy {c['accuracy']:.3f}, "
-                  f"mean stated probability {c['mean_probability']:.3f} ({c['queries']} queries)")
+                  f"mean stated probability {c['mean_probability']:.3f} ({c['queries']} queries); below "
+                  f"{args.threshold:g}: {nb} queries, {100 * ab:.1f} % right; at or above: {na}, {100 * aa:.1f} % right")
     return 0
 
 
