@@ -13,7 +13,8 @@ a k-fold model: :func:`held_out`), and every foreign query. Each is answered thr
 
 :func:`write_table` writes the markdown table (top-1 and top-3 per query set and method, the
 expected calibration error of the stated probability), :func:`write_reliability` the reliability
-diagram (stated probability against observed accuracy, in bins of 0.1). ``python -m
+diagram (stated probability against observed accuracy, in bins of 0.1), and with ``--confusion PNG``
+the confusion matrices of the geometric and the fused matcher (:mod:`.recognizer_figures`). ``python -m
 assemblycomplete.protocols.recognizer_eval`` runs it all, as a run of the run store.
 """
 
