@@ -117,6 +117,15 @@ def test_complete_writes_the_alternatives_to_the_summary_and_metrics(tmp_path, c
     assert len(note) == 1 and "; rerun with --reference " in note[0] and "(below 1)" in note[0]
 
 
+def test_complete_says_low_confidence_without_the_flag_too(tmp_path, capsys):
+    code, out, err = _complete(capsys, "--out", tmp_path / "o", overrides=["complete.low_confidence=1"])
+    assert code == 0, err
+    assert "alternatives (" not in out
+    note = [line for line in out.splitlines() if line.startswith("  low confidence:")]
+    assert len(note) == 1 and "rerun with --reference " in note[0]
+    assert "alternatives" not in json.loads((tmp_path / "o" / "metrics.json").read_text())
+
+
 def test_complete_refuses_a_bad_k_before_any_work(tmp_path, capsys):
     out = tmp_path / "o"
     src = find(CASE).path
@@ -125,6 +134,7 @@ def test_complete_refuses_a_bad_k_before_any_work(tmp_path, capsys):
             (["--alternatives", "9"], "complete.alternatives=9: more than the 8 library objects the match registers "
                                       "(matcher.shortlist=8)"),
             (["--alternatives", "2", "--reference", "chair_tiny"], "--reference names the target itself"),
+            (["--alternatives", "2", "--target", str(src)], "--target names the target itself"),
             (["--", "complete.alternatives=-1"], "must be a whole number"),
             (["--", "complete.low_confidence=1.5"], "complete.low_confidence=1.5: must be a probability")):
         assert main(["complete", str(src), "--out", str(out), "--no-log", *args]) == 2
