@@ -39,6 +39,7 @@ complete:
   inventory: null         # the bricks the builder owns: a BrickLink XML inventory or wanted list, a parts.csv, or a part,colour,count CSV (null: env.inventory); docs/completion.md
   exclude: []             # library objects left out of the match
   alternatives: 0         # report the match's best this many categories (each its best object, probability, registration score) in the summary, metrics.json and --json (0: none; at most matcher.shortlist); docs/completion.md
+  build_alternatives: true  # with alternatives K: also complete the input toward each of those K categories' best object, into alternatives/<rank>_<category>/ with alternatives/contact_sheet.png (false: report them only)
   low_confidence: 0.5     # below this probability of the best category the summary says the category is uncertain and names the runner-up (the probabilities are calibrated: below 0.5 the best is more likely wrong than right)
   jobs: null              # matcher worker processes (null: the CPU count, at most 8: Matcher.worker_count)
   out: null               # output folder (null: outputs/complete/<input name>)

@@ -146,3 +146,33 @@ def test_complete_refuses_more_alternatives_than_the_library_holds(tmp_path, cap
     code, _, err = _complete(capsys, "--alternatives", "4", "--out", tmp_path / "o")
     assert code == 2 and "complete.alternatives=4: more than the 3 library objects the match registers" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_complete_builds_each_alternative_into_its_folder_with_a_contact_sheet(tmp_path, capsys):
+    out = tmp_path / "o"
+    code, text, err = _complete(capsys, "--alternatives", "2", "--out", out)
+    assert code == 0, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    alts = metrics["alternatives"]
+    assert [a["rank"] for a in alts] == [1, 2] and len({a["category"] for a in alts}) == 2
+    for a in alts:
+        folder = out / a["folder"]
+        assert a["folder"] == f"alternatives/{a['rank']}_{a['category']}"
+        for name in ("completed.ldr", "completed.json", "parts.csv", "wanted.xml", "metrics.json", "before_after.png"):
+            assert (folder / name).is_file(), (a["folder"], name)
+        sub = json.loads((folder / "metrics.json").read_text())
+        assert sub["reference"] == a["name"] == a["built"]["reference"]
+        assert sub["bricks_added"] == a["built"]["bricks_added"]
+        built = formats.load(folder / "completed.json")
+        assert len(built) == sub["bricks_given"] + sub["bricks_added"]
+    first = json.loads((out / alts[0]["folder"] / "metrics.json").read_text())
+    assert first["reference"] == metrics["reference"] and first["bricks_added"] == metrics["bricks_added"]
+    assert (out / "alternatives" / "contact_sheet.png").stat().st_size > 0
+    assert metrics["outputs"]["alternatives/"] == str(out / "alternatives")
+    assert f"built in {alts[1]['folder']}/: +{alts[1]['built']['bricks_added']} bricks" in text
+    # reported only
+    code, _, err = _complete(capsys, "--alternatives", "2", "--out", tmp_path / "r",
+                             overrides=["complete.build_alternatives=false"])
+    assert code == 0, err
+    assert not (tmp_path / "r" / "alternatives").exists()
+    assert all("built" not in a for a in json.loads((tmp_path / "r" / "metrics.json").read_text())["alternatives"])

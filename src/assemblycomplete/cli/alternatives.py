@@ -32,10 +32,21 @@ def alternative_lines(doc: dict[str, Any], k: int) -> list[str]:
     for a in doc["alternatives"]:
         label = a["category"] if a["category"] is not None else a["name"]
         lines.append(f"  {a['rank']}. {label}: {a['name']}, probability {a['probability']:.3f}, "
-                     f"{conf['ranked_by']} {a['score']:.4f} (S_com {a['s_com']:.4f})")
+                     f"{conf['ranked_by']} {a['score']:.4f} (S_com {a['s_com']:.4f})" + built_words(a))
     if len(doc["alternatives"]) < k:
         lines.append(f"  (only {conf['categories']} categories among the {conf['registered']} registered objects)")
     return lines
+
+
+def built_words(a: dict[str, Any]) -> str:
+    """Where an alternative was completed (``complete --alternatives K``) and how it came out ('' if it was not)."""
+    b = a.get("built")
+    if not b:
+        return ""
+    words = f"; built in {a['folder']}/: +{b['bricks_added']} bricks, S_com to it {b['final_s_com']:.4f}"
+    if b.get("truth_s_com") is not None:
+        words += f", to the ground truth {b['truth_s_com']:.4f}"
+    return words + ("" if b["stable"] is not False else ", NOT stable")
 
 
 def low_confidence_note(conf: dict[str, Any], rerun: str) -> str | None:

@@ -187,12 +187,13 @@ def _alternative_words(result, cc) -> None:
     """The alternatives (with ``--alternatives``) and the low-confidence note of a matched input."""
     from assemblycomplete.inference.alternatives import Confidence
 
-    from assemblycomplete.pipeline.target import low_confidence
+    from assemblycomplete.pipeline.target import alternatives_summary, low_confidence
 
     if result.reference.confidence is None:  # (--reference, --target: nothing was matched)
         return
     k = int(cc.get("alternatives") or 0)
-    doc = Confidence.from_json(result.reference.confidence).summary(k, low_confidence(cc))
+    doc = (alternatives_summary(result.reference, cc, result.metrics.get("alternatives")) if k
+           else Confidence.from_json(result.reference.confidence).summary(k, low_confidence(cc)))
     if k:
         print("\n".join("  " + line for line in alternatives.alternative_lines(doc, k)))
     note = alternatives.low_confidence_note(doc["confidence"], "rerun with --reference {name} to build the {category}")

@@ -135,7 +135,7 @@ class CompletionResult:
             "inventory": _inventory_summary(m.get("inventory")),
             "seconds": dict(self.seconds),
             "outputs": dict(outputs or {}),
-            **alternatives_summary(self.reference, self.config.get("complete") or {}),  # with complete.alternatives
+            **alternatives_summary(self.reference, self.config.get("complete") or {}, m.get("alternatives")),
         }
 
 

@@ -29,6 +29,7 @@ from assemblycomplete.evaluation.metrics import verdict
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
+from .alternative_builds import FOLDER, build_alternatives
 from .complete import CompletionResult, run_completion
 from .outputs import write_staged
 
@@ -168,10 +169,14 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
 
     try:
         result = run_completion(cfg, on_start=on_start, on_step=on_step)
+        built = build_alternatives(cfg, result, stage, out_dir)  # (complete --alternatives K)
+        if built:
+            result.metrics["alternatives"] = built
         if bar is not None and instructions is not None:
             bar.close()
             bar = tqdm(desc="drawing steps", unit="picture", leave=False, dynamic_ncols=True)
-        outputs = write_staged(result, stage, out_dir, listed=[LOG_NAME] if writer is not None else [],
+        listed = ([LOG_NAME] if writer is not None else []) + ([f"{FOLDER}/"] if built else [])
+        outputs = write_staged(result, stage, out_dir, listed=listed,
                                instructions=instructions, progress=bar_progress(bar))
         if writer is not None:
             with _naming(stage / LOG_NAME):

@@ -56,15 +56,19 @@ def low_confidence(cc) -> float:
     return float(value)
 
 
-def alternatives_summary(reference: Reference, cc) -> dict[str, Any]:
+def alternatives_summary(reference: Reference, cc, built: list[dict] | None = None) -> dict[str, Any]:
     """The summary's ``alternatives`` (the best ``complete.alternatives`` categories) and
-    ``confidence``; {} when no alternatives were asked for."""
+    ``confidence``; {} when no alternatives were asked for. ``built``: the alternatives with their
+    completions (:func:`.alternative_builds.build_alternatives`), which replace the plain ones."""
     from assemblycomplete.inference.alternatives import Confidence
 
     k = int(cc.get("alternatives") or 0)
     if k <= 0 or reference.confidence is None:
         return {}
-    return Confidence.from_json(reference.confidence).summary(k, low_confidence(cc))
+    doc = Confidence.from_json(reference.confidence).summary(k, low_confidence(cc))
+    if built:
+        doc["alternatives"] = list(built)
+    return doc
 
 
 def check_alternatives(cc, registered: int, why: str = "") -> None:

@@ -10,7 +10,9 @@ logs alone.
 - :func:`before_after_sheet`: the paper's Fig. 5 layout — inputs above, results below;
 - :func:`similarity_bars`: final similarity per case (bars per agent), from table rows;
 - :func:`before_after`: one completion's ``before_after.png`` (input, aligned reference,
-  result), drawn from the run itself as ``assemblycomplete complete`` writes it.
+  result), drawn from the run itself as ``assemblycomplete complete`` writes it;
+- :func:`alternatives_sheet`: the contact sheet of ``complete --alternatives K`` (one column per
+  alternative's completed model, its added bricks coloured).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from assemblycomplete.geometry.render import HEIGHT_RATIO, draw_assembly
 
 from .episode_log import EpisodeLog, read_episode
 
-__all__ = ["before_after", "before_after_sheet", "completion_grid", "similarity_bars"]
+__all__ = ["alternatives_sheet", "before_after", "before_after_sheet", "completion_grid", "similarity_bars"]
 
 GREY = (0.62, 0.62, 0.64)
 REFERENCE = (1.0, 0.55, 0.1)
@@ -254,3 +256,19 @@ def before_after(path: str | os.PathLike, *, given: Assembly, final: Assembly, t
         fig.savefig(path, format="png", dpi=110)
     finally:
         plt.close(fig)
+
+
+def alternatives_sheet(path: str | os.PathLike, panels: Sequence[tuple[str, Assembly, int]], *,
+                       suptitle: str | None = None, dpi: int = 100) -> Path:
+    """One column per ``(title, final, n_given)``: the completed model ``final`` with its first
+    ``n_given`` bricks grey (the input) and the added ones coloured, all columns in one shared
+    box so that their sizes compare; written as PNG to ``path``."""
+    if not panels:
+        raise ValueError("alternatives_sheet: no panels")
+    plt = _pyplot()
+    box = _frame(*[final for _, final, _ in panels])
+    fig = plt.figure(figsize=(4.2 * len(panels), 4.8))
+    for i, (title, final, n_given) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), i + 1, projection="3d")
+        draw_assembly(ax, final, colors=_colours(final, n_given), box=box, title=title)
+    return _finish(fig, path, suptitle=suptitle, top=0.86, dpi=dpi)
