@@ -2,7 +2,7 @@
 
     .venv/bin/python experiments/match_accuracy.py experiment=matching
 
-Each job (:func:`assemblycomplete.protocols.matching.matching_job`) matches every
+Each job (:func:`assemblycomplete.protocols.matching_job.matching_job`) matches every
 ``matching.shards``-th query (offset ``matching.shard``) of the benchmark's query sets
 ``matching.query_sets`` (:mod:`assemblycomplete.protocols.matching`: ``family_out``, ``cuts``,
 ``foreign``) against the library's complete objects, ranked by ``matcher.ranking`` (``blend``,
@@ -30,7 +30,7 @@ log = logging.getLogger(__name__)
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
 @hydra_job("match_accuracy")  # a run of the run store (docs/tracking.md)
 def main(cfg: DictConfig) -> float:
-    from assemblycomplete.protocols.matching import matching_job
+    from assemblycomplete.protocols.matching_job import matching_job
 
     m = matching_job(cfg)
     log.info("shard %d/%d, ranked by %s, shortlist %s: top-1 category accuracy %.1f%% over %d queries",

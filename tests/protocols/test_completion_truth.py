@@ -155,7 +155,7 @@ def test_options_and_shards_are_checked():
 
 def test_the_defaults_come_from_the_code():
     node = completion_truth_node()
-    assert node == {"query_sets": list(mb.QUERY_SETS), "shard": 0, "shards": 1, "option": None,
+    assert node == {"query_sets": list(mb.QUERY_SETS), "shard": 0, "shards": 1, "recognizer_folds": None, "option": None,
                     "options": {"default": {}}}
     cfg = _compose()
     assert OmegaConf.to_container(cfg.completion_truth) == node

@@ -214,9 +214,11 @@ def override_text(key: str, value: Any) -> str:
 
 
 def run_config(cfg: DictConfig, tq: TruthQuery | None, files: tuple[Path, Path] | None,
-               overrides: Mapping[str, Any]) -> DictConfig:
+               overrides: Mapping[str, Any], recognizer: str | None = None) -> DictConfig:
     """The config of one completion: ``cfg`` with the query's files, its family left out and the
-    option's ``overrides`` merged in (without a query: the option's config alone, for its checks)."""
+    option's ``overrides`` merged in (without a query: the option's config alone, for its checks);
+    ``recognizer``: the checkpoint that replaces the matcher's recognizer, where it has one (the
+    k-fold model that never saw the query's family, :mod:`.recognizer_folds`)."""
     from assemblycomplete.pipeline.hydra_config import literal
 
     run = copy.deepcopy(cfg)
@@ -227,6 +229,9 @@ def run_config(cfg: DictConfig, tq: TruthQuery | None, files: tuple[Path, Path] 
             run.complete.exclude = list(tq.query.exclude)
     for key, value in overrides.items():
         OmegaConf.update(run, key, value, merge=True)
+    if recognizer is not None and (run.get("matcher") or {}).get("recognizer"):
+        with open_dict(run):
+            run.matcher.recognizer = literal(str(recognizer))
     return run
 
 
@@ -241,7 +246,7 @@ def write_query(tq: TruthQuery, out_dir: Path) -> tuple[Path, Path]:
 
 
 def replay_command(tq: TruthQuery, files: Sequence[str], overrides: Mapping[str, Any], cfg: DictConfig,
-                   job_overrides: Sequence[str] = ()) -> str:
+                   job_overrides: Sequence[str] = (), recognizer: str | None = None) -> str:
     """The ``assemblycomplete complete`` command that reruns one completion from the job folder
     (the job's own overrides that shape a run kept; sweep, output and benchmark keys left out)."""
     given = [override_text("complete.exclude", list(tq.query.exclude))]
@@ -253,6 +258,8 @@ def replay_command(tq: TruthQuery, files: Sequence[str], overrides: Mapping[str,
             "complete.log")
     given += [o for o in job_overrides if not o.lstrip("+~").startswith(skip)]
     given += [override_text(k, v) for k, v in overrides.items()]
+    if recognizer is not None:
+        given.append(override_text("matcher.recognizer", recognizer))
 
     def key(o: str) -> str:
         return o.lstrip("+~").split("=", 1)[0]

@@ -26,6 +26,7 @@ from .completion_truth import (
     write_query,
 )
 from .matching import QUERY_SETS
+from .recognizer_folds import FoldRecognizers, fold_recognizers
 
 log = logging.getLogger(__name__)
 
@@ -72,14 +73,18 @@ def _plain(v: Any) -> Any:
 
 
 def complete_query(cfg: DictConfig, tq: TruthQuery, files: tuple[Path, Path], name: str,
-                   overrides: Mapping[str, Any], out_dir: Path, job_overrides: Sequence[str] = ()) -> dict[str, Any]:
+                   overrides: Mapping[str, Any], out_dir: Path, job_overrides: Sequence[str] = (),
+                   folds: FoldRecognizers | None = None) -> dict[str, Any]:
     """Complete one query with one option; its row. The pipeline's error about this query (an
     :class:`~assemblycomplete.core.errors.AssemblyError`: too few voxels to register, an empty
     target) is the row's ``error``; any other exception propagates."""
     from assemblycomplete.pipeline.complete import run_completion
 
     rel = [_relative(f, out_dir) for f in files]
-    run = run_config(cfg, tq, files, overrides)
+    fold = folds.checkpoint(tq.query.source) if folds is not None else None
+    run = run_config(cfg, tq, files, overrides, fold)
+    fold = fold if (run.get("matcher") or {}).get("recognizer") else None  # (a run without a recognizer: none)
+    replay = replay_command(tq, rel, overrides, cfg, job_overrides, None if fold is None else folds.label(fold))
     t0 = time.perf_counter()
     try:
         result = run_completion(run)
@@ -87,15 +92,15 @@ def complete_query(cfg: DictConfig, tq: TruthQuery, files: tuple[Path, Path], na
         raise
     except AssemblyError as exc:
         row = _base_row(tq, name, overrides, rel)
-        row.update(correct=False, error=str(exc), seconds_wall=time.perf_counter() - t0,
-                   replay=replay_command(tq, rel, overrides, cfg, job_overrides))
+        row.update(correct=False, error=str(exc), seconds_wall=time.perf_counter() - t0, replay=replay)
         return row
     wall = time.perf_counter() - t0
     done = Path(out_dir) / "completions" / name / tq.query.query_set / f"{tq.stem}.json"
     done.parent.mkdir(parents=True, exist_ok=True)
     formats.save(result.final, done)
     row = truth_row(tq, name, overrides, rel, result, cfg, wall)
-    row.update(completed_file=_relative(done, out_dir), replay=replay_command(tq, rel, overrides, cfg, job_overrides))
+    row.update(completed_file=_relative(done, out_dir), replay=replay,
+               recognizer_fold=None if fold is None else folds.label(fold))
     return row
 
 
@@ -139,10 +144,13 @@ def check_options(cfg: DictConfig, options: Mapping[str, Mapping[str, Any]]) -> 
 
 def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: int = 1,
               job_overrides: Sequence[str] = (), progress: Callable[[dict[str, Any]], None] | None = None,
-              ) -> list[dict[str, Any]]:
+              recognizer_folds: str | None = None) -> list[dict[str, Any]]:
     """Complete the queries ``shard::shards`` of ``cfg.completion_truth.query_sets`` with the job's
     options (:func:`job_options`) in turn, writing the files into ``out_dir``; the rows (one per
-    query and option, queries in order, each query's options in config order)."""
+    query and option, queries in order, each query's options in config order). With
+    ``completion_truth.recognizer_folds`` (``recognizer_folds`` names the key's default), every run
+    whose matcher has a recognizer answers a query of a library family with the k-fold model that
+    never saw it (:mod:`.recognizer_folds`)."""
     from assemblycomplete.pipeline.complete_config import instantiate
 
     shard, shards = check_shard(shard, shards)
@@ -153,11 +161,13 @@ def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: i
         log.warning("complete.match_cache is null: each of the %d options matches every query again", len(options))
     out_dir = Path(out_dir)
     library = list(instantiate(cfg.library, "library", include_incomplete=True))  # the variants are queries
+    folds = fold_recognizers(cfg, library, "completion_truth",
+                             [run_config(cfg, None, None, ov).get("matcher") for ov in options.values()])
     rows = []
     for tq in truth_queries(library, query_sets, seed=int(cfg.seed), shard=shard, shards=shards):
         files = write_query(tq, out_dir)
         for name, overrides in options.items():
-            row = complete_query(cfg, tq, files, name, overrides, out_dir, job_overrides)
+            row = complete_query(cfg, tq, files, name, overrides, out_dir, job_overrides, folds)
             rows.append(row)
             if progress is not None:
                 progress(row)

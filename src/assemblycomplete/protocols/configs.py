@@ -52,7 +52,7 @@ def matching_node() -> dict[str, Any]:
     """The ``matching`` section's defaults: every query set, all the queries (one shard)."""
     from .matching import QUERY_SETS, run
 
-    return {"query_sets": list(QUERY_SETS), **defaults_of(run, ("shard", "shards"))}
+    return {"query_sets": list(QUERY_SETS), **defaults_of(run, ("shard", "shards", "recognizer_folds"))}
 
 
 def completion_truth_node() -> dict[str, Any]:
@@ -61,7 +61,7 @@ def completion_truth_node() -> dict[str, Any]:
     from .completion_truth_job import run_shard
     from .matching import QUERY_SETS
 
-    return {"query_sets": list(QUERY_SETS), **defaults_of(run_shard, ("shard", "shards")), "option": None,
+    return {"query_sets": list(QUERY_SETS), **defaults_of(run_shard, ("shard", "shards", "recognizer_folds")), "option": None,
             "options": {"default": {}}}
 
 

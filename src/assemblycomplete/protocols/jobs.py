@@ -1,7 +1,7 @@
 """What a protocol's Hydra job needs of Hydra's runtime, and how it writes its ``metrics.json``.
 
 The entry points of ``experiments/`` are thin: each calls one job function of a protocol
-(:func:`.table2.alignment_job`, :func:`.matching.matching_job`,
+(:func:`.table2.alignment_job`, :func:`.matching_job.matching_job`,
 :func:`.completion.completion_job`), which reads its output folder,
 choices and overrides with :func:`job_context` and writes its figures with :func:`write_metrics`.
 """

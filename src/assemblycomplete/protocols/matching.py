@@ -16,7 +16,7 @@ against the complete objects of the library:
   is left out (they are not in the library).
 
 A query counts as correct (top-1) when the best-ranked object has the query's category, and
-top-3 when one of the three best-ranked objects has it. :func:`matching_job` is one job of
+top-3 when one of the three best-ranked objects has it. :func:`.matching_job.matching_job` is one job of
 ``experiments/match_accuracy.py``: a shard of every configured query set, written to the job's
 ``metrics.json``.
 """
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -189,16 +189,20 @@ def rankings_of(matcher) -> tuple[str, ...]:
     return (matcher.ranking,)
 
 
-def run(matcher, library: Sequence[Any], qs: Sequence[Query], *, shard: int = 0, shards: int = 1) -> list[dict[str, Any]]:
+def run(matcher, library: Sequence[Any], qs: Sequence[Query], *, shard: int = 0, shards: int = 1,
+        recognizer_folds: str | None = None, matcher_for: Callable[[Query], Any] | None = None) -> list[dict[str, Any]]:
     """Match queries ``shard::shards`` against the complete objects of ``library``; one row per query
-    and ranking (:func:`rankings_of`)."""
+    and ranking (:func:`rankings_of`). ``matcher_for(q)``: the matcher of query ``q`` where it is
+    not ``matcher`` (the k-fold recognizers: ``matching.recognizer_folds``, which
+    ``recognizer_folds`` names the default of; :mod:`.recognizer_folds`), else None."""
     complete = [o for o in library if getattr(o, "kind", "complete") == "complete"]
     rows = []
     for i, q in enumerate(qs):
         if i % shards != shard:
             continue
         t0 = time.perf_counter()
-        matched = matcher.match(q.assembly, complete, exclude=q.exclude)
+        own = matcher_for(q) if matcher_for is not None else None
+        matched = (own or matcher).match(q.assembly, complete, exclude=q.exclude)
         seconds = time.perf_counter() - t0
         for ranking in rankings_of(matcher):
             rows.append(_row(q, matched.reranked(ranking), matcher.shortlist, seconds))
@@ -234,44 +238,3 @@ def _row(q: Query, res, shortlist: int, seconds: float) -> dict[str, Any]:
         "registered_scores": [[a.name, a.category, a.s_com, a.s_com_partial, len(a.kept or [])] for a in res.ranking],
         "coarse_scores": [[c.name, c.category, c.coarse] for c in res.candidates],
     }
-
-
-def matching_job(cfg) -> dict[str, Any]:
-    """One job of the matching benchmark (``experiments/match_accuracy.py``): the queries
-    ``cfg.matching.shard::cfg.matching.shards`` of each query set in ``cfg.matching.query_sets``
-    matched by ``cfg.matcher`` against ``cfg.library``; writes and returns the job's metrics
-    (the top-1 accuracy under the matcher's own ranking, the choices and overrides, the
-    provenance, ``per_query``)."""
-    from assemblycomplete.core.provenance import provenance
-    from hydra.utils import instantiate
-
-    from .jobs import job_context, job_fields, write_metrics
-
-    t0 = time.perf_counter()
-    prov = provenance()  # at the start: the code and environment this job runs with
-    matcher = instantiate(cfg.matcher)
-    library = list(instantiate(cfg.library))
-    rows = []
-    for query_set in cfg.matching.query_sets:
-        qs = queries(query_set, library, seed=cfg.seed)
-        rows += run(matcher, library, qs, shard=cfg.matching.shard, shards=cfg.matching.shards)
-    own = [r for r in rows if r["ranked_by"] == matcher.ranking]  # rows also come under the ranking sharing its alignments
-    acc = sum(r["correct"] for r in own) / len(own) if own else 0.0
-    job = job_context()
-    metrics = {
-        "table": "matching",
-        "shard": cfg.matching.shard,
-        "shards": cfg.matching.shards,
-        "query_sets": list(cfg.matching.query_sets),
-        "ranking": matcher.ranking,
-        "shortlist": matcher.shortlist,
-        "rankings": list(rankings_of(matcher)),
-        "queries": len(own),
-        "accuracy": acc,
-        "seconds": time.perf_counter() - t0,
-        "choices": job.choices,
-        **job_fields(job, prov),
-        "per_query": rows,
-    }
-    write_metrics(job.output_dir, metrics)
-    return metrics
