@@ -53,9 +53,10 @@ complete:
   hypotheses: 3           # with evidence `hypotheses`: the best this many targets of the ranking (the best one included)
   evidence_tol: 0         # with evidence: the boundary rule's tolerance while the agreed cells are built (0: a brick lies wholly on them)
   beyond_evidence: false  # with evidence: after the agreed cells, go on towards the target while the similarity to it improves (false: stop at the evidence)
-  repair: true            # an input that does not stand: take the fewest bricks off (never more than collapse), complete, put them back (docs/completion.md); false: only add (the paper)
-  repair_checks: 32       # the most stability analyses the search for the bricks to take off runs
-  repair_share: 0.2       # and none once it has used this share of the run's seconds so far
+  repair: true            # an input that does not stand: columns under the collapse, else a few bricks taken off (never more than collapse or hang on them), completed and put back (docs/completion.md); false: only add (the paper)
+  repair_supports: true   # the repair may add columns under the collapse where the target holds none (false: only take bricks off)
+  repair_checks: 32       # the most stability analyses each search of the repair (columns; bricks to take off) runs
+  repair_share: 0.2       # and none once they have used this share of the run's seconds so far (with a time limit, the first attempt leaves this share of it)
 
 # Training the PPO agent (assemblycomplete train / experiments/train.py experiment=train_ppo).
 train:

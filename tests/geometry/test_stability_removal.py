@@ -105,31 +105,77 @@ def tower_on_tip(arm: int = 7, tower: int = 5, grid=(32, 8, 12), x0: int = 0, y0
     return asm
 
 
-def test_never_more_bricks_taken_off_than_collapse():
-    """The bound: a cantilever one brick too long collapses at one brick but needs two off, so
-    nothing is taken off, and the answer says why; the search without the bound finds the two."""
+def _closed_sets(asm: Assembly, region: list[int], k: int):
+    """Every set of ``k`` bricks of ``region`` whose removal leaves no brick floating (the reference)."""
+    from itertools import combinations
+
+    return [s for s in combinations(region, k) if not hanging_on(asm, s)]
+
+
+def test_the_bound_is_what_collapses_and_hangs_on_it():
+    """A cantilever one brick too long collapses at one brick (its root) and needs two off: the
+    default bound is the root and the eight bricks hanging on it, so the two come off; a bound
+    of one brick finds nothing, and the answer says why."""
     asm = cantilever(9)
     removal = fewest_removals(asm)
-    assert not removal.found and removal.removed == () and removal.reason == "bound" and removal.bound == 1
-    assert "at most 1 bricks" in removal.why()
-    assert fewest_removals(asm, max_removed=2).removed == (10, 11)
+    assert removal.found and removal.removed == (10, 11) and removal.bound == 9 == removal.region
+    one = fewest_removals(asm, max_removed=1)
+    assert not one.found and one.removed == () and one.reason == "bound" and one.bound == 1
+    assert one.why() == "no set of at most 1 bricks (as many as collapse or hang on them) makes the rest stand"
 
 
-def test_a_house_like_structure_is_not_stripped():
-    """Many bricks hanging on one collapsing brick: without the bound the search strips the arm and
-    the tower (12 bricks); with it, nothing is taken off."""
+def test_a_wall_hanging_on_one_collapsing_brick_loses_only_its_top():
+    """A house-like case: a wall (a tower of five 1x4 courses) on a cantilever's tip; twelve bricks
+    hang on the one collapsing brick. The old bound (as many as collapse: one) found nothing; the
+    answer is the fewest bricks a builder can lift off (no brick left floating), checked against
+    every closed set of the region: the wall (five bricks), not the arm it stands on (seven)."""
     asm = tower_on_tip()
     res = analyze(asm)
     assert list(res.collapsing) == [3] and len(hanging_on(asm, res.collapsing)) == 11
+    region = sorted({3, *hanging_on(asm, [3])})
     removal = fewest_removals(asm)
-    assert not removal.found and removal.removed == () and removal.reason == "bound"
-    assert len(fewest_removals(asm, max_removed=len(asm)).removed) == 12
+    assert removal.found and removal.minimal and removal.bound == 12 == len(region)
+    assert analyze(without(asm, removal.removed)).stable and not hanging_on(asm, removal.removed)
+    k = len(removal.removed)
+    assert k == 5 and removal.removed == tuple(range(len(asm) - 5, len(asm)))  # the wall
+    for smaller in range(1, k):  # the reference: no closed set of fewer bricks stands
+        assert not any(analyze(without(asm, s)).stable for s in _closed_sets(asm, region, smaller))
+    assert not fewest_removals(asm, max_removed=k - 1).found
+
+
+def test_a_brick_under_a_fixed_part_keeps_what_holds_it():
+    """A plate (a fixed part) on the wall's top course: that brick is kept, and every other brick
+    of the collapse holds it, so nothing can come off and the answer says why."""
+    base = tower_on_tip()
+    asm = with_plate_on(base, base[len(base) - 1])
+    assert not analyze(asm).stable and kept_bricks(asm)[len(asm) - 1]
+    removal = fewest_removals(asm)
+    assert not removal.found and removal.removed == () and removal.reason == "stuck"
+    assert "floating" in removal.why()
 
 
 def test_the_search_stops_at_its_limits():
     asm = cantilever(10)
-    few = fewest_removals(asm, max_removed=3, max_checks=4)
-    assert not few.found and few.reason == "checks" and few.checks <= 4 + 3 + 1
-    late = fewest_removals(asm, max_removed=3, deadline=0.0)  # (a deadline long past)
+    few = fewest_removals(asm, max_checks=3)
+    assert not few.found and few.reason == "checks" and few.checks == 3
+    late = fewest_removals(asm, deadline=0.0)  # (a deadline long past)
     assert not late.found and late.reason == "time" and late.checks == 1  # (the structure's own analysis)
-    assert fewest_removals(asm, max_removed=3).removed == (10, 11, 12)
+    assert fewest_removals(asm).removed == (10, 11, 12)
+
+
+def test_the_peeling_order_takes_only_bricks_nothing_hangs_on():
+    """Every start of the peeling order leaves no brick floating, and its candidates (cut vertices of
+    the contact graph with the ground) are exactly the bricks whose removal leaves the rest held."""
+    from assemblycomplete.geometry.stability.removal import _cut_vertices, _peel_order, _Search
+
+    for asm in (tower_on_tip(), cantilever(9), cantilever(6)):
+        search = _Search(asm, "stablelego", 0, None, 0)
+        for gone in (set(), {len(asm) - 1}):
+            cuts = _cut_vertices(search.near, [b.z == 0 for b in asm], gone)
+            ref = {i for i in range(len(asm)) if i not in gone and hanging_on(asm, gone | {i})}
+            assert cuts == ref, (asm.name, gone)
+        region = list(range(3, len(asm)))
+        order = _peel_order(search, region)
+        assert sorted(order) == region
+        for k in range(len(order) + 1):
+            assert not hanging_on(asm, order[:k]), (asm.name, k)

@@ -74,7 +74,8 @@ def test_a_brick_the_removal_action_took_off_goes_back_into_the_stock():
 
 
 def test_a_repaired_input_with_an_inventory(tmp_path, capsys):
-    """The cantilever loses its tip (the input's, a red 1x4): the inventory's one blue 1x4 stays
+    """Without columns (``complete.repair_supports=false``) the cantilever loses its tip (the
+    input's, a red 1x4): the inventory's one blue 1x4 stays
     unused, the added bricks are the stock's, removals first, the stock left under each step."""
     asm = cantilever(8, grid=(48, 48, 48), x0=10, y0=10)
     src, tgt = tmp_path / "c.ldr", tmp_path / "t.ldr"
@@ -88,7 +89,7 @@ def test_a_repaired_input_with_an_inventory(tmp_path, capsys):
     out = tmp_path / "o"
     code = main(["complete", str(src), "--target", str(tgt), "--json", "--out", str(out), "--no-progress",
                  "--ldraw-library", str(LDRAW_DATA / "library"), "--inventory", str(inv), "--instructions",
-                 "--renderer", "builtin", "--", "env.tol=0"])
+                 "--renderer", "builtin", "--", "env.tol=0", "complete.repair_supports=false"])
     text, err = capsys.readouterr()
     assert code == 0, err
     res = json.loads(text)

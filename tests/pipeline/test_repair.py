@@ -24,22 +24,24 @@ def _write(asm: Assembly, path: Path) -> Path:
     return path
 
 
-def _complete(capsys, src: Path, target: Path, out: Path, *extra: str) -> dict:
+def _complete(capsys, src: Path, target: Path, out: Path, *extra: str, overrides: tuple[str, ...] = ()) -> dict:
     code = main(["complete", str(src), "--target", str(target), "--json", "--out", str(out), "--no-progress",
-                 "--ldraw-library", str(LDRAW_DATA / "library"), *extra, "--", "env.tol=0"])
+                 "--ldraw-library", str(LDRAW_DATA / "library"), *extra, "--", "env.tol=0", *overrides])
     text, err = capsys.readouterr()
     assert code == 0, err
     return json.loads(text)
 
 
 def test_a_collapsing_cantilever_is_repaired_with_the_fewest_removals(tmp_path, capsys):
-    """The arm collapses at its root and the target is the cantilever itself: nothing can be added
-    to hold it, so the tip comes off (the fewest), and its cells are built as far as they stand."""
+    """The arm collapses at its root, the target is the cantilever itself and no columns may be
+    added (``complete.repair_supports=false``): the tip comes off (the fewest), and its cells are
+    built as far as they stand."""
     asm = cantilever(8, grid=GRID, x0=10, y0=10)
     target = asm.copy()
     src = _write(asm, tmp_path / "cantilever.ldr")
     tgt = _write(target, tmp_path / "target.ldr")
-    res = _complete(capsys, src, tgt, tmp_path / "o", "--instructions", "--renderer", "builtin")
+    res = _complete(capsys, src, tgt, tmp_path / "o", "--instructions", "--renderer", "builtin",
+                    overrides=("complete.repair_supports=false",))
     assert res["input_stable"] is False and res["stable"] is True
     assert res["repair"]["method"] == "removal" and res["repair"]["removed"] == 1  # the fewest: the tip alone
     o = tmp_path / "o"
@@ -68,27 +70,59 @@ def test_a_collapsing_cantilever_is_repaired_with_the_fewest_removals(tmp_path, 
     assert log.episode["input"]["taken_off"] == rep["removed"] and log.result["repair"]["removed"] == rep["removed"]
 
 
-def test_a_house_like_input_is_not_stripped(tmp_path, capsys):
-    """Twelve bricks hang on the one collapsing brick: taking them off would be no repair. Nothing
-    is taken off, the additions-only result is kept, and the summary and metrics.json say why."""
+def test_a_house_like_input_is_propped_up_or_loses_only_its_tower(tmp_path, capsys):
+    """Twelve bricks hang on the one collapsing brick and the target is the input itself (nothing
+    it holds can be added). With columns allowed (the default) a column under the arm makes it
+    stand and nothing is taken off; without, the fewest bricks a builder can lift off come off,
+    the tower on the tip (five), not the arm, and none can go back. Both results stand."""
     asm = tower_on_tip(grid=GRID, x0=10, y0=10)
     src = _write(asm, tmp_path / "house.ldr")
-    res = _complete(capsys, src, src, tmp_path / "o")
-    assert res["input_stable"] is False and res["stable"] is False
-    assert res["repair"] == {"method": "additions", "repaired": False, "removed": 0, "put_back": 0}
-    rep = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["repair"]
-    assert rep["removed"] == [] and rep["collapsing_input"] == 1
-    assert rep["reason"] == "no set of at most 1 bricks (as many as collapse) makes the rest stand"
-    back = formats.load(tmp_path / "o" / "completed.ldr")
-    assert {b.pose() for b in asm} <= {b.pose() for b in back}
+    res = _complete(capsys, src, src, tmp_path / "on")
+    assert res["input_stable"] is False and res["stable"] is True
+    rep = json.loads((tmp_path / "on" / "metrics.json").read_text())["metrics"]["repair"]
+    assert rep["method"] == "supports" and rep["removed"] == [] and rep["repaired"] and rep["supports"]
+    back = formats.load(tmp_path / "on" / "completed.ldr")
+    assert analyze(back).stable and {b.pose() for b in asm} <= {b.pose() for b in back}
+    column = {Brick(**r).pose() for r in rep["supports"]}
+    assert column <= {b.pose() for b in back} and not column & {b.pose() for b in asm}
+    assert res["bricks_added"] >= len(column)
+
+    res = _complete(capsys, src, src, tmp_path / "off", overrides=("complete.repair_supports=false",))
+    assert res["input_stable"] is False and res["stable"] is True
+    rep = json.loads((tmp_path / "off" / "metrics.json").read_text())["metrics"]["repair"]
+    tower = [b.pose() for b in asm.bricks[-5:]]
+    off = [Brick(**r).pose() for r in rep["removed"]]
+    assert rep["method"] == "removal" and rep["reason"] == "" and rep["collapsing_input"] == 1 and rep["bound"] == 12
+    assert set(off) == set(tower)  # the tower, not the arm
+    assert rep["put_back"] == [] and len(rep["not_put_back"]) == len(off)
+    back = formats.load(tmp_path / "off" / "completed.ldr")
+    assert analyze(back).stable and {b.pose() for b in asm} - set(off) <= {b.pose() for b in back}
     from assemblycomplete.pipeline.repair import Repair, repair_line
 
-    assert repair_line(Repair(**{k: rep[k] for k in ("collapsing_input", "method", "reason")})) == (
-        "repair: 1 brick of the input collapsed; nothing taken off: " + rep["reason"])
+    line = repair_line(Repair(collapsing_input=1, removed=list(asm.bricks[-len(off):]), method="removal",
+                              minimal=rep["minimal"], repaired=True))
+    assert line.startswith(f"repair: 1 brick of the input collapsed; took {len(off)} off") and "the result stands" in line
+
+
+def test_supports_where_the_target_holds_them_take_nothing_off(tmp_path, capsys):
+    """A cantilever that collapses at its root, and a target with a pillar under the tip: the
+    completion adds the pillar (step 1), the result stands, and no brick is taken off or added
+    beyond the target."""
+    asm = cantilever(8, grid=GRID, x0=10, y0=10)
+    target = asm.copy()
+    for z in range(4):
+        target.add(Brick("1x2", 26, 10, z, ori=1))
+    src, tgt = _write(asm, tmp_path / "c.ldr"), _write(target, tmp_path / "target.ldr")
+    res = _complete(capsys, src, tgt, tmp_path / "o")
+    assert res["input_stable"] is False and res["stable"] is True and res["bricks_added"] >= 1
+    assert res["repair"] == {"method": "additions", "repaired": True, "removed": 0, "put_back": 0}
+    back = formats.load(tmp_path / "o" / "completed.ldr")
+    assert {b.pose() for b in asm} <= {b.pose() for b in back} and analyze(back).stable
+    assert not (back.occupancy & ~target.occupancy).any()
 
 
 @pytest.mark.parametrize("key,value", [("complete.repair_checks", "0"), ("complete.repair_share", "-1"),
-                                       ("complete.repair", "maybe")])
+                                       ("complete.repair", "maybe"), ("complete.repair_supports", "3")])
 def test_bad_repair_settings_are_one_error(tmp_path, capsys, key, value):
     asm = cantilever(8, grid=GRID, x0=10, y0=10)
     src = _write(asm, tmp_path / "c.ldr")
@@ -160,7 +194,7 @@ def test_a_removal_whose_completion_does_not_stand_is_not_kept(tmp_path, capsys)
     asm = cantilever(8, grid=GRID, x0=10, y0=10)
     src = _write(asm, tmp_path / "c.ldr")
     tgt = _write(cantilever(12, grid=GRID, x0=10, y0=10), tmp_path / "t.ldr")
-    res = _complete(capsys, src, tgt, tmp_path / "o", "--stability", "off")
+    res = _complete(capsys, src, tgt, tmp_path / "o", "--stability", "off", overrides=("complete.repair_supports=false",))
     rep = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["repair"]
     assert res["stable"] is False and rep["method"] == "additions" and rep["removed"] == []
     assert rep["reason"] == "taking 1 brick off did not make the result stand either"

@@ -75,7 +75,8 @@ def _run(stable, collapsing, iou, repair=None, error=None, seconds=10.0):
 def _repair(method, removed, back, reason="", seconds=1.0):
     b = {"type": "1x2", "x": 0, "y": 0, "z": 1, "ori": 0}
     return {"method": method, "repaired": True, "removed": [b] * removed, "put_back": [b] * back,
-            "not_put_back": [b] * (removed - back), "minimal": True, "reason": reason, "checks": 4, "seconds": seconds}
+            "not_put_back": [b] * (removed - back), "minimal": True, "reason": reason, "checks": 4, "seconds": seconds,
+            "bound": 3 if removed else 0}
 
 
 def _query(name, query_set="cuts"):
@@ -118,9 +119,10 @@ def test_the_table_gives_the_shares_and_the_targets(tmp_path):
     assert m["analysed_n"] == 4 and m["off_collapsing"] == pytest.approx(1.25) and m["on_collapsing"] == pytest.approx(0.5)
     text = "\n".join(get_table("repair").markdown(frame))
     assert "| ≥ 95 % of the inputs end standing | 3 of 4 (75.0 %): missed |" in text
-    assert "0.50 taken off, 2.00 collapse: met" in text and "17.5 %: met" in text
+    assert "0.50 taken off (0.00 not put back), 2.00 collapse: met" in text and "17.5 %: met" in text
     assert "| nothing taken off: no set of at most 2 bricks (as many as collapse) makes the rest stand | 1 | 0 |" in text
-    assert "| bricks taken off, completed, put back | 1 | 1 |" in text
+    assert "| bricks taken off, completed, every one put back | 1 | 1 |" in text
+    assert "| 1 | 2.00 | 3.00 | 2.00 | 2.00 | 0.00 | 0.600 → 0.800 (+0.200) | 0.600 → 0.800 (+0.200) |" in text
     csv = frame.drop(columns=list(get_table("repair").csv_drop)).to_csv(index=False)
     assert "seconds" not in csv.splitlines()[0]
 

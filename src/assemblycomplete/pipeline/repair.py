@@ -7,24 +7,34 @@ run without repair. For an input that does not stand, the edits are chosen by on
 
 1. **Additions alone**: the ordinary completion, which may add supports under collapsing bricks
    where the target allows (the environment's rule for such an input: no brick collapses that
-   did not collapse before). If its result stands, nothing is taken off.
-2. Else **the fewest bricks taken off** the input so that the rest stands, **never more than
-   collapse in the input**
-   (:func:`assemblycomplete.geometry.stability.removal.fewest_removals`: the smallest set among
-   the collapsing bricks and those hanging on them; ties: the bricks built last first; never a
-   fixed part, a brick a fixed part rests on, or a load block). The search is bounded:
-   ``complete.repair_checks`` analyses for the sets, and no analysis starts once it has used
-   ``complete.repair_share`` of the seconds the run had taken until then (match, fit, the
-   first attempt; at least :data:`SEARCH_MIN_S`). The completion then runs from what is left (a standing structure, so every
-   placement must keep it standing), and
-3. **the removed bricks are put back** where they were, lowest first, each once its cells are
+   did not collapse before). If its result stands, nothing is taken off. With a time limit this
+   attempt stops at the limit less ``complete.repair_share`` of it (at most :data:`RESERVE_MAX`),
+   the time the repair keeps for itself.
+2. Else **columns under the collapse**, nothing taken off: short columns of 1x2 or 1x1 bricks
+   from the collapsing bricks (and those hanging on them) down to the ground or to a held brick,
+   wherever there is room, inside the target or not
+   (:func:`assemblycomplete.geometry.stability.supports.prop_up`: the lowest brick first, a
+   column kept only if fewer bricks collapse with it; at most as many columns as bricks collapse
+   in the input). If they make step 1's result stand, they are added to it (after the
+   completion's bricks): the fewest bricks taken off, none, at the cost of cells the original
+   may not have.
+3. Else **a small set of bricks taken off** the input so that the rest stands, **never more
+   than collapse or hang on the collapsing ones** (the region of the collapse;
+   :func:`assemblycomplete.geometry.stability.removal.fewest_removals`: only sets a builder can
+   lift off, which leave no brick floating: peeling the region from the top first, then smaller
+   sets; never a fixed part, a brick a fixed part rests on, or a load block). The completion
+   then runs from what is left (a standing structure, so every placement must keep it
+   standing), and
+4. **the removed bricks are put back** where they were, lowest first, each once its cells are
    free and the structure stands with it (passes until none more goes back). Those that cannot
    go back are reported (``not_put_back``): their cells were built over, or nothing holds them.
 
-If no set within the bound makes the input stand (or the search's limits end it first, or a
-brick that must stay collapses), or the completion after taking the set off does not stand
-either, the result of step 1 is kept, nothing is taken off, and the repair says why
-(``reason``; ``repaired: false``).
+Steps 2 and 3 share one bound of time and analyses: ``complete.repair_checks`` analyses each, and
+no analysis starts once they have used ``complete.repair_share`` of the seconds the run had
+taken until then (match, fit, the first attempt; at least :data:`SEARCH_MIN_S`). If neither
+finds its edits (the reason says why, for both), or the completion after taking the set off
+does not stand either, the result of step 1 is kept, nothing is taken off, and the repair says
+why (``reason``; ``repaired: false``).
 """
 
 from __future__ import annotations
@@ -53,13 +63,18 @@ class Repair:
     """The input's bricks taken off before the completion, in build order."""
     put_back: list[Brick] = field(default_factory=list)
     """Of those, the ones put back after it, in the order they went back."""
+    supports: list[Brick] = field(default_factory=list)
+    """The bricks of the columns added under the collapse (step 2), column by column, bottom first."""
     method: str = "additions"
-    """``additions`` (supports alone made it stand, or nothing could), ``removal``."""
+    """``additions`` (the completion's own bricks made it stand, or nothing could), ``supports``
+    (columns added under the collapse), ``removal``."""
     minimal: bool = True
     """Whether the removal set is the smallest (the exhaustive search found it)."""
     repaired: bool = False
     """Whether the result stands (as the final analysis of the run says)."""
     checks: int = 0
+    bound: int = 0
+    """The most bricks the search would take off: those that collapse or hang on them (0: no search ran)."""
     seconds: float = 0.0
     reason: str = ""
     """Why nothing was taken off although step 1's result does not stand ('' otherwise)."""
@@ -74,7 +89,8 @@ class Repair:
             "collapsing_input": self.collapsing_input, "method": self.method, "repaired": self.repaired,
             "removed": [brick_record(b) for b in self.removed], "put_back": [brick_record(b) for b in self.put_back],
             "not_put_back": [brick_record(b) for b in self.not_put_back], "minimal": self.minimal,
-            "reason": self.reason, "checks": self.checks, "seconds": self.seconds,
+            "supports": [brick_record(b) for b in self.supports],
+            "reason": self.reason, "checks": self.checks, "bound": self.bound, "seconds": self.seconds,
         }
 
 
@@ -88,23 +104,30 @@ def repair_enabled(cfg) -> bool:
     return value
 
 
-def repair_limits(cfg) -> tuple[int, float]:
-    """``(complete.repair_checks, complete.repair_share)``: the most analyses the search for the
-    sets of bricks to take off runs (an integer >= 1; default :data:`CHECKS`), and the share of
-    the run's seconds until then after which it starts none (a number > 0; default :data:`SHARE`)."""
+def repair_limits(cfg) -> tuple[int, float, bool]:
+    """``(complete.repair_checks, complete.repair_share, complete.repair_supports)``: the most
+    analyses each search of the repair runs (an integer >= 1; default :data:`CHECKS`), the share
+    of the run's seconds until then after which they start none (a number > 0; default
+    :data:`SHARE`), and whether step 2 may add columns (a boolean; default true)."""
     checks = cfg.complete.get("repair_checks", CHECKS)
     share = cfg.complete.get("repair_share", SHARE)
+    supports = cfg.complete.get("repair_supports", True)
     if isinstance(checks, bool) or not isinstance(checks, int) or checks < 1:
         raise CompletionError(f"complete.repair_checks must be an integer of at least 1, got {checks!r}")
     if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0 < share < float("inf"):
         raise CompletionError(f"complete.repair_share must be a number above 0, got {share!r}")
-    return checks, float(share)
+    if not isinstance(supports, bool):
+        raise CompletionError(f"complete.repair_supports must be true or false, got {supports!r}")
+    return checks, float(share), supports
 
 
 CHECKS = 32
 """Default ``complete.repair_checks``."""
 SHARE = 0.2
 """Default ``complete.repair_share``: the search may add a fifth to the run's seconds."""
+RESERVE_MAX = 0.5
+"""With a time limit, the first attempt at an input that does not stand stops at the limit less
+``complete.repair_share`` of it (at most this share), so that the repair has time left."""
 SEARCH_MIN_S = 1.0
 """The search's time is never cut below this (a run of a fraction of a second, e.g. with
 ``--target``, still gets its few analyses)."""
@@ -165,7 +188,7 @@ def put_back(final: Assembly, removed: list[Brick], rule: str) -> list[Brick]:
 
 
 def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule: str, clock,
-                         enabled: bool, limits: tuple[int, float] = (CHECKS, SHARE)) -> tuple[tuple, Any, Repair | None]:
+                         enabled: bool, limits: tuple[int, float, bool] = (CHECKS, SHARE, True)) -> tuple[tuple, Any, Repair | None]:
     """``run(start, hooks, removed)`` (the staged completion from ``start``, the input less the
     bricks ``removed``) with the repair of the
     module docstring: ``(the run's result, the input's stability analysis (None: not analysed
@@ -178,12 +201,18 @@ def complete_with_repair(query: Assembly, run: Callable[..., tuple], hooks, rule
         return run(query, hooks, ()), input_res, None
     t0 = time.perf_counter()
     buffered = _Buffered(hooks)
-    first = run(query, buffered.wrapped(), ())
+    limit = clock.limit
+    if limit is not None:  # (the first attempt leaves the repair its share of the time limit)
+        clock.limit = limit * (1.0 - min(limits[1], RESERVE_MAX))
+    try:
+        first = run(query, buffered.wrapped(), ())
+    finally:
+        clock.limit = limit
     repair = Repair(collapsing_input=len(input_res.collapsing))
     outcome = _remove_and_complete(query, run, hooks, (rule, limits), clock, first, input_res, repair)
-    if outcome is None:
+    if outcome is None or outcome[0] is first[0]:  # (step 1's episode kept, perhaps with columns added)
         buffered.replay()
-        outcome = first
+        outcome = first if outcome is None else outcome
     # the repair's own seconds: all but the set-ups and the episodes of the completion it keeps
     repair.seconds = time.perf_counter() - t0 - outcome[3] - outcome[4]
     return outcome, input_res, repair
@@ -200,21 +229,32 @@ def _deadline(clock, share: float) -> float:
 def _remove_and_complete(query: Assembly, run, hooks, settings, clock, first: tuple, input_res, repair: Repair):
     """Steps 2 and 3 of the module docstring; None when step 1's result is kept."""
     from assemblycomplete.geometry.stability.removal import fewest_removals, without
+    from assemblycomplete.geometry.stability.supports import prop_up
 
-    rule, (max_checks, share) = settings
+    rule, (max_checks, share, supports) = settings
     episode, final = first[0], first[1]
-    if episode.timed_out:
+    if episode.timed_out and not clock.left():
         repair.reason = "the time limit passed"
         return None
-    stands = analysed(final, rule, clock.remaining, clock.limit).stable
-    if stands is not False:  # additions alone made it stand (or the time is up)
-        repair.reason = "" if stands else "the time limit passed"
+    res = analysed(final, rule, clock.remaining, clock.limit)
+    if res.stable is not False:  # additions alone made it stand (or the time is up)
+        repair.reason = "" if res.stable else "the time limit passed"
         return None
+    deadline = _deadline(clock, share)
+    props = prop_up(final, rule, collapsing=list(res.collapsing), max_checks=max_checks, deadline=deadline,
+                    max_columns=repair.collapsing_input if supports else 0)
+    repair.checks = props.checks
+    if props.found:  # step 2: columns under the collapse, nothing taken off
+        propped = final.copy()
+        for b in props.bricks:
+            propped.add(b)
+        repair.method, repair.supports = "supports", props.bricks
+        return (first[0], propped, *first[2:])
     removal = fewest_removals(query, rule, collapsing=list(input_res.collapsing), max_checks=max_checks,
-                              deadline=_deadline(clock, share))
-    repair.checks = removal.checks
+                              deadline=deadline)
+    repair.checks, repair.bound = repair.checks + removal.checks, removal.bound
     if not removal.found or not removal.removed:
-        repair.reason = removal.why()
+        repair.reason = f"{props.why()}; {removal.why()}" if supports else removal.why()
         return None
     repair.method, repair.minimal = "removal", removal.minimal
     repair.removed = [query[i] for i in removal.removed]
@@ -240,7 +280,11 @@ def repair_line(repair: Repair) -> str:
     if repair.method == "additions":
         return head + ("supports alone made it stand" if repair.repaired
                        else f"nothing taken off: {repair.reason or 'no brick could be taken off to make it stand'}")
+    if repair.method == "supports":
+        return head + (f"added {len(repair.supports)} brick{'s' if len(repair.supports) != 1 else ''} under it "
+                       "(columns the target does not hold), nothing taken off"
+                       + ("; the result stands" if repair.repaired else "; the result still does not stand"))
     missing = len(repair.not_put_back)
-    return (head + f"took {len(repair.removed)} off{'' if repair.minimal else ' (greedy, not proven fewest)'}, "
+    return (head + f"took {len(repair.removed)} off{'' if repair.minimal else ' (not proven fewest)'}, "
             f"put {len(repair.put_back)} back" + (f", {missing} could not go back" if missing else "")
             + ("; the result stands" if repair.repaired else "; the result still does not stand"))

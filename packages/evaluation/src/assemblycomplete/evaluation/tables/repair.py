@@ -129,8 +129,9 @@ def _target_lines(rows: pd.DataFrame) -> list[str]:
     stand_cell = f"{stands} of {n} ({_pct(stands, n)}): " + ("met" if n and 100 * stands >= round(100 * need) * n
                                                             else "missed")
     removed, collapse = m["repair_removed"], m["collapsing_input"]
+    back = "" if m["repair_not_put_back"] is None else f" ({m['repair_not_put_back']:.2f} not put back)"
     removed_cell = ("-" if removed is None or collapse is None else
-                    f"{removed:.2f} taken off, {collapse:.2f} collapse: " + ("met" if removed <= collapse else "missed"))
+                    f"{removed:.2f} taken off{back}, {collapse:.2f} collapse: " + ("met" if removed <= collapse else "missed"))
     share = m["time_share"]
     time_cell = "-" if share is None else f"{100 * share:.1f} %: " + ("met" if share <= TARGETS["time_share"] else "missed")
     return ["| Target (repair on, every query) | Result |", "|---|---|",
@@ -143,8 +144,11 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
     ran = rows[rows["off_error"].isna() & rows["on_error"].isna()]
     lines = ["| How the repair ended | Queries | Result stands |", "|---|---|---|"]
     reasons = ran["repair_reason"].fillna("").map(str)
+    removal = ran["repair_method"] == "removal"
+    missing = pd.to_numeric(ran["repair_not_put_back"], errors="coerce").fillna(0) > 0
     groups = [("supports alone (nothing taken off)", (ran["repair_method"] == "additions") & (reasons == "")),
-              ("bricks taken off, completed, put back", ran["repair_method"] == "removal")]
+              ("bricks taken off, completed, every one put back", removal & ~missing),
+              ("bricks taken off, completed, some not put back", removal & missing)]
     groups += [(f"nothing taken off: {r}", (ran["repair_method"] == "additions") & (reasons == r))
                for r in sorted(set(reasons) - {""})]
     for label, sel in groups:
@@ -152,6 +156,30 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
         if len(g):
             lines.append(f"| {label} | {len(g)} | {int(_true(g['on_stable']).sum())} |")
     return lines
+
+
+def _cost_lines(rows: pd.DataFrame) -> list[str]:
+    """What taking bricks off cost, on the queries repaired that way: the bound, the bricks moved,
+    the similarity to the original with repair off and on."""
+    ran = rows[rows["off_error"].isna() & rows["on_error"].isna() & (rows["repair_method"] == "removal")]
+    if not len(ran):
+        return []
+    m = {k: _mean(ran[k]) if k in ran else None for k in ("collapsing_input", "repair_bound", "repair_removed", "repair_put_back",
+                                     "repair_not_put_back", "off_truth_iou", "on_truth_iou", "off_truth_s_com",
+                                     "on_truth_s_com")}
+    d_iou = None if m["on_truth_iou"] is None or m["off_truth_iou"] is None else m["on_truth_iou"] - m["off_truth_iou"]
+    d_s = None if m["on_truth_s_com"] is None or m["off_truth_s_com"] is None else m["on_truth_s_com"] - m["off_truth_s_com"]
+    return ["The queries repaired by taking bricks off (means; the bound: the bricks that collapse or hang on them):", "",
+            "| Queries | Collapse | Bound | Taken off | Put back | Not put back | IoU to the original: off → on (change) | "
+            "S_com to the original: off → on (change) |", "|---|---|---|---|---|---|---|---|",
+            f"| {len(ran)} | {_num(m['collapsing_input'])} | {_num(m['repair_bound'])} | {_num(m['repair_removed'])} | "
+            f"{_num(m['repair_put_back'])} | {_num(m['repair_not_put_back'])} | {_num(m['off_truth_iou'], 3)} → "
+            f"{_num(m['on_truth_iou'], 3)} ({_signed(d_iou)}) | {_num(m['off_truth_s_com'], 3)} → {_num(m['on_truth_s_com'], 3)} "
+            f"({_signed(d_s)}) |", ""]
+
+
+def _signed(v: float | None) -> str:
+    return "-" if v is None else f"{v:+.3f}"
 
 
 def _cell(v, digits: int = 3) -> str:
@@ -192,8 +220,8 @@ def repair_markdown(rows: pd.DataFrame) -> list[str]:
         "cuts of the matching benchmark that do not stand, and random build-order prefixes of library objects that",
         "do not stand (seeded). Each completed end to end (`assemblycomplete complete`: the best library match, the",
         "query's family left out, greedy agent, lazy stability mode) with repair off (`--no-repair`, the paper's",
-        "behaviour: only bricks are added) and on (the default: supports first, else the fewest bricks taken off,",
-        "never more than collapse, then put back; docs/completion.md, \"Inputs that do not stand\"), and compared",
+        "behaviour: only bricks are added) and on (the default: supports first, else a few bricks taken off, never",
+        "more than collapse or hang on them, then put back; docs/completion.md, \"Inputs that do not stand\"), and compared",
         "with the complete original. Means are over the queries that ran both ways. A result stands when its",
         "one-shot stability analysis says so. Protocol: `src/assemblycomplete/protocols/repair_queries.py`,",
         "`repair_job.py`.",
@@ -206,6 +234,7 @@ def repair_markdown(rows: pd.DataFrame) -> list[str]:
         "",
         *_ending_lines(rows),
         "",
+        *_cost_lines(rows),
         "Every query (IoU and S_com to the original; off / on):",
         "",
         *_query_lines(rows),
