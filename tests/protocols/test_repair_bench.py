@@ -72,9 +72,9 @@ def _run(stable, collapsing, iou, repair=None, error=None, seconds=10.0):
             "input_collapsing": [0, 1], "truth_initial_iou": 0.5, "truth_initial_s_com": 0.6, "repair": repair}
 
 
-def _repair(method, removed, back, reason="", seconds=1.0):
+def _repair(method, removed, back, reason="", seconds=1.0, supports=0):
     b = {"type": "1x2", "x": 0, "y": 0, "z": 1, "ori": 0}
-    return {"method": method, "repaired": True, "removed": [b] * removed, "put_back": [b] * back,
+    return {"method": method, "repaired": True, "removed": [b] * removed, "put_back": [b] * back, "supports": [b] * supports,
             "not_put_back": [b] * (removed - back), "minimal": True, "reason": reason, "checks": 4, "seconds": seconds,
             "bound": 3 if removed else 0}
 
@@ -103,10 +103,10 @@ def _sweep(tmp_path, rows_by_job):
 
 def test_the_table_gives_the_shares_and_the_targets(tmp_path):
     """Four queries: one stood without repair, two more with it (one by taking 2 bricks off, one by
-    supports), one not (nothing within the bound); 20 % of 10 s is the time target."""
+    a column of 3 bricks), one not (nothing within the bound); 20 % of 10 s is the time target."""
     r = [query_row(_query("a/side"), {"off": _run(True, 0, 0.7), "on": _run(True, 0, 0.7, _repair("additions", 0, 0), seconds=10)}),
          query_row(_query("b/top"), {"off": _run(False, 1, 0.6), "on": _run(True, 0, 0.8, _repair("removal", 2, 2, seconds=3.0))}),
-         query_row(_query("c/prefix", "prefixes"), {"off": _run(False, 2, 0.6), "on": _run(True, 0, 0.6, _repair("additions", 0, 0))}),
+         query_row(_query("c/prefix", "prefixes"), {"off": _run(False, 2, 0.6), "on": _run(True, 0, 0.55, _repair("supports", 0, 0, supports=3))}),
          query_row(_query("d/chunk", "foreign"), {"off": _run(False, 2, 0.6), "on": _run(
              False, 2, 0.6, _repair("additions", 0, 0, reason="no set of at most 2 bricks (as many as collapse) makes the rest stand", seconds=2.0))})]
     r[2]["repair_repaired"] = True
@@ -122,7 +122,10 @@ def test_the_table_gives_the_shares_and_the_targets(tmp_path):
     assert "0.50 taken off (0.00 not put back), 2.00 collapse: met" in text and "17.5 %: met" in text
     assert "| nothing taken off: no set of at most 2 bricks (as many as collapse) makes the rest stand | 1 | 0 |" in text
     assert "| bricks taken off, completed, every one put back | 1 | 1 |" in text
-    assert "| 1 | 2.00 | 3.00 | 2.00 | 2.00 | 0.00 | 0.600 → 0.800 (+0.200) | 0.600 → 0.800 (+0.200) |" in text
+    assert ("| taking bricks off | 1 | 2.00 | 0.00 | 3.00 | 2.00 | 2.00 | 0.00 | 0.600 → 0.800 (+0.200) | "
+            "0.600 → 0.800 (+0.200) |") in text
+    assert "| columns | 1 | 2.00 | 3.00 | 0.00 | 0.00 | 0.00 | 0.00 | 0.600 → 0.550 (-0.050) |" in text
+    assert "| columns added under the collapse (nothing taken off) | 1 | 1 |" in text
     csv = frame.drop(columns=list(get_table("repair").csv_drop)).to_csv(index=False)
     assert "seconds" not in csv.splitlines()[0]
 

@@ -55,8 +55,9 @@ RUN_FIELDS: dict[str, str] = {
 }
 """Per completion (``off_<field>``, ``on_<field>``)."""
 REPAIR_FIELDS: dict[str, str] = {
-    "method": "additions | removal (None: the input stands, which a query never does)",
+    "method": "additions | supports | removal (None: the input stands, which a query never does)",
     "repaired": "the repaired result stands",
+    "supports": "bricks of the columns added under the collapse (outside what the completion built)",
     "removed": "input bricks taken off",
     "put_back": "of those, bricks put back",
     "not_put_back": "bricks that could not go back",
@@ -93,7 +94,7 @@ def query_row(tq: TruthQuery, runs: Mapping[str, dict[str, Any]]) -> dict[str, A
     rep = runs.get("on", {}).get("repair") or {}
     for k in REPAIR_FIELDS:
         v = rep.get(k)
-        row[f"repair_{k}"] = _count(v) if k in ("removed", "put_back", "not_put_back") else v
+        row[f"repair_{k}"] = _count(v) if k in ("supports", "removed", "put_back", "not_put_back") else v
     return row
 
 

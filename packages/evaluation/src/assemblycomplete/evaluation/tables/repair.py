@@ -146,7 +146,9 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
     reasons = ran["repair_reason"].fillna("").map(str)
     removal = ran["repair_method"] == "removal"
     missing = pd.to_numeric(ran["repair_not_put_back"], errors="coerce").fillna(0) > 0
-    groups = [("supports alone (nothing taken off)", (ran["repair_method"] == "additions") & (reasons == "")),
+    groups = [("the completion's own bricks (supports the target holds; nothing taken off)",
+               (ran["repair_method"] == "additions") & (reasons == "")),
+              ("columns added under the collapse (nothing taken off)", ran["repair_method"] == "supports"),
               ("bricks taken off, completed, every one put back", removal & ~missing),
               ("bricks taken off, completed, some not put back", removal & missing)]
     groups += [(f"nothing taken off: {r}", (ran["repair_method"] == "additions") & (reasons == r))
@@ -159,23 +161,29 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
 
 
 def _cost_lines(rows: pd.DataFrame) -> list[str]:
-    """What taking bricks off cost, on the queries repaired that way: the bound, the bricks moved,
-    the similarity to the original with repair off and on."""
-    ran = rows[rows["off_error"].isna() & rows["on_error"].isna() & (rows["repair_method"] == "removal")]
-    if not len(ran):
-        return []
-    m = {k: _mean(ran[k]) if k in ran else None for k in ("collapsing_input", "repair_bound", "repair_removed", "repair_put_back",
-                                     "repair_not_put_back", "off_truth_iou", "on_truth_iou", "off_truth_s_com",
-                                     "on_truth_s_com")}
-    d_iou = None if m["on_truth_iou"] is None or m["off_truth_iou"] is None else m["on_truth_iou"] - m["off_truth_iou"]
-    d_s = None if m["on_truth_s_com"] is None or m["off_truth_s_com"] is None else m["on_truth_s_com"] - m["off_truth_s_com"]
-    return ["The queries repaired by taking bricks off (means; the bound: the bricks that collapse or hang on them):", "",
-            "| Queries | Collapse | Bound | Taken off | Put back | Not put back | IoU to the original: off → on (change) | "
-            "S_com to the original: off → on (change) |", "|---|---|---|---|---|---|---|---|",
-            f"| {len(ran)} | {_num(m['collapsing_input'])} | {_num(m['repair_bound'])} | {_num(m['repair_removed'])} | "
-            f"{_num(m['repair_put_back'])} | {_num(m['repair_not_put_back'])} | {_num(m['off_truth_iou'], 3)} → "
-            f"{_num(m['on_truth_iou'], 3)} ({_signed(d_iou)}) | {_num(m['off_truth_s_com'], 3)} → {_num(m['on_truth_s_com'], 3)} "
-            f"({_signed(d_s)}) |", ""]
+    """What the edits cost, on the queries repaired by columns and by taking bricks off: the bound,
+    the bricks added and moved, the similarity to the original with repair off and on."""
+    lines = ["What the edits cost (means over the queries repaired each way; the bound: the bricks that collapse or "
+             "hang on them):", "",
+             "| Repaired by | Queries | Collapse | Columns' bricks | Bound | Taken off | Put back | Not put back | "
+             "IoU to the original: off → on (change) | S_com to the original: off → on (change) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    ran = rows[rows["off_error"].isna() & rows["on_error"].isna()]
+    for method, label in (("supports", "columns"), ("removal", "taking bricks off")):
+        g = ran[ran["repair_method"] == method]
+        if not len(g):
+            continue
+        m = {k: _mean(g[k]) if k in g else None for k in (
+            "collapsing_input", "repair_supports", "repair_bound", "repair_removed", "repair_put_back",
+            "repair_not_put_back", "off_truth_iou", "on_truth_iou", "off_truth_s_com", "on_truth_s_com")}
+        d_iou = None if m["on_truth_iou"] is None or m["off_truth_iou"] is None else m["on_truth_iou"] - m["off_truth_iou"]
+        d_s = None if m["on_truth_s_com"] is None or m["off_truth_s_com"] is None else m["on_truth_s_com"] - m["off_truth_s_com"]
+        lines.append(
+            f"| {label} | {len(g)} | {_num(m['collapsing_input'])} | {_num(m['repair_supports'])} | "
+            f"{_num(m['repair_bound'])} | {_num(m['repair_removed'])} | {_num(m['repair_put_back'])} | "
+            f"{_num(m['repair_not_put_back'])} | {_num(m['off_truth_iou'], 3)} → {_num(m['on_truth_iou'], 3)} "
+            f"({_signed(d_iou)}) | {_num(m['off_truth_s_com'], 3)} → {_num(m['on_truth_s_com'], 3)} ({_signed(d_s)}) |")
+    return lines + [""] if len(lines) > 4 else []
 
 
 def _signed(v: float | None) -> str:
@@ -220,8 +228,9 @@ def repair_markdown(rows: pd.DataFrame) -> list[str]:
         "cuts of the matching benchmark that do not stand, and random build-order prefixes of library objects that",
         "do not stand (seeded). Each completed end to end (`assemblycomplete complete`: the best library match, the",
         "query's family left out, greedy agent, lazy stability mode) with repair off (`--no-repair`, the paper's",
-        "behaviour: only bricks are added) and on (the default: supports first, else a few bricks taken off, never",
-        "more than collapse or hang on them, then put back; docs/completion.md, \"Inputs that do not stand\"), and compared",
+        "behaviour: only bricks are added) and on (the default: the completion's own supports first, else columns",
+        "under the collapse, else a few bricks taken off, never more than collapse or hang on them, then put back;",
+        "docs/completion.md, \"Inputs that do not stand\"), and compared",
         "with the complete original. Means are over the queries that ran both ways. A result stands when its",
         "one-shot stability analysis says so. Protocol: `src/assemblycomplete/protocols/repair_queries.py`,",
         "`repair_job.py`.",
