@@ -202,7 +202,7 @@ def _cell(v, digits: int = 3) -> str:
 
 def _query_lines(rows: pd.DataFrame) -> list[str]:
     lines = ["| Query | Set | How | Bricks | Collapse | Off: stands (collapsing) | On: stands (collapsing) | "
-             "Method | Off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
+             "Method | Columns' bricks / off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in rows.iterrows():
         if r["off_error"] is not None or r["on_error"] is not None:
@@ -212,7 +212,8 @@ def _query_lines(rows: pd.DataFrame) -> list[str]:
         lines.append(
             f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_cell(r['collapsing_input'])} | "
             f"{_cell(r['off_stable'])} ({_cell(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_cell(r['on_collapsing'])}) | "
-            f"{_cell(r['repair_method'])} | {_cell(r['repair_removed'])} / {_cell(r['repair_put_back'])} | "
+            f"{_cell(r['repair_method'])} | {_cell(r.get('repair_supports'))} / {_cell(r['repair_removed'])} / "
+            f"{_cell(r['repair_put_back'])} | "
             f"{_cell(r['truth_initial_iou'])} → {_cell(r['off_truth_iou'])} / {_cell(r['on_truth_iou'])} | "
             f"{_cell(r['truth_initial_s_com'])} → {_cell(r['off_truth_s_com'])} / {_cell(r['on_truth_s_com'])} | "
             f"{_cell(r['off_seconds_total'], 1)} | {_cell(r['repair_seconds'], 2)} |")
