@@ -200,3 +200,43 @@ def test_a_removal_whose_completion_does_not_stand_is_not_kept(tmp_path, capsys)
     assert rep["reason"] == "taking 1 brick off did not make the result stand either"
     back = formats.load(tmp_path / "o" / "completed.ldr")
     assert {b.pose() for b in asm} <= {b.pose() for b in back}
+
+
+def test_with_a_time_limit_the_first_attempt_leaves_the_repair_its_share():
+    """``complete.repair_share`` (0.2) of a 60 s limit is the repair's: the first attempt at an input
+    that does not stand runs under 48 s, the limit is the run's again afterwards; a standing input's
+    run sees the whole limit."""
+    from types import SimpleNamespace
+
+    from assemblycomplete.pipeline.budget import forget_analyses
+    from assemblycomplete.pipeline.repair import complete_with_repair
+
+    class Clock:
+        limit = 60.0
+
+        def left(self):
+            return self.limit
+
+        def remaining(self):
+            return None
+
+        def total(self):
+            return 1.0
+
+    seen = []
+
+    def run(start, hooks, removed):
+        seen.append(clock.limit)
+        final = start.copy()
+        for z in range(4):  # a pillar under the tip: the result stands
+            final.add(Brick("1x2", 16, 0, z, ori=1))
+        return SimpleNamespace(timed_out=False), final, None, 0.0, 0.0, []
+
+    forget_analyses()
+    clock = Clock()
+    outcome, res, repair = complete_with_repair(cantilever(8), run, (None, None, None), "stablelego", clock, True,
+                                                (32, 0.2, True))
+    assert seen == [pytest.approx(48.0)] and clock.limit == 60.0
+    assert res.stable is False and repair.method == "additions" and analyze(outcome[1]).stable
+    complete_with_repair(cantilever(5), run, (None, None, None), "stablelego", clock, True, (32, 0.2, True))
+    assert seen[-1] == 60.0
