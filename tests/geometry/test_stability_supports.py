@@ -71,3 +71,24 @@ def test_the_bound_and_the_limits():
     assert not late.found and late.reason == "time"
     few = prop_up(asm, collapsing=[3], max_checks=0)
     assert not few.found and few.reason == "checks" and few.checks == 0
+
+
+def test_every_brick_s_best_column_comes_before_any_brick_s_second():
+    """The candidates under the tower on the cantilever's tip: each brick's best column first, the
+    lowest brick first; the others only after every brick's best one; a column tried drops out and
+    the rest keep their order."""
+    from assemblycomplete.geometry.stability.supports import _candidates
+
+    asm = tower_on_tip()
+    coll = list(analyze(asm).collapsing)
+    cands = _candidates(asm, coll, set())
+    under = [int(asm.index[c[-1].x, c[-1].y, c[-1].z + 1]) for c in cands]  # (the brick each holds)
+    rank = [under[:k].count(i) for k, i in enumerate(under)]
+    n = len(set(under))
+    assert len(cands) > n > 1 and rank[:n] == [0] * n and min(rank[n:]) >= 1  # (every best one, then the others)
+    best = under[:n]
+    assert sorted(best, key=lambda i: (asm[i].z, -i)) == best  # (the lowest first, then the one built last)
+    assert all(c[-1].type == "1x2" for c in cands[:len(best)] if any(o[-1].type == "1x2" and
+               asm.index[o[-1].x, o[-1].y, o[-1].z + 1] == asm.index[c[-1].x, c[-1].y, c[-1].z + 1] for o in cands))
+    again = _candidates(asm, coll, {cands[0][-1].pose()})
+    assert again == cands[1:]

@@ -11,7 +11,8 @@ run without repair. For an input that does not stand, the edits are chosen by on
    attempt stops at the limit less ``complete.repair_share`` of it (at most :data:`RESERVE_MAX`),
    the time the repair keeps for itself.
 2. Else **columns under the collapse**, nothing taken off: short columns of 1x2 or 1x1 bricks
-   from the collapsing bricks (and those hanging on them) down to the ground or to a held brick,
+   from the collapsing bricks (and those hanging on them, then the bricks touching them) down to
+   the ground or to a held brick,
    wherever there is room, inside the target or not
    (:func:`assemblycomplete.geometry.stability.supports.prop_up`: the lowest brick first, a
    column kept only if fewer bricks collapse with it; at most as many columns as bricks collapse

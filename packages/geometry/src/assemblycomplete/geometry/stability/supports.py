@@ -7,12 +7,14 @@ a brick, down to the ground or to the first brick below that does not collapse (
 it is built wherever there is room, inside the target or not (a repair that keeps every brick of
 the input may still add bricks the original did not have: the IoU says what it costs).
 
-The candidates, in order: the cells under the bricks of the collapse's region (the collapsing
-bricks and those that hang on them, :func:`.removal.hanging_on`), the highest brick first, then
-the one built last (a cantilever's tip before its root), and under one brick the shortest column
-first (then by cell). Each column is added and the structure analysed: a column after which fewer
-bricks collapse is kept, any other taken away again (it did not help), and the next candidate is
-tried, until the structure stands. **The bound** (``max_columns``): at most as many columns as
+The candidates: columns under the bricks of the collapse's region (the collapsing bricks and
+those that hang on them, :func:`.removal.hanging_on`), then under the held bricks touching the
+region from above or below (a collapsing brick may hang from the bricks over it: a column under
+them takes the load off); the lowest brick first, then the one built last, and of each brick
+first its best column (1x2 before 1x1, the shortest, then by cell) and only after every brick's
+best one its others. Each column is added and the structure analysed: a column after which
+fewer bricks collapse is kept, any other taken away again (it did not help), and the next
+candidate is tried, until the structure stands. **The bound** (``max_columns``): at most as many columns as
 bricks collapse in the input; at most ``max_checks`` analyses, none once ``deadline`` has passed.
 When no set of columns is found the answer says why (:attr:`Props.reason`) and adds nothing.
 """
@@ -95,7 +97,7 @@ def column_under(assembly: Assembly, top: Brick, held: Sequence[bool]) -> tuple[
     return tuple(col)
 
 
-def _under(work: Assembly, i: int, held: Sequence[bool], tried: set) -> list[tuple[Brick, ...]]:
+def _under(work: Assembly, i: int, held: Sequence[bool]) -> list[tuple[Brick, ...]]:
     """The columns under brick ``i``: of :data:`PARTS` in turn (each wholly under the brick), the
     shortest first, then by position."""
     b = work[i]
@@ -108,7 +110,7 @@ def _under(work: Assembly, i: int, held: Sequence[bool], tried: set) -> list[tup
         for x, y in sorted(foot):
             for ori in (0,) if BY_NAME[part].square else (0, 1):
                 top = Brick(part, x, y, b.z - 1, ori=ori)
-                if top.pose() in tried or not {(int(u), int(v)) for u, v, _ in top.cells()} <= foot:
+                if not {(int(u), int(v)) for u, v, _ in top.cells()} <= foot:
                     continue
                 col = column_under(work, top, held)
                 if col is not None:
@@ -118,11 +120,25 @@ def _under(work: Assembly, i: int, held: Sequence[bool], tried: set) -> list[tup
 
 
 def _candidates(work: Assembly, collapsing: Sequence[int], tried: set) -> list[tuple[Brick, ...]]:
-    """The columns under the region of the collapse, in the module docstring's order."""
+    """The columns under the region of the collapse and under the held bricks touching it (what the
+    collapse may hang from), in the module docstring's order."""
     coll = set(collapsing)
-    region = sorted(coll | set(hanging_on(work, coll)), key=lambda i: (work[i].z, -i))
-    held = [i not in coll and i not in region for i in range(len(work))]
-    return [col for i in region for col in _under(work, i, held, tried)]
+    region = coll | set(hanging_on(work, coll))
+    held = [i not in region for i in range(len(work))]
+    idx = work.index
+    touching = set()
+    for i in region:
+        xs, ys, z = work[i].slices
+        for dz in (-1, 1):
+            if 0 <= z + dz < idx.shape[2]:
+                touching.update(int(j) for j in idx[xs, ys, z + dz].ravel() if j >= 0 and held[int(j)])
+    first, rest = [], []
+    for group in (region, touching):  # each brick's first column, the region's then the touching bricks'; then the others
+        for i in sorted(group, key=lambda i: (work[i].z, -i)):
+            cols = _under(work, i, held)
+            first += cols[:1]
+            rest += cols[1:]
+    return [c for c in first + rest if c[-1].pose() not in tried]
 
 
 def prop_up(assembly: Assembly, rule: str | VerdictRule = "stablelego", *, collapsing: Sequence[int] | None = None,
