@@ -148,3 +148,13 @@ def test_a_result_not_analysed_has_no_collapse_count(tmp_path):
     assert frame["off_collapsing"].tolist() == [None]
     m = repair_summary(frame)
     assert m["analysed_n"] == 0 and m["off_collapsing"] is None and m["on_collapsing"] is None
+
+
+def test_counts_stay_counts_where_a_result_was_not_analysed(tmp_path):
+    """One run not analysed in the time limit makes its column hold a missing value: the other
+    queries' collapsing counts still read as counts (3, not 3.000)."""
+    late = query_row(_query("e/side"), {"off": _run(None, 0, 0.6), "on": _run(False, 3, 0.6, _repair("additions", 0, 0))})
+    done = query_row(_query("f/side"), {"off": _run(False, 3, 0.6), "on": _run(True, 0, 0.7, _repair("supports", 0, 0, supports=4))})
+    text = "\n".join(get_table("repair").markdown(repair_frame(_sweep(tmp_path, [[late, done]]))))
+    assert "| f/side | cuts | side 30% | 11 | 2 | no (3) | yes (0) | supports | 4 / 0 / 0 |" in text
+    assert "| e/side | cuts | side 30% | 11 | 2 | - (-) | no (3) | additions | 0 / 0 / 0 |" in text

@@ -200,6 +200,13 @@ def _cell(v, digits: int = 3) -> str:
     return str(v).replace("|", "/")
 
 
+def _n(v) -> str:
+    """A count (a column holding a missing value reads as floats: 9.0 is 9)."""
+    if isinstance(v, float) and not np.isnan(v) and v.is_integer():
+        return str(int(v))
+    return _cell(v)
+
+
 def _query_lines(rows: pd.DataFrame) -> list[str]:
     lines = ["| Query | Set | How | Bricks | Collapse | Off: stands (collapsing) | On: stands (collapsing) | "
              "Method | Columns' bricks / off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
@@ -210,10 +217,10 @@ def _query_lines(rows: pd.DataFrame) -> list[str]:
                          f"{_cell(r['off_error'] or r['on_error'])} |" + " |" * 8)
             continue
         lines.append(
-            f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_cell(r['collapsing_input'])} | "
-            f"{_cell(r['off_stable'])} ({_cell(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_cell(r['on_collapsing'])}) | "
-            f"{_cell(r['repair_method'])} | {_cell(r.get('repair_supports'))} / {_cell(r['repair_removed'])} / "
-            f"{_cell(r['repair_put_back'])} | "
+            f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_n(r['collapsing_input'])} | "
+            f"{_cell(r['off_stable'])} ({_n(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_n(r['on_collapsing'])}) | "
+            f"{_cell(r['repair_method'])} | {_n(r.get('repair_supports'))} / {_n(r['repair_removed'])} / "
+            f"{_n(r['repair_put_back'])} | "
             f"{_cell(r['truth_initial_iou'])} → {_cell(r['off_truth_iou'])} / {_cell(r['on_truth_iou'])} | "
             f"{_cell(r['truth_initial_s_com'])} → {_cell(r['off_truth_s_com'])} / {_cell(r['on_truth_s_com'])} | "
             f"{_cell(r['off_seconds_total'], 1)} | {_cell(r['repair_seconds'], 2)} |")
