@@ -129,8 +129,9 @@ def _target_lines(rows: pd.DataFrame) -> list[str]:
     stand_cell = f"{stands} of {n} ({_pct(stands, n)}): " + ("met" if n and 100 * stands >= round(100 * need) * n
                                                             else "missed")
     removed, collapse = m["repair_removed"], m["collapsing_input"]
+    back = "" if m["repair_not_put_back"] is None else f" ({m['repair_not_put_back']:.2f} not put back)"
     removed_cell = ("-" if removed is None or collapse is None else
-                    f"{removed:.2f} taken off, {collapse:.2f} collapse: " + ("met" if removed <= collapse else "missed"))
+                    f"{removed:.2f} taken off{back}, {collapse:.2f} collapse: " + ("met" if removed <= collapse else "missed"))
     share = m["time_share"]
     time_cell = "-" if share is None else f"{100 * share:.1f} %: " + ("met" if share <= TARGETS["time_share"] else "missed")
     return ["| Target (repair on, every query) | Result |", "|---|---|",
@@ -143,8 +144,13 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
     ran = rows[rows["off_error"].isna() & rows["on_error"].isna()]
     lines = ["| How the repair ended | Queries | Result stands |", "|---|---|---|"]
     reasons = ran["repair_reason"].fillna("").map(str)
-    groups = [("supports alone (nothing taken off)", (ran["repair_method"] == "additions") & (reasons == "")),
-              ("bricks taken off, completed, put back", ran["repair_method"] == "removal")]
+    removal = ran["repair_method"] == "removal"
+    missing = pd.to_numeric(ran["repair_not_put_back"], errors="coerce").fillna(0) > 0
+    groups = [("the completion's own bricks (supports the target holds; nothing taken off)",
+               (ran["repair_method"] == "additions") & (reasons == "")),
+              ("columns added under the collapse (nothing taken off)", ran["repair_method"] == "supports"),
+              ("bricks taken off, completed, every one put back", removal & ~missing),
+              ("bricks taken off, completed, some not put back", removal & missing)]
     groups += [(f"nothing taken off: {r}", (ran["repair_method"] == "additions") & (reasons == r))
                for r in sorted(set(reasons) - {""})]
     for label, sel in groups:
@@ -152,6 +158,36 @@ def _ending_lines(rows: pd.DataFrame) -> list[str]:
         if len(g):
             lines.append(f"| {label} | {len(g)} | {int(_true(g['on_stable']).sum())} |")
     return lines
+
+
+def _cost_lines(rows: pd.DataFrame) -> list[str]:
+    """What the edits cost, on the queries repaired by columns and by taking bricks off: the bound,
+    the bricks added and moved, the similarity to the original with repair off and on."""
+    lines = ["What the edits cost (means over the queries repaired each way; the bound: the bricks that collapse or "
+             "hang on them):", "",
+             "| Repaired by | Queries | Collapse | Columns' bricks | Bound | Taken off | Put back | Not put back | "
+             "IoU to the original: off → on (change) | S_com to the original: off → on (change) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    ran = rows[rows["off_error"].isna() & rows["on_error"].isna()]
+    for method, label in (("supports", "columns"), ("removal", "taking bricks off")):
+        g = ran[ran["repair_method"] == method]
+        if not len(g):
+            continue
+        m = {k: _mean(g[k]) if k in g else None for k in (
+            "collapsing_input", "repair_supports", "repair_bound", "repair_removed", "repair_put_back",
+            "repair_not_put_back", "off_truth_iou", "on_truth_iou", "off_truth_s_com", "on_truth_s_com")}
+        d_iou = None if m["on_truth_iou"] is None or m["off_truth_iou"] is None else m["on_truth_iou"] - m["off_truth_iou"]
+        d_s = None if m["on_truth_s_com"] is None or m["off_truth_s_com"] is None else m["on_truth_s_com"] - m["off_truth_s_com"]
+        lines.append(
+            f"| {label} | {len(g)} | {_num(m['collapsing_input'])} | {_num(m['repair_supports'])} | "
+            f"{_num(m['repair_bound'])} | {_num(m['repair_removed'])} | {_num(m['repair_put_back'])} | "
+            f"{_num(m['repair_not_put_back'])} | {_num(m['off_truth_iou'], 3)} → {_num(m['on_truth_iou'], 3)} "
+            f"({_signed(d_iou)}) | {_num(m['off_truth_s_com'], 3)} → {_num(m['on_truth_s_com'], 3)} ({_signed(d_s)}) |")
+    return lines + [""] if len(lines) > 4 else []
+
+
+def _signed(v: float | None) -> str:
+    return "-" if v is None else f"{v:+.3f}"
 
 
 def _cell(v, digits: int = 3) -> str:
@@ -164,9 +200,16 @@ def _cell(v, digits: int = 3) -> str:
     return str(v).replace("|", "/")
 
 
+def _n(v) -> str:
+    """A count (a column holding a missing value reads as floats: 9.0 is 9)."""
+    if isinstance(v, float) and not np.isnan(v) and v.is_integer():
+        return str(int(v))
+    return _cell(v)
+
+
 def _query_lines(rows: pd.DataFrame) -> list[str]:
     lines = ["| Query | Set | How | Bricks | Collapse | Off: stands (collapsing) | On: stands (collapsing) | "
-             "Method | Off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
+             "Method | Columns' bricks / off / back | IoU query → off / on | S_com query → off / on | Seconds off | Repair s |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for _, r in rows.iterrows():
         if r["off_error"] is not None or r["on_error"] is not None:
@@ -174,9 +217,10 @@ def _query_lines(rows: pd.DataFrame) -> list[str]:
                          f"{_cell(r['off_error'] or r['on_error'])} |" + " |" * 8)
             continue
         lines.append(
-            f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_cell(r['collapsing_input'])} | "
-            f"{_cell(r['off_stable'])} ({_cell(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_cell(r['on_collapsing'])}) | "
-            f"{_cell(r['repair_method'])} | {_cell(r['repair_removed'])} / {_cell(r['repair_put_back'])} | "
+            f"| {r['query']} | {r['query_set']} | {_cell(r['how'])} | {r['bricks_given']} | {_n(r['collapsing_input'])} | "
+            f"{_cell(r['off_stable'])} ({_n(r['off_collapsing'])}) | {_cell(r['on_stable'])} ({_n(r['on_collapsing'])}) | "
+            f"{_cell(r['repair_method'])} | {_n(r.get('repair_supports'))} / {_n(r['repair_removed'])} / "
+            f"{_n(r['repair_put_back'])} | "
             f"{_cell(r['truth_initial_iou'])} → {_cell(r['off_truth_iou'])} / {_cell(r['on_truth_iou'])} | "
             f"{_cell(r['truth_initial_s_com'])} → {_cell(r['off_truth_s_com'])} / {_cell(r['on_truth_s_com'])} | "
             f"{_cell(r['off_seconds_total'], 1)} | {_cell(r['repair_seconds'], 2)} |")
@@ -192,8 +236,9 @@ def repair_markdown(rows: pd.DataFrame) -> list[str]:
         "cuts of the matching benchmark that do not stand, and random build-order prefixes of library objects that",
         "do not stand (seeded). Each completed end to end (`assemblycomplete complete`: the best library match, the",
         "query's family left out, greedy agent, lazy stability mode) with repair off (`--no-repair`, the paper's",
-        "behaviour: only bricks are added) and on (the default: supports first, else the fewest bricks taken off,",
-        "never more than collapse, then put back; docs/completion.md, \"Inputs that do not stand\"), and compared",
+        "behaviour: only bricks are added) and on (the default: the completion's own supports first, else columns",
+        "under the collapse, else a few bricks taken off, never more than collapse or hang on them, then put back;",
+        "docs/completion.md, \"Inputs that do not stand\"), and compared",
         "with the complete original. Means are over the queries that ran both ways. A result stands when its",
         "one-shot stability analysis says so. Protocol: `src/assemblycomplete/protocols/repair_queries.py`,",
         "`repair_job.py`.",
@@ -206,6 +251,7 @@ def repair_markdown(rows: pd.DataFrame) -> list[str]:
         "",
         *_ending_lines(rows),
         "",
+        *_cost_lines(rows),
         "Every query (IoU and S_com to the original; off / on):",
         "",
         *_query_lines(rows),
