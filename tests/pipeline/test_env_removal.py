@@ -61,22 +61,47 @@ def test_a_stray_brick_is_taken_off_and_every_output_says_so(tmp_path, capsys):
     assert len(data["/world/added"]) == res["bricks_added"]
 
 
-def test_the_ppo_agent_with_removal_actions_is_one_error(tmp_path, capsys):
-    """The voxel policy has logits for the 16 placement channels only: refused before any work."""
+def test_the_committed_checkpoint_with_removal_actions_is_one_error(tmp_path, capsys):
+    """The committed policy's actor head has the 16 placement channels; the action space of
+    env.removal=true has 17: refused before any work, naming the checkpoint and both counts."""
     src = _write(cantilever(5, grid=GRID, x0=10, y0=10), tmp_path / "in.ldr")
     code = main(["complete", str(src), "--target", str(src), "--agent", "ppo", "--out", str(tmp_path / "o"),
                  "--no-progress", "--", "env.removal=true"])
     err = capsys.readouterr().err
-    assert code == 2 and "env.removal=true" in err and "PPO" in err and not (tmp_path / "o").exists()
+    assert code == 2 and not (tmp_path / "o").exists(), err
+    assert "model.zip" in err and "16 channels" in err and "env.removal=true has 17" in err
 
 
-def test_training_with_removal_actions_is_refused_and_the_greedy_agent_is_not():
+def test_the_head_must_match_the_action_space_and_training_with_removals_is_allowed():
     import pytest
 
     from assemblycomplete.pipeline.complete_config import CompletionError
     from assemblycomplete.pipeline.config_checks import check_config
     from assemblycomplete.pipeline.hydra_config import compose
 
-    with pytest.raises(CompletionError, match="env.removal=true"):
-        check_config(compose(["env.removal=true"]), "train")
-    check_config(compose(["env.removal=true", "agent=greedy"]), "complete")  # (no error)
+    check_config(compose(["env.removal=true"]), "train")  # (a new policy's head follows the env)
+    check_config(compose(["env.removal=true", "agent=greedy"]), "complete")
+    check_config(compose(["agent=ppo"]), "complete")  # the committed checkpoint without removals
+    with pytest.raises(CompletionError, match="16 channels, the action space of env.removal=true has 17"):
+        check_config(compose(["agent=ppo", "env.removal=true"]), "complete")
+
+
+def test_a_checkpoint_with_removals_needs_them(tmp_path):
+    """An (untrained) policy saved from an env with removals: accepted with env.removal=true,
+    refused without (its head has 17 channels)."""
+    import pytest
+    from assemblycomplete.agents.configs import PPOConfig
+    from assemblycomplete.agents.training import build_model
+    from assemblycomplete.env import AssemblyCompleteEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from assemblycomplete.pipeline.complete_config import CompletionError
+    from assemblycomplete.pipeline.config_checks import check_config
+    from assemblycomplete.pipeline.hydra_config import compose
+
+    vec = DummyVecEnv([lambda: AssemblyCompleteEnv(grid_size=(12, 12, 12), removal=True)])
+    build_model(vec, PPOConfig(n_steps=8, batch_size=8, device="cpu")).save(tmp_path / "r.zip")
+    ck = f"agent.checkpoint={tmp_path / 'r.zip'}"
+    check_config(compose(["agent=ppo", ck, "env.removal=true"]), "complete")
+    with pytest.raises(CompletionError, match="r.zip: .*17 channels, the action space of env.removal=false has 16"):
+        check_config(compose(["agent=ppo", ck]), "complete")

@@ -12,7 +12,9 @@ and interrupts"): one place per concept, each failure a :class:`SettingError` na
 * a path or name of the job (``complete.reference``, ``complete.out``, ``train.out``, ...) is
   null or a non-empty string (an empty one used to mean "the default" silently);
 * ``complete.time_limit`` is null or a positive number of seconds (``complete_config.time_limit``);
-* ``complete.alternatives`` and ``complete.low_confidence`` (``target.check_alternative_options``).
+* ``complete.alternatives`` and ``complete.low_confidence`` (``target.check_alternative_options``);
+* the PPO agent's checkpoint has an actor head for the action space (17 channels with
+  ``env.removal``, 16 without).
 """
 
 from __future__ import annotations
@@ -190,17 +192,32 @@ def _check_time_limit(cfg: DictConfig) -> None:
 
 
 def _check_removal(cfg: DictConfig, job: str) -> None:
-    """``env.removal`` (the environment's removal actions, a 17th channel of actions) with the PPO
-    agent or its training: the voxel policy has logits for the 16 placement channels only."""
-    env = cfg.get("env")
-    if env is None or env.get("removal") is not True:
+    """The PPO agent's checkpoint has an actor head for the environment's action space: 16
+    channels (placements), or 17 with ``env.removal`` (and removals). A checkpoint that is missing
+    or no checkpoint at all is left to :func:`.complete_config.make_agent`; training builds its
+    head from the environment."""
+    agent = cfg.get("agent") or {}
+    if job != "complete" or not str(agent.get("_target_", "")).endswith("PPOAgent") or not agent.get("checkpoint"):
         return
-    ppo = job == "train" or str((cfg.get("agent") or {}).get("_target_", "")).endswith("PPOAgent")
-    if ppo:
+    from assemblycomplete.agents.network import HEAD_CHANNELS
+    from assemblycomplete.agents.ppo import CheckpointError, checkpoint_channels
+
+    from .hydra_config import repo_path
+
+    path = repo_path(agent.checkpoint)
+    try:
+        have = checkpoint_channels(path)
+    except (FileNotFoundError, CheckpointError):
+        return  # (make_agent names the file)
+    removal = (cfg.get("env") or {}).get("removal") is True
+    want = HEAD_CHANNELS[1] if removal else HEAD_CHANNELS[0]
+    if have != want:
         from .complete_config import CompletionError
 
-        raise CompletionError("env.removal=true: the PPO policy acts on the 16 placement channels only (no logit "
-                              "for a removal); use the greedy or random agent, or env.removal=false")
+        on, off = ("true", "false") if removal else ("false", "true")
+        raise CompletionError(f"{path}: the checkpoint's actor head has {have} channels, the action space of "
+                              f"env.removal={on} has {want} (train a policy with env.removal={on}, or set "
+                              f"env.removal={off})")
 
 
 def check_config(cfg: DictConfig, job: str, overrides: Sequence[str] = ()) -> None:

@@ -12,7 +12,8 @@ a stride-2 3x3x3 convolution and a 3x3x3 convolution at half resolution (an inpu
 5 cells away: the context of a leg or a backrest); the half-resolution features upsampled,
 joined with the full-resolution ones and mixed by a 1x1x1 convolution (the coarse part mixed
 before it is upsampled: the same map, cheaper); a 1x1x1 actor head
-with 16 outputs. The critic pools (mean and max) both feature maps into a small MLP. No layer
+with one output per action channel: ``channels`` (16, or 17 where the environment has removal
+actions: channel 16 takes off the input brick anchored at the cell). The critic pools (mean and max) both feature maps into a small MLP. No layer
 depends on the grid size, so the same weights run on any workspace.
 """
 
@@ -29,11 +30,18 @@ RECEPTIVE_RADIUS = 5
 3x3x3 layer (1), the stride-2 and the half-resolution 3x3x3 layers (4 at full resolution), and the
 nearest upsampling (1 more on odd cells)."""
 
+HEAD_CHANNELS = (N_CHANNELS, N_CHANNELS + 1)
+"""The actor head's sizes: the 16 placement channels, or those and the removal channel."""
+
 
 class VoxelPolicyNet(nn.Module):
-    def __init__(self, width: int = 8, context: int = 16, critic_hidden: int = 64, inventory_cap: float = 1000.0
-                 ) -> None:
+    def __init__(self, width: int = 8, context: int = 16, critic_hidden: int = 64, inventory_cap: float = 1000.0,
+                 channels: int = N_CHANNELS) -> None:
         super().__init__()
+        if int(channels) not in HEAD_CHANNELS:
+            raise ValueError(f"the actor head has {HEAD_CHANNELS[0]} channels (placements) or {HEAD_CHANNELS[1]} "
+                             f"(placements and removals), not {channels!r}")
+        self.channels = int(channels)
         self.width = int(width)
         self.context = int(context)
         self.inventory_cap = float(inventory_cap)
@@ -43,7 +51,7 @@ class VoxelPolicyNet(nn.Module):
         self.mid = nn.Conv3d(context, context, 3, padding=1)
         self.fuse_fine = nn.Conv3d(width, width, 1)
         self.fuse_coarse = nn.Conv3d(context, width, 1, bias=False)
-        self.actor = nn.Conv3d(width, N_CHANNELS, 1)
+        self.actor = nn.Conv3d(width, self.channels, 1)
         self.critic = nn.Sequential(
             nn.Linear(2 * (width + context), critic_hidden), nn.Tanh(), nn.Linear(critic_hidden, 1)
         )
@@ -66,7 +74,7 @@ class VoxelPolicyNet(nn.Module):
 
     def forward(self, grid: th.Tensor, inventory: th.Tensor, boxes=None) -> tuple[th.Tensor, th.Tensor]:
         """``grid`` ``(B, 3, x, y, z)`` in [0, 1], ``inventory`` ``(B, 8)`` counts ->
-        logits ``(B, 16, x, y, z)`` and values ``(B,)``. ``boxes``: per state, the ``(lo, hi)``
+        logits ``(B, channels, x, y, z)`` and values ``(B,)``. ``boxes``: per state, the ``(lo, hi)``
         box (in the grid's cells) its critic pools over; default the whole grid."""
         b = grid.shape[0]
         inv = th.clamp(inventory / self.inventory_cap, 0.0, 1.0)

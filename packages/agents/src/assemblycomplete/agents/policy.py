@@ -11,6 +11,13 @@ The masks it takes are either bool arrays (what MaskablePPO's rollout collection
 :class:`~.distribution.ValidSets` (what :class:`~.buffer.CompactMaskableDictRolloutBuffer`
 stores); without a mask it refuses to choose (every action outside the crop would be
 undefined), but values need none.
+
+**Removal actions** (``env.removal``: ``Discrete(17 * X * Y * Z)``): the actor head has one
+channel per action channel, :func:`head_channels` of the action space when the policy is built
+(16, or 17), kept in ``net_kwargs["channels"]`` so a saved policy reloads with its own head.
+With 17 channels the crop box covers the allowed region and every occupied cell (each input
+brick's anchor cell, so every valid removal has its logit), and channel 16 is read like the
+others: action ``16 * X * Y * Z + ravel(x, y, z)`` is the logit ``[16, x, y, z]``.
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from .distribution import ValidActionCategorical, ValidSets
-from .network import N_CHANNELS, VoxelPolicyNet
+from .network import HEAD_CHANNELS, VoxelPolicyNet
 
 
 class PassThroughExtractor(BaseFeaturesExtractor):
@@ -71,6 +78,17 @@ def allowed_boxes(allowed: th.Tensor) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def head_channels(observation_space: spaces.Dict, action_space: spaces.Discrete) -> int:
+    """The actor head's channel count for ``action_space`` (``Discrete(n)``: ``n // cells`` for the
+    observation grid's ``cells``): 16 (placements) or 17 (and removals); anything else is refused."""
+    cells = int(np.prod(observation_space["grid"].shape[1:]))
+    n = int(action_space.n)
+    if n % cells or n // cells not in HEAD_CHANNELS:
+        raise ValueError(f"the action space Discrete({n}) is not {HEAD_CHANNELS[0]} or {HEAD_CHANNELS[1]} channels of "
+                         f"the observation grid's {cells} cells")
+    return n // cells
+
+
 class VoxelMaskablePolicy(MaskableActorCriticPolicy):
     """``MaskableActorCriticPolicy`` whose actor is :class:`VoxelPolicyNet` (see the module)."""
 
@@ -79,6 +97,10 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         if not isinstance(observation_space, spaces.Dict) or "grid" not in observation_space.spaces:
             raise ValueError("VoxelMaskablePolicy needs the completion environment's Dict observation (grid, inventory)")
         self.net_kwargs = dict(net_kwargs or {})
+        channels = head_channels(observation_space, action_space)
+        if self.net_kwargs.setdefault("channels", channels) != channels:
+            raise ValueError(f"net_kwargs asks for an actor head of {self.net_kwargs['channels']} channels; the action "
+                             f"space Discrete({action_space.n}) has {channels}")
         self.pad = int(pad)
         kwargs["features_extractor_class"] = PassThroughExtractor
         kwargs["ortho_init"] = False  # the network initialises its own Conv3d layers
@@ -99,13 +121,20 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         data.pop("net_arch", None)
         return data
 
+    @property
+    def n_channels(self) -> int:
+        """The actor head's channels: 16 (placements) or 17 (and removals)."""
+        return int(self.net.channels)
+
     # --- the network on the crop ------------------------------------------------------------
     def run_network(self, obs: dict[str, th.Tensor]) -> tuple[th.Tensor, th.Tensor, np.ndarray, np.ndarray]:
-        """``(logits on the corner box (B, 16, bx, by, bz), values (B,), lo, hi)``: the corner box
-        is the allowed region's bounding box ``[lo, hi)``."""
+        """``(logits on the corner box (B, channels, bx, by, bz), values (B,), lo, hi)``: the corner
+        box is the allowed region's bounding box ``[lo, hi)`` (with removals, that of the allowed
+        region and the occupied cells)."""
         grid = obs["grid"]
         shape = np.array(grid.shape[2:])
-        los, his = allowed_boxes(grid[:, 2])
+        region = grid[:, 2] if self.n_channels == HEAD_CHANNELS[0] else th.maximum(grid[:, 0], grid[:, 2])
+        los, his = allowed_boxes(region)
         lo, hi = los.min(axis=0), his.max(axis=0)
         # the crop starts on an even cell (the stride-2 layer then samples the cells it samples on
         # the whole grid) and reaches `pad` cells beyond the box: with `pad` at least the
@@ -130,16 +159,18 @@ class VoxelMaskablePolicy(MaskableActorCriticPolicy):
         b = logits.shape[0]
         if sets.batch != b:
             raise ValueError(f"{sets.batch} action masks for {b} observations")
-        if len(sets.indices) and int(sets.indices.max()) >= N_CHANNELS * int(np.prod(grid_shape)):
-            raise ValueError("the voxel policy acts on the 16 placement channels; a removal action (env.removal, "
-                             "a 17th channel) has no logit: set env.removal=false with the PPO agent")
-        c, x, y, z = np.unravel_index(sets.indices, (N_CHANNELS, *grid_shape))
+        nc = self.n_channels
+        cells = int(np.prod(grid_shape))
+        if len(sets.indices) and int(sets.indices.max()) >= nc * cells:
+            raise ValueError(f"action {int(sets.indices.max())} lies beyond the policy's {nc} channels of {cells} "
+                             f"cells (a removal action, env.removal, needs a head of {HEAD_CHANNELS[1]} channels)")
+        c, x, y, z = np.unravel_index(sets.indices, (nc, *grid_shape))
         ext = hi - lo
         rel = np.stack([x - lo[0], y - lo[1], z - lo[2]])
         if len(sets.indices) and ((rel < 0).any() or (rel >= ext[:, None]).any()):
-            raise ValueError("a valid action lies outside the allowed region's box (mask and observation disagree)")
-        per_state = N_CHANNELS * int(np.prod(ext))
-        local = np.ravel_multi_index((c, rel[0], rel[1], rel[2]), (N_CHANNELS, *ext)) + sets.segment_ids() * per_state
+            raise ValueError("a valid action lies outside the policy's box (mask and observation disagree)")
+        per_state = nc * int(np.prod(ext))
+        local = np.ravel_multi_index((c, rel[0], rel[1], rel[2]), (nc, *ext)) + sets.segment_ids() * per_state
         flat = logits.reshape(-1)
         return ValidActionCategorical(flat[th.as_tensor(local, device=flat.device)], sets)
 

@@ -52,6 +52,12 @@ def load_model(path: str | os.PathLike, *, device: str = "auto", env=None):
     return model
 
 
+def checkpoint_channels(path: str | os.PathLike) -> int:
+    """The actor head's channel count of the checkpoint at ``path``: 16 (placements) or 17 (and
+    removals, ``env.removal``); the errors of :func:`load_model`."""
+    return load_model(path, device="cpu").policy.n_channels
+
+
 def _to_tensor(obs: dict[str, np.ndarray], device) -> dict[str, th.Tensor]:
     out = {}
     for key, value in obs.items():

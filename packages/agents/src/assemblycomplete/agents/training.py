@@ -95,8 +95,9 @@ def build_model(vec_env, cfg: PPOConfig, *, tensorboard_log: str | None = None):
     from sb3_contrib import MaskablePPO
 
     from .buffer import CompactMaskableDictRolloutBuffer
-    from .policy import VoxelMaskablePolicy
+    from .policy import VoxelMaskablePolicy, head_channels
 
+    channels = head_channels(vec_env.observation_space, vec_env.action_space)  # (saved with the checkpoint)
     return MaskablePPO(
         VoxelMaskablePolicy,
         vec_env,
@@ -111,7 +112,7 @@ def build_model(vec_env, cfg: PPOConfig, *, tensorboard_log: str | None = None):
         vf_coef=cfg.vf_coef,
         max_grad_norm=cfg.max_grad_norm,
         rollout_buffer_class=CompactMaskableDictRolloutBuffer,
-        policy_kwargs={"net_kwargs": {"width": cfg.width, "context": cfg.context}, "pad": cfg.pad},
+        policy_kwargs={"net_kwargs": {"width": cfg.width, "context": cfg.context, "channels": channels}, "pad": cfg.pad},
         tensorboard_log=tensorboard_log,
         seed=cfg.seed,
         device=cfg.device,
