@@ -193,22 +193,23 @@ def _check_time_limit(cfg: DictConfig) -> None:
 
 def _check_removal(cfg: DictConfig, job: str) -> None:
     """The PPO agent's checkpoint has an actor head for the environment's action space: 16
-    channels (placements), or 17 with ``env.removal`` (and removals). A checkpoint that is missing
-    or no checkpoint at all is left to :func:`.complete_config.make_agent`; training builds its
-    head from the environment."""
+    channels (placements), or 17 with ``env.removal`` (and removals). A checkpoint that cannot be
+    read (missing, over the input size limit, not a checkpoint) or no checkpoint at all is left to
+    :func:`.complete_config.make_agent`, whose error names the agent and the file; training builds
+    its head from the environment."""
     agent = cfg.get("agent") or {}
     if job != "complete" or not str(agent.get("_target_", "")).endswith("PPOAgent") or not agent.get("checkpoint"):
         return
     from assemblycomplete.agents.network import HEAD_CHANNELS
-    from assemblycomplete.agents.ppo import CheckpointError, checkpoint_channels
+    from assemblycomplete.agents.ppo import checkpoint_channels
 
     from .hydra_config import repo_path
 
     path = repo_path(agent.checkpoint)
     try:
         have = checkpoint_channels(path)
-    except (FileNotFoundError, CheckpointError):
-        return  # (make_agent names the file)
+    except Exception:  # noqa: BLE001 - missing, too large, not a checkpoint: make_agent reports it, naming the agent and the file
+        return
     removal = (cfg.get("env") or {}).get("removal") is True
     want = HEAD_CHANNELS[1] if removal else HEAD_CHANNELS[0]
     if have != want:
