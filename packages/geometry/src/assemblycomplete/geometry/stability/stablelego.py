@@ -36,7 +36,6 @@ from .highs import (
     PULL_LIMIT,
     RESIDUAL_CAP,
     StabilityError,
-    col_values,
     objective,
     to_highs_lp,
     within_optimum,
@@ -72,6 +71,8 @@ class StableLegoLP(GrowingLP):
         self.pull_col = self._track(Growing(np.int64))
         self.pull_owner = self._track(Growing(np.int64))
         """Brick held down by each pull."""
+        self.duals: np.ndarray | None = None
+        """Row duals of the last :meth:`optimum` (HiGHS's scaled units)."""
 
     # --- building -----------------------------------------------------------------
     def load(self, ba: BrickArrays, index: np.ndarray, loads: Sequence = ()) -> Geometry:
@@ -145,10 +146,13 @@ class StableLegoLP(GrowingLP):
 
     # --- answers ------------------------------------------------------------------
     def optimum(self) -> tuple[np.ndarray, float]:
-        """Solve the LP (cold or warm, see :meth:`GrowingLP.run`): ``(x, z*)``."""
+        """Solve the LP (cold or warm, see :meth:`GrowingLP.run`): ``(x, z*)``; the row duals
+        of the optimal basis are kept in :attr:`duals`."""
         if not self.run():
             raise StabilityError("HiGHS found the StableLego LP infeasible (it has residual columns)")
-        return col_values(self.h), objective(self.h)
+        sol = self.h.getSolution()
+        self.duals = np.asarray(sol.row_dual)
+        return np.asarray(sol.col_value), objective(self.h)
 
     def _capped(self, bricks: np.ndarray, cap: float, tol: float | None, *, duals: bool = False):
         """Re-solve with the largest pulls of ``bricks`` bounded by ``cap`` (and, with
