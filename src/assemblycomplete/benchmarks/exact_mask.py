@@ -1,8 +1,8 @@
 """``assemblycomplete bench exact_mask`` (:func:`run_exact_mask`): the exact stability mask, proof on and off.
 
-The big chair with about half its bricks removed, the target from aligning the known reference
-(the ``bench complete`` case; one run with stability ``off`` gives the input and the target),
-completed by the greedy agent for its first ``states`` states in stability mode ``exact``
+The big chair with about half its bricks removed, matched against the library and its target
+planned as Table 3's big chair is (one run of ``complete`` with stability ``off`` gives the input
+and the target), completed by the greedy agent for its first ``states`` states in stability mode ``exact``
 twice: with the added-load proof (the env's default; :mod:`assemblycomplete.geometry.stability.added_load`)
 and with it switched off, so that every candidate passing the other mask rules costs one
 StableLego LP (the necessary test as the env asks it in both). Per run: wall and CPU seconds
@@ -23,24 +23,28 @@ import numpy as np
 
 from .common import library_file, machine_load
 
-CASE = ("chair_big_half", "chair_big")
-"""(library input, reference) of the benchmark's structure."""
+CASE = "chair_big_half"
+"""The library input of the benchmark (Table 3's big chair)."""
 
 
-def _task(base):
-    """The input and the target of the case (a completion with stability off)."""
-    from assemblycomplete.env import CompletionTask
-
+def _task():
+    """The task and the env config of the case's first stage, as ``complete`` builds them (a
+    completion with stability ``off``; its ``on_start`` hook hands them over)."""
     from assemblycomplete.pipeline.complete import run_completion
     from assemblycomplete.pipeline.hydra_config import compose, quote
 
-    inp, reference = CASE
     cfg = compose([
-        f"complete.input={quote(str(library_file(inp).path))}", f"complete.reference={quote(reference)}",
+        f"complete.input={quote(str(library_file(CASE).path))}",
         "env.stability=off", "complete.log=false", "complete.progress=false", "complete.jobs=1",
     ])
-    r = run_completion(cfg)
-    return CompletionTask(r.input, r.target, name=inp)
+    first: dict[str, Any] = {}
+
+    def on_start(info: dict[str, Any]) -> None:
+        first.setdefault("task", info["task"])
+        first.setdefault("config", info["env"].config)
+
+    run_completion(cfg, on_start=on_start)
+    return first["task"], first["config"]
 
 
 def _episode(task, cfg, states: int, proof: bool) -> dict[str, Any]:
@@ -94,17 +98,14 @@ def _reference_agrees(task, cfg, first_mask: np.ndarray, sample: int, seed: int)
     return bool(same), len(pick), (time.perf_counter() - t0) / max(1, len(pick))
 
 
-def run_exact_mask(repeats: int = 1, seed: int = 0, states: int = 8, sample: int = 6) -> dict[str, Any]:
+def run_exact_mask(repeats: int = 1, seed: int = 0, states: int = 6, sample: int = 4) -> dict[str, Any]:
     """The figures of ``bench exact_mask`` (see the module's docstring); ``repeats`` is
     accepted for the CLI and unused (each run is one episode prefix)."""
-    from assemblycomplete.env import EnvConfig
-
-    from assemblycomplete.pipeline.hydra_config import compose
+    import dataclasses
 
     out: dict[str, Any] = machine_load()  # before any work
-    base = compose([])
-    task = _task(base)
-    cfg = EnvConfig.from_any(dict(base.env), stability="exact")
+    task, off_cfg = _task()
+    cfg = dataclasses.replace(off_cfg, stability="exact")
     fast = _episode(task, cfg, states, proof=True)
     plain = _episode(task, cfg, states, proof=False)
     same_masks = len(fast["masks"]) == len(plain["masks"]) and all(
