@@ -73,6 +73,7 @@ class _Answers:
     """StableLego optimum of the current LP (None until solved, 0 when certified)."""
     duals: np.ndarray | None = field(default=None, repr=False)
     """Optimal row duals of the current LP (StableLego), for the next added-load proof."""
+    stale: bool = False  # the answer came from the added-load proof: HiGHS's basis is not optimal yet
     ground: np.ndarray | None = field(default=None, repr=False)
 
 
@@ -136,10 +137,8 @@ class IncrementalStability:
         self._conn = {f: Growing(np.int64) for f in ("u", "l", "x", "y")}
         self._frames: list[_Frame] = []
         self._answers = _Answers(stable=True, values=(np.zeros(0), np.zeros(0)), collapses=np.zeros(0, bool), z=0.0)
-        self.certificates = 0
-        """How many verdicts the compression certificate proved without a solve."""
-        self.shortcuts = 0
-        """How many verdicts a shortcut (isolated or floating brick) gave without a solve."""
+        self.certificates = 0  # verdicts the compression certificate proved without a solve
+        self.shortcuts = 0  # verdicts a shortcut (isolated or floating brick) gave without a solve
         self.added_load = True
         """Whether a push onto a standing structure tries the added-load proof before any LP
         (:mod:`.added_load`); may be switched at any time (the same verdicts either way)."""
@@ -317,9 +316,8 @@ class IncrementalStability:
         return a.ground
 
     def _ground_after_push(self, prev: _Answers, geo: Geometry) -> np.ndarray | None:
-        """Grounding after a push without a graph search when it follows from the one
-        before: if every brick was grounded and the new brick has a vertical connection,
-        every brick still is (its neighbours are grounded, or it stands on the ground)."""
+        """Grounding after a push without a graph search: if every brick was grounded and the
+        new brick has a vertical connection, every brick still is."""
         g = prev.ground
         if g is not None and len(g) == len(self) - 1 and g.all() and geo.n_conn:
             return np.ones(len(self), dtype=bool)
@@ -327,6 +325,8 @@ class IncrementalStability:
 
     def _add(self, brick: Brick) -> None:
         lp, scr = self._lp, self._screen
+        if self._answers.stale:  # one warm solve now, so that every push on top starts optimal
+            self._answers.stale = not lp.run()
         saved = None if scr is None else (scr.mark(), scr.h.getBasis())
         frame = _Frame(lp.mark(), lp.h.getBasis(), self._answers, self._conn["u"].n, saved)
         b = self._asm.add(brick)  # validates; raises AssemblyError naming the brick
@@ -422,7 +422,7 @@ class IncrementalStability:
         if duals is None:
             return False
         a = self._answers
-        a.stable, a.z, a.duals = True, prev.z, duals
+        a.stable, a.z, a.duals, a.stale = True, prev.z, duals, True
         a.values = (np.append(prev.values[0], 0.0), np.append(prev.values[1], 0.0))
         a.collapses = np.zeros(len(self), dtype=bool)
         self.added_loads += 1

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .highs import DUAL, StabilityError, new_highs, run_status, simplex
+from .highs import DUAL, PRIMAL, StabilityError, new_highs, run_status, simplex
 
 
 class Growing:
@@ -194,6 +194,12 @@ class GrowingLP:
             return self._timed(DUAL, False)
         finally:
             self.h.setOptionValue("simplex_dual_edge_weight_strategy", WARM_DUAL_PRICING)
+
+    def run_primal(self) -> bool:
+        """Re-solve from the current basis with primal simplex (after bound changes that make
+        the basis primal infeasible in a few columns: fewer pivots than dual simplex on the
+        degenerate StableLego LP). True if optimal, False if infeasible."""
+        return self._timed(PRIMAL, False)
 
     def _timed(self, strategy: int, cold: bool) -> bool:
         t0 = time.perf_counter()

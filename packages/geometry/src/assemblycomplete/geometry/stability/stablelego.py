@@ -45,6 +45,9 @@ from .model import ALPHA, N_EQ, BrickArrays, Geometry, build_lp, external_rhs, f
 
 CANONICAL_STEPS = 30
 """Most capped re-solves :meth:`StableLegoLP.canonical_max` runs (it needs 1-3 in practice)."""
+HOLD_ROUNDS = 6
+"""Capped re-solves :meth:`StableLegoLP.hold` tries with growing sets of capped bricks before
+it caps them all."""
 
 
 class StableLegoLP(GrowingLP):
@@ -154,7 +157,7 @@ class StableLegoLP(GrowingLP):
         self.duals = np.asarray(sol.row_dual)
         return np.asarray(sol.col_value), objective(self.h)
 
-    def _capped(self, bricks: np.ndarray, cap: float, tol: float | None, *, duals: bool = False):
+    def _capped(self, bricks: np.ndarray, cap: float, tol: float | None, *, duals: bool = False, primal: bool = False):
         """Re-solve with the largest pulls of ``bricks`` bounded by ``cap`` (and, with
         ``tol``, their residuals by ``RESIDUAL_CAP * tol``). Returns ``(z, x, reduced
         costs or None)``, or None if infeasible. The bounds and the basis are restored
@@ -171,7 +174,7 @@ class StableLegoLP(GrowingLP):
             r = r.astype(np.int32)
             h.changeColsBounds(len(r), r, np.zeros(len(r)), np.full(len(r), RESIDUAL_CAP * tol))
         try:
-            if not self.run_dual():
+            if not (self.run_primal() if primal else self.run_dual()):
                 return None
             sol = h.getSolution()
             rc = np.asarray(sol.col_dual) if duals else None
@@ -182,16 +185,33 @@ class StableLegoLP(GrowingLP):
                 h.changeColsBounds(len(r), r, np.zeros(len(r)), np.full(len(r), self.inf))
             h.setBasis(basis)
 
-    def hold(self, keep: np.ndarray, z_star: float, ground: np.ndarray, tol: float):
+    def hold(self, keep: np.ndarray, z_star: float, ground: np.ndarray, tol: float, held: np.ndarray | None = None):
         """An optimal solution holding every brick of ``keep`` together: ``(held, (pull,
-        resid))``, or None if there is none."""
+        resid))``, or None if there is none.
+
+        ``held``: the bricks an optimal solution at hand holds. Then only the ``keep`` bricks it
+        does not hold are capped first; if the capped optimum is above the optimum the answer
+        is no (capping more could only raise it), if its solution holds every ``keep`` brick
+        the answer is yes (it is optimal and holds them), else the bricks it does not hold are
+        capped too and the LP re-solved (at most :data:`HOLD_ROUNDS` times, then all of them:
+        the question without ``held``). A few capped columns are a small change of the optimal
+        basis where capping every brick is a large one; these re-solves use primal simplex (a
+        capped pull leaves the basis primal infeasible in a few columns; on the big chair's lazy
+        episode one such re-solve took 0.5-1.1 s against 1.2-1.7 s by dual simplex)."""
         if not keep.any():
             return None
-        found = self._capped(np.flatnonzero(keep), PULL_CAP, tol)
-        if found is None or not within_optimum(found[0], z_star):
-            return None
-        pull, resid = self.values(found[1])
-        return self.held(pull, resid, ground, tol) | keep, (pull, resid)
+        bricks = np.flatnonzero(keep)
+        capped = bricks if held is None else bricks[~held[bricks]]
+        for _ in range(HOLD_ROUNDS if len(capped) < len(bricks) else 1):
+            found = self._capped(capped, PULL_CAP, tol, primal=held is not None)
+            if found is None or not within_optimum(found[0], z_star):
+                return None
+            pull, resid = self.values(found[1])
+            now = self.held(pull, resid, ground, tol)
+            if now[bricks].all() or len(capped) == len(bricks):
+                return now | keep, (pull, resid)
+            capped = np.union1d(capped, bricks[~now[bricks]])
+        return self.hold(keep, z_star, ground, tol)
 
     def settle(self, x: np.ndarray, z_star: float, ground: np.ndarray, tol: float):
         """The verdict from the optimal solution ``x``: ``(stable, (pull, resid))`` with the
@@ -202,7 +222,7 @@ class StableLegoLP(GrowingLP):
             return True, (pull, resid)
         if not ground.all():
             return False, (pull, resid)
-        found = self.hold(ground, z_star, ground, tol)
+        found = self.hold(ground, z_star, ground, tol, held)
         if found is None:
             return False, (pull, resid)
         return True, found[1]
@@ -222,9 +242,10 @@ class StableLegoLP(GrowingLP):
         if (must & ~ground).any():
             return False
         pull, resid = self.values(x)
-        if self.held(pull, resid, ground, tol)[must].all():
+        held = self.held(pull, resid, ground, tol)
+        if held[must].all():
             return True
-        return self.hold(must, z_star, ground, tol) is not None
+        return self.hold(must, z_star, ground, tol, held) is not None
 
     def canonical_max(self, x: np.ndarray, z_star: float, ground: np.ndarray) -> tuple[float, tuple]:
         """``t*``, the smallest largest pull over the optimal solutions (grounded bricks),
