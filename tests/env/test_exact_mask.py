@@ -68,19 +68,6 @@ def stair_task() -> CompletionTask:
     return CompletionTask(init, target, name="stair")
 
 
-def stair_and_pillar_task() -> CompletionTask:
-    """The stair with a pillar of four 2x2 bricks beside it, the pillar's next two layers in the
-    target as well: bricks on the pillar leave the stair's optimum where it was (the added-load
-    proof's cases), bricks at the stair's end do not."""
-    stair = stair_task()
-    init = stair.initial.copy()
-    for z in range(4):
-        init.add(Brick("2x2", 44, 2, z))
-    target = stair.target | init.occupancy
-    target[43:47, 1:5, 4:6] = True
-    return CompletionTask(init, target, name="stair_pillar")
-
-
 def make_env(task: CompletionTask, stability: str, **kw) -> AssemblyCompleteEnv:
     """The env of ``task`` (its grid; candidates inside the target only, to keep the reference fast)."""
     return AssemblyCompleteEnv(task, grid_size=task.grid_size, stability=stability, tol=0, **kw)
@@ -99,10 +86,6 @@ def reference_mask(task: CompletionTask) -> set[int]:
     return ok
 
 
-
-
-def exact_mask_is_reference(task: CompletionTask, mask: np.ndarray) -> bool:
-    return set(np.flatnonzero(mask).tolist()) == reference_mask(task)
 
 
 def check_exact_masks(tasks) -> tuple[int, int, int]:
@@ -170,23 +153,3 @@ def test_the_necessary_test_never_changes_a_verdict():
             assert model.would_be_stable(brick) == plain == bool(with_test[a])
         screened += model.screened
     assert screened > 0
-
-
-def test_the_added_load_proof_never_changes_a_verdict():
-    """With the added-load proof switched off, every candidate's verdict is the same (the proof
-    only saves LPs), and the proof answered some of them."""
-    rng = np.random.default_rng(12)
-    proofs = 0
-    for task in [stair_and_pillar_task(), *(random_task(rng) for _ in range(3))]:
-        env = make_env(task, "exact")
-        mask = env.action_masks()
-        model = env.stability_protocol.model
-        proofs += model.added_loads
-        assert exact_mask_is_reference(task, mask)
-        for a in np.flatnonzero(make_env(task, "off").action_masks()):
-            brick = env.decode(int(a)).as_brick()
-            model.added_load = False
-            plain = model.would_be_stable(brick)
-            model.added_load = True
-            assert model.would_be_stable(brick) == plain == bool(mask[a])
-    assert proofs > 0

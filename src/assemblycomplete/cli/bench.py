@@ -21,10 +21,6 @@ BENCHMARKS = {
         "assemblycomplete.benchmarks.masks:run_masks",
         "action masks 1-5 over the 48^3 action space and the exact similarity mask, ~560-brick chair",
     ),
-    "exact_mask": (
-        "assemblycomplete.benchmarks.exact_mask:run_exact_mask",
-        "the exact stability mask of the big chair's first greedy states, added-load proof on and off",
-    ),
     "policy": (
         "assemblycomplete.benchmarks.policy:run_policy",
         "PPO policy on the paper's chair at 48^3: rollout forward, minibatch, memory, episode time",

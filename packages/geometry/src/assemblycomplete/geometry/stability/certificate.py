@@ -45,47 +45,17 @@ def compression_forces(
 ) -> np.ndarray | None:
     """Support force ``n`` at every contact point of ``geo`` of a pull-free, residual-free
     distribution (knob presses and side forces zero), or None if the search fails."""
-    W = ba.mass * G
-    if loads:
-        arr = np.asarray(loads, dtype=np.float64).reshape(-1, 4)
-        return _carry(ba, geo, W, arr, loaded_only=False)
-    return _carry(ba, geo, W, np.zeros((0, 4)), loaded_only=False)
-
-
-def carried_forces(
-    ba: BrickArrays, geo: Geometry, brick: int, loads: Sequence[tuple[int, float, float, float]] = ()
-) -> np.ndarray | None:
-    """Support forces at every contact point of ``geo`` that carry the weight of ``brick``
-    alone (and the point ``loads`` on it) to the ground in compression: ``brick`` passes it
-    to its bottom contact points with supports ``n >= 0``, each brick under it passes what
-    it receives on to its own, down to the ground (the same top-down search as
-    :func:`compression_forces`, with every other brick weightless). None if the search
-    fails (some brick on the way would need a pull or a residual).
-
-    Added to a solution of the structure without ``brick``, these forces give a solution of
-    the structure with it that has the same pulls and residuals (every brick they pass
-    through stays balanced: what comes in from above goes out below)."""
-    W = np.zeros(ba.n)
-    W[brick] = ba.mass[brick] * G
-    arr = np.asarray(loads, dtype=np.float64).reshape(-1, 4) if len(loads) else np.zeros((0, 4))
-    if len(arr) and (arr[:, 0] != brick).any():
-        raise ValueError(f"carried_forces: loads on bricks other than {brick}: {arr[:, 0].tolist()}")
-    return _carry(ba, geo, W, arr, loaded_only=True)
-
-
-def _carry(ba: BrickArrays, geo: Geometry, W: np.ndarray, loads: np.ndarray, *, loaded_only: bool):
-    """The top-down search: ``W`` the weights (N) per brick, ``loads`` ``(brick, weight, x, y)``
-    rows; with ``loaded_only``, bricks that carry nothing pass nothing (and need no support)."""
     n = ba.n
     cx, cy = ba.cx, ba.cy
-    W = W.astype(np.float64).copy()
+    W = ba.mass * G
     MX = W * cx  # first moments about the origin, in cell units
     MY = W * cy
-    if len(loads):
-        b = loads[:, 0].astype(np.int64)
-        np.add.at(W, b, loads[:, 1])
-        np.add.at(MX, b, loads[:, 1] * loads[:, 2])
-        np.add.at(MY, b, loads[:, 1] * loads[:, 3])
+    if loads:
+        arr = np.asarray(loads, dtype=np.float64).reshape(-1, 4)
+        b = arr[:, 0].astype(np.int64)
+        np.add.at(W, b, arr[:, 1])
+        np.add.at(MX, b, arr[:, 1] * arr[:, 2])
+        np.add.at(MY, b, arr[:, 1] * arr[:, 3])
     pc = geo.pt_conn
     if len(pc) == 0:
         return None
@@ -95,22 +65,48 @@ def _carry(ba: BrickArrays, geo: Geometry, W: np.ndarray, loads: np.ndarray, *, 
     qy = geo.conn_y[pc] + geo.pt_dy
     support = np.zeros(len(pc))
     k = np.bincount(pu, minlength=n)
-    if ((k == 0) & ((W > 0) | (not loaded_only))).any():
-        return None  # a brick (that carries something) without support from below
+    if (k == 0).any():
+        return None  # a brick without support from below
     pz = ba.z[pu]
     order = np.argsort(-pz, kind="stable")
-    if loaded_only:  # nothing above the highest loaded brick carries anything
-        order = order[pz[order] <= ba.z[np.flatnonzero(W > 0)].max(initial=-1)]
     zs = pz[order]
     bounds = np.flatnonzero(np.diff(zs)) + 1
     for seg in np.split(order, bounds):
-        if loaded_only:
-            seg = seg[W[pu[seg]] > 0]  # the layer's weights are final: everything above is done
-            if len(seg) == 0:
-                continue
-        force = _layer(ba, pu[seg], qx[seg], qy[seg], k, W, MX, MY)
-        if force is None:
+        u = pu[seg]
+        rx = qx[seg] - cx[u]
+        ry = qy[seg] - cy[u]
+        bricks, inv = np.unique(u, return_inverse=True)
+        nb = len(bricks)
+        kb = k[bricks].astype(np.float64)
+        srx = np.bincount(inv, rx, nb)
+        sry = np.bincount(inv, ry, nb)
+        S = np.empty((nb, 3, 3))
+        S[:, 0, 0] = kb
+        S[:, 0, 1] = S[:, 1, 0] = srx
+        S[:, 0, 2] = S[:, 2, 0] = sry
+        S[:, 1, 1] = np.bincount(inv, rx * rx, nb)
+        S[:, 1, 2] = S[:, 2, 1] = np.bincount(inv, rx * ry, nb)
+        S[:, 2, 2] = np.bincount(inv, ry * ry, nb)
+        w = W[bricks]
+        if (w <= 0).any():
             return None
+        mx = MX[bricks] / w - cx[bricks]
+        my = MY[bricks] / w - cy[bricks]
+        rhs = np.stack([np.zeros(nb), mx - srx / kb, my - sry / kb], axis=1)
+        try:
+            mu = np.linalg.solve(S, rhs[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:
+            return None
+        lam = 1.0 / kb[inv] + mu[inv, 0] + mu[inv, 1] * rx + mu[inv, 2] * ry
+        bad = np.bincount(inv, lam < 0, nb) > 0
+        if bad.any():
+            sel = bad[inv]
+            sub_inv = np.cumsum(bad)[inv[sel]] - 1
+            fixed = _max_entropy(rx[sel], ry[sel], sub_inv, mx[bad], my[bad])
+            if fixed is None:
+                return None
+            lam[sel] = fixed
+        force = w[inv] * lam
         support[seg] = force
         low = pl[seg]
         on = low >= 0
@@ -121,46 +117,6 @@ def _carry(ba: BrickArrays, geo: Geometry, W: np.ndarray, loads: np.ndarray, *, 
             np.add.at(MX, lb, f * qx[seg][on])
             np.add.at(MY, lb, f * qy[seg][on])
     return support
-
-
-def _layer(ba: BrickArrays, u, px, py, k, W, MX, MY) -> np.ndarray | None:
-    """Supports ``n >= 0`` at one layer's contact points (upper bricks ``u``, points ``(px,
-    py)``) that pass each brick's load ``W`` with first moments ``MX, MY`` to its bottom."""
-    cx, cy = ba.cx, ba.cy
-    rx = px - cx[u]
-    ry = py - cy[u]
-    bricks, inv = np.unique(u, return_inverse=True)
-    nb = len(bricks)
-    kb = k[bricks].astype(np.float64)
-    srx = np.bincount(inv, rx, nb)
-    sry = np.bincount(inv, ry, nb)
-    S = np.empty((nb, 3, 3))
-    S[:, 0, 0] = kb
-    S[:, 0, 1] = S[:, 1, 0] = srx
-    S[:, 0, 2] = S[:, 2, 0] = sry
-    S[:, 1, 1] = np.bincount(inv, rx * rx, nb)
-    S[:, 1, 2] = S[:, 2, 1] = np.bincount(inv, rx * ry, nb)
-    S[:, 2, 2] = np.bincount(inv, ry * ry, nb)
-    w = W[bricks]
-    if (w <= 0).any():
-        return None
-    mx = MX[bricks] / w - cx[bricks]
-    my = MY[bricks] / w - cy[bricks]
-    rhs = np.stack([np.zeros(nb), mx - srx / kb, my - sry / kb], axis=1)
-    try:
-        mu = np.linalg.solve(S, rhs[:, :, None])[:, :, 0]
-    except np.linalg.LinAlgError:
-        return None
-    lam = 1.0 / kb[inv] + mu[inv, 0] + mu[inv, 1] * rx + mu[inv, 2] * ry
-    bad = np.bincount(inv, lam < 0, nb) > 0
-    if bad.any():
-        sel = bad[inv]
-        sub_inv = np.cumsum(bad)[inv[sel]] - 1
-        fixed = _max_entropy(rx[sel], ry[sel], sub_inv, mx[bad], my[bad])
-        if fixed is None:
-            return None
-        lam[sel] = fixed
-    return w[inv] * lam
 
 
 def _max_entropy(rx, ry, inv, tx, ty, iters: int = 60) -> np.ndarray | None:

@@ -25,8 +25,6 @@ Shortcuts, each of which skips a solve whose answer is already known:
 * **Compression certificate** (:mod:`.certificate`). If a pull-free, residual-free force
   distribution is found, the structure is stable under both rules (for StableLego the
   optimum is 0 and every optimal solution is pull-free), all scores 0, no LP.
-* **Added load** (:mod:`.added_load`, StableLego): a push onto a standing structure that
-  provably leaves the optimum where it was (a compression carry, the old duals) stands.
 * **Pop.** After ``pop`` the model is the one before the matching ``push``: its saved
   answers and basis are restored without solving.
 """
@@ -41,10 +39,9 @@ import numpy as np
 
 from ..assembly import DEFAULT_GRID, Assembly, Brick
 from ..bricks import BY_NAME
-from .added_load import added_load_duals
 from .certificate import compression_certificate
 from .highs import RESIDUAL_TOL
-from .lpmodel import Growing, allowed_mask
+from .lpmodel import Growing
 from .model import (
     T_LIMIT,
     BrickArrays,
@@ -71,9 +68,6 @@ class _Answers:
     """Canonical collapse flags; None until asked for."""
     z: float | None = None
     """StableLego optimum of the current LP (None until solved, 0 when certified)."""
-    duals: np.ndarray | None = field(default=None, repr=False)
-    """Optimal row duals of the current LP (StableLego), for the next added-load proof."""
-    stale: bool = False  # the answer came from the added-load proof: HiGHS's basis is not optimal yet
     ground: np.ndarray | None = field(default=None, repr=False)
 
 
@@ -137,13 +131,10 @@ class IncrementalStability:
         self._conn = {f: Growing(np.int64) for f in ("u", "l", "x", "y")}
         self._frames: list[_Frame] = []
         self._answers = _Answers(stable=True, values=(np.zeros(0), np.zeros(0)), collapses=np.zeros(0, bool), z=0.0)
-        self.certificates = 0  # verdicts the compression certificate proved without a solve
-        self.shortcuts = 0  # verdicts a shortcut (isolated or floating brick) gave without a solve
-        self.added_load = True
-        """Whether a push onto a standing structure tries the added-load proof before any LP
-        (:mod:`.added_load`); may be switched at any time (the same verdicts either way)."""
-        self.added_loads = 0
-        """How many verdicts the added-load proof gave without a solve."""
+        self.certificates = 0
+        """How many verdicts the compression certificate proved without a solve."""
+        self.shortcuts = 0
+        """How many verdicts a shortcut (isolated or floating brick) gave without a solve."""
         self.extend(bricks)
 
     # --- public API ---------------------------------------------------------------
@@ -251,7 +242,7 @@ class IncrementalStability:
         self.collapsing()`` this is "no brick collapses that did not collapse before"."""
         if not self._asm.can_add(brick):
             return True
-        mask = allowed_mask(allowed, len(self) + 1)
+        mask = self._allowed_mask(allowed, len(self) + 1)
         self._add(brick)
         try:
             a = self._answers
@@ -302,6 +293,21 @@ class IncrementalStability:
         )
 
     # --- internals ------------------------------------------------------------------
+    @staticmethod
+    def _allowed_mask(allowed, n: int) -> np.ndarray:
+        arr = np.asarray(list(allowed) if not isinstance(allowed, np.ndarray) else allowed)
+        mask = np.zeros(n, dtype=bool)
+        if arr.dtype == bool:
+            if len(arr) > n:
+                raise ValueError(f"allowed mask has {len(arr)} entries for {n} bricks")
+            mask[: len(arr)] = arr
+        elif len(arr):
+            idx = arr.astype(np.int64)
+            if (idx < 0).any() or (idx >= n).any():
+                raise ValueError(f"allowed brick index out of range 0..{n - 1}: {idx.tolist()}")
+            mask[idx] = True
+        return mask
+
     def _arrays(self) -> BrickArrays:
         f = self._fields
         sx, sy = f["sx"].view, f["sy"].view
@@ -316,8 +322,9 @@ class IncrementalStability:
         return a.ground
 
     def _ground_after_push(self, prev: _Answers, geo: Geometry) -> np.ndarray | None:
-        """Grounding after a push without a graph search: if every brick was grounded and the
-        new brick has a vertical connection, every brick still is."""
+        """Grounding after a push without a graph search when it follows from the one
+        before: if every brick was grounded and the new brick has a vertical connection,
+        every brick still is (its neighbours are grounded, or it stands on the ground)."""
         g = prev.ground
         if g is not None and len(g) == len(self) - 1 and g.all() and geo.n_conn:
             return np.ones(len(self), dtype=bool)
@@ -325,13 +332,9 @@ class IncrementalStability:
 
     def _add(self, brick: Brick) -> None:
         lp, scr = self._lp, self._screen
-        if self._answers.stale:  # one warm solve now, so that every push on top starts optimal
-            self._answers.stale = not lp.run()
         saved = None if scr is None else (scr.mark(), scr.h.getBasis())
         frame = _Frame(lp.mark(), lp.h.getBasis(), self._answers, self._conn["u"].n, saved)
         b = self._asm.add(brick)  # validates; raises AssemblyError naming the brick
-        if self._frames:  # only the structure below the top keeps its duals (memory)
-            self._frames[-1].answers.duals = None
         self._frames.append(frame)
         placed = self._asm[b]
         bt = BY_NAME[placed.type]
@@ -369,8 +372,7 @@ class IncrementalStability:
             # an independent block with optimum zero: every answer for the rest is unchanged
             values = None if prev.values is None else (_grow(prev.values[0], 0.0), _grow(prev.values[1], 0.0))
             self._answers = replace(
-                prev, values=values, collapses=_grow(prev.collapses, False), ground=_grow(prev.ground, True),
-                duals=None,
+                prev, values=values, collapses=_grow(prev.collapses, False), ground=_grow(prev.ground, True)
             )
             self.shortcuts += 1
             return
@@ -391,8 +393,6 @@ class IncrementalStability:
         empty = np.zeros(0, np.int64)
         full = Geometry(cu, self._conn["l"].view, self._conn["x"].view, self._conn["y"].view, pt_conn, dx, dy,
                         empty, empty, empty)
-        if self._added_load_proof(ba, full):
-            return True
         if compression_certificate(ba, full, self._loads):
             # optimum 0: every optimal solution is pull- and residual-free (certificate.py)
             zero = np.zeros(n)
@@ -408,25 +408,7 @@ class IncrementalStability:
         opt = self.rule.optimum(self._lp)
         if opt is not None:
             self._answers.z = opt.z
-            self._answers.duals = opt.duals
         return opt
-
-    def _added_load_proof(self, ba: BrickArrays, full: Geometry) -> bool:
-        """The added-load proof (:func:`.added_load.added_load_duals`) of the last push; on
-        success the answers are set (stable, the old values, the old optimum, grown duals)."""
-        prev = self._frames[-1].answers if self.added_load and self._frames else None
-        if prev is None or not (prev.stable and prev.duals is not None and prev.values is not None and prev.z):
-            return False
-        b = len(self) - 1
-        duals = added_load_duals(self.rule, self._lp, prev.values, prev.duals, ba, full, b, self._loads, self.tol)
-        if duals is None:
-            return False
-        a = self._answers
-        a.stable, a.z, a.duals, a.stale = True, prev.z, duals, True
-        a.values = (np.append(prev.values[0], 0.0), np.append(prev.values[1], 0.0))
-        a.collapses = np.zeros(len(self), dtype=bool)
-        self.added_loads += 1
-        return True
 
     def _decide(self) -> None:
         a = self._answers

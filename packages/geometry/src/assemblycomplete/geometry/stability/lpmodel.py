@@ -243,23 +243,6 @@ class GrowingLP:
             simplex(h, strategy=self.warm_strategy)
 
 
-def allowed_mask(allowed, n: int) -> np.ndarray:
-    """A boolean mask over ``n`` bricks from indices (build order) or a shorter boolean mask
-    (ValueError naming the bad entries)."""
-    arr = np.asarray(list(allowed) if not isinstance(allowed, np.ndarray) else allowed)
-    mask = np.zeros(n, dtype=bool)
-    if arr.dtype == bool:
-        if len(arr) > n:
-            raise ValueError(f"allowed mask has {len(arr)} entries for {n} bricks")
-        mask[: len(arr)] = arr
-    elif len(arr):
-        idx = arr.astype(np.int64)
-        if (idx < 0).any() or (idx >= n).any():
-            raise ValueError(f"allowed brick index out of range 0..{n - 1}: {idx.tolist()}")
-        mask[idx] = True
-    return mask
-
-
 def greedy_collapse(
     ground: np.ndarray,
     held: np.ndarray,

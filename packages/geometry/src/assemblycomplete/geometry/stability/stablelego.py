@@ -36,6 +36,7 @@ from .highs import (
     PULL_LIMIT,
     RESIDUAL_CAP,
     StabilityError,
+    col_values,
     objective,
     to_highs_lp,
     within_optimum,
@@ -74,8 +75,6 @@ class StableLegoLP(GrowingLP):
         self.pull_col = self._track(Growing(np.int64))
         self.pull_owner = self._track(Growing(np.int64))
         """Brick held down by each pull."""
-        self.duals: np.ndarray | None = None
-        """Row duals of the last :meth:`optimum` (HiGHS's scaled units)."""
 
     # --- building -----------------------------------------------------------------
     def load(self, ba: BrickArrays, index: np.ndarray, loads: Sequence = ()) -> Geometry:
@@ -149,13 +148,10 @@ class StableLegoLP(GrowingLP):
 
     # --- answers ------------------------------------------------------------------
     def optimum(self) -> tuple[np.ndarray, float]:
-        """Solve the LP (cold or warm, see :meth:`GrowingLP.run`): ``(x, z*)``; the row duals
-        of the optimal basis are kept in :attr:`duals`."""
+        """Solve the LP (cold or warm, see :meth:`GrowingLP.run`): ``(x, z*)``."""
         if not self.run():
             raise StabilityError("HiGHS found the StableLego LP infeasible (it has residual columns)")
-        sol = self.h.getSolution()
-        self.duals = np.asarray(sol.row_dual)
-        return np.asarray(sol.col_value), objective(self.h)
+        return col_values(self.h), objective(self.h)
 
     def _capped(self, bricks: np.ndarray, cap: float, tol: float | None, *, duals: bool = False, primal: bool = False):
         """Re-solve with the largest pulls of ``bricks`` bounded by ``cap`` (and, with
@@ -191,9 +187,9 @@ class StableLegoLP(GrowingLP):
 
         ``held``: the bricks an optimal solution at hand holds. Then only the ``keep`` bricks it
         does not hold are capped first; if the capped optimum is above the optimum the answer
-        is no (capping more could only raise it), if its solution holds every ``keep`` brick
-        the answer is yes (it is optimal and holds them), else the bricks it does not hold are
-        capped too and the LP re-solved (at most :data:`HOLD_ROUNDS` times, then all of them:
+        is no (capping more could only raise it), if its solution keeps every ``keep`` brick
+        within the caps the answer is yes (it is optimal, and capping every brick would find
+        it), else the bricks outside the caps are capped too and the LP re-solved (at most :data:`HOLD_ROUNDS` times, then all of them:
         the question without ``held``). A few capped columns are a small change of the optimal
         basis where capping every brick is a large one; these re-solves use primal simplex (a
         capped pull leaves the basis primal infeasible in a few columns; on the big chair's lazy
@@ -207,10 +203,11 @@ class StableLegoLP(GrowingLP):
             if found is None or not within_optimum(found[0], z_star):
                 return None
             pull, resid = self.values(found[1])
-            now = self.held(pull, resid, ground, tol)
-            if now[bricks].all() or len(capped) == len(bricks):
-                return now | keep, (pull, resid)
-            capped = np.union1d(capped, bricks[~now[bricks]])
+            # inside the box capping every brick would impose: then capping them all answers yes too
+            inside = ground & (pull <= PULL_CAP) & (resid <= RESIDUAL_CAP * tol)
+            if inside[bricks].all() or len(capped) == len(bricks):
+                return self.held(pull, resid, ground, tol) | keep, (pull, resid)
+            capped = np.union1d(capped, bricks[~inside[bricks]])
         return self.hold(keep, z_star, ground, tol)
 
     def settle(self, x: np.ndarray, z_star: float, ground: np.ndarray, tol: float):

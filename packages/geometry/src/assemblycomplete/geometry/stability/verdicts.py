@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .added_load import kept_duals
 from .lower_bound import LowerBoundLP, NecessaryLP
 from .lpmodel import GrowingLP
 from .model import N_EQ, Geometry
@@ -38,12 +37,10 @@ __all__ = ["LOWER_BOUND", "RULES", "STABLELEGO", "VERDICT_RULES", "Optimum", "Ve
 
 @dataclass(frozen=True)
 class Optimum:
-    """An optimal solution of an LP: the column values ``x``, the objective ``z`` and, where
-    the solver gives them, the row duals of an optimal dual solution (HiGHS's scaled units)."""
+    """An optimal solution of an LP: the column values ``x`` and the objective ``z``."""
 
     x: np.ndarray
     z: float
-    duals: np.ndarray | None = None
 
 
 class VerdictRule(ABC):
@@ -99,12 +96,6 @@ class VerdictRule(ABC):
     def canonical_max(self, lp, opt: Optimum | None, ground: np.ndarray, values: tuple) -> tuple[float, tuple]:
         """The smallest largest pull over the solutions, and the values of one attaining it."""
 
-    def kept_duals(self, lp, duals: np.ndarray, b: int) -> np.ndarray | None:
-        """The dual half of the added-load proof (:mod:`.added_load`): optimal duals of
-        ``lp`` with its last brick ``b`` that prove its optimum equal to the one without it
-        (``duals``), or None. None where the rule offers no such proof."""
-        return None
-
 
 class StableLego(VerdictRule):
     """Stable iff some optimal solution of StableLego's LP holds every brick."""
@@ -126,10 +117,7 @@ class StableLego(VerdictRule):
 
     def optimum(self, lp: StableLegoLP) -> Optimum:
         x, z = lp.optimum()
-        return Optimum(x, z, lp.duals)
-
-    def kept_duals(self, lp: StableLegoLP, duals: np.ndarray, b: int) -> np.ndarray | None:
-        return kept_duals(lp, duals, b)
+        return Optimum(x, z)
 
     def settle(self, lp: StableLegoLP, opt, ground, tol, *, read):
         return lp.settle(opt.x, opt.z, ground, tol)
