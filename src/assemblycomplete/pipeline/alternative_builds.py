@@ -8,8 +8,8 @@ completion into ``alternatives/<rank>_<category>/`` of the output folder, with o
 coloured, its probability, bricks added, S_com to its object and, with ``--truth``, S_com to the
 ground truth).
 
-- Rank 1 is the main completion itself (its files are written again into its folder, without the
-  episode log and the building instructions); the others are completed as ``complete --reference
+- Rank 1 is the main completion itself (its files copied into its folder once written, without
+  the episode log and the building instructions: :func:`copy_main`); the others are completed as ``complete --reference
   NAME`` would complete them (that object aligned onto the input on its own, the same target
   source, evidence, agent, stability mode, repair and time limit per completion), without an
   episode log or instructions.
@@ -22,6 +22,7 @@ ground truth).
 from __future__ import annotations
 
 import re
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -29,10 +30,10 @@ from assemblycomplete.evaluation.figures import alternatives_sheet
 from omegaconf import DictConfig, OmegaConf
 
 from .complete import run_completion
-from .outputs import write_staged
+from .outputs import FILES, write_staged
 from .target import alternatives_summary
 
-__all__ = ["FOLDER", "alternative_config", "build_alternatives", "folder_name", "wanted"]
+__all__ = ["FOLDER", "alternative_config", "build_alternatives", "copy_main", "folder_name", "wanted"]
 
 FOLDER = "alternatives"
 """The output folder's subfolder of the alternatives."""
@@ -86,16 +87,27 @@ def build_alternatives(cfg: DictConfig, result, stage: Path, out_dir: Path) -> l
     done, panels = [], []
     for alt in alts:
         folder = f"{FOLDER}/{folder_name(alt['rank'], alt['category'] or alt['name'])}"
-        built = result if alt["name"] == result.reference.name else run_completion(alternative_config(cfg, alt["name"]))
+        main = alt["name"] == result.reference.name
+        built = result if main else run_completion(alternative_config(cfg, alt["name"]))
         sub = stage / folder
         sub.mkdir(parents=True)
-        write_staged(built, sub, out_dir / folder)
+        if not main:  # (the main completion's files are copied in once written: copy_main)
+            write_staged(built, sub, out_dir / folder)
         entry = _outcome(alt, built, folder)
         done.append(entry)
         panels.append((_panel_title(entry), built.final, built.bricks_kept))
     alternatives_sheet(stage / FOLDER / SHEET, panels,
                        suptitle=f"{Path(result.input_file).name}: the match's {len(done)} best categories")
     return done
+
+
+def copy_main(result, built: list[dict[str, Any]], stage: Path) -> None:
+    """Copy the main completion's files (:data:`.outputs.FILES`, written into ``stage``) into the
+    folder of the alternative that is the main completion (none: nothing)."""
+    for entry in built:
+        if entry["name"] == result.reference.name:
+            for name in FILES:
+                shutil.copyfile(stage / name, stage / entry["folder"] / name)
 
 
 def _panel_title(entry: dict[str, Any]) -> str:

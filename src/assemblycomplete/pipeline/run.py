@@ -29,7 +29,7 @@ from assemblycomplete.evaluation.metrics import verdict
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from .alternative_builds import FOLDER, build_alternatives
+from .alternative_builds import FOLDER, build_alternatives, copy_main
 from .complete import CompletionResult, run_completion
 from .outputs import write_staged
 
@@ -178,6 +178,7 @@ def _complete_staged(cfg: DictConfig, stage: Path, out_dir: Path, progress: bool
         listed = ([LOG_NAME] if writer is not None else []) + ([f"{FOLDER}/"] if built else [])
         outputs = write_staged(result, stage, out_dir, listed=listed,
                                instructions=instructions, progress=bar_progress(bar))
+        copy_main(result, built, stage)
         if writer is not None:
             with _naming(stage / LOG_NAME):
                 writer.result(result_record(result))

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from assemblycomplete.geometry.assembly import Assembly
 from assemblycomplete.geometry.stability import analyze
+from assemblycomplete.geometry.stability.removal import contacts
 
 from .completion_truth import TruthQuery, in_frame
 from .cuts import centred, centring
@@ -40,23 +41,11 @@ PREFIX_SHARE = (0.3, 0.8)
 """A prefix holds this share of its object's bricks (uniform, rounded down, at least one brick)."""
 
 
-def _touching(asm: Assembly) -> list[set[int]]:
-    """Per brick, the bricks directly below or above one of its cells."""
-    idx = asm.index
-    near: list[set[int]] = [set() for _ in range(len(asm))]
-    for i, b in enumerate(asm):
-        xs, ys, z = b.slices
-        for dz in (-1, 1):
-            if 0 <= z + dz < idx.shape[2]:
-                near[i].update(int(j) for j in np.unique(idx[xs, ys, z + dz]) if j >= 0)
-    return near
-
-
 def build_order(asm: Assembly, rng: np.random.Generator) -> list[int]:
     """A random order to place ``asm``'s bricks in: each next brick drawn uniformly among those
     on the ground (z = 0) or touching (above or below) a brick already placed. Bricks that never
     become placeable (no path of contacts to the ground) are left out."""
-    near = _touching(asm)
+    near = contacts(asm)
     placed: set[int] = set()
     ready = sorted(i for i, b in enumerate(asm) if b.z == 0)
     order: list[int] = []

@@ -45,6 +45,9 @@ COMPLETION_PACKAGES = ("assemblycomplete-geometry", "assemblycomplete-inference"
                        "assemblycomplete-agents", "open3d", "numpy", "scipy", "highspy")
 """The distributions whose versions shape a completion table (its footer lists them)."""
 COMPLETION_DETAIL = " (each job's episode log in `<job>/completion/episode.mcap`)"
+QUERY_JOB_DETAIL = " (each job's queries and originals in `<job>/queries/`, its completions in `<job>/completions/`)"
+"""Where the files of a table's queries lie in its multirun (the benchmarks that write each query
+and its original into the job folder: the completion benchmark, the repair benchmark)."""
 
 AGENT_ORDER = ("greedy", "random", "ppo", "ppo_sampled")
 STABILITY_ORDER = ("off", "lazy", "exact")

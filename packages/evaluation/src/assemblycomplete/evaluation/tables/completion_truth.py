@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from .builder import Table, collect_rows
-from .completion import COMPLETION_PACKAGES
+from .completion import COMPLETION_PACKAGES, QUERY_JOB_DETAIL
 from .matching import QUERY_SET_TITLES
 
 __all__ = ["COMPLETION_TRUTH", "GAIN_TOL", "TARGETS", "completion_truth_figures", "completion_truth_frame",
@@ -344,7 +344,7 @@ COMPLETION_TRUTH = Table(
     frame=completion_truth_frame,
     markdown=completion_truth_markdown,
     packages=COMPLETION_PACKAGES,
-    detail=" (each job's queries and originals in `<job>/queries/`, its completions in `<job>/completions/`)",
+    detail=QUERY_JOB_DETAIL,
     csv_drop=("seconds_match", "seconds_completion", "seconds_analysis", "seconds_total", "seconds_wall"),
     description="completions judged against the withheld original: IoU and S_com to it before and after",
     figures=completion_truth_figures,

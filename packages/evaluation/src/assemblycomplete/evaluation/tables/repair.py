@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from .builder import Table, load_jobs
-from .completion import COMPLETION_PACKAGES
+from .completion import COMPLETION_PACKAGES, QUERY_JOB_DETAIL
 
 __all__ = ["REPAIR", "TARGETS", "repair_frame", "repair_markdown", "repair_summary"]
 
@@ -264,7 +264,7 @@ REPAIR = Table(
     frame=repair_frame,
     markdown=repair_markdown,
     packages=COMPLETION_PACKAGES,
-    detail=" (each job's queries and originals in `<job>/queries/`, its completions in `<job>/completions/`)",
+    detail=QUERY_JOB_DETAIL,
     csv_drop=SECONDS,
     description="inputs that do not stand, completed with repair off and on: standing, bricks moved, IoU and S_com",
 )

@@ -49,7 +49,7 @@ from ..assembly import Assembly
 from .solve import analyze
 from .verdicts import VerdictRule
 
-__all__ = ["MAX_SETS", "REASONS", "Removal", "fewest_removals", "hanging_on", "kept_bricks", "removable", "without"]
+__all__ = ["MAX_SETS", "REASONS", "Removal", "contacts", "fewest_removals", "hanging_on", "kept_bricks", "removable", "without"]
 
 
 REASONS = {
@@ -123,7 +123,7 @@ def removable(assembly: Assembly, rule: str | VerdictRule = "stablelego", *,
     return out
 
 
-def _contacts(assembly: Assembly) -> list[set[int]]:
+def contacts(assembly: Assembly) -> list[set[int]]:
     """Per brick, the bricks directly below or above one of its cells."""
     idx = assembly.index
     near: list[set[int]] = [set() for _ in range(len(assembly))]
@@ -152,7 +152,7 @@ def _hanging(assembly: Assembly, near: list[set[int]], gone: set[int]) -> list[i
 def hanging_on(assembly: Assembly, gone: Iterable[int]) -> list[int]:
     """The bricks (ascending) that keep no path of vertical contacts to the ground once bricks
     ``gone`` are taken off (``gone`` itself not listed)."""
-    return _hanging(assembly, _contacts(assembly), set(int(i) for i in gone))
+    return _hanging(assembly, contacts(assembly), set(int(i) for i in gone))
 
 
 class _Search:
@@ -160,7 +160,7 @@ class _Search:
 
     def __init__(self, assembly: Assembly, rule, max_checks: int, deadline: float | None, checks: int) -> None:
         self.assembly, self.rule, self.max_checks, self.deadline = assembly, rule, max_checks, deadline
-        self.near = _contacts(assembly)
+        self.near = contacts(assembly)
         self.keep = kept_bricks(assembly)
         self.checks = checks
         self.stopped = ""  # '' | 'checks' | 'time': the limit that ended a step
