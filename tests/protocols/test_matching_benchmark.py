@@ -1,9 +1,13 @@
 """The matching benchmark's queries: label-free cuts, families left out, the foreign models."""
 
+import importlib
 import json
+from collections import Counter
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import FormatError, SettingError
+from assemblycomplete.geometry.stability import analyze
 from assemblycomplete.library import CATEGORIES, generate, load_library
 from assemblycomplete.library.legolize import grounded
 
@@ -49,19 +53,63 @@ def test_families_leave_out_every_sibling(library):
 
 
 def test_foreign_models_are_separate_valid_and_in_library_categories():
+    """The foreign set: at least 40 plain LDraw models, every library category with at least two;
+    each loads (with no parts library but the set's own subset: the tests see no other) into the
+    bricks and other parts its manifest row counts, fits the 48^3 workspace, has a stud path from
+    every brick to the baseplate and stands by the one-shot stability analysis; at least four use
+    plates, tiles or slopes, each filling cells."""
     models = mb.foreign_models()
-    assert len(models) >= 12
     manifest = json.loads((mb.FOREIGN_DIR / "manifest.json").read_text())
-    assert len(manifest["models"]) == len(models)
-    for file, category, asm in models:
-        assert category in CATEGORIES, file
+    rows = manifest["models"]
+    assert len(models) == len(rows) >= 40
+    per_category = Counter(c for _, c, _ in models)
+    assert set(per_category) == set(CATEGORIES) and min(per_category.values()) >= 2, per_category
+    for row, (file, category, asm) in zip(rows, models):
+        assert (file, category) == (row["file"], row["category"]) and category in CATEGORIES
+        assert (len(asm), len(asm.fixed)) == (row["bricks"], row["other_parts"]), file
+        assert tuple(asm.grid_size) == (48, 48, 48) and all(f.cells for f in asm.fixed), file
         assert grounded(asm).all(), file
         assert "generator" not in asm.metadata  # not made by the library's generators
         text = (mb.FOREIGN_DIR / file).read_text()
         assert "!ASSEMBLYCOMPLETE" not in text and text.startswith("0 ")  # plain LDraw
-    assert len({c for _, c, _ in models}) >= 12
+        res = analyze(asm)
+        assert res.stable, (file, res.collapsing)
+    assert sum(bool(asm.fixed) for _, _, asm in models) >= 4
     qs = mb.foreign_queries()
     assert len(qs) == len(KINDS) * len(models) and all(q.exclude == () for q in qs)
+
+
+def test_the_foreign_folder_is_what_its_author_script_writes(monkeypatch):
+    """``tests/data/foreign/author.py`` regenerates the folder: its models' LDraw texts are the
+    committed files byte for byte, its manifest rows the committed manifest, no other model file
+    lies there, and the parts subset holds every part the models place."""
+    monkeypatch.syspath_prepend(str(mb.FOREIGN_DIR))
+    author = importlib.import_module("author")
+    names = [author.file_name(m) for m in author.MODELS]
+    assert sorted(names) == sorted(p.name for p in mb.FOREIGN_DIR.glob("*.ldr"))
+    for m, name in zip(author.MODELS, names):
+        assert (mb.FOREIGN_DIR / name).read_text(encoding="utf-8") == m.ldraw(), name
+    manifest = json.loads((mb.FOREIGN_DIR / "manifest.json").read_text())
+    assert manifest["parts_library"] == author.PARTS_DIR
+    assert [(r["file"], r["category"], r["bricks"], r["other_parts"], r["description"]) for r in manifest["models"]] \
+        == [(n, m.category, len(m.bricks), len(m.others), m.description) for m, n in zip(author.MODELS, names)]
+    used = {author.OTHER[o[0]][0] for m in author.MODELS for o in m.others}
+    assert used and all((mb.FOREIGN_DIR / author.PARTS_DIR / "parts" / f"{p}.dat").is_file() for p in used)
+
+
+def test_foreign_models_name_a_bad_parts_library(tmp_path):
+    """A manifest whose ``parts_library`` is not a folder name is an error naming the manifest;
+    one naming a folder that is not a parts library fails on the first model that needs it."""
+    src = mb.FOREIGN_DIR / "manifest.json"
+    rows = json.loads(src.read_text())["models"]
+    row = next(r for r in rows if r["other_parts"])
+    (tmp_path / row["file"]).write_text((mb.FOREIGN_DIR / row["file"]).read_text())
+    (tmp_path / "manifest.json").write_text(json.dumps({"version": 1, "parts_library": 3, "models": [row]}))
+    with pytest.raises(FormatError, match=r"manifest\.json.*parts_library.*folder name"):
+        mb.foreign_models(tmp_path)
+    (tmp_path / "manifest.json").write_text(json.dumps({"version": 1, "parts_library": "none", "models": [row]}))
+    with pytest.raises(SettingError, match="none.*not an LDraw parts library"):
+        mb.foreign_models(tmp_path)
 
 
 def test_run_reports_top1_and_top3(library):

@@ -12,8 +12,9 @@ against the complete objects of the library:
   oblique plane, random chunk, cycling through the objects in catalogue order), its family
   left out;
 * ``foreign``: models not made by the library's generators (``tests/data/foreign``, written
-  brick by brick in the LDraw format, see its README), each cut every label-free way; nothing
-  is left out (they are not in the library).
+  brick by brick in the LDraw format, a few with plates, tiles and slopes, see its ``author.py``),
+  each cut every label-free way (a cut keeps bricks only: those other parts are not in the query);
+  nothing is left out (they are not in the library).
 
 A query counts as correct (top-1) when the best-ranked object has the query's category, and
 top-3 when one of the three best-ranked objects has it. :func:`matching_job` is one job of
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from assemblycomplete.core.errors import FormatError
 from assemblycomplete.core.limits import read_text
 from assemblycomplete.geometry import formats
 from assemblycomplete.geometry.assembly import Assembly, Brick
@@ -146,12 +148,20 @@ def cut_queries(library: Sequence[Any], *, seed: int = 0) -> list[Query]:
 
 
 def foreign_models(directory: str | Path = FOREIGN_DIR) -> list[tuple[str, str, Assembly]]:
-    """``(file name, category, assembly)`` of every model in the foreign folder's manifest, centred on the workspace."""
+    """``(file name, category, assembly)`` of every model in the foreign folder's manifest, centred on the workspace.
+
+    Parts beyond the catalogue bricks (plates, tiles, slopes) are resolved in the LDraw parts
+    library the manifest names (``"parts_library"``, a folder relative to the manifest's; the
+    committed set carries the subset it uses), else where the loader looks by default."""
     root = Path(directory)
     manifest = json.loads(read_text(root / "manifest.json"))
+    parts = manifest.get("parts_library")
+    if parts is not None and not isinstance(parts, str):
+        raise FormatError(f"\"parts_library\" must be a folder name, got {parts!r}", file=str(root / "manifest.json"))
+    library = root / parts if parts else None
     out = []
     for row in manifest["models"]:
-        asm = formats.load(root / row["file"])
+        asm = formats.load(root / row["file"], ldraw_library=library)
         asm.name, asm.category = Path(row["file"]).stem, row["category"]
         out.append((row["file"], row["category"], centred(asm)))
     return out

@@ -1,7 +1,8 @@
-"""The builder's kit of ``author.py``: a model as a list of explicitly placed bricks, the
-helpers that stack a column or lay a row in running bond, the LDraw text of a model, and the
-``@model`` registry the models of ``author.py`` are written into (in order)."""
-
+"""The builder's kit of ``author.py``: a model as a list of explicitly placed bricks (and, for a
+few models, LDraw parts beyond the eight catalogue bricks: plates, tiles, slopes), the helpers
+that stack a column or lay a row in running bond, the LDraw text of a model, and the ``@model``
+registry the models of ``set_one.py``, ``set_two.py`` and ``set_three.py`` are written into (in
+order)."""
 
 from __future__ import annotations
 
@@ -13,23 +14,69 @@ PARTS = {"1x1": "3005", "1x2": "3004", "1x4": "3010", "1x6": "3009", "1x8": "300
 SIZE = {"1x1": (1, 1), "1x2": (1, 2), "1x4": (1, 4), "1x6": (1, 6), "1x8": (1, 8), "2x2": (2, 2), "2x4": (2, 4),
         "2x6": (2, 6)}
 RED, BLUE, GREEN, YELLOW, WHITE, BLACK, BROWN, GREY, TAN, ORANGE = 4, 1, 2, 14, 15, 0, 6, 71, 19, 25
+OTHER = {
+    "plate2x4": ("3020", (-40, 40, -20, 20), 8),
+    "tile1x2": ("3069b", (-20, 20, -10, 10), 8),
+    "tile2x2": ("3068b", (-20, 20, -20, 20), 8),
+    "slope1x2": ("3040b", (-10, 10, -30, 10), 24),
+    "slope2x2": ("3039", (-20, 20, -30, 10), 24),
+    "slope4x2": ("3037", (-40, 40, -30, 10), 24),
+    "ridge1x2": ("3044b", (-10, 10, -20, 20), 24),
+}
+"""The LDraw parts beyond the catalogue bricks the models use: ``kind -> (part, (X0, X1, Z0, Z1),
+height)``, the part's footprint in its own frame (LDU; the top at Y = 0, the bottom at Y =
+height). Unturned, a plate or tile is long along x, a slope falls towards -y (its studs on the
+high side, at +y) and the double slope's ridge runs along x."""
+TURNS = ((1, 0), (0, 1), (-1, 0), (0, -1))
+"""Quarter turns about the vertical as ``(cos, sin)``: a slope turned ``k`` falls towards -y, -x,
++y, +x for ``k`` = 0, 1, 2, 3."""
 
 
 class Model:
-    """A list of bricks ``(type, x, y, z, ori, colour)``; ``ori = 0``: the long side along y."""
+    """A list of bricks ``(type, x, y, z, ori, colour)``; ``ori = 0``: the long side along y; and
+    of other parts ``(kind, x, y, z, turn, colour, lift)`` (:data:`OTHER`; ``lift``: LDU above
+    the layer's floor, for plates stacked in one layer)."""
 
     def __init__(self, title: str, category: str, description: str) -> None:
         self.title, self.category, self.description = title, category, description
         self.bricks: list[tuple[str, int, int, int, int, int]] = []
+        self.others: list[tuple[str, int, int, int, int, int, int]] = []
         self.cells: set[tuple[int, int, int]] = set()
+        self.slots: set[tuple[int, int, int, int]] = set()  # the thirds of a cell plates take
 
     def b(self, t: str, x: int, y: int, z: int, ori: int = 0, colour: int = RED) -> None:
         sx, sy = SIZE[t] if ori == 0 else SIZE[t][::-1]
         cells = {(x + i, y + j, z) for i in range(sx) for j in range(sy)}
-        if cells & self.cells:
+        if cells & self.cells or cells & {c[:3] for c in self.slots}:
             raise ValueError(f"{self.title}: {t} at {(x, y, z)} overlaps a brick")
         self.cells |= cells
         self.bricks.append((t, x, y, z, ori, colour))
+
+    def p(self, kind: str, x: int, y: int, z: int, turn: int = 0, colour: int = RED, lift: int = 0) -> None:
+        """A part of :data:`OTHER` whose footprint's low corner is cell ``(x, y)`` in layer ``z``,
+        turned ``turn`` quarter turns, ``lift`` LDU (0, 8, 16) above the layer's floor."""
+        _, (x0, x1, z0, z1), h = OTHER[kind]
+        if lift % 8 or not 0 <= lift <= 24 - h:
+            raise ValueError(f"{self.title}: {kind} at {(x, y, z)}: lift {lift} must be 0, 8 or 16 and fit the layer")
+        nx, ny = (x1 - x0) // 20, (z1 - z0) // 20
+        sx, sy = (nx, ny) if turn % 2 == 0 else (ny, nx)
+        flat = {(x + i, y + j, z) for i in range(sx) for j in range(sy)}
+        slots = {(*c, s) for c in flat for s in range(lift // 8, (lift + h) // 8)}
+        if flat & self.cells or slots & self.slots:
+            raise ValueError(f"{self.title}: {kind} at {(x, y, z)} overlaps a brick or part")
+        if h == 24:
+            self.cells |= flat
+        self.slots |= slots
+        self.others.append((kind, x, y, z, turn % 4, colour, lift))
+
+    def other_line(self, kind: str, x: int, y: int, z: int, turn: int, colour: int, lift: int) -> str:
+        """The LDraw line of a part: turned about Y by ``TURNS[turn]``, moved onto its cells."""
+        part, (x0, x1, z0, z1), h = OTHER[kind]
+        c, s = TURNS[turn]
+        xs = [c * a + s * b for a in (x0, x1) for b in (z0, z1)]
+        zs = [-s * a + c * b for a in (x0, x1) for b in (z0, z1)]
+        tx, tz, ty = 20 * x - min(xs), 20 * y - min(zs), -24 * z - lift - h
+        return f"1 {colour} {tx} {ty} {tz} {c} 0 {s} 0 1 0 {-s} 0 {c} {part}.dat"
 
     def column(self, t: str, x: int, y: int, z0: int, z1: int, colour: int = RED, ori: int = 0) -> None:
         for z in range(z0, z1):
@@ -62,15 +109,20 @@ class Model:
     def ldraw(self) -> str:
         lines = [f"0 {self.title}", f"0 Name: {self.title.lower().replace(' ', '_')}.ldr",
                  "0 Author: AssemblyComplete test models (placed brick by brick)", "0 !LDRAW_ORG Unofficial_Model", ""]
-        z_prev = None
-        for t, x, y, z, ori, colour in sorted(self.bricks, key=lambda b: b[3]):
-            if z_prev is not None and z != z_prev:
-                lines.append("0 STEP")
-            z_prev = z
+        items = []
+        for i, (t, x, y, z, ori, colour) in enumerate(self.bricks):
             sx, sy = SIZE[t] if ori == 0 else SIZE[t][::-1]
             cx, cy = 20 * x + 10 * sx, 20 * y + 10 * sy
             rot = "0 0 1 0 1 0 -1 0 0" if ori == 0 and sx != sy else "1 0 0 0 1 0 0 0 1"
-            lines.append(f"1 {colour} {cx} {-24 * (z + 1)} {cy} {rot} {PARTS[t]}.dat")
+            items.append(((z, 0, i), f"1 {colour} {cx} {-24 * (z + 1)} {cy} {rot} {PARTS[t]}.dat"))
+        for i, o in enumerate(self.others):  # after the bricks of their layer, plates from the lowest
+            items.append(((o[3], 1 + o[6] // 8, i), self.other_line(*o)))
+        z_prev = None
+        for (z, _, _), line in sorted(items):
+            if z_prev is not None and z != z_prev:
+                lines.append("0 STEP")
+            z_prev = z
+            lines.append(line)
         lines.append("0 STEP")
         return "\n".join(lines) + "\n"
 
