@@ -184,16 +184,16 @@ def test_bad_input_is_refused():
 def test_mirror_evidence_on_foreign_models_and_their_label_free_cuts():
     """Real data: the foreign models (written brick by brick, not by the library's generators) and
     one seeded cut of each, every label-free way, not turned (the original stays in the cut's frame).
-    Measured: 17 of the 20 models are mirror symmetric (a plane over their whole extent, agreement
-    at least 0.97); of the cells the mirror evidence adds to the cuts, 631 of 975 lie inside the
-    original (0.65; top 0.65, side 0.60, oblique 0.69, chunk 0.62). The bounds leave a margin."""
+    Measured on the 43 models: 36 are mirror symmetric (a plane over their whole extent, agreement
+    at least 0.97); of the cells the mirror evidence adds to the cuts, 1355 of 2054 lie inside the
+    original (0.66; top 0.62, side 0.62, oblique 0.68, chunk 0.73). The bounds leave a margin."""
     from assemblycomplete.protocols.cuts import KINDS, cut
     from assemblycomplete.protocols.matching import foreign_models
 
     models = foreign_models()
     symmetric = [f for f, _, asm in models
                  if any(p.overlap == 1.0 and p.agreement >= 0.97 for p in mirror_planes(asm.occupancy))]
-    assert len(models) == 20 and len(symmetric) >= 16, symmetric
+    assert len(models) >= 40 and len(symmetric) >= 0.8 * len(models), symmetric
     added = inside = 0
     for k, kind in enumerate(KINDS):
         kind_added = kind_inside = 0
