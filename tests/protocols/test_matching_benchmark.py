@@ -2,6 +2,7 @@
 
 import importlib
 import json
+import shutil
 from collections import Counter
 
 import numpy as np
@@ -95,6 +96,37 @@ def test_the_foreign_folder_is_what_its_author_script_writes(monkeypatch):
         == [(n, m.category, len(m.bricks), len(m.others), m.description) for m, n in zip(author.MODELS, names)]
     used = {author.OTHER[o[0]][0] for m in author.MODELS for o in m.others}
     assert used and all((mb.FOREIGN_DIR / author.PARTS_DIR / "parts" / f"{p}.dat").is_file() for p in used)
+
+
+def test_the_author_script_writes_nothing_when_a_model_does_not_stand(monkeypatch, tmp_path, capsys):
+    """A model that does not stand (a 1x8 frond resting by one stud off its centre on another
+    frond, on a 1x1 trunk) or has a brick with no stud path down is named, and the folder is left
+    as it was; without them the script writes the models and the manifest."""
+    monkeypatch.syspath_prepend(str(mb.FOREIGN_DIR))
+    author = importlib.import_module("author")
+    shutil.copytree(mb.FOREIGN_DIR / author.PARTS_DIR, tmp_path / author.PARTS_DIR)
+    monkeypatch.setattr(author, "HERE", tmp_path)
+    good = author.Model("Small Stool", "stool", "four 1x1 legs under a 2x2")
+    for x, y in ((0, 0), (1, 0), (0, 1), (1, 1)):
+        good.column("1x1", x, y, 0, 3)
+    good.b("2x2", 0, 0, 3)
+    leaning = author.Model("Leaning Palm", "tree", "a 1x1 trunk, two crossed 1x8 fronds")
+    leaning.column("1x1", 3, 3, 0, 12)
+    leaning.b("1x8", 0, 3, 12, 1)
+    leaning.b("1x8", 3, 0, 13, 0)
+    floating = author.Model("Floating Brick", "tree", "a brick in the air beside a column")
+    floating.column("2x2", 0, 0, 0, 3)
+    floating.b("1x2", 4, 0, 2)
+    monkeypatch.setattr(author, "MODELS", [good, leaning, floating])
+    assert author.main([]) == 1
+    err = capsys.readouterr().err
+    assert "leaning_palm.ldr: does not stand" in err and "floating_brick.ldr: a brick has no stud path" in err
+    assert "small_stool.ldr" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [author.PARTS_DIR]  # nothing written
+    monkeypatch.setattr(author, "MODELS", [good])
+    assert author.main([]) == 0
+    assert json.loads((tmp_path / "manifest.json").read_text())["models"][0]["file"] == "small_stool.ldr"
+    assert (tmp_path / "small_stool.ldr").read_text() == good.ldraw()
 
 
 def test_foreign_models_name_a_bad_parts_library(tmp_path):
