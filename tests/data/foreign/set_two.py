@@ -133,8 +133,8 @@ def _(m: Model) -> None:
             m.p("slope4x2", x, y7, 7, turn, GREY)
 
 
-@model("Town House", "house", "a narrow four-storey house of one-thick walls, a door and a window in each "
-       "wall of every storey, a flat roof and a 1x1 chimney")
+@model("Town House", "house", "a narrow four-storey house of one-thick walls: a front door, two-wide windows "
+       "front and back on every storey (only at the back on the ground floor), a flat roof, a 1x1 chimney")
 def _(m: Model) -> None:
     w, d = 6, 5
     for z in range(16):
@@ -234,7 +234,7 @@ def _(m: Model) -> None:
 
 
 @model("Open Cube Shelf", "bookshelf", "a wide low shelf two deep with no back: 1x2 uprights between "
-       "shelves of two crossed layers, four open compartments a row")
+       "shelves of two crossed layers, three open compartments a row")
 def _(m: Model) -> None:
     for z0 in (0, 5):
         if z0 == 0:
