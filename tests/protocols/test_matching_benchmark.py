@@ -1,9 +1,14 @@
 """The matching benchmark's queries: label-free cuts, families left out, the foreign models."""
 
+import importlib
 import json
+import shutil
+from collections import Counter
 
 import numpy as np
 import pytest
+from assemblycomplete.core.errors import FormatError, SettingError
+from assemblycomplete.geometry.stability import analyze
 from assemblycomplete.library import CATEGORIES, generate, load_library
 from assemblycomplete.library.legolize import grounded
 
@@ -49,19 +54,94 @@ def test_families_leave_out_every_sibling(library):
 
 
 def test_foreign_models_are_separate_valid_and_in_library_categories():
+    """The foreign set: at least 40 plain LDraw models, every library category with at least two;
+    each loads (with no parts library but the set's own subset: the tests see no other) into the
+    bricks and other parts its manifest row counts, fits the 48^3 workspace, has a stud path from
+    every brick to the baseplate and stands by the one-shot stability analysis; at least four use
+    plates, tiles or slopes, each filling cells."""
     models = mb.foreign_models()
-    assert len(models) >= 12
     manifest = json.loads((mb.FOREIGN_DIR / "manifest.json").read_text())
-    assert len(manifest["models"]) == len(models)
-    for file, category, asm in models:
-        assert category in CATEGORIES, file
+    rows = manifest["models"]
+    assert len(models) == len(rows) >= 40
+    per_category = Counter(c for _, c, _ in models)
+    assert set(per_category) == set(CATEGORIES) and min(per_category.values()) >= 2, per_category
+    for row, (file, category, asm) in zip(rows, models):
+        assert (file, category) == (row["file"], row["category"]) and category in CATEGORIES
+        assert (len(asm), len(asm.fixed)) == (row["bricks"], row["other_parts"]), file
+        assert tuple(asm.grid_size) == (48, 48, 48) and all(f.cells for f in asm.fixed), file
         assert grounded(asm).all(), file
         assert "generator" not in asm.metadata  # not made by the library's generators
         text = (mb.FOREIGN_DIR / file).read_text()
         assert "!ASSEMBLYCOMPLETE" not in text and text.startswith("0 ")  # plain LDraw
-    assert len({c for _, c, _ in models}) >= 12
+        res = analyze(asm)
+        assert res.stable, (file, res.collapsing)
+    assert sum(bool(asm.fixed) for _, _, asm in models) >= 4
     qs = mb.foreign_queries()
     assert len(qs) == len(KINDS) * len(models) and all(q.exclude == () for q in qs)
+
+
+def test_the_foreign_folder_is_what_its_author_script_writes(monkeypatch):
+    """``tests/data/foreign/author.py`` regenerates the folder: its models' LDraw texts are the
+    committed files byte for byte, its manifest rows the committed manifest, no other model file
+    lies there, and the parts subset holds every part the models place."""
+    monkeypatch.syspath_prepend(str(mb.FOREIGN_DIR))
+    author = importlib.import_module("author")
+    names = [author.file_name(m) for m in author.MODELS]
+    assert sorted(names) == sorted(p.name for p in mb.FOREIGN_DIR.glob("*.ldr"))
+    for m, name in zip(author.MODELS, names):
+        assert (mb.FOREIGN_DIR / name).read_text(encoding="utf-8") == m.ldraw(), name
+    manifest = json.loads((mb.FOREIGN_DIR / "manifest.json").read_text())
+    assert manifest["parts_library"] == author.PARTS_DIR
+    assert [(r["file"], r["category"], r["bricks"], r["other_parts"], r["description"]) for r in manifest["models"]] \
+        == [(n, m.category, len(m.bricks), len(m.others), m.description) for m, n in zip(author.MODELS, names)]
+    used = {author.OTHER[o[0]][0] for m in author.MODELS for o in m.others}
+    assert used and all((mb.FOREIGN_DIR / author.PARTS_DIR / "parts" / f"{p}.dat").is_file() for p in used)
+
+
+def test_the_author_script_writes_nothing_when_a_model_does_not_stand(monkeypatch, tmp_path, capsys):
+    """A model that does not stand (a 1x8 frond resting by one stud off its centre on another
+    frond, on a 1x1 trunk) or has a brick with no stud path down is named, and the folder is left
+    as it was; without them the script writes the models and the manifest."""
+    monkeypatch.syspath_prepend(str(mb.FOREIGN_DIR))
+    author = importlib.import_module("author")
+    shutil.copytree(mb.FOREIGN_DIR / author.PARTS_DIR, tmp_path / author.PARTS_DIR)
+    monkeypatch.setattr(author, "HERE", tmp_path)
+    good = author.Model("Small Stool", "stool", "four 1x1 legs under a 2x2")
+    for x, y in ((0, 0), (1, 0), (0, 1), (1, 1)):
+        good.column("1x1", x, y, 0, 3)
+    good.b("2x2", 0, 0, 3)
+    leaning = author.Model("Leaning Palm", "tree", "a 1x1 trunk, two crossed 1x8 fronds")
+    leaning.column("1x1", 3, 3, 0, 12)
+    leaning.b("1x8", 0, 3, 12, 1)
+    leaning.b("1x8", 3, 0, 13, 0)
+    floating = author.Model("Floating Brick", "tree", "a brick in the air beside a column")
+    floating.column("2x2", 0, 0, 0, 3)
+    floating.b("1x2", 4, 0, 2)
+    monkeypatch.setattr(author, "MODELS", [good, leaning, floating])
+    assert author.main([]) == 1
+    err = capsys.readouterr().err
+    assert "leaning_palm.ldr: does not stand" in err and "floating_brick.ldr: a brick has no stud path" in err
+    assert "small_stool.ldr" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == [author.PARTS_DIR]  # nothing written
+    monkeypatch.setattr(author, "MODELS", [good])
+    assert author.main([]) == 0
+    assert json.loads((tmp_path / "manifest.json").read_text())["models"][0]["file"] == "small_stool.ldr"
+    assert (tmp_path / "small_stool.ldr").read_text() == good.ldraw()
+
+
+def test_foreign_models_name_a_bad_parts_library(tmp_path):
+    """A manifest whose ``parts_library`` is not a folder name is an error naming the manifest;
+    one naming a folder that is not a parts library fails on the first model that needs it."""
+    src = mb.FOREIGN_DIR / "manifest.json"
+    rows = json.loads(src.read_text())["models"]
+    row = next(r for r in rows if r["other_parts"])
+    (tmp_path / row["file"]).write_text((mb.FOREIGN_DIR / row["file"]).read_text())
+    (tmp_path / "manifest.json").write_text(json.dumps({"version": 1, "parts_library": 3, "models": [row]}))
+    with pytest.raises(FormatError, match=r"manifest\.json.*parts_library.*folder name"):
+        mb.foreign_models(tmp_path)
+    (tmp_path / "manifest.json").write_text(json.dumps({"version": 1, "parts_library": "none", "models": [row]}))
+    with pytest.raises(SettingError, match="none.*not an LDraw parts library"):
+        mb.foreign_models(tmp_path)
 
 
 def test_run_reports_top1_and_top3(library):
