@@ -28,6 +28,7 @@ aligner:
 
 matcher:
   aligner: ${aligner}
+  recognizer: default     # the committed learned recognizer, fused with the registration scores (null: the registration scores alone); docs/inference.md, "The recognizer"
 
 # The main job (assemblycomplete complete / experiments/complete.py): what to complete and where
 # the outputs go. The target is the best library match unless `target` or `reference` says otherwise.

@@ -4,7 +4,7 @@
 # Every query of the matching benchmark (family_out, cuts, foreign; its seeds), written with its
 # complete original in the query's frame into the job folder, completed end to end by the
 # default pipeline (greedy agent, lazy stability mode, the best library match with the query's
-# family left out) once per option below, and judged against the original (IoU and S_com before
+# family left out, the recognizer that never saw that family) once per option below, and judged against the original (IoU and S_com before
 # and after). Each job is a shard of the queries and runs every option in turn, so that the
 # option after the first reads the query's match back from the sweep's match cache at once
 # (jobs split by option would wait on each other's matches, and pay the job's set-up once per
@@ -28,9 +28,10 @@ complete:
   match_cache: ${hydra:sweep.dir}/match_cache    # each query is matched once, whatever the option
   progress: false
   log: false
-  time_limit: 60                                 # seconds per completion (match + set-up + episode); a completion stopped there keeps what it built (timed out)
+  time_limit: 10                                 # seconds per completion (match + set-up + episode); a completion stopped there keeps what it built (timed out); docs/evaluation.md, "Where the time goes"
 
 completion_truth:
+  recognizer_folds: results/checkpoints/recognizer_folds   # a query cut from a library object is recognised by the k-fold model that never saw its family
   options:                                       # beside `default` (the pipeline's defaults: fitted, the mirror first, else the hypotheses' agreement, the evidence only)
     library: {complete.target_source: library, complete.evidence: [], complete.beyond_evidence: true}
     fitted: {complete.target_source: fitted, complete.evidence: [], complete.beyond_evidence: true}

@@ -26,6 +26,9 @@ complete:
   log: false
   time_limit: 60                                 # seconds per completion (match + set-up + episode + repair)
 
+repair_bench:
+  recognizer_folds: results/checkpoints/recognizer_folds   # a query cut from a library object is recognised by the k-fold model that never saw its family
+
 table:
   name: repair
   out: results/tables/repair

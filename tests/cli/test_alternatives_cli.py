@@ -94,7 +94,7 @@ def _complete(capsys, *args, overrides=()):
     excluded = [o.name for o in load_library() if o.name not in KEEP]
     code = main(["complete", str(find(CASE).path), "--stability", "off", "--no-log", "--target-source", "library",
                  "--jobs", "1", *map(str, args), "--", "complete.evidence=[]",
-                 "complete.exclude=[" + ",".join(excluded) + "]", *overrides])
+                 "complete.exclude=[" + ",".join(excluded) + "]", "matcher.recognizer=null", *overrides])
     out, err = capsys.readouterr()
     return code, out, err
 

@@ -24,8 +24,21 @@ def test_match_with_a_missing_or_damaged_checkpoint_names_it(tmp_path, capsys, c
 
 
 def test_fusion_needs_the_recognizer(capsys):
-    assert main(["match", str(QUERY), "--fusion", "mix"]) == 2
-    assert "error: --fusion needs --recognizer" in capsys.readouterr().err
+    assert main(["match", str(QUERY), "--fusion", "mix", "--no-recognizer"]) == 2
+    assert "error: --fusion needs the recognizer" in capsys.readouterr().err
+
+
+def test_the_recognizer_is_the_default_and_off_where_it_does_not_apply():
+    from assemblycomplete.cli.main import build_parser
+    from assemblycomplete.cli.match import overrides_of
+
+    parser = build_parser()
+    plain = overrides_of(parser.parse_args(["match", str(QUERY)]))
+    assert not any(o.startswith("matcher.recognizer") for o in plain)  # the config's default: the committed one
+    for flags in (["--no-recognizer"], ["--chain", "paper"], ["--library", "lib"]):
+        assert "matcher.recognizer=null" in overrides_of(parser.parse_args(["match", str(QUERY), *flags])), flags
+    assert "matcher.recognizer='default'" in overrides_of(parser.parse_args(["match", str(QUERY), "--recognizer",
+                                                                             "--chain", "paper"]))
 
 
 def test_train_recognizer_refuses_a_fold_beyond_the_folds(tmp_path, capsys):

@@ -40,11 +40,13 @@ def test_the_preset_is_the_default_pipeline_sharded():
     assert cb._target_ == "assemblycomplete.protocols.collect.CollectCallback" and cb.name == "completion_truth"
     assert get_table("completion_truth").figures is not None and cb.figures == "results/figures"
     assert OmegaConf.to_container(cfg.complete)["match_cache"] == "${hydra:sweep.dir}/match_cache"
-    assert cfg.complete.jobs == 1 and cfg.complete.time_limit == 60 and cfg.complete.reference is None
+    assert cfg.complete.jobs == 1 and cfg.complete.time_limit == 10 and cfg.complete.reference is None
     assert type(instantiate(cfg.agent)).__name__ == "GreedyAgent"
     assert EnvConfig.from_any(OmegaConf.to_container(cfg.env, resolve=True)).stability == "lazy"
     assert not cfg.library.include_incomplete  # matched against the complete objects, as `complete` does
     assert cfg.completion_truth.option is None and "default" in job_options(cfg)
+    assert cfg.matcher.recognizer == "default"  # the default matcher, answered by the k-fold models:
+    assert cfg.completion_truth.recognizer_folds == "results/checkpoints/recognizer_folds"
     parser = OverridesParser.create()
     params = cfg.hydra.sweeper.params
     shards = parser.parse_override(f"completion_truth.shard={params['completion_truth.shard']}")

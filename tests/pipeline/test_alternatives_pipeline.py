@@ -18,7 +18,7 @@ def _cfg(*extra: str):
     excluded = [o.name for o in load_library() if o.name not in KEEP]
     return compose(["experiment=complete", f"complete.input='{find(CASE).path}'", "env.stability=off",
                     "complete.log=false", "complete.jobs=1", "complete.target_source=library", "complete.evidence=[]",
-                    "complete.exclude=[" + ",".join(excluded) + "]", *extra])
+                    "complete.exclude=[" + ",".join(excluded) + "]", "matcher.recognizer=null", *extra])
 
 
 def test_the_cache_keeps_the_alternatives_and_an_older_record_is_matched_again(tmp_path):

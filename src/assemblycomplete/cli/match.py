@@ -76,11 +76,17 @@ def register(subparsers) -> None:
         help="library objects aligned side by side: threads for a shortlist, worker processes for a full search "
              "(default: the CPU count, at most 8; more than the CPUs available is reduced to them, with a warning)",
     )
-    p.add_argument(
+    rec = p.add_mutually_exclusive_group()
+    rec.add_argument(
         "--recognizer", metavar="CKPT", nargs="?", const="default", default=None,
-        help="fuse the learned recognizer's category posterior with the registration scores and shortlist by its "
-             "embedding (CKPT: a checkpoint; without it the committed one); --json then reports the best category's "
-             "probability and the checkpoint's sha256",
+        help="the learned recognizer whose category posterior is fused with the registration scores and whose "
+             "embedding gives the shortlist (CKPT: a checkpoint; without it, and by default, the committed one); "
+             "--json reports the best category's probability and the checkpoint's sha256",
+    )
+    rec.add_argument(
+        "--no-recognizer", action="store_true",
+        help="the registration scores alone (the geometric matcher; also the default with --chain paper or "
+             "--library DIR, whose categories the recognizer was not trained on)",
     )
     p.add_argument("--fusion", choices=FUSIONS, default=None,
                    help=f"how --recognizer combines the posterior with the scores (default {FUSIONS[0]})")
@@ -160,8 +166,11 @@ def overrides_of(args: argparse.Namespace) -> list[str]:
         from assemblycomplete.pipeline.hydra_config import quote
 
         ov.append(f"matcher.recognizer={quote(args.recognizer)}")
-    elif args.fusion is not None:
-        raise CliError("--fusion needs --recognizer")
+    elif args.no_recognizer or args.chain == "paper" or args.library is not None:
+        if args.fusion is not None:
+            raise CliError("--fusion needs the recognizer (--recognizer; off with --no-recognizer, --chain paper "
+                           "or --library)")
+        ov.append("matcher.recognizer=null")
     if args.fusion is not None:
         ov.append(f"matcher.fusion={args.fusion}")
     return ov

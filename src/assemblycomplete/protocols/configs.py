@@ -72,7 +72,7 @@ def repair_bench_node() -> dict[str, Any]:
     from .repair_queries import REPAIR_SETS, repair_queries
 
     return {"query_sets": list(REPAIR_SETS), **defaults_of(repair_queries, ("prefix_every", "prefix_draws")),
-            **defaults_of(run_shard, ("shard", "shards"))}
+            **defaults_of(run_shard, ("shard", "shards", "recognizer_folds"))}
 
 
 def register_configs() -> None:

@@ -91,7 +91,7 @@ def evaluate(qs: Sequence[Query], library: Sequence, checkpoint: str | None = No
     from assemblycomplete.pipeline.hydra_config import compose
 
     complete = [o for o in library if getattr(o, "kind", "complete") == "complete"]
-    geo_m = instantiate(compose([]).matcher)
+    geo_m = instantiate(compose(["matcher.recognizer=null"]).matcher)
     fused_m = instantiate(compose([]).matcher)
     fused_m.recognizer = Recognizer(checkpoint)
     for m in (geo_m, fused_m):

@@ -24,6 +24,7 @@ from omegaconf import DictConfig
 
 from .completion_truth import TruthQuery, write_query
 from .completion_truth_job import check_query_sets, check_shard, complete_query
+from .recognizer_folds import fold_recognizers
 from .repair_queries import REPAIR_SETS, repair_queries
 
 log = logging.getLogger(__name__)
@@ -40,6 +41,7 @@ QUERY_FIELDS: dict[str, str] = {
     "collapsing_input": "bricks of the query that collapse (one-shot analysis)",
     "truth_initial_iou": "voxel IoU of the query with its original",
     "truth_initial_s_com": "S_com(query, original)",
+    "recognizer_fold": "the k-fold recognizer that answered the query (repair_bench.recognizer_folds; None: the matcher's own)",
 }
 """The fields of a row about the query itself."""
 RUN_FIELDS: dict[str, str] = {
@@ -88,6 +90,7 @@ def query_row(tq: TruthQuery, runs: Mapping[str, dict[str, Any]]) -> dict[str, A
             row[f"{name}_{k}"] = _count(r.get(k)) if k == "collapsing" else r.get(k)
         if r.get("stable") is None:  # (not analysed in the time limit: nothing is known to collapse or not)
             row[f"{name}_collapsing"] = None
+        row["recognizer_fold"] = r.get("recognizer_fold")
         if r.get("error") is None:
             row.update(collapsing_input=_count(r.get("input_collapsing")),
                        truth_initial_iou=r.get("truth_initial_iou"), truth_initial_s_com=r.get("truth_initial_s_com"))
@@ -119,9 +122,11 @@ def _positive(node, key: str) -> int:
 
 
 def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: int = 1,
-              job_overrides=(), progress=None) -> dict[str, dict[str, Any]]:
+              job_overrides=(), progress=None, recognizer_folds: str | None = None) -> dict[str, dict[str, Any]]:
     """Complete the queries ``shard::shards`` with repair off and on, writing the files into
-    ``out_dir``; the rows by query name, in query order."""
+    ``out_dir``; the rows by query name, in query order. With ``repair_bench.recognizer_folds``
+    (``recognizer_folds`` names the key's default), a query cut from a library object is matched
+    with the k-fold recognizer that never saw its family (:mod:`.recognizer_folds`)."""
     from assemblycomplete.pipeline.budget import forget_analyses
     from assemblycomplete.pipeline.complete_config import instantiate
     from assemblycomplete.pipeline.stages import forget_episodes
@@ -132,6 +137,7 @@ def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: i
     every, draws = _positive(rb, "prefix_every"), _positive(rb, "prefix_draws")
     out_dir = Path(out_dir)
     library = list(instantiate(cfg.library, "library", include_incomplete=True))
+    folds = fold_recognizers(cfg, library, "repair_bench")
     rows: dict[str, dict[str, Any]] = {}
     for tq in repair_queries(library, sets, seed=int(cfg.seed), rule=str(cfg.env.stability_rule),
                              prefix_every=every, prefix_draws=draws, shard=shard, shards=shards):
@@ -142,7 +148,7 @@ def run_shard(cfg: DictConfig, out_dir: str | Path, *, shard: int = 0, shards: i
             # analysis read back from the other: docs/completion.md, "Work done once per process")
             forget_episodes()
             forget_analyses()
-            runs[name] = complete_query(cfg, tq, files, name, ov, out_dir, job_overrides)
+            runs[name] = complete_query(cfg, tq, files, name, ov, out_dir, job_overrides, folds)
         rows[tq.query.name] = row = query_row(tq, runs)
         if progress is not None:
             progress(row)
