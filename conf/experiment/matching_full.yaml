@@ -12,6 +12,7 @@ matcher:
 
 table:
   out: null
+  figures: null
   command: .venv/bin/python experiments/match_accuracy.py experiment=matching_full
 
 hydra:
@@ -20,5 +21,6 @@ hydra:
   sweeper:
     params:
       matcher.ranking: blend
+      matcher.recognizer: "null"
       matching.shards: "2"
       matching.shard: 0,1

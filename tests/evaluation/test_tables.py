@@ -92,19 +92,19 @@ def _median_seconds(md: str) -> dict[str, float]:
 
 def test_matching_matches_the_committed_table(tmp_path):
     """The committed per-query csv, put back into jobs, gives the committed matching.md above the footer."""
+    from assemblycomplete.evaluation.tables.matching import run_label
+
     committed = (TABLES_DIR / "matching.md").read_text()
     frame = pd.read_csv(TABLES_DIR / "matching.csv", keep_default_na=False, na_values=[""])
-    assert {"family_out", "cuts", "foreign"} <= set(frame["variant"])
-    assert {"blend", "partial", "s_com"} <= set(frame["ranked_by"])
+    assert {"family_out", "cuts", "foreign"} <= set(frame["query_set"])
+    assert {"blend", "partial", "recognizer"} <= set(frame["ranked_by"]) and set(frame["matcher"]) == {"fused", "geometric"}
     seconds = _median_seconds(committed)
     rows = json.loads(frame.to_json(orient="records"))
-    label = {"blend": "blend", "partial": "partial S_com", "s_com": "S_com"}
     for r in rows:
-        run = label[r["ranked_by"]] + ", " + (f"shortlist {r['shortlist']}" if r["shortlist"] else "full search")
-        r["seconds"] = seconds[run]  # every query at its run's median: the medians stay
-    # as the sweep wrote them: a blend job's rows under both of its rankings, an s_com job's
-    _job(tmp_path, 0, per_query=[r for r in rows if r["ranked_by"] != "s_com"])
-    _job(tmp_path, 1, per_query=[r for r in rows if r["ranked_by"] == "s_com"])
+        r["seconds"] = seconds[run_label(r["matcher"], r["ranked_by"], r["shortlist"])]  # each at its run's median
+    # as the sweep wrote them: a fused job's rows under its rankings and its recognizer's, a geometric job's
+    _job(tmp_path, 0, per_query=[r for r in rows if r["matcher"] == "fused"])
+    _job(tmp_path, 1, per_query=[r for r in rows if r["matcher"] == "geometric"])
     write_table(get_table("matching"), tmp_path, tmp_path / "m",
                 command=".venv/bin/python experiments/match_accuracy.py experiment=matching", revision="r")
     md = (tmp_path / "m.md").read_text()
@@ -149,18 +149,48 @@ def test_matching_variants_rankings_targets_and_duplicates(tmp_path):
                                  _mrow("bed_1_incomplete", "family_out", "bed", "s_com", "bed"),
                                  _mrow("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
     md = write_table(TABLES["matching"], tmp_path, tmp_path / "m", command="cmd", revision="x").markdown
-    assert "partial S_com, shortlist 8: top-1 | top-3" in md
+    assert "geometric: partial S_com, shortlist 8: top-1 | top-3" in md  # rows that name no matcher: geometric
     assert "| family out (library variants, whole family left out) | 2 | **50.0 % (1)** | 100.0 % (2) |" in md
-    assert "family_out, partial S_com, shortlist 8: top-1 50.0 % against the target 85 %: missed by 35.0 points." in md
-    assert "foreign, partial S_com, shortlist 8: top-1 100.0 % against the target 75 %: met." in md
+    assert ("family_out, geometric: partial S_com, shortlist 8: top-1 50.0 % against the target 85 %: "
+            "missed by 35.0 points.") in md
+    assert "foreign, geometric: partial S_com, shortlist 8: top-1 100.0 % against the target 75 %: met." in md
     assert "| family_out | bed_1_incomplete | top 30% | sofa_9 (sofa) | 0.800 | 2 |" in md
-    assert "| S_com, shortlist 8 | 8 | 180 | 66.7 % (2) | 2.50 |" in md
+    assert "| geometric: S_com, shortlist 8 | 8 | 180 | 66.7 % (2) | 2.50 |" in md
     assert "seconds" not in (tmp_path / "m.csv").read_text().splitlines()[0]
     # a shard collected twice counts once
     _job(tmp_path, 2, per_query=[_mrow("lamp.ldr/top", "foreign", "lamp", "s_com", "tree", coarse=12)])
     md = write_table(TABLES["matching"], tmp_path, tmp_path / "m2", command="cmd", revision="x").markdown
     assert "| foreign models, cut the label-free ways | 1 |" in md
     assert matching_markdown  # the markdown builder is importable on its own
+
+
+def test_matching_fused_recognizer_calibration_and_figures(tmp_path):
+    """A fused job's rows (and its recognizer's alone) beside a geometric job's: the default
+    matcher first, the recognizer's calibration, the k-fold note, and both figures."""
+    def fused(query, cat, best_cat, p, ranked_by="blend"):
+        row = _mrow(query, "cuts", cat, ranked_by, best_cat)
+        row.update(matcher="fused", fusion="product", probability=p, recognizer_category=best_cat,
+                   recognizer_sha256="ab" * 32, recognizer_fold="folds/fold1.pt")
+        if ranked_by == "recognizer":
+            row.update(best=None, s_com=None, coarse_rank_of_category=None)
+        return row
+
+    _job(tmp_path, 0, per_query=[fused("chair_1/top", "chair", "chair", 0.95), fused("bed_1/side", "bed", "sofa", 0.45),
+                                 fused("chair_1/top", "chair", "chair", 0.95, "recognizer"),
+                                 fused("bed_1/side", "bed", "bed", 0.45, "recognizer")])
+    _job(tmp_path, 1, per_query=[_mrow("chair_1/top", "cuts", "chair", "blend", "stool"),
+                                 _mrow("bed_1/side", "cuts", "bed", "blend", "bed")])
+    out = write_table(TABLES["matching"], tmp_path, tmp_path / "m", command="cmd", revision="x",
+                      figures_dir=tmp_path / "fig")
+    md = out.markdown
+    head = next(line for line in md.splitlines() if line.startswith("| Variant |"))
+    assert head.index("fused: blend, shortlist 8") < head.index("recognizer alone") < head.index("geometric: blend")
+    assert "| label-free cuts of library objects (family left out) | 2 | **50.0 % (1)** | 50.0 % (1) | **100.0 % (2)**" in md
+    assert "cuts, fused: blend, shortlist 8: top-1 50.0 % against the target 75 %: missed by 25.0 points." in md
+    assert "expected calibration error **0.300** (target 0.05)" in md  # bins 0.4: |0.45 - 1|, 0.9: |0.95 - 1|
+    assert "Recognised by the k-fold model that never saw their family: 2 queries (cuts 2)" in md
+    assert {p.name for p in out.paths if p.suffix == ".png"} == {"matching_confusion.png", "matching_reliability.png"}
+    assert "probabilities" not in (tmp_path / "m.csv").read_text().splitlines()[0]
 
 
 def test_generic_blocks_and_a_new_table(tmp_path):

@@ -96,10 +96,11 @@ def test_method_presets(method, scaling, registration):
 def test_matching_presets():
     cfg = _compose(["experiment=matching"], hydra=True)
     assert list(cfg.matching.query_sets) == ["family_out", "cuts", "foreign"]
-    assert cfg.hydra.sweeper.params["matcher.ranking"].split(",") == ["blend", "s_com"]
+    assert cfg.hydra.sweeper.params["matcher.recognizer"].split(",") == ["default", "null"]  # fused, geometric
+    assert cfg.matching.recognizer_folds == "results/checkpoints/recognizer_folds" and cfg.table.figures
     assert instantiate(cfg.matcher).shortlist == 8
     full = _compose(["experiment=matching_full"], hydra=True)
-    assert instantiate(full.matcher).shortlist == 0
+    assert instantiate(full.matcher).shortlist == 0 and full.hydra.sweeper.params["matcher.recognizer"] == "null"
 
 
 def test_groups_swap_independently():

@@ -59,6 +59,7 @@ def _cfg(folder, recognizer="default"):
 def test_bad_settings_are_refused_naming_the_key(library, tmp_path):
     assert fold_recognizers(_cfg(None), library, "completion_truth") is None
     assert fold_matchers(_cfg(None), library) is None
+    assert fold_matchers(_cfg(FOLDS, recognizer=None), library) is None  # the geometric jobs of the preset's sweep
     with pytest.raises(SettingError, match="the matcher has none") as e:
         fold_recognizers(_cfg(FOLDS, recognizer=None), library, "completion_truth")
     assert KEY in str(e.value)

@@ -202,27 +202,30 @@ def rankings_of(matcher) -> tuple[str, ...]:
 def run(matcher, library: Sequence[Any], qs: Sequence[Query], *, shard: int = 0, shards: int = 1,
         recognizer_folds: str | None = None, matcher_for: Callable[[Query], Any] | None = None) -> list[dict[str, Any]]:
     """Match queries ``shard::shards`` against the complete objects of ``library``; one row per query
-    and ranking (:func:`rankings_of`). ``matcher_for(q)``: the matcher of query ``q`` where it is
-    not ``matcher`` (the k-fold recognizers: ``matching.recognizer_folds``, which
-    ``recognizer_folds`` names the default of; :mod:`.recognizer_folds`), else None."""
+    and ranking (:func:`rankings_of`), and with a recognizer in the matcher one more under its
+    posterior alone (``ranked_by: recognizer``). ``matcher_for(q)``: ``(matcher, its checkpoint's
+    label)`` of query ``q`` where it is not ``matcher`` (the k-fold recognizers:
+    ``matching.recognizer_folds``, which ``recognizer_folds`` names the default of;
+    :mod:`.recognizer_folds`), else None; the label goes into the rows as ``recognizer_fold``."""
     complete = [o for o in library if getattr(o, "kind", "complete") == "complete"]
     rows = []
     for i, q in enumerate(qs):
         if i % shards != shard:
             continue
         t0 = time.perf_counter()
-        own = matcher_for(q) if matcher_for is not None else None
+        own, fold = (matcher_for(q) if matcher_for is not None else None) or (None, None)
         matched = (own or matcher).match(q.assembly, complete, exclude=q.exclude)
         seconds = time.perf_counter() - t0
         for ranking in rankings_of(matcher):
-            rows.append(_row(q, matched.reranked(ranking), matcher.shortlist, seconds))
+            rows.append(_row(q, matched.reranked(ranking), matcher.shortlist, seconds, fold))
+        if matched.recognition is not None:
+            rows.append(_recognizer_row(q, matched, matcher.shortlist, seconds, fold))
     return rows
 
 
-def _row(q: Query, res, shortlist: int, seconds: float) -> dict[str, Any]:
-    """One query's row under one ranking."""
-    cats = [a.category for a in res.ranking]
-    coarse = [c.category for c in res.candidates]
+def _base(q: Query, res, shortlist: int, seconds: float, fold: str | None) -> dict[str, Any]:
+    """The fields of a query's rows that do not depend on the ranking."""
+    rec = res.recognition
     return {
         "query": q.name,
         "query_set": q.query_set,
@@ -231,8 +234,27 @@ def _row(q: Query, res, shortlist: int, seconds: float) -> dict[str, Any]:
         "how": q.how,
         "excluded": len(q.exclude),
         "voxels": int(q.assembly.occupancy.sum()),
-        "ranked_by": res.ranked_by,
+        "matcher": "geometric" if rec is None else "fused",
+        "fusion": None if rec is None else res.fusion,
+        "probability": None if rec is None else rec.confidence,
+        "recognizer_category": None if rec is None else rec.best,
+        "recognizer_sha256": None if rec is None else rec.digest,
+        "recognizer_fold": fold,
         "shortlist": shortlist,
+        "registered": res.registered,
+        "candidates": res.library_size,
+        "seconds": seconds,
+    }
+
+
+def _row(q: Query, res, shortlist: int, seconds: float, fold: str | None = None) -> dict[str, Any]:
+    """One query's row under one ranking (of the registered objects; fused with the recognizer's
+    posterior where the matcher has one)."""
+    cats = [a.category for a in res.ranking]
+    coarse = [c.category for c in res.candidates]
+    return {
+        **_base(q, res, shortlist, seconds, fold),
+        "ranked_by": res.ranked_by,
         "best": res.best.name,
         "best_category": res.best.category,
         "score": res.best.score(res.ranked_by),
@@ -241,10 +263,27 @@ def _row(q: Query, res, shortlist: int, seconds: float) -> dict[str, Any]:
         "top3": q.category in cats[:3],
         "rank_of_category": cats.index(q.category) + 1 if q.category in cats else None,
         "coarse_rank_of_category": coarse.index(q.category) + 1 if q.category in coarse else None,
-        "registered": res.registered,
-        "candidates": res.library_size,
-        "seconds": seconds,
         # every score behind the ranking (for analyses of other rankings; not in the table's csv)
         "registered_scores": [[a.name, a.category, a.s_com, a.s_com_partial, len(a.kept or [])] for a in res.ranking],
         "coarse_scores": [[c.name, c.category, c.coarse] for c in res.candidates],
+    }
+
+
+def _recognizer_row(q: Query, res, shortlist: int, seconds: float, fold: str | None) -> dict[str, Any]:
+    """One query's row under the recognizer's posterior alone (``ranked_by: recognizer``: its
+    categories, most probable first; no registration decides it)."""
+    rec = res.recognition
+    cats = [c for c, _ in rec.ranked()]
+    return {
+        **_base(q, res, shortlist, seconds, fold),
+        "ranked_by": "recognizer",
+        "best": None,
+        "best_category": cats[0],
+        "score": rec.confidence,
+        "s_com": None,
+        "correct": cats[0] == q.category,
+        "top3": q.category in cats[:3],
+        "rank_of_category": cats.index(q.category) + 1 if q.category in cats else None,
+        "coarse_rank_of_category": None,
+        "probabilities": dict(rec.probabilities),
     }

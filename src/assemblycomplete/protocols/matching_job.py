@@ -15,24 +15,29 @@ from .recognizer_folds import fold_recognizers
 __all__ = ["fold_matchers", "matching_job"]
 
 
-def fold_matchers(cfg, library: Sequence[Any]) -> Callable[[Query], Any] | None:
+def fold_matchers(cfg, library: Sequence[Any]) -> Callable[[Query], tuple[Any, str] | None] | None:
     """With ``matching.recognizer_folds``: ``matcher_for(q)`` of :func:`run`, ``cfg.matcher`` with the
     k-fold model that never saw ``q``'s family as its recognizer (one matcher per model, made when
-    first needed), None for a query not cut from the library; else None."""
+    first needed) and that model's path under the folder as configured, None for a query not cut
+    from the library; else (or when ``cfg.matcher`` has no recognizer: the geometric jobs of a
+    sweep over ``matcher.recognizer``) None."""
     from hydra.utils import instantiate
 
+    if not (cfg.get("matcher") or {}).get("recognizer"):
+        # the geometric jobs of a sweep over matcher.recognizer (the preset's): no recognizer to swap
+        return None
     folds = fold_recognizers(cfg, library, "matching")
     if folds is None:
         return None
     made: dict[str, Any] = {}
 
-    def matcher_for(q: Query) -> Any:
+    def matcher_for(q: Query) -> tuple[Any, str] | None:
         path = folds.checkpoint(q.source)
         if path is None:
             return None
         if str(path) not in made:
             made[str(path)] = instantiate(cfg.matcher, recognizer=str(path))
-        return made[str(path)]
+        return made[str(path)], folds.label(path)
 
     return matcher_for
 
@@ -57,7 +62,7 @@ def matching_job(cfg) -> dict[str, Any]:
     for query_set in cfg.matching.query_sets:
         qs = queries(query_set, library, seed=cfg.seed)
         rows += run(matcher, library, qs, shard=cfg.matching.shard, shards=cfg.matching.shards, matcher_for=matcher_for)
-    own = [r for r in rows if r["ranked_by"] == matcher.ranking]  # rows also come under the ranking sharing its alignments
+    own = [r for r in rows if r["ranked_by"] == matcher.ranking]  # rows also come under the ranking sharing its alignments (and the recognizer's)
     acc = sum(r["correct"] for r in own) / len(own) if own else 0.0
     job = job_context()
     metrics = {
@@ -67,7 +72,8 @@ def matching_job(cfg) -> dict[str, Any]:
         "query_sets": list(cfg.matching.query_sets),
         "ranking": matcher.ranking,
         "shortlist": matcher.shortlist,
-        "rankings": list(rankings_of(matcher)),
+        "rankings": list(rankings_of(matcher)) + (["recognizer"] if matcher.recognizer is not None else []),
+        "matcher": "geometric" if matcher.recognizer is None else "fused",
         "queries": len(own),
         "accuracy": acc,
         "seconds": time.perf_counter() - t0,

@@ -111,17 +111,10 @@ def evaluate(qs: Sequence[Query], library: Sequence, checkpoint: str | None = No
 
 def calibration_error(rows: Sequence[dict], bins: int = 10) -> tuple[float, list[tuple[float, float, int]]]:
     """The expected calibration error of the recognizer's stated probability, and per bin
-    ``(mean probability, accuracy, count)``."""
-    p = np.array([r["probability"] for r in rows], dtype=np.float64)
-    ok = np.array([r["recognizer"][0] for r in rows], dtype=np.float64)
-    edges = np.linspace(0.0, 1.0, bins + 1)
-    out, ece = [], 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        sel = (p >= lo) & ((p < hi) if hi < 1.0 else (p <= hi))
-        if sel.any():
-            out.append((float(p[sel].mean()), float(ok[sel].mean()), int(sel.sum())))
-            ece += sel.sum() / len(p) * abs(p[sel].mean() - ok[sel].mean())
-    return float(ece), out
+    ``(mean probability, accuracy, count)`` (:func:`assemblycomplete.evaluation.recognition_figures.calibration`)."""
+    from assemblycomplete.evaluation.recognition_figures import calibration
+
+    return calibration([r["probability"] for r in rows], [bool(r["recognizer"][0]) for r in rows], bins)
 
 
 def _pct(rows: Sequence[dict], method: str, k: int) -> str:
@@ -179,24 +172,10 @@ def write_table(path, rows: Sequence[dict], *, command: str, run_id: str | None 
 
 
 def write_reliability(path, rows: Sequence[dict]) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from assemblycomplete.geometry.render import save_figure
+    from assemblycomplete.evaluation.recognition_figures import draw_reliability
 
     ece, bins = calibration_error(rows)
-    fig, ax = plt.subplots(figsize=(4.2, 4.2))
-    ax.plot([0, 1], [0, 1], color="0.6", lw=1, ls="--")
-    if bins:
-        conf, acc, n = zip(*bins)
-        ax.plot(conf, acc, "o-", color="tab:blue")
-        for c, a, k in bins:
-            ax.annotate(str(k), (c, a), textcoords="offset points", xytext=(4, -10), fontsize=7)
-    ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="stated probability of the best category", ylabel="observed accuracy",
-           title=f"Recognizer reliability (ECE {ece:.3f}, {len(rows)} queries)")
-    save_figure(fig, path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    draw_reliability(path, ece, bins, len(rows))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -56,49 +56,22 @@ def confusion(rows: Sequence[dict[str, Any]], method: str,
               categories: Sequence[str] | None = None) -> tuple[list[str], np.ndarray]:
     """``(categories, counts)``: ``counts[i, j]`` queries of true category ``categories[i]`` given
     ``categories[j]`` by ``method`` (default categories: every true and predicted one, sorted)."""
+    from assemblycomplete.evaluation.recognition_figures import confusion_counts
+
     if method not in PREDICTIONS:
         raise ValueError(f"method must be one of {', '.join(PREDICTIONS)}, got {method!r}")
     pairs = [(str(r["category"]), predicted(r, method)) for r in rows]
     cats = list(categories) if categories is not None else sorted({c for p in pairs for c in p})
-    index = {c: i for i, c in enumerate(cats)}
-    counts = np.zeros((len(cats), len(cats)), dtype=np.int64)
-    for true, got in pairs:
-        if true not in index or got not in index:
-            raise ValueError(f"category {true if true not in index else got!r} is not among the categories given")
-        counts[index[true], index[got]] += 1
-    return cats, counts
+    return cats, confusion_counts(pairs, cats)
 
 
 def write_confusion(path, rows: Sequence[dict[str, Any]], *, title: str = "") -> None:
     """Both methods' confusion matrices (rows: true category, columns: predicted; the shade is the
     share of the row, the number the count) into ``path``."""
-    import matplotlib
+    from assemblycomplete.evaluation.recognition_figures import draw_confusions
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from assemblycomplete.geometry.render import save_figure
-
-    cats = sorted({str(r["category"]) for r in rows} | {predicted(r, m) for r in rows for m in PREDICTIONS})
-    n = len(cats)
-    fig, axes = plt.subplots(1, len(PREDICTIONS), figsize=(2.2 + 0.36 * n * len(PREDICTIONS), 1.6 + 0.36 * n),
-                             layout="constrained")
-    for ax, method in zip(np.atleast_1d(axes), PREDICTIONS):
-        _, counts = confusion(rows, method, cats)
-        share = counts / np.maximum(counts.sum(axis=1, keepdims=True), 1)
-        ax.imshow(share, cmap="Blues", vmin=0, vmax=1)
-        for i, j in zip(*np.nonzero(counts)):
-            ax.text(j, i, str(counts[i, j]), ha="center", va="center", fontsize=6,
-                    color="white" if share[i, j] > 0.6 else "black")
-        right = int(np.trace(counts))
-        ax.set(xticks=range(n), yticks=range(n), xlabel="predicted category", ylabel="true category",
-               title=f"{LABELS[method]}: top-1 {right}/{len(rows)} ({100.0 * right / len(rows):.1f} %)")
-        ax.set_xticklabels(cats, rotation=90, fontsize=7)
-        ax.set_yticklabels(cats, fontsize=7)
-        ax.title.set_fontsize(8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    save_figure(fig, path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    draw_confusions(path, [(LABELS[m], [(str(r["category"]), predicted(r, m)) for r in rows]) for m in PREDICTIONS],
+                    title=title)
 
 
 def top_confusions(rows: Sequence[dict[str, Any]], method: str, n: int = 6) -> list[tuple[str, str, int]]:
