@@ -9,8 +9,8 @@
 # ablation_masks    beyond the paper           results/tables/ablation_masks.{md,csv}
 # table3            paper Table 3              results/tables/table3.{md,csv}
 # agents            beyond the paper           results/tables/agents.{md,csv} (needs the committed PPO checkpoint)
-# matching          the matching benchmark (not in the default set: 39 min for 12 of its 16 jobs)
-# completion_truth  completions judged against the withheld original (not in the default set; docs/evaluation.md)
+# matching          the matching benchmark (not in the default set: 33 min, every query)
+# completion_truth  completions judged against the withheld original (not in the default set: 50 min; docs/evaluation.md)
 # inventory         the agents under tight inventories (not in the default set: 29 min; docs/agents.md)
 # Each multirun's jobs print their own lines; this script prints one line per table with its
 # elapsed time. See docs/reproduce.md for what each takes on a 2-core machine.
