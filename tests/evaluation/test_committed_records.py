@@ -57,10 +57,12 @@ def test_a_committed_table_regenerates_from_its_committed_records(experiment, tm
     assert "\n".join(table.markdown(frame)).rstrip() == body.rstrip()
 
 
-JOB_DOCUMENT = ("seconds", "input", "fitted")
+JOB_DOCUMENT = ("seconds", "input", "fitted", "repair", "inventory")
 """The figures of a completion job's ``metrics.json`` beside its row and its episode metrics: the
-run's seconds per phase (``complete --json``'s), the input file and the fitted parameters that
-moved (``complete --json``'s ``fitted``: null without a fitted target, as the paper's target has)."""
+run's seconds per phase (``complete --json``'s), the input file, the fitted parameters that
+moved (``complete --json``'s ``fitted``: null without a fitted target, as the paper's target has),
+the repair's summary (null when the input stands) and the inventory's (``complete --json``'s
+``repair`` and ``inventory``; docs/completion.md)."""
 
 
 def test_completion_records_hold_only_the_names_of_the_metrics():

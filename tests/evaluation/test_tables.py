@@ -137,7 +137,8 @@ def _mrow(query, variant, cat, ranked_by, best_cat, *, shortlist=8, top3=None, h
     return {"query": query, "variant": variant, "category": cat, "source": query.split("/")[0], "how": how,
             "excluded": 1, "voxels": 100, "ranked_by": ranked_by, "shortlist": shortlist, "best": f"{best_cat}_9",
             "best_category": best_cat, "score": 0.8, "s_com": 0.7, "correct": best_cat == cat,
-            "top3": (best_cat == cat) if top3 is None else top3, "rank_of_category": 1 if best_cat == cat else 2,
+            "top3": (best_cat == cat) if top3 is None else top3,
+            "rank_of_category": (1 if best_cat == cat else 2) if coarse <= shortlist else None,  # registered: coarse top-k
             "coarse_rank_of_category": coarse, "registered": 8, "candidates": 180, "seconds": 2.5}
 
 

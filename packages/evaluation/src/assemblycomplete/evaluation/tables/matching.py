@@ -183,17 +183,7 @@ def matching_markdown(q: pd.DataFrame) -> list[str]:
             g = q[(q["run"] == first) & (q["query_set"] == v) & (q["category"] == cat)]
             cells.append(f"{int(g['correct'].astype(bool).sum())} / {len(g)}" if len(g) else "-")
         lines.append(f"| {cat} | " + " | ".join(cells) + " |")
-    lines += ["", "The coarse pass and the time per query (median over the queries of each run):", "",
-              "| Run | Registered in full | Library | Category in the shortlist | Seconds per query |",
-              "|---|---|---|---|---|"]
-    for r in order:
-        g = q[q["run"] == r]
-        inlist = "-"
-        if r != RECOGNIZER_RUN and "coarse_rank_of_category" in g.columns and (g["shortlist"] > 0).any():
-            k = int(g["shortlist"].iloc[0])
-            inlist = _pct(g["coarse_rank_of_category"].fillna(10**6) <= k)
-        lines.append(f"| {r} | {g['registered'].median():.0f} | {g['candidates'].median():.0f} | {inlist} | "
-                     f"{g['seconds'].median():.2f} |")
+    lines += _shortlist_lines(q, order)
     ece, bins = calibration(q)
     if bins:
         n = int((q["run"] == RECOGNIZER_RUN).sum())
@@ -234,3 +224,23 @@ MATCHING = Table(
     figures=matching_figures,
 )
 """The matching benchmark table, from a multirun of ``experiments/match_accuracy.py``."""
+
+
+
+def _shortlist_lines(q: pd.DataFrame, order: list[str]) -> list[str]:
+    """Per run: the objects registered in full, the library, how often the query's category was
+    among the registered objects (the shortlist the run used), the median seconds per query."""
+    lines = ["", "The coarse pass and the time per query (median over the queries of each run):", "",
+             "| Run | Registered in full | Library | Category in the shortlist | Seconds per query |",
+             "|---|---|---|---|---|"]
+    for r in order:
+        g = q[q["run"] == r]
+        inlist = "-"
+        if r != RECOGNIZER_RUN and "rank_of_category" in g.columns and (g["shortlist"] > 0).any():
+            inlist = _pct(g["rank_of_category"].notna())
+        elif r != RECOGNIZER_RUN and "coarse_rank_of_category" in g.columns and (g["shortlist"] > 0).any():
+            k = int(g["shortlist"].iloc[0])
+            inlist = _pct(g["coarse_rank_of_category"].fillna(10**6) <= k)
+        lines.append(f"| {r} | {g['registered'].median():.0f} | {g['candidates'].median():.0f} | {inlist} | "
+                     f"{g['seconds'].median():.2f} |")
+    return lines
