@@ -236,11 +236,8 @@ def _shortlist_lines(q: pd.DataFrame, order: list[str]) -> list[str]:
     for r in order:
         g = q[q["run"] == r]
         inlist = "-"
-        if r != RECOGNIZER_RUN and "rank_of_category" in g.columns and (g["shortlist"] > 0).any():
+        if r != RECOGNIZER_RUN and (g["shortlist"] > 0).any():
             inlist = _pct(g["rank_of_category"].notna())
-        elif r != RECOGNIZER_RUN and "coarse_rank_of_category" in g.columns and (g["shortlist"] > 0).any():
-            k = int(g["shortlist"].iloc[0])
-            inlist = _pct(g["coarse_rank_of_category"].fillna(10**6) <= k)
         lines.append(f"| {r} | {g['registered'].median():.0f} | {g['candidates'].median():.0f} | {inlist} | "
                      f"{g['seconds'].median():.2f} |")
     return lines
